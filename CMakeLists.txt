@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(smart_seat VERSION 0.1.0 LANGUAGES CXX)
+
+# Data flow, in build order: board bytes (firmware-bridge) -> simulated boards (sim)
+# -> pressure map, metrics, set-point, command, safety (seat-agent) -> cabin (proto, storage,
+# cabin-hub).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ProjectHelpers)
+
+option(SEAT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SEAT_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+
+find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+if(SEAT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  enable_testing()
+endif()
+if(SEAT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+add_subdirectory(firmware-bridge)
+add_subdirectory(sim)
+
+if(SEAT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(SEAT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,66 @@
+# Declarative helpers so each component's CMakeLists lists only what it is made of.
+# Warnings are set per target (never globally); SEAT_WERROR turns them into errors (CI).
+
+option(SEAT_WERROR "Treat compiler warnings as errors" OFF)
+option(SEAT_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+function(seat_apply_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion -Wnon-virtual-dtor)
+  if(SEAT_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# seat_add_library(NAME SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
+# Public headers live in <component>/include/<NAME>/.
+function(seat_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} ${ARG_SOURCES})
+  add_library(seat::${name} ALIAS ${name})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  seat_apply_warnings(${name})
+endfunction()
+
+# seat_add_executable(NAME SOURCES ... [DEPS ...])
+function(seat_add_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  seat_apply_warnings(${name})
+endfunction()
+
+# seat_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...])
+function(seat_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  seat_apply_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 120)
+endfunction()
+
+# seat_add_benchmark(NAME SOURCES ... [DEPS ...])
+function(seat_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  seat_apply_warnings(${name})
+endfunction()
+
+# seat_add_fuzzer(NAME SOURCES ... [DEPS ...]): a libFuzzer target plus a ctest entry that runs
+# it for a fixed budget of inputs (deterministic seed), label "fuzz".
+function(seat_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;CORPUS" ${ARGN})
+  if(NOT SEAT_BUILD_FUZZERS)
+    return()
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_test(NAME ${name}.budget
+           COMMAND ${name} -seed=1 -runs=200000 -max_len=4096 ${ARG_CORPUS})
+  set_tests_properties(${name}.budget PROPERTIES LABELS fuzz TIMEOUT 300)
+endfunction()

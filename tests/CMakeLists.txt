@@ -1,0 +1,9 @@
+# GoogleTest suites, one folder per component; fuzz targets in fuzz/.
+# The fuzz preset builds only the fuzz targets (with clang and sanitizers).
+if(SEAT_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
+add_subdirectory(firmware-bridge)
+add_subdirectory(sim)

@@ -1,0 +1,19 @@
+seat_add_test(thesis_protocol_test
+  SOURCES thesis_protocol_test.cpp
+  DEPS firmware_bridge_codec
+  LABELS unit)
+
+seat_add_test(v1_protocol_test
+  SOURCES v1_protocol_test.cpp
+  DEPS firmware_bridge_codec
+  LABELS unit)
+
+seat_add_test(electrical_test
+  SOURCES electrical_test.cpp
+  DEPS firmware_bridge_codec
+  LABELS unit)
+
+seat_add_test(serial_link_test
+  SOURCES serial_link_test.cpp
+  DEPS firmware_bridge_serial board_sim
+  LABELS integration)
