@@ -15,5 +15,7 @@ seat_add_test(electrical_test
 
 seat_add_test(serial_link_test
   SOURCES serial_link_test.cpp
-  DEPS firmware_bridge_serial board_sim
+  DEPS firmware_bridge_serial
   LABELS integration)
+target_compile_definitions(serial_link_test PRIVATE SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>")
+add_dependencies(serial_link_test seat-board-sim)

@@ -1,0 +1,113 @@
+// A child process for integration tests: started with posix_spawn, stopped by its PID (SIGTERM,
+// then SIGKILL after a grace period), never left behind. Its stdout and stderr go to a file so a
+// failing test can show them.
+//
+//   test_support::ChildProcess sim({SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link", link});
+//   sim.signal(SIGUSR1);
+//   sim.stop();  // also done by the destructor
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace test_support {
+
+class ChildProcess {
+ public:
+  explicit ChildProcess(std::vector<std::string> argv) : argv_(std::move(argv)) {
+    log_path_ =
+        "/tmp/seat-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++) + ".log";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    std::vector<char*> args;
+    for (auto& arg : argv_) args.push_back(arg.data());
+    args.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error("posix_spawn " + argv_[0] + " failed");
+  }
+  ~ChildProcess() { stop(); }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  pid_t pid() const { return pid_; }
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      exit_status_ = status;
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+  void signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
+  // SIGTERM, wait up to grace, then SIGKILL. Returns the wait status.
+  int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000)) {
+    if (pid_ <= 0) return exit_status_;
+    ::kill(pid_, SIGCONT);  // a stopped process cannot handle SIGTERM
+    ::kill(pid_, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + grace;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (!running()) return exit_status_;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &exit_status_, 0);
+    pid_ = -1;
+    return exit_status_;
+  }
+  std::string output() const {
+    std::ifstream in(log_path_);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
+ private:
+  static int& counter() {
+    static int value = 0;
+    return value;
+  }
+  std::vector<std::string> argv_;
+  std::string log_path_;
+  pid_t pid_ = -1;
+  int exit_status_ = 0;
+};
+
+// Waits (bounded) until a path exists.
+inline bool wait_for_path(const std::string& path, std::chrono::milliseconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (::access(path.c_str(), F_OK) == 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+inline std::string unique_tmp_path(const std::string& stem) {
+  static int n = 0;
+  return "/tmp/" + stem + "-" + std::to_string(::getpid()) + "-" + std::to_string(n++);
+}
+
+}  // namespace test_support
