@@ -34,6 +34,7 @@ if(SEAT_BUILD_BENCHMARKS)
 endif()
 
 add_subdirectory(firmware-bridge)
+add_subdirectory(mat)
 add_subdirectory(sim)
 
 if(SEAT_BUILD_TESTS)

@@ -6,4 +6,5 @@ if(SEAT_BUILD_FUZZERS)
 endif()
 
 add_subdirectory(firmware-bridge)
+add_subdirectory(mat)
 add_subdirectory(sim)
