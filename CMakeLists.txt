@@ -36,6 +36,8 @@ endif()
 add_subdirectory(firmware-bridge)
 add_subdirectory(mat)
 add_subdirectory(sim)
+add_subdirectory(seat-agent)
+add_subdirectory(lab)
 
 if(SEAT_BUILD_TESTS)
   add_subdirectory(tests)

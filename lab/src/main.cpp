@@ -1,0 +1,23 @@
+// seat-lab: fit, simulate, analyse, render, calibrate and benchmark, in simulated time.
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"seat-lab: the seat engineer's bench tool"};
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, lab::Run>> commands;
+  // Subcommand registrations (one line each):
+  CLI11_PARSE(app, argc, argv);
+  try {
+    for (auto& [command, run] : commands) {
+      if (command->parsed()) return run();
+    }
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "seat-lab: %s\n", error.what());
+    return 1;
+  }
+  return 0;
+}

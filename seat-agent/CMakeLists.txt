@@ -1,0 +1,1 @@
+# seat-agent: sensing (issue 4), control and safety (issue 5), the seat-agent process.
