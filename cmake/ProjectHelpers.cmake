@@ -49,10 +49,11 @@ function(seat_add_benchmark name)
   seat_apply_warnings(${name})
 endfunction()
 
-# seat_add_fuzzer(NAME SOURCES ... [DEPS ...]): a libFuzzer target plus a ctest entry that runs
-# it for a fixed budget of inputs (deterministic seed), label "fuzz".
+# seat_add_fuzzer(NAME SOURCES ... [DEPS ...] [CORPUS DIR]): a libFuzzer target plus a ctest
+# entry that runs it for a fixed budget of inputs with a fixed seed, label "fuzz". New inputs go to
+# a scratch corpus in the build tree, never into the seed corpus in the source tree.
 function(seat_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;CORPUS" ${ARGN})
+  cmake_parse_arguments(ARG "" "CORPUS" "SOURCES;DEPS" ${ARGN})
   if(NOT SEAT_BUILD_FUZZERS)
     return()
   endif()
@@ -60,7 +61,9 @@ function(seat_add_fuzzer name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${name}-corpus)
+  file(MAKE_DIRECTORY ${scratch})
   add_test(NAME ${name}.budget
-           COMMAND ${name} -seed=1 -runs=200000 -max_len=4096 ${ARG_CORPUS})
+           COMMAND ${name} -seed=1 -runs=200000 -max_len=4096 ${scratch} ${ARG_CORPUS})
   set_tests_properties(${name}.budget PROPERTIES LABELS fuzz TIMEOUT 300)
 endfunction()

@@ -114,6 +114,7 @@ void SerialLink::try_open() {
     return;
   }
   ++counters_.opens;
+  decoder_->resync();  // we join the board's stream wherever it is
   last_frame_time_ = std::chrono::steady_clock::now();
   // Open but no frame yet: stale until the first good frame proves the board is talking.
   set_state(LinkState::kStale, "opened " + config_.device + ", waiting for frames");

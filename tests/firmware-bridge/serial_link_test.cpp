@@ -81,7 +81,7 @@ TEST(SerialLink, ReadsV1FramesFromTheBoardWithoutLoss) {
   EXPECT_TRUE(frame.status->never_commanded);
 }
 
-TEST(SerialLink, ReadsThesisFramesAndDropsOnlyAPartialFirstLine) {
+TEST(SerialLink, ReadsThesisFramesWithoutDroppingTheLineItJoinedMidway) {
   // The pty does not limit the rate, but the simulator paces frames to the line: pace it at
   // 115200 baud so the test takes a second rather than a minute.
   SimulatedBoard board("thesis", {"--baud", "115200"});
@@ -94,8 +94,8 @@ TEST(SerialLink, ReadsThesisFramesAndDropsOnlyAPartialFirstLine) {
   ASSERT_TRUE(run_until(
       io, [&] { return received.frames.size() >= 10; }, 5s))
       << board.process.output();
-  // Connecting mid-line may cost the first, partial line; never more.
-  EXPECT_LE(link.decoder_stats().dropped_total(), 1u);
+  // The link resynchronises on open: the partial first line is skipped, not counted as a drop.
+  EXPECT_EQ(link.decoder_stats().dropped_total(), 0u);
   EXPECT_EQ(received.frames.back().pneumatic_channels, 3);
   EXPECT_GT(received.frames.back().conductance_us[0], 0.0f);
 }

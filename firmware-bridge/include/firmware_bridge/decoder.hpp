@@ -26,6 +26,10 @@ class Decoder {
   virtual void feed(std::span<const std::uint8_t> bytes, const FrameCallback& on_frame) = 0;
   virtual const DecoderStats& stats() const = 0;
   virtual Protocol protocol() const = 0;
+  // The byte stream is joining mid-frame (the port was just opened): discard up to the next frame
+  // boundary without counting it as a drop. A text line joined inside its first number would
+  // otherwise parse as a good frame with a wrong first reading.
+  virtual void resync() {}
 };
 
 std::unique_ptr<Decoder> make_decoder(Protocol protocol);

@@ -65,13 +65,14 @@ class ThesisDecoder final : public Decoder {
   void feed(std::span<const std::uint8_t> bytes, const FrameCallback& on_frame) override;
   const DecoderStats& stats() const override { return stats_; }
   Protocol protocol() const override { return Protocol::kThesis; }
+  void resync() override;
 
  private:
   void finish_line(const FrameCallback& on_frame);
   std::optional<DropReason> parse_line(std::string_view line);
 
-  std::vector<char> line_;  // bytes of the current line, without the LF
-  bool discarding_ = false;  // an overlong line was counted; skip to the next LF
+  std::vector<char> line_;                // bytes of the current line, without the LF
+  bool discarding_ = false;               // an overlong line was counted; skip to the next LF
   std::optional<DropReason> line_fault_;  // first byte-level fault seen in this line
   DecoderStats stats_;
   BoardFrame frame_;
