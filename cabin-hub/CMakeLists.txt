@@ -1,0 +1,1 @@
+# cabin-hub (issue 6)

@@ -1,0 +1,1 @@
+# proto (issue 6)
