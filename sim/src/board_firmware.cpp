@@ -107,7 +107,11 @@ std::vector<std::uint8_t> BoardFirmware::frame(const RawSample& sample, std::uin
   frame.fsr_adc = sample.fsr_adc;
   frame.pressure_adc = sample.pressure_adc;
   frame.supply_adc = sample.supply_adc;
-  return fb::v1::encode_mat_frame(frame);
+  std::vector<std::uint8_t> wire = fb::v1::encode_mat_frame(frame);
+  // After power-up (or a replug) the first byte is a delimiter: whatever partial block the host's
+  // decoder holds ends there instead of swallowing this frame (docs/protocol-v1.md, resync rule).
+  if (counters_.frames == 1) wire.insert(wire.begin(), 0x00);
+  return wire;
 }
 
 }  // namespace sim

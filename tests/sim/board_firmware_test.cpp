@@ -88,13 +88,26 @@ TEST(BoardFirmwareV1, RejectsAnInvalidCommandAndItDoesNotFeedTheWatchdog) {
   EXPECT_TRUE(board.actuators().watchdog_tripped);
 }
 
-TEST(BoardFirmwareV1, IgnoresGarbageOnTheCommandLine) {
+TEST(BoardFirmwareV1, LosesOnlyTheCommandThatGarbageRanIntoAndAppliesTheNext) {
   BoardFirmware board({.protocol = fb::Protocol::kV1});
+  // Line noise without a trailing delimiter joins the next command's block: CRC fails, both go.
   const std::vector<std::uint8_t> noise{0x13, 0x00, 0xFF, 0x42, 0x00, 0x01};
   board.receive(noise, 0);
   board.receive(command_bytes(5, fb::kValveVent2, 0, 500), 10);
+  EXPECT_EQ(board.counters().commands_applied, 0u);
+  // The host repeats its wanted state every frame, so the next one gets through.
+  board.receive(command_bytes(6, fb::kValveVent2, 0, 500), 50);
   EXPECT_EQ(board.actuators().valves, fb::kValveVent2);
   EXPECT_EQ(board.counters().commands_applied, 1u);
+}
+
+TEST(BoardFirmwareV1, StartsItsFirstFrameWithADelimiterSoTheHostResynchronises) {
+  BoardFirmware board({.protocol = fb::Protocol::kV1});
+  const auto first = board.frame({}, 0);
+  const auto second = board.frame({}, 40);
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first.front(), 0x00);
+  EXPECT_EQ(first.size(), second.size() + 1);
 }
 
 TEST(BoardFirmwareThesis, ReadsTwoCommandBytesAfterEachFrameAsTheSketchDoes) {

@@ -29,7 +29,12 @@ std::uint32_t default_baud(Protocol protocol);
 
 // Pneumatic channel order. The thesis sketch reads three (A2, A3, A4); this project reads them as
 // cabin, air-spring 1, air-spring 2 (the sketch does not say; docs/protocol-v1.md). v1 adds inlet.
-enum class PneumaticChannel : std::uint8_t { kCabin = 0, kAirSpring1 = 1, kAirSpring2 = 2, kInlet = 3 };
+enum class PneumaticChannel : std::uint8_t {
+  kCabin = 0,
+  kAirSpring1 = 1,
+  kAirSpring2 = 2,
+  kInlet = 3
+};
 
 // The five solenoid valves and the compressor as MC2 drives them (thesis Table 4-7 pins D2..D7,
 // read as: D2 inlet, D3/D4 fill air-spring 1/2, D5/D6 vent air-spring 1/2, D7 compressor).
