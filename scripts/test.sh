@@ -12,5 +12,5 @@ echo "== tests"
 ctest --test-dir build/dev --output-on-failure -j "$(nproc)" --timeout 300
 
 echo "== fuzzers (clang, fixed budget)"
-scripts/build.sh fuzz
+scripts/build.sh fuzz thesis_decoder_fuzz v1_decoder_fuzz
 ctest --test-dir build/fuzz --output-on-failure -L fuzz --timeout 600
