@@ -233,9 +233,10 @@ int run_send(const LinkOptions& options, const std::string& action_name, int vol
       break;
   }
 
+  // Outlives the callbacks below, which run inside io.run().
+  const auto bytes = fb::thesis::encode_command(action);
   if (options.protocol() == fb::Protocol::kThesis) {
     // The sketch reads two bytes right after printing a line: send just after each line end.
-    const auto bytes = fb::thesis::encode_command(action);
     link.on_bytes([&](std::span<const std::uint8_t> chunk) {
       if (std::find(chunk.begin(), chunk.end(), '\n') == chunk.end()) return;
       if (sent && !holding()) return;

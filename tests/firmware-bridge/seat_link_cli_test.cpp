@@ -123,6 +123,8 @@ TEST(SeatLinkCli, SendToAThesisBoardGoesOutRightAfterALineEnd) {
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("sent 'deflate' (\"01\") after a line end"), std::string::npos)
       << run.output;
+  // The sketch reads the two bytes after printing its next line (50 ms at 20 Hz): give it four.
+  std::this_thread::sleep_for(200ms);
   board.stop();
   EXPECT_NE(board.output().find("commands applied 1"), std::string::npos) << board.output();
 }
