@@ -1,3 +1,7 @@
 seat_add_benchmark(decode_bench
   SOURCES decode_bench.cpp
   DEPS firmware_bridge_codec)
+
+seat_add_benchmark(sensing_bench
+  SOURCES sensing_bench.cpp
+  DEPS seat_sensing)

@@ -4,4 +4,14 @@
 seat_add_executable(seat-lab
   SOURCES
     src/main.cpp
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
+    src/analyze_command.cpp
+    src/render_command.cpp
+    src/sensing_input.cpp
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap)
+
+# Heat-map PNG renderer (also for documentation figures and tests).
+find_package(PNG REQUIRED)
+add_library(seat_heatmap src/heatmap.cpp)
+target_include_directories(seat_heatmap PUBLIC src)
+target_link_libraries(seat_heatmap PUBLIC seat_sensing PNG::PNG)
+seat_apply_warnings(seat_heatmap)

@@ -9,4 +9,8 @@ namespace lab {
 
 using Run = std::function<int()>;
 
+// Sensing (analyze_command.cpp, render_command.cpp).
+std::pair<CLI::App*, Run> add_analyze_command(CLI::App& app);
+std::pair<CLI::App*, Run> add_render_command(CLI::App& app);
+
 }  // namespace lab

@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, lab::Run>> commands;
   // Subcommand registrations (one line each):
+  commands.push_back(lab::add_analyze_command(app));
+  commands.push_back(lab::add_render_command(app));
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& [command, run] : commands) {
