@@ -5,6 +5,11 @@
 
 add_subdirectory(safety)
 
+# seat_control: ALAS, the set-point search and the air-spring pressure loop (pure).
+seat_add_library(seat_control
+  SOURCES src/lumbar_controller.cpp
+  DEPS seat_sensing seat_safety)
+
 seat_add_library(seat_sensing
   SOURCES
     src/calibration_set.cpp

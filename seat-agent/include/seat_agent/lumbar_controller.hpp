@@ -1,0 +1,166 @@
+// ALAS, the automatic lumbar adjustment: from the measured pressure map and the air-spring
+// pressures, choose the air-springs' set-points and drive the compressor and valves toward them.
+// Pure: fed by values and a clock in milliseconds. Its output is a *request*: the safety
+// supervisor (safety/safety_supervisor.hpp) has the last word.
+//
+//   seat_agent::LumbarController alas(seat_agent::ControllerConfig{});
+//   alas.set_mode(seat_agent::ControlMode::kAuto);
+//   // every frame:
+//   safety::ActuatorCommand request = alas.update(t_ms, &metrics, pneumatics);
+//   request = supervisor.update(inputs, request).command;
+//
+// Modes:
+//   kAuto     outer loop (set-point search over both air-springs, see below) + inner loop
+//   kManual   the passenger's lumbar level 0..10 mapped to set-points; inner loop only
+//   kThesisP  the thesis's method as a baseline: a set-point from the lumbar-share error,
+//             re-evaluated every frame, tracked by P control (k_p = 15/6 V/kPa, §5.2.3) with
+//             both air-springs in parallel on air-spring 1's pressure signal
+//   kOff      hold: valves closed, compressor off
+//
+// Outer loop (kAuto), after thesis §4.1.1 IV: starting from the warm-start set-points (the
+// passenger's learned settings, or empty), ramp the set-points up gently while watching a
+// comfort cost (BRD%, distance of the region shares from the ideal box, peak pressure); when the
+// cost has risen past its best by a margin the optimum has been passed: come back to the
+// pressures where it was best and hold. The lower/upper split follows the occupant's size,
+// estimated from the contact's extent along the spine (shorter occupants: more on the lower
+// air-spring). A shift, recline or new passenger (a sustained change of the map) restarts it.
+//
+// Inner loop: per air-spring fill/hold/vent with a deadband and hysteresis (no valve chatter);
+// the shared compressor's integer volts from a PI on the largest filling error, with anti-windup
+// (integrator clamped and frozen when saturated or not filling) and a volts slew limit; set-point
+// changes are rate-limited so the passenger feels a gentle change.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "safety/safety_supervisor.hpp"
+#include "seat_agent/metrics.hpp"
+
+namespace seat_agent {
+
+enum class ControlMode : std::uint8_t { kOff, kAuto, kManual, kThesisP };
+std::string_view to_string(ControlMode mode);
+std::optional<ControlMode> parse_control_mode(std::string_view text);  // off|auto|manual|thesis-p
+
+enum class IdealModel : std::uint8_t { kZenk, kMergl };
+
+// What the controller knows of the person in the seat (from the hub's profile).
+struct PassengerPreference {
+  IdealModel ideal = IdealModel::kZenk;
+  double lumbar_preference = 0.0;  // -1 (less support) .. +1 (more), scales the cost's optimum
+  std::optional<std::array<double, 2>> learned_gauge_kpa;  // warm start from the last flight
+};
+
+// The pneumatic state as the board reports it.
+struct PneumaticReading {
+  double t_ms = 0;
+  double cabin_kpa = 101.325;
+  std::array<double, 2> gauge_kpa{};  // air-spring 1 (lower), 2 (upper)
+};
+
+struct ControllerConfig {
+  // Inner loop.
+  double deadband_kpa = 0.08;         // |error| below this: hold
+  double vent_hysteresis_kpa = 0.04;  // a vent closes once the error is back within this
+  double kp_volts_per_kpa = 6.0;
+  double ki_volts_per_kpa_s = 4.0;
+  double integrator_limit_volts = 8.0;
+  int min_run_volts = 5;                 // below this the pump does not move air against the load
+  double volts_slew_per_s = 30.0;        // compressor volts change at most this fast
+  double setpoint_rate_kpa_per_s = 1.2;  // gentle for the passenger
+  double max_setpoint_kpa = 5.5;         // below the supervisor's 6 kPa vent limit
+  // Outer loop.
+  double sweep_step_kpa = 0.25;   // set-point increments while searching
+  double sweep_dwell_ms = 320;    // wait at each step before judging the cost
+  double overshoot_margin = 0.6;  // cost above its best by this (BRD% points): passed it
+  double box_weight = 40.0;       // cost per unit of share-distance from the box
+  double peak_weight = 1.0;       // cost per kPa of peak above peak_soft_kpa
+  double peak_soft_kpa = 16.0;
+  double restart_brd_change = 4.0;  // a sustained change of BRD% this large restarts the search
+  double restart_share_change = 0.06;
+  double restart_after_ms = 1500;
+  int manual_levels = 10;
+  // Thesis baseline (kThesisP).
+  double thesis_kp_volts_per_kpa = 15.0 / 6.0;
+  double thesis_setpoint_gain_kpa = 30.0;  // kPa of set-point per unit of lumbar-share error
+
+  std::vector<std::string> validate() const;
+};
+
+enum class OuterPhase : std::uint8_t { kIdle, kSearching, kReturning, kHolding };
+std::string_view to_string(OuterPhase phase);
+
+struct ControllerStatus {
+  ControlMode mode = ControlMode::kOff;
+  OuterPhase phase = OuterPhase::kIdle;
+  std::array<double, 2> setpoint_kpa{};  // what the inner loop tracks now (rate-limited)
+  std::array<double, 2> target_kpa{};    // where the outer loop wants to go
+  std::array<double, 2> best_kpa{};      // the set-points with the best cost so far
+  double best_cost = 0;
+  double cost = 0;
+  double lower_share = 0.5;  // share of the lumbar push on the lower air-spring
+  int searches = 0;          // restarts of the outer loop
+  double integrator_volts = 0;
+};
+
+class LumbarController {
+ public:
+  explicit LumbarController(ControllerConfig config);  // throws std::invalid_argument
+
+  void set_mode(ControlMode mode);
+  void set_manual_level(int level);  // 0..manual_levels
+  void set_preference(const PassengerPreference& preference);
+  // Forget the search (a lockout released, a new passenger): the next update starts over.
+  void restart();
+
+  // metrics: the newest map's metrics, or nullptr if no new frame. Returns the request.
+  safety::ActuatorCommand update(double t_ms, const Metrics* metrics,
+                                 const PneumaticReading& pneumatics);
+
+  const ControllerStatus& status() const { return status_; }
+  const ControllerConfig& config() const { return config_; }
+  // The settings to store in the passenger's profile at deboarding.
+  std::array<double, 2> learned_gauge_kpa() const { return status_.best_kpa; }
+
+ private:
+  double cost_of(const Metrics& metrics) const;
+  void outer_auto(double t_ms, const Metrics& metrics);
+  void outer_thesis(const Metrics& metrics);
+  void detect_change(double t_ms, const Metrics& metrics);
+  void start_search(double t_ms, const Metrics& metrics);
+  std::array<double, 2> split(double level_kpa) const;
+  bool at_target() const;  // set-points reached their targets and the pressures followed
+  safety::ActuatorCommand inner(double dt_s, const PneumaticReading& pneumatics);
+  safety::ActuatorCommand inner_thesis(const PneumaticReading& pneumatics);
+
+  ControllerConfig config_;
+  ControllerStatus status_;
+  PassengerPreference preference_;
+  int manual_level_ = 0;
+  double last_t_ms_ = -1;
+  // Outer-loop search state.
+  double level_kpa_ = 0;  // the swept total level; split() gives the two set-points
+  double best_level_kpa_ = 0;
+  double start_level_kpa_ = 0;
+  int direction_ = 1;  // +1 sweeping up, -1 down (after a warm start above the optimum)
+  double step_started_ms_ = 0;
+  double cost_sum_ = 0;
+  int cost_samples_ = 0;
+  bool search_pending_ = true;
+  // Change detection while holding.
+  double hold_brd_ = 0;
+  double hold_lumbar_share_ = 0;
+  double change_since_ms_ = -1;
+  // Inner loop state.
+  std::array<bool, 2> venting_{false, false};
+  std::array<bool, 2> filling_{false, false};
+  double volts_ = 0;
+  std::array<double, 2> gauge_kpa_{};  // the newest measured air-spring pressures
+};
+
+}  // namespace seat_agent

@@ -1,0 +1,345 @@
+#include "seat_agent/lumbar_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace seat_agent {
+namespace {
+
+constexpr double kMaxVolts = safety::kMaxVolts;
+constexpr std::size_t kA1 = static_cast<std::size_t>(mat::Region::kA1);
+constexpr std::size_t kA5 = static_cast<std::size_t>(mat::Region::kA5);
+// Cost samples averaged per search step, after the dwell (noise of one frame is ~0.3 BRD%).
+constexpr int kCostSamplesPerStep = 4;
+// The inner loop is "at" its set-point within this (the outer loop judges only then).
+constexpr double kAtSetpointKpa = 0.15;
+
+double approach(double value, double target, double max_step) {
+  return value + std::clamp(target - value, -max_step, max_step);
+}
+
+}  // namespace
+
+std::string_view to_string(ControlMode mode) {
+  switch (mode) {
+    case ControlMode::kOff:
+      return "off";
+    case ControlMode::kAuto:
+      return "auto";
+    case ControlMode::kManual:
+      return "manual";
+    case ControlMode::kThesisP:
+      return "thesis-p";
+  }
+  return "unknown";
+}
+
+std::optional<ControlMode> parse_control_mode(std::string_view text) {
+  for (const ControlMode m :
+       {ControlMode::kOff, ControlMode::kAuto, ControlMode::kManual, ControlMode::kThesisP}) {
+    if (to_string(m) == text) return m;
+  }
+  return std::nullopt;
+}
+
+std::string_view to_string(OuterPhase phase) {
+  switch (phase) {
+    case OuterPhase::kIdle:
+      return "idle";
+    case OuterPhase::kSearching:
+      return "searching";
+    case OuterPhase::kReturning:
+      return "returning";
+    case OuterPhase::kHolding:
+      return "holding";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> ControllerConfig::validate() const {
+  std::vector<std::string> problems;
+  const auto need = [&](bool ok, const char* what) {
+    if (!ok) problems.emplace_back(what);
+  };
+  need(deadband_kpa > 0 && deadband_kpa < 1, "deadband_kpa must be in (0, 1)");
+  need(vent_hysteresis_kpa >= 0 && vent_hysteresis_kpa < deadband_kpa,
+       "vent_hysteresis_kpa must be in [0, deadband_kpa)");
+  need(kp_volts_per_kpa >= 0 && ki_volts_per_kpa_s >= 0, "gains must be >= 0");
+  need(integrator_limit_volts >= 0 && integrator_limit_volts <= kMaxVolts,
+       "integrator_limit_volts must be in [0, 15]");
+  need(min_run_volts >= 0 && min_run_volts <= 15, "min_run_volts must be in [0, 15]");
+  need(volts_slew_per_s > 0, "volts_slew_per_s must be > 0");
+  need(setpoint_rate_kpa_per_s > 0 && setpoint_rate_kpa_per_s <= 5,
+       "setpoint_rate_kpa_per_s must be in (0, 5]");
+  need(max_setpoint_kpa > 0 && max_setpoint_kpa < 6.0,
+       "max_setpoint_kpa must be in (0, 6) (the supervisor vents at 6 kPa)");
+  need(sweep_step_kpa > 0 && sweep_step_kpa <= 1, "sweep_step_kpa must be in (0, 1]");
+  need(sweep_dwell_ms >= 0, "sweep_dwell_ms must be >= 0");
+  need(overshoot_margin > 0, "overshoot_margin must be > 0");
+  need(manual_levels >= 1 && manual_levels <= 100, "manual_levels must be in [1, 100]");
+  need(thesis_kp_volts_per_kpa > 0, "thesis_kp_volts_per_kpa must be > 0");
+  return problems;
+}
+
+LumbarController::LumbarController(ControllerConfig config) : config_(config) {
+  if (const auto problems = config_.validate(); !problems.empty()) {
+    std::string text = "invalid controller configuration:";
+    for (const auto& p : problems) text += " " + p + ";";
+    throw std::invalid_argument(text);
+  }
+}
+
+void LumbarController::set_mode(ControlMode mode) {
+  if (mode == status_.mode) return;
+  status_.mode = mode;
+  restart();
+}
+
+void LumbarController::set_manual_level(int level) {
+  manual_level_ = std::clamp(level, 0, config_.manual_levels);
+}
+
+void LumbarController::set_preference(const PassengerPreference& preference) {
+  preference_ = preference;
+  restart();
+}
+
+void LumbarController::restart() {
+  search_pending_ = true;
+  status_.phase = OuterPhase::kIdle;
+  change_since_ms_ = -1;
+  status_.integrator_volts = 0;
+}
+
+double LumbarController::cost_of(const Metrics& m) const {
+  const BoxFit& box = preference_.ideal == IdealModel::kMergl ? m.mergl : m.zenk;
+  return m.brd_percent + config_.box_weight * box.distance +
+         config_.peak_weight * std::max(0.0, m.peak_kpa - config_.peak_soft_kpa);
+}
+
+std::array<double, 2> LumbarController::split(double level_kpa) const {
+  // level is the mean of the two set-points; lower_share of their sum goes to the lower one.
+  const double s = status_.lower_share;
+  return {std::clamp(2.0 * level_kpa * s, 0.0, config_.max_setpoint_kpa),
+          std::clamp(2.0 * level_kpa * (1.0 - s), 0.0, config_.max_setpoint_kpa)};
+}
+
+void LumbarController::start_search(double t_ms, const Metrics& m) {
+  ++status_.searches;
+  search_pending_ = false;
+  status_.phase = OuterPhase::kSearching;
+  // Occupant size from where the load sits along the spine: a centre of pressure low on the mat
+  // (a short passenger, or slouched) puts more of the push on the lower air-spring.
+  constexpr double kMatCentreM = 0.22;
+  constexpr double kSharePerMetre = 3.0;
+  status_.lower_share = std::clamp(
+      0.5 + kSharePerMetre * (kMatCentreM - m.cop_y_m) + 1.0 * (0.08 - m.region_share[kA1]), 0.35,
+      0.8);
+  // Warm start: a little below last flight's best, so the search still brackets it.
+  const auto& learned = preference_.learned_gauge_kpa;
+  level_kpa_ = learned ? std::max(0.0, 0.5 * ((*learned)[0] + (*learned)[1]) - 1.0) : 0.0;
+  best_level_kpa_ = level_kpa_;
+  start_level_kpa_ = level_kpa_;
+  direction_ = 1;
+  status_.best_cost = std::numeric_limits<double>::infinity();
+  status_.target_kpa = split(level_kpa_);
+  step_started_ms_ = t_ms;
+  cost_sum_ = 0;
+  cost_samples_ = 0;
+}
+
+void LumbarController::detect_change(double t_ms, const Metrics& m) {
+  const bool changed =
+      std::abs(m.brd_percent - hold_brd_) > config_.restart_brd_change ||
+      std::abs(m.region_share[kA5] - hold_lumbar_share_) > config_.restart_share_change;
+  if (!changed) {
+    change_since_ms_ = -1;
+    return;
+  }
+  if (change_since_ms_ < 0) change_since_ms_ = t_ms;
+  // A shift, a recline or a new passenger: sustained, not a cough.
+  if (t_ms - change_since_ms_ >= config_.restart_after_ms) {
+    preference_.learned_gauge_kpa = status_.best_kpa;  // search again around where we are
+    start_search(t_ms, m);
+  }
+}
+
+void LumbarController::outer_auto(double t_ms, const Metrics& m) {
+  if (!m.has_contact) {
+    status_.phase = OuterPhase::kIdle;
+    status_.target_kpa = {0.0, 0.0};
+    search_pending_ = true;
+    return;
+  }
+  if (search_pending_) start_search(t_ms, m);
+  status_.cost = cost_of(m);
+  switch (status_.phase) {
+    case OuterPhase::kIdle:
+      break;
+    case OuterPhase::kSearching: {
+      // Judge a step only once the air-springs are there and the foam has had its dwell.
+      const bool arrived = at_target();
+      if (!arrived || t_ms - step_started_ms_ < config_.sweep_dwell_ms) break;
+      cost_sum_ += status_.cost;
+      if (++cost_samples_ < kCostSamplesPerStep) break;
+      const double cost = cost_sum_ / cost_samples_;
+      cost_sum_ = 0;
+      cost_samples_ = 0;
+      if (cost < status_.best_cost) {
+        status_.best_cost = cost;
+        best_level_kpa_ = level_kpa_;
+        status_.best_kpa = split(level_kpa_);
+      }
+      const bool passed_optimum = cost > status_.best_cost + config_.overshoot_margin;
+      const double next_level = level_kpa_ + direction_ * config_.sweep_step_kpa;
+      const bool at_limit = next_level < 0 || split(next_level) == split(level_kpa_);
+      if (direction_ > 0 && (passed_optimum || at_limit) && best_level_kpa_ == start_level_kpa_ &&
+          start_level_kpa_ > 0) {
+        // A warm start began above the optimum: search down from it instead.
+        direction_ = -1;
+        level_kpa_ = start_level_kpa_ - config_.sweep_step_kpa;
+        status_.target_kpa = split(level_kpa_);
+      } else if (passed_optimum || at_limit) {
+        // Come back to where it was best (thesis §4.1.1 IV), adjusted by the passenger's taste.
+        level_kpa_ = std::max(0.0, best_level_kpa_ * (1.0 + 0.3 * preference_.lumbar_preference));
+        status_.target_kpa = split(level_kpa_);
+        status_.phase = OuterPhase::kReturning;
+      } else {
+        level_kpa_ = next_level;
+        status_.target_kpa = split(level_kpa_);
+      }
+      step_started_ms_ = t_ms;
+      break;
+    }
+    case OuterPhase::kReturning:
+      if (at_target()) {
+        status_.phase = OuterPhase::kHolding;
+        hold_brd_ = m.brd_percent;
+        hold_lumbar_share_ = m.region_share[kA5];
+        change_since_ms_ = -1;
+      }
+      break;
+    case OuterPhase::kHolding:
+      detect_change(t_ms, m);
+      break;
+  }
+}
+
+bool LumbarController::at_target() const {
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (std::abs(status_.setpoint_kpa[i] - status_.target_kpa[i]) > 1e-9) return false;
+    if (std::abs(gauge_kpa_[i] - status_.setpoint_kpa[i]) > kAtSetpointKpa) return false;
+  }
+  return true;
+}
+
+void LumbarController::outer_thesis(const Metrics& m) {
+  // The thesis's loop: the set-point follows the lumbar share's distance from the ideal,
+  // recomputed from the measured pressure every frame (Fig. 5-9); no search, no memory.
+  status_.phase = m.has_contact ? OuterPhase::kHolding : OuterPhase::kIdle;
+  if (!m.has_contact) {
+    status_.target_kpa = {0.0, 0.0};
+    return;
+  }
+  const BoxFit& box = preference_.ideal == IdealModel::kMergl ? m.mergl : m.zenk;
+  const double error = box.nearest_share[kA5] - m.region_share[kA5];
+  const double setpoint = std::clamp(gauge_kpa_[0] + config_.thesis_setpoint_gain_kpa * error, 0.0,
+                                     config_.max_setpoint_kpa);
+  status_.target_kpa = {setpoint, setpoint};
+  status_.setpoint_kpa = status_.target_kpa;  // no rate limit in the thesis loop
+  status_.cost = cost_of(m);
+  status_.best_kpa = status_.target_kpa;
+}
+
+safety::ActuatorCommand LumbarController::inner_thesis(const PneumaticReading& pn) {
+  // P control on air-spring 1's signal, both in parallel; negative errors open the exits.
+  const double error = status_.setpoint_kpa[0] - pn.gauge_kpa[0];
+  if (error > 0) {
+    const double volts = std::round(config_.thesis_kp_volts_per_kpa * error);
+    const auto v = static_cast<std::uint8_t>(std::clamp(volts, 0.0, kMaxVolts));
+    if (v == 0) return {};
+    return {static_cast<std::uint8_t>(safety::kInlet | safety::kFill[0] | safety::kFill[1]), v};
+  }
+  if (error < 0) return {safety::kVentBoth, 0};
+  return {};
+}
+
+safety::ActuatorCommand LumbarController::inner(double dt_s, const PneumaticReading& pn) {
+  safety::ActuatorCommand out;
+  double fill_error = 0;
+  bool any_filling = false;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double error = status_.setpoint_kpa[i] - pn.gauge_kpa[i];
+    if (venting_[i]) {
+      venting_[i] = error < -config_.vent_hysteresis_kpa;
+    } else if (error < -config_.deadband_kpa) {
+      venting_[i] = true;
+    }
+    if (filling_[i]) {
+      filling_[i] = error > 0;
+    } else if (error > config_.deadband_kpa) {
+      filling_[i] = true;
+    }
+    if (venting_[i]) filling_[i] = false;
+    if (filling_[i]) {
+      out.valves |= safety::kFill[i];
+      any_filling = true;
+      fill_error = std::max(fill_error, error);
+    }
+    if (venting_[i]) out.valves |= safety::kVent[i];
+  }
+  if (!any_filling) {
+    // Stopping is always allowed at once; the integrator starts afresh next time.
+    status_.integrator_volts = 0;
+    volts_ = 0;
+    return out;
+  }
+  out.valves |= safety::kInlet;
+  double u = config_.kp_volts_per_kpa * fill_error + status_.integrator_volts;
+  const bool saturated = u >= kMaxVolts;
+  if (!saturated) {  // anti-windup: integrate only while the output can still follow
+    status_.integrator_volts =
+        std::clamp(status_.integrator_volts + config_.ki_volts_per_kpa_s * fill_error * dt_s,
+                   -config_.integrator_limit_volts, config_.integrator_limit_volts);
+  }
+  u = std::clamp(u, static_cast<double>(config_.min_run_volts), kMaxVolts);
+  volts_ = approach(volts_, u, config_.volts_slew_per_s * dt_s);
+  volts_ = std::max(volts_, static_cast<double>(config_.min_run_volts));
+  out.compressor_volts = static_cast<std::uint8_t>(std::lround(std::clamp(volts_, 0.0, kMaxVolts)));
+  return out;
+}
+
+safety::ActuatorCommand LumbarController::update(double t_ms, const Metrics* metrics,
+                                                 const PneumaticReading& pn) {
+  const double dt_s = last_t_ms_ < 0 ? 0.0 : std::clamp((t_ms - last_t_ms_) / 1000.0, 0.0, 0.5);
+  last_t_ms_ = t_ms;
+  gauge_kpa_ = pn.gauge_kpa;
+  switch (status_.mode) {
+    case ControlMode::kOff:
+      filling_ = {false, false};
+      venting_ = {false, false};
+      volts_ = 0;
+      return {};
+    case ControlMode::kThesisP:
+      if (metrics != nullptr) outer_thesis(*metrics);
+      return inner_thesis(pn);
+    case ControlMode::kManual: {
+      const double level = config_.max_setpoint_kpa * manual_level_ / config_.manual_levels;
+      status_.target_kpa = {level, level};
+      status_.phase = OuterPhase::kHolding;
+      break;
+    }
+    case ControlMode::kAuto:
+      if (metrics != nullptr) outer_auto(t_ms, *metrics);
+      break;
+  }
+  const double max_step = config_.setpoint_rate_kpa_per_s * dt_s;
+  for (std::size_t i = 0; i < 2; ++i) {
+    status_.setpoint_kpa[i] = approach(status_.setpoint_kpa[i], status_.target_kpa[i], max_step);
+  }
+  return inner(dt_s, pn);
+}
+
+}  // namespace seat_agent

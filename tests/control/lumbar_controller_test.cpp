@@ -1,0 +1,195 @@
+// ALAS against small plants written here: a first-order air-spring (fill rate proportional to
+// volts, vent with a time constant) and a comfort cost with a known optimum. Time is simulated.
+#include "seat_agent/lumbar_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace seat_agent;
+
+namespace {
+
+constexpr double kDtMs = 40.0;  // 25 Hz
+
+// dp/dt = 0.12 kPa/s per volt while filling (1.8 kPa/s at 15 V), -p / 0.8 s while venting.
+struct AirSpringPlant {
+  std::array<double, 2> gauge_kpa{};
+  void step(const safety::ActuatorCommand& c, double dt_s) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      if ((c.valves & safety::kInlet) && (c.valves & safety::kFill[i])) {
+        gauge_kpa[i] += 0.12 * c.compressor_volts * dt_s;
+      }
+      if (c.valves & safety::kVent[i]) gauge_kpa[i] -= gauge_kpa[i] * dt_s / 0.8;
+    }
+  }
+  PneumaticReading reading(double t_ms) const { return {t_ms, 101.325, gauge_kpa}; }
+};
+
+// A seated passenger whose BRD% is lowest when the mean air-spring pressure is optimum_kpa.
+Metrics comfort(double mean_gauge_kpa, double optimum_kpa, double t_ms) {
+  Metrics m;
+  m.t_ms = t_ms;
+  m.has_contact = true;
+  m.brd_percent = 14.0 + 2.0 * std::pow(mean_gauge_kpa - optimum_kpa, 2.0);
+  m.peak_kpa = 12.0;
+  m.cop_y_m = 0.22;
+  m.region_share = {0.08, 0.02, 0.02, 0.4, 0.48};
+  return m;
+}
+
+struct Loop {
+  LumbarController alas{ControllerConfig{}};
+  AirSpringPlant plant;
+  double t_ms = 0;
+  int volts_changes = 0;
+  std::uint8_t last_volts = 0;
+
+  // Runs for `seconds` with the comfort optimum at optimum_kpa; returns the last command.
+  safety::ActuatorCommand run(double seconds, double optimum_kpa) {
+    safety::ActuatorCommand c;
+    for (int k = 0; k < static_cast<int>(seconds * 1000 / kDtMs); ++k) {
+      t_ms += kDtMs;
+      const double mean = 0.5 * (plant.gauge_kpa[0] + plant.gauge_kpa[1]);
+      const Metrics m = comfort(mean, optimum_kpa, t_ms);
+      c = alas.update(t_ms, &m, plant.reading(t_ms));
+      EXPECT_LE(c.compressor_volts, 15);
+      volts_changes += c.compressor_volts != last_volts;
+      last_volts = c.compressor_volts;
+      plant.step(c, kDtMs / 1000.0);
+    }
+    return c;
+  }
+};
+
+}  // namespace
+
+TEST(LumbarController, OffModeRequestsNothing) {
+  LumbarController alas{ControllerConfig{}};
+  const Metrics m = comfort(0, 2, 0);
+  EXPECT_EQ(alas.update(0, &m, {}), (safety::ActuatorCommand{}));
+}
+
+TEST(LumbarController, ManualLevelIsTrackedWithoutSustainedOscillation) {
+  Loop loop;
+  loop.alas.set_mode(ControlMode::kManual);
+  loop.alas.set_manual_level(5);  // 5 / 10 of 5.5 kPa = 2.75 kPa
+  loop.run(8.0, 0);
+  EXPECT_NEAR(loop.plant.gauge_kpa[0], 2.75, 0.15);
+  EXPECT_NEAR(loop.plant.gauge_kpa[1], 2.75, 0.15);
+  // Holding: over the next 10 s the valves stay shut and the compressor off.
+  const int changes_before = loop.volts_changes;
+  const auto c = loop.run(10.0, 0);
+  EXPECT_EQ(c.compressor_volts, 0);
+  EXPECT_EQ(loop.volts_changes, changes_before);
+}
+
+TEST(LumbarController, SetPointChangesAreRateLimitedForThePassenger) {
+  Loop loop;
+  loop.alas.set_mode(ControlMode::kManual);
+  loop.alas.set_manual_level(10);  // 5.5 kPa
+  loop.run(1.0, 0);
+  // 1.2 kPa/s: after 1 s the set-point is at most 1.2 kPa however fast the pump could go.
+  EXPECT_LE(loop.alas.status().setpoint_kpa[0], 1.2 + 1e-9);
+  EXPECT_LE(loop.plant.gauge_kpa[0], 1.2 + 0.15);
+}
+
+TEST(LumbarController, VentsWhenTheSetPointDrops) {
+  Loop loop;
+  loop.plant.gauge_kpa = {3.0, 3.0};
+  loop.alas.set_mode(ControlMode::kManual);
+  loop.alas.set_manual_level(2);  // 1.1 kPa
+  loop.run(6.0, 0);
+  EXPECT_NEAR(loop.plant.gauge_kpa[0], 1.1, 0.15);
+}
+
+TEST(LumbarController, IntegratorStaysBoundedWhenThePumpCannotKeepUp) {
+  LumbarController alas{ControllerConfig{}};
+  alas.set_mode(ControlMode::kManual);
+  alas.set_manual_level(10);
+  PneumaticReading stuck{0, 101.325, {0.0, 0.0}};  // a blocked hose: nothing ever rises
+  for (int k = 1; k <= 1000; ++k) {
+    stuck.t_ms = k * kDtMs;
+    const auto c = alas.update(stuck.t_ms, nullptr, stuck);
+    EXPECT_LE(c.compressor_volts, 15);
+  }
+  EXPECT_LE(std::abs(alas.status().integrator_volts), ControllerConfig{}.integrator_limit_volts);
+}
+
+TEST(LumbarController, CompressorVoltsRiseNoFasterThanTheSlewLimit) {
+  LumbarController alas{ControllerConfig{}};
+  alas.set_mode(ControlMode::kManual);
+  alas.set_manual_level(10);
+  PneumaticReading p{0, 101.325, {0.0, 0.0}};
+  int previous = 0;
+  for (int k = 1; k <= 100; ++k) {
+    p.t_ms = k * kDtMs;
+    const int volts = alas.update(p.t_ms, nullptr, p).compressor_volts;
+    // 30 V/s at 25 Hz: at most 1.2 V per frame above the 5 V minimum run (+1 for rounding).
+    if (previous > 0) {
+      EXPECT_LE(volts - previous, 2);
+    }
+    previous = volts;
+  }
+}
+
+TEST(LumbarController, AutoFindsTheComfortOptimumComesBackToItAndHolds) {
+  Loop loop;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(20.0, 2.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+  EXPECT_NEAR(mean, 2.5, 0.3);  // within a search step of the optimum
+  EXPECT_GT(loop.alas.status().best_cost, 0.0);
+}
+
+TEST(LumbarController, AutoRestartsTheSearchWhenThePassengerChanges) {
+  Loop loop;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(20.0, 2.5);
+  ASSERT_EQ(loop.alas.status().searches, 1);
+  // A recline moves the optimum to 1.0 kPa: BRD% jumps by 4.5 points, sustained.
+  loop.run(25.0, 1.0);
+  EXPECT_EQ(loop.alas.status().searches, 2);
+  const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+  EXPECT_NEAR(mean, 1.0, 0.35);
+}
+
+TEST(LumbarController, AutoEmptiesTheAirSpringsWhenTheSeatIsEmpty) {
+  LumbarController alas{ControllerConfig{}};
+  alas.set_mode(ControlMode::kAuto);
+  Metrics empty;
+  const auto c = alas.update(0, &empty, {0, 101.325, {2.0, 2.0}});
+  EXPECT_EQ(alas.status().phase, OuterPhase::kIdle);
+  alas.update(40, &empty, {40, 101.325, {2.0, 2.0}});
+  EXPECT_TRUE(alas.update(80, &empty, {80, 101.325, {2.0, 2.0}}).valves & safety::kVent[0]);
+  (void)c;
+}
+
+TEST(LumbarController, ThesisModeIsProportionalWithTheThesisGainAndRounding) {
+  LumbarController alas{ControllerConfig{}};
+  alas.set_mode(ControlMode::kThesisP);
+  Metrics m = comfort(0, 2, 0);
+  m.region_share[4] = 0.20;  // lumbar share below the box's nearest point
+  m.zenk.nearest_share[4] = 0.28;
+  // Set-point = 0 + 30 x 0.08 = 2.4 kPa; volts = round(15/6 x 2.4) = 6.
+  const auto c = alas.update(0, &m, {0, 101.325, {0.0, 0.0}});
+  EXPECT_EQ(c.compressor_volts, 6);
+  EXPECT_EQ(c.valves, safety::kInlet | safety::kFill[0] | safety::kFill[1]);
+}
+
+TEST(LumbarController, WarmStartBeginsTheSearchJustBelowTheLearnedSettings) {
+  LumbarController alas{ControllerConfig{}};
+  alas.set_preference({.learned_gauge_kpa = std::array<double, 2>{3.0, 3.0}});
+  alas.set_mode(ControlMode::kAuto);
+  const Metrics m = comfort(0, 3, 0);
+  alas.update(0, &m, {});
+  EXPECT_NEAR(alas.status().target_kpa[0] + alas.status().target_kpa[1], 4.0, 1e-9);  // 2 x 2.0
+}
+
+TEST(ControllerConfig, RejectsASetPointLimitAtOrAboveTheSafetyVentLimit) {
+  ControllerConfig config;
+  config.max_setpoint_kpa = 6.0;
+  EXPECT_EQ(config.validate().size(), 1u);
+  EXPECT_THROW(LumbarController{config}, std::invalid_argument);
+}
