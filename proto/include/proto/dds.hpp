@@ -1,0 +1,222 @@
+// The thin Fast DDS adapter of the cabin network: a participant (RAII) and typed publishers and
+// subscribers for the IDL types of proto/idl/cabin.idl.
+//
+// QoS comes from config/cabin-dds.xml (Fast DDS 2.9 profiles): an explicit file, else the file
+// named by FASTRTPS_DEFAULT_PROFILES_FILE (the 2.x name; 3.x renamed it), else code defaults that
+// equal the file. The domain id is always the caller's, never the file's.
+//
+// Errors: constructors throw std::runtime_error saying what failed ("cannot create DDS
+// participant on domain 42: ..."); write(), take() and the callbacks never throw and report with
+// bools and counters. Every received sample is checked with proto::validate(); a bad one is
+// dropped, counted and its reason kept (rejected(), last_rejection()).
+//
+// Callbacks run on a Fast DDS thread (the transport's receive thread, for the lowest latency):
+// keep them short and thread-safe, and destroy the Subscriber before what its callback uses.
+// Delivery is not "acknowledged": DataWriter::wait_for_acknowledgments can return seconds after a
+// sample was delivered, so an application-level answer (acked_lockout_seq, CommandResult) is the
+// only delivery signal the cabin uses.
+//
+//   proto::Participant participant({.domain_id = 42, .network = proto::Network::kLoopback,
+//                                    .name = "cabin-hub"});
+//   proto::Publisher<cabin::CabinState> state(participant);
+//   state.write(sample);                                   // false if DDS refused it
+//   proto::Subscriber<cabin::SeatStatus> statuses(participant,
+//       [&](const cabin::SeatStatus& s, const proto::SampleMeta&) { on_status(s); });
+//   statuses.matched();                                    // writers matched so far
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "proto/topics.hpp"
+#include "proto/validate.hpp"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class TopicDataType;
+}  // namespace eprosima::fastdds::dds
+
+namespace proto {
+
+// Which participant profile: "cabin_loopback" (UDPv4 on 127.0.0.1 only, no shared memory: tests
+// and many processes on one machine) or "cabin_network" (UDPv4 on the cabin network plus shared
+// memory between processes of one host).
+enum class Network : std::uint8_t { kLoopback, kCabin };
+std::string_view participant_profile(Network network);
+
+struct ParticipantOptions {
+  int domain_id = 0;  // 0..232 (the RTPS port formula's limit)
+  Network network = Network::kLoopback;
+  std::string name = "cabin";  // participant name, shown by DDS tools
+  // XML profiles to load; empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else code defaults.
+  std::string profiles_file;
+};
+
+// Loads an XML profiles file into Fast DDS (once per process and file). Empty string when
+// loaded, else why not.
+std::string load_profiles_file(const std::string& path);
+
+struct SampleMeta {
+  std::int64_t source_time_ns = 0;  // writer's timestamp, ns since epoch
+};
+
+namespace detail {
+struct TopicSpec {
+  std::string_view name;
+  QosClass qos;
+  std::string_view writer_profile;
+  std::string_view reader_profile;
+  eprosima::fastdds::dds::TopicDataType* (*make_type)();
+};
+template <typename T>
+TopicSpec spec_of() {
+  using Traits = TopicTraits<T>;
+  return {
+      Traits::kName, Traits::kQos, Traits::kWriterProfile, Traits::kReaderProfile,
+      []() -> eprosima::fastdds::dds::TopicDataType* { return new typename Traits::PubSubType(); }};
+}
+class WriterCore;
+class ReaderCore;
+}  // namespace detail
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);  // throws std::runtime_error
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  int domain_id() const;
+  // True when the participant's QoS came from the XML profile, false for code defaults.
+  bool qos_from_xml() const;
+  eprosima::fastdds::dds::DomainParticipant& native();
+
+ private:
+  friend class detail::WriterCore;
+  friend class detail::ReaderCore;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+namespace detail {
+
+class WriterCore {
+ public:
+  WriterCore(Participant& participant, const TopicSpec& spec);  // throws
+  ~WriterCore();
+  WriterCore(const WriterCore&) = delete;
+  WriterCore& operator=(const WriterCore&) = delete;
+  bool write(const void* sample);
+  std::size_t matched() const;
+  bool qos_from_xml() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class ReaderCore {
+ public:
+  // on_data runs on a Fast DDS thread whenever samples arrive (may be empty: poll with take).
+  ReaderCore(Participant& participant, const TopicSpec& spec, std::function<void()> on_data);
+  ~ReaderCore();
+  ReaderCore(const ReaderCore&) = delete;
+  ReaderCore& operator=(const ReaderCore&) = delete;
+  // Takes the next sample with data into *sample (a T of the topic's type); false when none.
+  bool take_next(void* sample, SampleMeta* meta);
+  std::size_t matched() const;
+  bool qos_from_xml() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace detail
+
+template <typename T>
+class Publisher {
+ public:
+  explicit Publisher(Participant& participant) : core_(participant, detail::spec_of<T>()) {}
+  // False when DDS refused the sample (never throws). No delivery guarantee beyond the QoS.
+  bool write(const T& sample) { return core_.write(&sample); }
+  std::size_t matched() const { return core_.matched(); }
+  bool qos_from_xml() const { return core_.qos_from_xml(); }
+
+ private:
+  detail::WriterCore core_;
+};
+
+template <typename T>
+class Subscriber {
+ public:
+  using Callback = std::function<void(const T&, const SampleMeta&)>;
+  using RejectCallback = std::function<void(const std::string&)>;
+
+  // Poll mode: call take().
+  explicit Subscriber(Participant& participant)
+      : core_(participant, detail::spec_of<T>(), nullptr) {}
+  // Listener mode: on_sample for each valid sample, on_reject (optional) for each dropped one.
+  Subscriber(Participant& participant, Callback on_sample, RejectCallback on_reject = nullptr)
+      : on_sample_(std::move(on_sample)),
+        on_reject_(std::move(on_reject)),
+        core_(participant, detail::spec_of<T>(), [this] { drain(); }) {}
+  ~Subscriber() = default;
+
+  // Poll mode: the valid samples waiting (at most max); invalid ones are dropped and counted.
+  std::vector<T> take(std::size_t max = 64) {
+    std::vector<T> out;
+    T sample;
+    SampleMeta meta;
+    while (out.size() < max && core_.take_next(&sample, &meta)) {
+      if (accept(sample)) out.push_back(sample);
+    }
+    return out;
+  }
+  std::size_t matched() const { return core_.matched(); }
+  bool qos_from_xml() const { return core_.qos_from_xml(); }
+  std::uint64_t received() const { return received_.load(); }
+  std::uint64_t rejected() const { return rejected_.load(); }
+  std::string last_rejection() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_rejection_;
+  }
+
+ private:
+  bool accept(const T& sample) {
+    ++received_;
+    std::string why = validate(sample);
+    if (why.empty()) return true;
+    ++rejected_;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_rejection_ = why;
+    }
+    if (on_reject_) on_reject_(why);
+    return false;
+  }
+  void drain() {
+    T sample;
+    SampleMeta meta;
+    while (core_.take_next(&sample, &meta)) {
+      if (accept(sample)) on_sample_(sample, meta);
+    }
+  }
+
+  Callback on_sample_;
+  RejectCallback on_reject_;
+  std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> rejected_{0};
+  mutable std::mutex mutex_;
+  std::string last_rejection_;
+  detail::ReaderCore core_;  // last: destroyed first, so no callback outlives the members
+};
+
+}  // namespace proto

@@ -1,0 +1,46 @@
+// Validation of every message that arrives from the cabin network: a pure function per message
+// type returning an empty string when the sample can be used, else a sentence saying what is
+// wrong ("SeatStatus 12C: air_spring_kpa[1] = nan kPa is not a finite number"). A sample that
+// fails is dropped and counted, never trusted: the generated deserializer accepts any enum value
+// and any float, and another vendor's node may send anything the wire format can carry.
+//
+//   if (std::string why = proto::validate(status); !why.empty()) { ++rejected; log(why); }
+//   if (!proto::is_valid_seat_id("12C")) ...
+//
+// Limits are physical: cabin pressure within the MPXHZ6130A's 15..130 kPa absolute, air-springs
+// within -1..10 kPa gauge (the springs work at 0..6 kPa; beyond that is a fault the seat reports,
+// not garbage), contact pressure 0..1000 kPa (the FSR saturates near 689 kPa).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "cabinPubSubTypes.h"
+
+namespace proto {
+
+inline constexpr double kCabinPressureMinKpa = 15.0;
+inline constexpr double kCabinPressureMaxKpa = 130.0;
+inline constexpr double kAirSpringMinKpa = -1.0;
+inline constexpr double kAirSpringMaxKpa = 10.0;
+inline constexpr double kAirSpringSettableMaxKpa = 6.0;  // what a command or profile may ask for
+inline constexpr double kContactPressureMaxKpa = 1000.0;
+inline constexpr double kCabinAltitudeMinFt = -2000.0;
+inline constexpr double kCabinAltitudeMaxFt = 60000.0;
+
+// 1..SEAT_ID_MAX characters, each a digit or an upper-case letter, starting with a digit
+// ("1A", "12C", "101K").
+bool is_valid_seat_id(std::string_view id);
+// 1..SUMMARY_MAX printable characters; for command, record and passenger ids no spaces either.
+bool is_valid_token(std::string_view id);
+
+std::string validate(const cabin::CabinState& m);
+std::string validate(const cabin::SeatStatus& m);
+std::string validate(const cabin::SeatPressureMap& m);
+std::string validate(const cabin::PassengerProfile& m);
+std::string validate(const cabin::SeatCommand& m);
+std::string validate(const cabin::CommandResult& m);
+std::string validate(const cabin::MaintenanceRecord& m);
+std::string validate(const cabin::MaintenanceAck& m);
+
+}  // namespace proto

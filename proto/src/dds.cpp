@@ -1,0 +1,362 @@
+#include "proto/dds.hpp"
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "proto/qos_defaults.hpp"
+
+namespace proto {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr int kMaxDomainId = 232;  // RTPS default port mapping: 7400 + 250 * domain < 65536
+
+// Profiles files loaded in this process, and whether each loaded.
+std::mutex& profiles_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::map<std::string, std::string>& loaded_profiles() {
+  static std::map<std::string, std::string> files;  // path -> error ("" = loaded)
+  return files;
+}
+bool any_profiles_loaded() {
+  std::lock_guard<std::mutex> lock(profiles_mutex());
+  for (const auto& [path, error] : loaded_profiles()) {
+    if (error.empty()) return true;
+  }
+  return false;
+}
+
+std::string profiles_env() {
+  const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  return env != nullptr ? std::string(env) : std::string{};
+}
+
+struct QosShape {
+  bool reliable;
+  bool transient_local;
+  std::int32_t depth;
+};
+
+QosShape shape_of(QosClass c) {
+  switch (c) {
+    case QosClass::kState:
+      return {true, true, 1};
+    case QosClass::kMap:
+      return {false, false, 1};
+    case QosClass::kCommand:
+      return {true, false, 8};
+    case QosClass::kRecord:
+      return {true, true, 64};
+  }
+  return {true, false, 1};
+}
+
+template <typename Qos>
+void apply_common(const QosShape& s, Qos& q) {
+  q.reliability().kind =
+      s.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind =
+      s.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = s.depth;
+  q.resource_limits().max_instances = kMaxInstances;
+  q.resource_limits().max_samples_per_instance = s.depth;
+  q.resource_limits().max_samples = kMaxInstances * s.depth;
+  q.resource_limits().allocated_samples = kAllocatedSamples;
+  q.data_sharing().off();
+}
+
+}  // namespace
+
+dds::DataWriterQos default_writer_qos(QosClass c) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  const QosShape s = shape_of(c);
+  apply_common(s, q);
+  if (s.reliable) {
+    q.reliable_writer_qos().times.heartbeatPeriod =
+        eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodNs);
+  }
+  return q;
+}
+
+dds::DataReaderQos default_reader_qos(QosClass c) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  apply_common(shape_of(c), q);
+  return q;
+}
+
+dds::DomainParticipantQos default_participant_qos(Network network) {
+  dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
+  if (network == Network::kLoopback) {
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    udp->maxInitialPeersRange = kLoopbackInitialPeersRange;
+    q.transport().user_transports.push_back(udp);
+    q.transport().use_builtin_transports = false;
+    eprosima::fastrtps::rtps::Locator_t peer;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
+    q.wire_protocol().builtin.initialPeersList.push_back(peer);
+  }
+  return q;
+}
+
+std::int32_t history_depth(QosClass c) { return shape_of(c).depth; }
+
+std::string_view to_string(QosClass qos) {
+  switch (qos) {
+    case QosClass::kState:
+      return "state";
+    case QosClass::kMap:
+      return "map";
+    case QosClass::kCommand:
+      return "command";
+    case QosClass::kRecord:
+      return "record";
+  }
+  return "?";
+}
+
+std::string_view participant_profile(Network network) {
+  return network == Network::kLoopback ? "cabin_loopback" : "cabin_network";
+}
+
+std::string load_profiles_file(const std::string& path) {
+  std::lock_guard<std::mutex> lock(profiles_mutex());
+  auto& files = loaded_profiles();
+  if (const auto it = files.find(path); it != files.end()) return it->second;
+  std::string error;
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+      ReturnCode_t::RETCODE_OK) {
+    error = "cannot load DDS profiles from '" + path + "' (missing, or not Fast DDS 2.9 XML)";
+  }
+  files.emplace(path, error);
+  return error;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct Participant::Impl {
+  std::shared_ptr<dds::DomainParticipantFactory> factory;
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // guards topics and types
+  std::map<std::string, dds::Topic*, std::less<>> topics;
+  std::set<std::string> types;
+  int domain_id = 0;
+  bool qos_from_xml = false;
+  bool profiles = false;
+
+  dds::Topic* topic(const detail::TopicSpec& spec) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = topics.find(spec.name); it != topics.end()) return it->second;
+    dds::TypeSupport type(spec.make_type());
+    const std::string type_name = type.get_type_name();
+    if (types.count(type_name) == 0) {
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+        throw std::runtime_error("cannot register DDS type " + type_name + " on domain " +
+                                 std::to_string(domain_id));
+      }
+      types.insert(type_name);
+    }
+    dds::Topic* t =
+        participant->create_topic(std::string(spec.name), type_name, dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) {
+      throw std::runtime_error("cannot create DDS topic " + std::string(spec.name) + " on domain " +
+                               std::to_string(domain_id));
+    }
+    topics.emplace(std::string(spec.name), t);
+    return t;
+  }
+};
+
+Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
+  const std::string where =
+      "cannot create DDS participant on domain " + std::to_string(options.domain_id) + ": ";
+  if (options.domain_id < 0 || options.domain_id > kMaxDomainId) {
+    throw std::runtime_error(where + "the domain id must be 0.." + std::to_string(kMaxDomainId));
+  }
+  impl_->factory = dds::DomainParticipantFactory::get_shared_instance();
+  impl_->domain_id = options.domain_id;
+
+  // An explicit file must load; the environment's file is Fast DDS's own default, so a broken
+  // one falls back to code defaults (Fast DDS has logged why).
+  if (!options.profiles_file.empty()) {
+    if (std::string error = load_profiles_file(options.profiles_file); !error.empty()) {
+      throw std::runtime_error(where + error);
+    }
+  } else if (const std::string env = profiles_env(); !env.empty()) {
+    (void)load_profiles_file(env);
+  }
+  impl_->profiles = any_profiles_loaded();
+
+  dds::DomainParticipantQos qos;
+  if (impl_->profiles &&
+      impl_->factory->get_participant_qos_from_profile(
+          std::string(participant_profile(options.network)), qos) == ReturnCode_t::RETCODE_OK) {
+    impl_->qos_from_xml = true;
+  } else {
+    qos = default_participant_qos(options.network);
+  }
+  qos.name(options.name);
+  impl_->participant =
+      impl_->factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
+  if (impl_->participant == nullptr) {
+    throw std::runtime_error(where + "Fast DDS refused it (its log says why: ports in use, " +
+                             "a bad transport, ...)");
+  }
+  impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
+    impl_->participant->delete_contained_entities();
+    impl_->factory->delete_participant(impl_->participant);
+    throw std::runtime_error(where + "cannot create its publisher or subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (impl_->participant != nullptr) {
+    impl_->participant->delete_contained_entities();
+    impl_->factory->delete_participant(impl_->participant);
+  }
+}
+
+int Participant::domain_id() const { return impl_->domain_id; }
+bool Participant::qos_from_xml() const { return impl_->qos_from_xml; }
+dds::DomainParticipant& Participant::native() { return *impl_->participant; }
+
+// ---------------------------------------------------------------------------------------------
+
+namespace detail {
+
+struct WriterCore::Impl {
+  dds::Publisher* publisher = nullptr;
+  dds::DataWriter* writer = nullptr;
+  bool qos_from_xml = false;
+};
+
+WriterCore::WriterCore(Participant& participant, const TopicSpec& spec)
+    : impl_(std::make_unique<Impl>()) {
+  Participant::Impl& p = *participant.impl_;
+  dds::Topic* topic = p.topic(spec);
+  dds::DataWriterQos qos;
+  if (p.profiles && p.publisher->get_datawriter_qos_from_profile(std::string(spec.writer_profile),
+                                                                 qos) == ReturnCode_t::RETCODE_OK) {
+    impl_->qos_from_xml = true;
+  } else {
+    qos = default_writer_qos(spec.qos);
+  }
+  impl_->publisher = p.publisher;
+  impl_->writer = p.publisher->create_datawriter(topic, qos, nullptr, dds::StatusMask::none());
+  if (impl_->writer == nullptr) {
+    throw std::runtime_error("cannot create DDS writer for " + std::string(spec.name) +
+                             " on domain " + std::to_string(p.domain_id) +
+                             " (inconsistent QoS in profile " + std::string(spec.writer_profile) +
+                             "?)");
+  }
+}
+
+WriterCore::~WriterCore() {
+  if (impl_->writer != nullptr) impl_->publisher->delete_datawriter(impl_->writer);
+}
+
+bool WriterCore::write(const void* sample) {
+  return impl_->writer->write(const_cast<void*>(sample));
+}
+
+std::size_t WriterCore::matched() const {
+  dds::PublicationMatchedStatus status;
+  if (impl_->writer->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK) return 0;
+  return static_cast<std::size_t>(status.current_count);
+}
+
+bool WriterCore::qos_from_xml() const { return impl_->qos_from_xml; }
+
+struct ReaderCore::Impl : public dds::DataReaderListener {
+  dds::Subscriber* subscriber = nullptr;
+  dds::DataReader* reader = nullptr;
+  std::function<void()> on_data;
+  bool qos_from_xml = false;
+
+  void on_data_available(dds::DataReader* /*reader*/) override {
+    if (on_data) on_data();
+  }
+};
+
+ReaderCore::ReaderCore(Participant& participant, const TopicSpec& spec,
+                       std::function<void()> on_data)
+    : impl_(std::make_unique<Impl>()) {
+  Participant::Impl& p = *participant.impl_;
+  dds::Topic* topic = p.topic(spec);
+  dds::DataReaderQos qos;
+  if (p.profiles && p.subscriber->get_datareader_qos_from_profile(
+                        std::string(spec.reader_profile), qos) == ReturnCode_t::RETCODE_OK) {
+    impl_->qos_from_xml = true;
+  } else {
+    qos = default_reader_qos(spec.qos);
+  }
+  impl_->subscriber = p.subscriber;
+  impl_->on_data = std::move(on_data);
+  dds::DataReaderListener* listener = impl_->on_data ? impl_.get() : nullptr;
+  impl_->reader = p.subscriber->create_datareader(
+      topic, qos, listener,
+      listener != nullptr ? dds::StatusMask::data_available() : dds::StatusMask::none());
+  if (impl_->reader == nullptr) {
+    throw std::runtime_error("cannot create DDS reader for " + std::string(spec.name) +
+                             " on domain " + std::to_string(p.domain_id) +
+                             " (inconsistent QoS in profile " + std::string(spec.reader_profile) +
+                             "?)");
+  }
+}
+
+ReaderCore::~ReaderCore() {
+  if (impl_->reader != nullptr) {
+    impl_->reader->set_listener(nullptr);
+    impl_->subscriber->delete_datareader(impl_->reader);
+  }
+}
+
+bool ReaderCore::take_next(void* sample, SampleMeta* meta) {
+  dds::SampleInfo info;
+  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;  // dispose / unregister notifications
+    if (meta != nullptr) {
+      meta->source_time_ns =
+          static_cast<std::int64_t>(info.source_timestamp.seconds()) * 1'000'000'000 +
+          info.source_timestamp.nanosec();
+    }
+    return true;
+  }
+  return false;
+}
+
+std::size_t ReaderCore::matched() const {
+  dds::SubscriptionMatchedStatus status;
+  if (impl_->reader->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK) {
+    return 0;
+  }
+  return static_cast<std::size_t>(status.current_count);
+}
+
+bool ReaderCore::qos_from_xml() const { return impl_->qos_from_xml; }
+
+}  // namespace detail
+}  // namespace proto

@@ -1,0 +1,269 @@
+// dds-fanout-bench: the raw Fast DDS fan-out latency of the cabin's lockout path on this machine,
+// the floor the system benchmark compares against. One writer publishes a CabinState with a new
+// lockout_seq; N reader processes (this executable re-run with --role reader) each answer with a
+// SeatStatus acknowledging it; a round's latency is the time from write() until all N answers
+// arrived. Same topics, QoS and profile as the cabin, no seat logic in between.
+//
+//   dds-fanout-bench --readers 30 --rounds 100        # prints one JSON object
+//
+// Bounded: discovery waits at most --discovery-timeout-ms, each round at most --round-timeout-ms
+// (a round that times out is counted, not measured), and every reader is stopped by its PID.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "proto/dds.hpp"
+#include "proto/samples.hpp"
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int /*sig*/) { g_stop = true; }
+
+struct Options {
+  int readers = 30;
+  int rounds = 100;
+  int warmup = 5;
+  int domain = -1;
+  std::string profiles = CABIN_DDS_PROFILES;
+  std::string network = "loopback";
+  int discovery_timeout_ms = 30'000;
+  int round_timeout_ms = 1000;
+  int gap_ms = 10;
+  std::string role = "writer";
+  std::string seat;
+};
+
+proto::ParticipantOptions participant_options(const Options& o, const std::string& name) {
+  return {o.domain, o.network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback, name,
+          o.profiles};
+}
+
+std::string seat_name(int i) { return std::to_string(1 + i / 6) + static_cast<char>('A' + i % 6); }
+
+int run_reader(const Options& o) {
+  proto::Participant participant(participant_options(o, "fanout-reader-" + o.seat));
+  proto::Publisher<cabin::SeatStatus> status(participant);
+  std::mutex mutex;
+  std::uint64_t sample_seq = 0;
+  cabin::SeatStatus reply = proto::make_seat_status(o.seat, 0);
+  proto::Subscriber<cabin::CabinState> state(
+      participant, [&](const cabin::CabinState& s, const proto::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        reply.sample_seq(++sample_seq);
+        reply.acked_lockout_seq(s.lockout_seq());
+        reply.agent_time_ms(proto::wall_clock_ms());
+        status.write(reply);
+      });
+  while (!g_stop) std::this_thread::sleep_for(milliseconds(20));
+  return 0;
+}
+
+class Readers {
+ public:
+  Readers(const Options& o, const std::string& self) {
+    for (int i = 0; i < o.readers; ++i) {
+      std::vector<std::string> argv = {self,
+                                       "--role",
+                                       "reader",
+                                       "--seat",
+                                       seat_name(i),
+                                       "--domain",
+                                       std::to_string(o.domain),
+                                       "--profiles",
+                                       o.profiles,
+                                       "--network",
+                                       o.network};
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+      pid_t pid = -1;
+      const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      if (rc != 0) throw std::runtime_error("cannot start reader " + std::to_string(i));
+      pids_.push_back(pid);
+    }
+  }
+  ~Readers() { stop(); }
+  Readers(const Readers&) = delete;
+  Readers& operator=(const Readers&) = delete;
+
+  void stop() {
+    for (pid_t pid : pids_) ::kill(pid, SIGTERM);
+    const auto deadline = Clock::now() + milliseconds(5000);
+    for (pid_t pid : pids_) {
+      int status = 0;
+      while (::waitpid(pid, &status, WNOHANG) == 0) {
+        if (Clock::now() > deadline) {
+          ::kill(pid, SIGKILL);
+          ::waitpid(pid, &status, 0);
+          break;
+        }
+        std::this_thread::sleep_for(milliseconds(10));
+      }
+    }
+    pids_.clear();
+  }
+
+ private:
+  std::vector<pid_t> pids_;
+};
+
+double percentile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0.0;
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+int run_writer(const Options& o, const std::string& self) {
+  const auto started = Clock::now();
+  proto::Participant participant(participant_options(o, "fanout-writer"));
+  proto::Publisher<cabin::CabinState> state(participant);
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::uint32_t current = 0;
+  std::set<std::string> acked;
+  Clock::time_point all_acked_at;
+  const auto expected = static_cast<std::size_t>(o.readers);
+  proto::Subscriber<cabin::SeatStatus> statuses(
+      participant, [&](const cabin::SeatStatus& s, const proto::SampleMeta&) {
+        const auto now = Clock::now();
+        std::lock_guard<std::mutex> lock(mutex);
+        if (s.acked_lockout_seq() != current || acked.size() == expected) return;
+        acked.insert(s.seat_id().to_string());
+        if (acked.size() == expected) {
+          all_acked_at = now;
+          cv.notify_all();
+        }
+      });
+
+  Readers readers(o, self);
+  const auto discovery_deadline = Clock::now() + milliseconds(o.discovery_timeout_ms);
+  while (!(state.matched() == expected && statuses.matched() == expected)) {
+    if (Clock::now() > discovery_deadline || g_stop) {
+      std::cerr << "dds-fanout-bench: discovery incomplete after " << o.discovery_timeout_ms
+                << " ms: state matched " << state.matched() << ", status matched "
+                << statuses.matched() << " of " << expected << "\n";
+      return 3;
+    }
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  const auto discovery_ms =
+      std::chrono::duration_cast<milliseconds>(Clock::now() - started).count();
+
+  std::vector<double> latencies_ms;
+  int timeouts = 0;
+  cabin::CabinState sample = proto::make_cabin_state(0);
+  sample.phase(cabin::PHASE_CRUISE);
+  for (int round = 0; round < o.warmup + o.rounds && !g_stop; ++round) {
+    std::unique_lock<std::mutex> lock(mutex);
+    current = static_cast<std::uint32_t>(round + 1);
+    acked.clear();
+    sample.sample_seq(static_cast<std::uint64_t>(round + 1));
+    sample.lockout_seq(current);
+    sample.lockout_active(current % 2 == 1);
+    sample.lockout_reason(current % 2 == 1 ? cabin::LOCKOUT_TURBULENCE : cabin::LOCKOUT_NONE);
+    sample.hub_time_ms(proto::wall_clock_ms());
+    lock.unlock();
+    const auto t0 = Clock::now();
+    if (!state.write(sample)) {
+      ++timeouts;
+      continue;
+    }
+    lock.lock();
+    const bool done = cv.wait_for(lock, milliseconds(o.round_timeout_ms),
+                                  [&] { return acked.size() == expected; });
+    if (round >= o.warmup) {
+      if (done) {
+        latencies_ms.push_back(
+            std::chrono::duration<double, std::milli>(all_acked_at - t0).count());
+      } else {
+        ++timeouts;
+      }
+    }
+    lock.unlock();
+    std::this_thread::sleep_for(milliseconds(o.gap_ms));
+  }
+  readers.stop();
+
+  std::vector<double> sorted = latencies_ms;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0.0;
+  for (double v : sorted) sum += v;
+  nlohmann::json out = {
+      {"benchmark", "dds_fanout"},
+      {"readers", o.readers},
+      {"rounds", o.rounds},
+      {"completed", sorted.size()},
+      {"timeouts", timeouts},
+      {"profile", std::string(participant_profile(
+                      o.network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback))},
+      {"qos_from_xml", participant.qos_from_xml()},
+      {"domain", o.domain},
+      {"discovery_ms", discovery_ms},
+      {"latency_ms",
+       {{"min", sorted.empty() ? 0.0 : sorted.front()},
+        {"p50", percentile(sorted, 0.50)},
+        {"p90", percentile(sorted, 0.90)},
+        {"p99", percentile(sorted, 0.99)},
+        {"max", sorted.empty() ? 0.0 : sorted.back()},
+        {"mean", sorted.empty() ? 0.0 : sum / static_cast<double>(sorted.size())}}},
+  };
+  std::cout << out.dump() << "\n";
+  return timeouts == 0 ? 0 : 4;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dds-fanout-bench: one writer to N reader processes, until all acknowledged"};
+  Options o;
+  app.add_option("--readers", o.readers, "reader processes")->check(CLI::Range(1, 200));
+  app.add_option("--rounds", o.rounds, "measured rounds")->check(CLI::Range(1, 100'000));
+  app.add_option("--warmup", o.warmup, "rounds before measuring")->check(CLI::Range(0, 1000));
+  app.add_option("--domain", o.domain, "DDS domain id (default: pid % 200 + 1)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--profiles", o.profiles, "Fast DDS XML profiles file");
+  app.add_option("--network", o.network, "participant profile")
+      ->check(CLI::IsMember({"loopback", "cabin"}));
+  app.add_option("--discovery-timeout-ms", o.discovery_timeout_ms)->check(CLI::Range(100, 600'000));
+  app.add_option("--round-timeout-ms", o.round_timeout_ms)->check(CLI::Range(1, 60'000));
+  app.add_option("--gap-ms", o.gap_ms, "pause between rounds")->check(CLI::Range(0, 10'000));
+  app.add_option("--role", o.role)->check(CLI::IsMember({"writer", "reader"}))->group("");
+  app.add_option("--seat", o.seat)->group("");
+  CLI11_PARSE(app, argc, argv);
+  if (o.domain < 0) o.domain = static_cast<int>(::getpid() % 200) + 1;
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  try {
+    if (o.role == "reader") return run_reader(o);
+    return run_writer(o, "/proc/self/exe");
+  } catch (const std::exception& e) {
+    std::cerr << "dds-fanout-bench: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,192 @@
+// The generated cabin types round-trip through the generated CDR serializer (the bytes that go on
+// the wire), keys are what the IDL says, and bounds hold.
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "cabinPubSubTypes.h"
+#include "proto/samples.hpp"
+
+namespace {
+
+using eprosima::fastrtps::rtps::InstanceHandle_t;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+// Serializes with the type's TopicDataType (what a DataWriter does) and back.
+template <typename PubSub, typename T>
+T round_trip(const T& in, std::uint32_t* bytes = nullptr) {
+  PubSub type;
+  SerializedPayload_t payload(type.getSerializedSizeProvider(const_cast<T*>(&in))());
+  EXPECT_TRUE(type.serialize(const_cast<T*>(&in), &payload));
+  if (bytes != nullptr) *bytes = payload.length;
+  T out;
+  EXPECT_TRUE(type.deserialize(&payload, &out));
+  return out;
+}
+
+template <typename PubSub, typename T>
+InstanceHandle_t key_of(const T& sample) {
+  PubSub type;
+  InstanceHandle_t handle;
+  EXPECT_TRUE(type.getKey(const_cast<T*>(&sample), &handle, false));
+  return handle;
+}
+
+cabin::SeatStatus busy_status() {
+  cabin::SeatStatus s = proto::make_seat_status("12C", 1'700'000'000'123);
+  s.sample_seq(987654321012ULL);
+  s.mode(cabin::MODE_AUTO);
+  s.acked_lockout_seq(41);
+  s.compressor_off(false);
+  s.lockout_compliant(false);
+  s.faults(cabin::FAULT_LEAK | cabin::FAULT_MAT_SENSOR);
+  s.latched_faults(cabin::FAULT_DEPRESSURIZATION);
+  s.air_spring_kpa({2.5F, 1.25F});
+  s.seat_cabin_pressure_valid(true);
+  s.seat_cabin_pressure_kpa(77.9F);
+  s.occupied(true);
+  s.passenger_id("p-7f3a");
+  s.brd_pct(17.25F);
+  s.peak_kpa(17.54F);
+  s.contact_area_m2(0.1234F);
+  s.region_share({0.08F, 0.02F, 0.02F, 0.3F, 0.3F});
+  s.learned_air_spring_kpa({2.0F, 1.0F});
+  s.auto_mode_s(3600);
+  s.frames_ok(100000);
+  s.frames_dropped(3);
+  return s;
+}
+
+TEST(CabinTypes, VersionConstantIsOne) { EXPECT_EQ(cabin::CABIN_PROTO_VERSION, 1); }
+
+TEST(CabinTypes, CabinStateRoundTrips) {
+  cabin::CabinState s = proto::make_cabin_state(1'700'000'000'000);
+  s.sample_seq(12);
+  s.phase(cabin::PHASE_LANDING);
+  s.lockout_active(true);
+  s.lockout_reason(cabin::LOCKOUT_LANDING);
+  s.lockout_seq(7);
+  s.cabin_pressure_valid(true);
+  s.cabin_pressure_kpa(77.9F);
+  s.cabin_altitude_ft(7000.0F);
+  s.cabin_climb_fpm(-300.0F);
+  s.seats_reporting(30);
+  s.seats_pending(2);
+  EXPECT_EQ((round_trip<cabin::CabinStatePubSubType>(s)), s);
+}
+
+TEST(CabinTypes, SeatStatusRoundTripsWithEveryFieldSet) {
+  const cabin::SeatStatus s = busy_status();
+  const cabin::SeatStatus back = round_trip<cabin::SeatStatusPubSubType>(s);
+  EXPECT_EQ(back, s);
+  EXPECT_EQ(back.passenger_id().to_string(), "p-7f3a");
+  EXPECT_FLOAT_EQ(back.air_spring_kpa()[1], 1.25F);
+}
+
+TEST(CabinTypes, PressureMapRoundTripsAtTheThesisMatSizeAndAtTheBound) {
+  cabin::SeatPressureMap m;
+  m.seat_id("3A");
+  m.rows(12);
+  m.cols(6);
+  for (int i = 0; i < 72; ++i) m.pressure_kpa().push_back(0.25F * static_cast<float>(i));
+  EXPECT_EQ((round_trip<cabin::SeatPressureMapPubSubType>(m)), m);
+  m.pressure_kpa().assign(cabin::MAP_CELLS_MAX, 1.0F);
+  std::uint32_t bytes = 0;
+  EXPECT_EQ((round_trip<cabin::SeatPressureMapPubSubType>(m, &bytes)), m);
+  // One map fits a single UDP datagram on the cabin network.
+  EXPECT_LT(bytes, 64'000u);
+}
+
+TEST(CabinTypes, CommandWithProfileRoundTrips) {
+  cabin::SeatCommand c;
+  c.seat_id("12C");
+  c.command_id("hub-1700000000000-17");
+  c.kind(cabin::CMD_ASSIGN_PASSENGER);
+  c.profile().passenger_id("p-7f3a");
+  c.profile().ideal_model(cabin::IDEAL_MERGL);
+  c.profile().lumbar_preference(0.25F);
+  c.profile().has_learned(true);
+  c.profile().learned_air_spring_kpa({2.0F, 1.5F});
+  c.profile().flights_learned(4);
+  c.issued_ms(10);
+  c.valid_until_ms(5010);
+  EXPECT_EQ((round_trip<cabin::SeatCommandPubSubType>(c)), c);
+}
+
+TEST(CabinTypes, ResultRecordAndAckRoundTrip) {
+  cabin::CommandResult r;
+  r.seat_id("12C");
+  r.command_id("hub-1-1");
+  r.kind(cabin::CMD_RESET_FAULT);
+  r.ok(false);
+  r.message("fault still present: cabin pressure 52.1 kPa");
+  EXPECT_EQ((round_trip<cabin::CommandResultPubSubType>(r)), r);
+
+  cabin::MaintenanceRecord rec;
+  rec.seat_id("12C");
+  rec.record_id("12C-1700000000000-3");
+  rec.kind(cabin::MAINT_NORMALIZE);
+  rec.started_ms(1000);
+  rec.finished_ms(61000);
+  rec.duration_ms(60000);
+  rec.passed(true);
+  rec.summary("normalization: 7 groups within +-12.5 %");
+  rec.details_json(std::string("{\"max_error_pct\": 10.29, \"pad\": \"") + std::string(6000, 'x') +
+                   "\"}");
+  EXPECT_EQ((round_trip<cabin::MaintenanceRecordPubSubType>(rec)), rec);
+
+  cabin::MaintenanceAck ack;
+  ack.seat_id("12C");
+  ack.record_id("12C-1700000000000-3");
+  ack.stored(true);
+  EXPECT_EQ((round_trip<cabin::MaintenanceAckPubSubType>(ack)), ack);
+}
+
+TEST(CabinTypes, FastCdrSerializesAndDeserializesDirectly) {
+  // The same bytes by hand with Fast CDR: encapsulation header, then the struct.
+  const cabin::SeatStatus s = busy_status();
+  std::vector<char> buffer(cabin::SeatStatus::getCdrSerializedSize(s) + 4);
+  eprosima::fastcdr::FastBuffer fb(buffer.data(), buffer.size());
+  eprosima::fastcdr::Cdr ser(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                             eprosima::fastcdr::Cdr::DDS_CDR);
+  ser.serialize_encapsulation();
+  s.serialize(ser);
+  eprosima::fastcdr::FastBuffer in(buffer.data(), ser.getSerializedDataLength());
+  eprosima::fastcdr::Cdr des(in, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                             eprosima::fastcdr::Cdr::DDS_CDR);
+  des.read_encapsulation();
+  cabin::SeatStatus back;
+  back.deserialize(des);
+  EXPECT_EQ(back, s);
+}
+
+TEST(CabinTypes, SeatIdIsTheKeyWhereItBelongs) {
+  EXPECT_FALSE(cabin::CabinState::isKeyDefined());  // one cabin, one instance
+  EXPECT_TRUE(cabin::SeatStatus::isKeyDefined());
+  EXPECT_TRUE(cabin::SeatPressureMap::isKeyDefined());
+  EXPECT_TRUE(cabin::SeatCommand::isKeyDefined());
+  EXPECT_TRUE(cabin::CommandResult::isKeyDefined());
+  EXPECT_TRUE(cabin::MaintenanceRecord::isKeyDefined());
+  EXPECT_TRUE(cabin::MaintenanceAck::isKeyDefined());
+
+  cabin::SeatStatus a = busy_status();
+  cabin::SeatStatus b = proto::make_seat_status("12C", 5);  // same seat, other values
+  cabin::SeatStatus c = proto::make_seat_status("12D", 5);
+  EXPECT_EQ((key_of<cabin::SeatStatusPubSubType>(a)), (key_of<cabin::SeatStatusPubSubType>(b)));
+  EXPECT_NE((key_of<cabin::SeatStatusPubSubType>(a)), (key_of<cabin::SeatStatusPubSubType>(c)));
+  // A bounded seat id keeps the key within 16 bytes: no MD5, the key is the id itself.
+  EXPECT_LE(cabin::SeatStatus::getKeyMaxCdrSerializedSize(), 16u);
+}
+
+TEST(CabinTypes, BoundedStringsTruncateInsteadOfOverflowing) {
+  // fixed_string<8> keeps at most 8 characters; senders validate before writing.
+  cabin::SeatStatus s;
+  s.seat_id(std::string("123456789ABC"));
+  EXPECT_EQ(s.seat_id().size(), 8u);
+}
+
+}  // namespace
