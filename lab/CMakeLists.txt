@@ -7,7 +7,9 @@ seat_add_executable(seat-lab
     src/analyze_command.cpp
     src/render_command.cpp
     src/sensing_input.cpp
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap)
+    src/fit_ogden_command.cpp
+    src/simulate_command.cpp
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics)
 
 # Heat-map PNG renderer (also for documentation figures and tests).
 find_package(PNG REQUIRED)

@@ -13,6 +13,7 @@ packages=(
   nlohmann-json3-dev                 # JSON output and config files
   libspdlog-dev libfmt-dev           # structured logging and formatting
   libpng-dev                         # heat-map PNGs
+  gnuplot-nox                        # simulator figures (scripts/make-sim-figures.sh)
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   clang libclang-rt-14-dev           # libFuzzer targets
 )

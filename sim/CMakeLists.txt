@@ -1,7 +1,11 @@
 # sim: the simulated seat and its boards.
+#   seat_physics    the seat as physics (pure, simulated time): passenger and link model, PU foam
+#                   (Ogden) and the torso-foam contact, lumbar pneumatics, FSRs and pneumatic
+#                   sensors, cabin pressure, scenarios, ground truth (docs/simulator.md)
 #   board_sim       the boards' firmware behaviour (MC1 sketch, MC2 valves, v1 board with its
 #                   watchdog) fed by a frame source, and the pseudo-terminal they speak on
 #   seat-board-sim  runs a simulated board pair on a pseudo-terminal in real time
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 seat_add_library(board_sim
   SOURCES
@@ -10,6 +14,19 @@ seat_add_library(board_sim
     src/pty_port.cpp
   DEPS firmware_bridge_codec)
 
+seat_add_library(seat_physics
+  SOURCES
+    src/cabin.cpp
+    src/fsr_model.cpp
+    src/ogden.cpp
+    src/passenger.cpp
+    src/pneumatics.cpp
+    src/pressure_metrics.cpp
+    src/scenario.cpp
+    src/seat_model.cpp
+    src/seat_source.cpp
+  DEPS board_sim mat firmware_bridge_codec Eigen3::Eigen)
+
 seat_add_executable(seat-board-sim
   SOURCES tools/seat_board_sim_main.cpp
-  DEPS board_sim CLI11::CLI11)
+  DEPS board_sim seat_physics CLI11::CLI11)

@@ -13,4 +13,8 @@ using Run = std::function<int()>;
 std::pair<CLI::App*, Run> add_analyze_command(CLI::App& app);
 std::pair<CLI::App*, Run> add_render_command(CLI::App& app);
 
+// Simulator (fit_ogden_command.cpp, simulate_command.cpp).
+std::pair<CLI::App*, Run> add_fit_ogden_command(CLI::App& app);
+std::pair<CLI::App*, Run> add_simulate_command(CLI::App& app);
+
 }  // namespace lab

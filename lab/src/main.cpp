@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   // Subcommand registrations (one line each):
   commands.push_back(lab::add_analyze_command(app));
   commands.push_back(lab::add_render_command(app));
+  commands.push_back(lab::add_fit_ogden_command(app));
+  commands.push_back(lab::add_simulate_command(app));
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& [command, run] : commands) {

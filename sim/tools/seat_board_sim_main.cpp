@@ -1,6 +1,11 @@
 // seat-board-sim: a simulated MC1 + MC2 board pair on a pseudo-terminal, in real time.
 //
-//   seat-board-sim --protocol v1 --pty-link /tmp/seat12C [--rate 25] [--pattern FILE]
+//   seat-board-sim --protocol v1 --pty-link /tmp/seat12C [--rate 25] [--passenger m50]
+//                  [--recline 100] [--seed 1] [--scenario FILE] [--pattern FILE]
+//
+// By default the readings come from the seat physics (sim::SeatSource, docs/simulator.md): a
+// seated passenger, the air-springs driven by the board's valves and compressor, cabin pressure
+// and faults from the scenario file. --pattern streams a fixed CSV pattern instead.
 //
 // Prints the pty path on its first line. SIGUSR1 unplugs the board (the pty goes away), SIGUSR2
 // plugs it back (a new pty behind the same link); SIGINT/SIGTERM stop it.
@@ -17,6 +22,7 @@
 #include "sim/board_firmware.hpp"
 #include "sim/frame_source.hpp"
 #include "sim/pty_port.hpp"
+#include "sim/seat_source.hpp"
 
 namespace {
 
@@ -52,6 +58,11 @@ int main(int argc, char** argv) {
   double rate_hz = 25.0;
   std::uint32_t baud = 0;
   std::uint64_t max_frames = 0;
+  std::string passenger_name = "m50";
+  double recline_deg = 100.0;
+  std::uint64_t seed = 1;
+  std::string scenario_path;
+  bool empty_seat = false;
   app.add_option("--protocol", protocol_name, "thesis or v1")
       ->required()
       ->check(CLI::IsMember({"thesis", "v1"}));
@@ -62,6 +73,13 @@ int main(int argc, char** argv) {
   app.add_option("--pattern", pattern_path, "CSV pattern file (default: a fixed back imprint)")
       ->check(CLI::ExistingFile);
   app.add_option("--frames", max_frames, "stop after this many frames (0: run until stopped)");
+  app.add_option("--passenger", passenger_name,
+                 "seated passenger: f05, m50, m95, ... (sex, percentile)");
+  app.add_flag("--empty", empty_seat, "start with nobody in the seat");
+  app.add_option("--recline", recline_deg, "backrest recline, deg")->check(CLI::Range(90.0, 125.0));
+  app.add_option("--seed", seed, "noise seed (the same seed gives the same run)");
+  app.add_option("--scenario", scenario_path, "timed events (docs/simulator.md)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
 
   const fb::Protocol protocol = *fb::parse_protocol(protocol_name);
@@ -71,7 +89,16 @@ int main(int argc, char** argv) {
     install_handlers();
     std::unique_ptr<sim::FrameSource> source;
     if (pattern_path.empty()) {
-      source = sim::PatternSource::fixed();
+      sim::SeatConfig config;
+      config.recline_deg = recline_deg;
+      if (empty_seat) {
+        config.passenger.reset();
+      } else {
+        config.passenger = sim::Passenger::preset(passenger_name);
+      }
+      auto seat = std::make_unique<sim::SeatSource>(std::move(config), seed);
+      if (!scenario_path.empty()) seat->model().schedule(sim::Scenario::load(scenario_path));
+      source = std::move(seat);
     } else {
       source = sim::PatternSource::from_file(pattern_path);
     }
@@ -119,7 +146,8 @@ int main(int argc, char** argv) {
           board.frame(source->sample(now_ms(), board.actuators()), now_ms());
       port.write(wire);
       // A frame takes 10 bits per byte on an 8N1 line: the next one cannot start sooner.
-      const auto line_time = std::chrono::duration<double>(static_cast<double>(wire.size()) * 10.0 / baud);
+      const auto line_time =
+          std::chrono::duration<double>(static_cast<double>(wire.size()) * 10.0 / baud);
       if (line_time > frame_period && !warned_line_limit) {
         warned_line_limit = true;
         std::fprintf(stderr,

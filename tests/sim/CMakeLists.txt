@@ -3,7 +3,12 @@ seat_add_test(board_firmware_test
   DEPS board_sim
   LABELS unit)
 
-seat_add_test(frame_source_test
-  SOURCES frame_source_test.cpp
-  DEPS board_sim
-  LABELS unit)
+# The seat physics: the thesis checks (docs/simulator.md) and the model's parts.
+foreach(name ogden_test passenger_test seat_model_test scenario_test)
+  seat_add_test(${name}
+    SOURCES ${name}.cpp
+    DEPS seat_physics
+    LABELS unit)
+  target_compile_definitions(${name} PRIVATE
+    SEAT_SIM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../sim/data")
+endforeach()
