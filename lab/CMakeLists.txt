@@ -9,7 +9,9 @@ seat_add_executable(seat-lab
     src/sensing_input.cpp
     src/fit_ogden_command.cpp
     src/simulate_command.cpp
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics)
+    src/alas_bench_command.cpp
+    src/closed_loop.cpp
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics seat_control)
 
 # Heat-map PNG renderer (also for documentation figures and tests).
 find_package(PNG REQUIRED)

@@ -17,4 +17,7 @@ std::pair<CLI::App*, Run> add_render_command(CLI::App& app);
 std::pair<CLI::App*, Run> add_fit_ogden_command(CLI::App& app);
 std::pair<CLI::App*, Run> add_simulate_command(CLI::App& app);
 
+// Control (alas_bench_command.cpp, closed_loop.cpp).
+std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app);
+
 }  // namespace lab

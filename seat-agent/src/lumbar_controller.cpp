@@ -11,8 +11,6 @@ namespace {
 constexpr double kMaxVolts = safety::kMaxVolts;
 constexpr std::size_t kA1 = static_cast<std::size_t>(mat::Region::kA1);
 constexpr std::size_t kA5 = static_cast<std::size_t>(mat::Region::kA5);
-// Cost samples averaged per search step, after the dwell (noise of one frame is ~0.3 BRD%).
-constexpr int kCostSamplesPerStep = 4;
 // The inner loop is "at" its set-point within this (the outer loop judges only then).
 constexpr double kAtSetpointKpa = 0.15;
 
@@ -75,8 +73,8 @@ std::vector<std::string> ControllerConfig::validate() const {
        "setpoint_rate_kpa_per_s must be in (0, 5]");
   need(max_setpoint_kpa > 0 && max_setpoint_kpa < 6.0,
        "max_setpoint_kpa must be in (0, 6) (the supervisor vents at 6 kPa)");
-  need(sweep_step_kpa > 0 && sweep_step_kpa <= 1, "sweep_step_kpa must be in (0, 1]");
-  need(sweep_dwell_ms >= 0, "sweep_dwell_ms must be >= 0");
+  need(sweep_down_kpa >= 0 && sweep_down_kpa <= 6, "sweep_down_kpa must be in [0, 6]");
+  need(passed_span_kpa > 0 && passed_span_kpa <= 6, "passed_span_kpa must be in (0, 6]");
   need(overshoot_margin > 0, "overshoot_margin must be > 0");
   need(manual_levels >= 1 && manual_levels <= 100, "manual_levels must be in [1, 100]");
   need(thesis_kp_volts_per_kpa > 0, "thesis_kp_volts_per_kpa must be > 0");
@@ -127,9 +125,9 @@ std::array<double, 2> LumbarController::split(double level_kpa) const {
 }
 
 void LumbarController::start_search(double t_ms, const Metrics& m) {
+  (void)t_ms;
   ++status_.searches;
   search_pending_ = false;
-  status_.phase = OuterPhase::kSearching;
   // Occupant size from where the load sits along the spine: a centre of pressure low on the mat
   // (a short passenger, or slouched) puts more of the push on the lower air-spring.
   constexpr double kMatCentreM = 0.22;
@@ -137,17 +135,31 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
   status_.lower_share = std::clamp(
       0.5 + kSharePerMetre * (kMatCentreM - m.cop_y_m) + 1.0 * (0.08 - m.region_share[kA1]), 0.35,
       0.8);
-  // Warm start: a little below last flight's best, so the search still brackets it.
-  const auto& learned = preference_.learned_gauge_kpa;
-  level_kpa_ = learned ? std::max(0.0, 0.5 * ((*learned)[0] + (*learned)[1]) - 1.0) : 0.0;
-  best_level_kpa_ = level_kpa_;
-  start_level_kpa_ = level_kpa_;
-  direction_ = 1;
   status_.best_cost = std::numeric_limits<double>::infinity();
-  status_.target_kpa = split(level_kpa_);
-  step_started_ms_ = t_ms;
-  cost_sum_ = 0;
-  cost_samples_ = 0;
+  smoothed_cost_ = cost_of(m);
+  const auto& learned = preference_.learned_gauge_kpa;
+  if (learned && status_.searches == 1) {
+    // Warm start: go straight to what this passenger liked last time, then watch for changes.
+    best_level_kpa_ = 0.5 * ((*learned)[0] + (*learned)[1]);
+    status_.best_kpa = split(best_level_kpa_);
+    status_.target_kpa = status_.best_kpa;
+    status_.phase = OuterPhase::kReturning;
+    return;
+  }
+  // Sweep: first down by up to sweep_down_kpa from where we are (a restart may sit above the new
+  // optimum), then up to the top of the range, scoring the cost at the measured level.
+  status_.phase = OuterPhase::kSearching;
+  const double now_level = measured_level();
+  sweeping_up_ = now_level < kAtSetpointKpa;
+  sweep_end_kpa_ = sweeping_up_ ? top_level() : std::max(0.0, now_level - config_.sweep_down_kpa);
+  status_.target_kpa = split(sweep_end_kpa_);
+}
+
+double LumbarController::measured_level() const { return 0.5 * (gauge_kpa_[0] + gauge_kpa_[1]); }
+
+double LumbarController::top_level() const {
+  return config_.max_setpoint_kpa /
+         (2.0 * std::max(status_.lower_share, 1.0 - status_.lower_share));
 }
 
 void LumbarController::detect_change(double t_ms, const Metrics& m) {
@@ -160,10 +172,7 @@ void LumbarController::detect_change(double t_ms, const Metrics& m) {
   }
   if (change_since_ms_ < 0) change_since_ms_ = t_ms;
   // A shift, a recline or a new passenger: sustained, not a cough.
-  if (t_ms - change_since_ms_ >= config_.restart_after_ms) {
-    preference_.learned_gauge_kpa = status_.best_kpa;  // search again around where we are
-    start_search(t_ms, m);
-  }
+  if (t_ms - change_since_ms_ >= config_.restart_after_ms) start_search(t_ms, m);
 }
 
 void LumbarController::outer_auto(double t_ms, const Metrics& m) {
@@ -175,42 +184,39 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
   }
   if (search_pending_) start_search(t_ms, m);
   status_.cost = cost_of(m);
+  // One frame's BRD% jumps as elements cross the active threshold: judge a short average.
+  constexpr double kCostSmoothing = 0.25;
+  smoothed_cost_ += kCostSmoothing * (status_.cost - smoothed_cost_);
   switch (status_.phase) {
     case OuterPhase::kIdle:
       break;
     case OuterPhase::kSearching: {
-      // Judge a step only once the air-springs are there and the foam has had its dwell.
-      const bool arrived = at_target();
-      if (!arrived || t_ms - step_started_ms_ < config_.sweep_dwell_ms) break;
-      cost_sum_ += status_.cost;
-      if (++cost_samples_ < kCostSamplesPerStep) break;
-      const double cost = cost_sum_ / cost_samples_;
-      cost_sum_ = 0;
-      cost_samples_ = 0;
-      if (cost < status_.best_cost) {
-        status_.best_cost = cost;
-        best_level_kpa_ = level_kpa_;
-        status_.best_kpa = split(level_kpa_);
+      const double level = measured_level();
+      if (smoothed_cost_ < status_.best_cost) {
+        status_.best_cost = smoothed_cost_;
+        best_level_kpa_ = level;
+        status_.best_kpa = split(level);
       }
-      const bool passed_optimum = cost > status_.best_cost + config_.overshoot_margin;
-      const double next_level = level_kpa_ + direction_ * config_.sweep_step_kpa;
-      const bool at_limit = next_level < 0 || split(next_level) == split(level_kpa_);
-      if (direction_ > 0 && (passed_optimum || at_limit) && best_level_kpa_ == start_level_kpa_ &&
-          start_level_kpa_ > 0) {
-        // A warm start began above the optimum: search down from it instead.
-        direction_ = -1;
-        level_kpa_ = start_level_kpa_ - config_.sweep_step_kpa;
-        status_.target_kpa = split(level_kpa_);
-      } else if (passed_optimum || at_limit) {
+      if (!sweeping_up_) {
+        if (at_target()) {
+          sweeping_up_ = true;
+          sweep_end_kpa_ = top_level();
+          status_.target_kpa = split(sweep_end_kpa_);
+        }
+        break;
+      }
+      // Past the optimum: the cost has stayed well above its best over a stretch of pressure.
+      const bool passed_optimum = smoothed_cost_ > status_.best_cost + config_.overshoot_margin &&
+                                  level > best_level_kpa_ + config_.passed_span_kpa;
+      // The top: the range's end, or as far as the pump could take it (see inner()).
+      const bool at_top = level >= top_level() - kAtSetpointKpa || at_target();
+      if (passed_optimum || at_top) {
         // Come back to where it was best (thesis §4.1.1 IV), adjusted by the passenger's taste.
-        level_kpa_ = std::max(0.0, best_level_kpa_ * (1.0 + 0.3 * preference_.lumbar_preference));
-        status_.target_kpa = split(level_kpa_);
+        const double chosen = std::clamp(
+            best_level_kpa_ * (1.0 + 0.3 * preference_.lumbar_preference), 0.0, top_level());
+        status_.target_kpa = split(chosen);
         status_.phase = OuterPhase::kReturning;
-      } else {
-        level_kpa_ = next_level;
-        status_.target_kpa = split(level_kpa_);
       }
-      step_started_ms_ = t_ms;
       break;
     }
     case OuterPhase::kReturning:
@@ -283,6 +289,28 @@ safety::ActuatorCommand LumbarController::inner(double dt_s, const PneumaticRead
       filling_[i] = true;
     }
     if (venting_[i]) filling_[i] = false;
+    // The pump's limit: filling at high volts with no rise for a while means this set-point is
+    // out of reach (the load on the membrane, the pump's stall pressure). Take what we have
+    // rather than run the compressor into its duty limit.
+    constexpr double kStallWindowMs = 3000.0;
+    constexpr double kStallMinRiseKpa = 0.1;
+    constexpr int kStallVolts = 12;
+    if (filling_[i] && volts_ >= kStallVolts) {
+      if (stall_since_ms_[i] < 0) {
+        stall_since_ms_[i] = now_ms_;
+        stall_start_kpa_[i] = pn.gauge_kpa[i];
+      } else if (pn.gauge_kpa[i] - stall_start_kpa_[i] >= kStallMinRiseKpa) {
+        stall_since_ms_[i] = -1;
+      } else if (now_ms_ - stall_since_ms_[i] >= kStallWindowMs) {
+        status_.target_kpa[i] = std::min(status_.target_kpa[i], pn.gauge_kpa[i]);
+        status_.setpoint_kpa[i] = status_.target_kpa[i];
+        filling_[i] = false;
+        stall_since_ms_[i] = -1;
+        ++status_.pump_limited;
+      }
+    } else {
+      stall_since_ms_[i] = -1;
+    }
     if (filling_[i]) {
       out.valves |= safety::kFill[i];
       any_filling = true;
@@ -315,6 +343,7 @@ safety::ActuatorCommand LumbarController::update(double t_ms, const Metrics* met
                                                  const PneumaticReading& pn) {
   const double dt_s = last_t_ms_ < 0 ? 0.0 : std::clamp((t_ms - last_t_ms_) / 1000.0, 0.0, 0.5);
   last_t_ms_ = t_ms;
+  now_ms_ = t_ms;
   gauge_kpa_ = pn.gauge_kpa;
   switch (status_.mode) {
     case ControlMode::kOff:

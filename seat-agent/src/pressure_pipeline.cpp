@@ -206,6 +206,12 @@ const PressureMap& PressurePipeline::run(double t_ms) {
       const double rate = std::abs(volts_[i] - ring_v_[ref * n_ + i]) / ref_dt_s;
       accept = rate >= cg.threshold_v_per_s;
     }
+    if (!accept && have_prev && cg.max_held_drift_fraction > 0) {
+      const double held_v = divider_volts_from_conductance_us(st.accepted_conductance_us);
+      accept = std::abs(volts_[i] - held_v) >
+               cg.max_held_drift_fraction *
+                   std::max(held_v, cg.held_drift_floor_v / cg.max_held_drift_fraction);
+    }
     if (accept || !have_prev) {
       st.accepted_conductance_us = conductance_us_[i];
     } else {

@@ -178,13 +178,13 @@ TEST(LumbarController, ThesisModeIsProportionalWithTheThesisGainAndRounding) {
   EXPECT_EQ(c.valves, safety::kInlet | safety::kFill[0] | safety::kFill[1]);
 }
 
-TEST(LumbarController, WarmStartBeginsTheSearchJustBelowTheLearnedSettings) {
-  LumbarController alas{ControllerConfig{}};
-  alas.set_preference({.learned_gauge_kpa = std::array<double, 2>{3.0, 3.0}});
-  alas.set_mode(ControlMode::kAuto);
-  const Metrics m = comfort(0, 3, 0);
-  alas.update(0, &m, {});
-  EXPECT_NEAR(alas.status().target_kpa[0] + alas.status().target_kpa[1], 4.0, 1e-9);  // 2 x 2.0
+TEST(LumbarController, WarmStartGoesStraightToTheLearnedSettings) {
+  Loop loop;
+  loop.alas.set_preference({.learned_gauge_kpa = std::array<double, 2>{3.0, 3.0}});
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(10.0, 3.0);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_NEAR(loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1], 6.0, 0.3);
 }
 
 TEST(ControllerConfig, RejectsASetPointLimitAtOrAboveTheSafetyVentLimit) {

@@ -236,8 +236,9 @@ TEST(SafetySupervisor, LockoutIgnoresTheControllerVentsToTheTtlStateAndThenRepor
 
 TEST(SafetySupervisor, CompressorRunningWithNoRiseDegradesToSafeModeAndReports) {
   SafetySupervisor s{SafetyConfig{}};
-  // The controller inflates for 5 s but the pressure stays at 1.0 kPa (pump or hose failed).
-  const auto& d = run(s, 0, 5000, kInflate, [](std::int64_t t) {
+  // The controller inflates for 10 s but the pressure stays at 1.0 kPa (pump or hose failed):
+  // less than 0.1 kPa of rise in the 8 s window.
+  const auto& d = run(s, 0, 10000, kInflate, [](std::int64_t t) {
     SafetyInputs x = cruise(t);
     x.air_spring_gauge_kpa = {1.0, 1.0};
     return x;
@@ -289,11 +290,11 @@ TEST(SafetySupervisor, ActuatorFaultsClearOnResetAndAreDetectedAgainIfStillThere
     x.air_spring_gauge_kpa = {1.0, 1.0};
     return x;
   };
-  run(s, 0, 5000, kInflate, stuck);
-  SafetyInputs reset = stuck(5040);
+  run(s, 0, 10000, kInflate, stuck);
+  SafetyInputs reset = stuck(10040);
   reset.reset_requested = true;
   EXPECT_EQ(s.update(reset, kInflate).state, SafetyState::kNormal);
-  EXPECT_EQ(run(s, 5080, 10000, kInflate, stuck).state, SafetyState::kFaultSafe);
+  EXPECT_EQ(run(s, 10080, 20000, kInflate, stuck).state, SafetyState::kFaultSafe);
 }
 
 TEST(SafetySupervisor, CompressorDutyLimitStopsARunawayLoopAfterThirtySecondsThenLetsItRest) {

@@ -161,7 +161,9 @@ TEST(Pipeline, HysteresisTermIsOffByDefaultAndAddsEq349WhenConfigured) {
 }
 
 TEST(CreepGate, HoldsASlowRampAndPassesAFastStep) {
-  PressurePipeline pipeline(mat::MatSpec::thesis());  // gate on, 0.2 V/s over 250 ms
+  SensingConfig literal;
+  literal.creep.max_held_drift_fraction = 0;  // the thesis's gate alone, no drift bound
+  PressurePipeline pipeline(mat::MatSpec::thesis(), literal);  // 0.2 V/s over 250 ms
   // Ramp 0.05 V/s from 2.0 V, a frame every 40 ms for 3 s: over the 250 ms window the voltage
   // moves 0.0125 V -> 0.05 V/s < 0.2 V/s, so every frame after the first keeps the first value.
   const double first =
@@ -181,6 +183,24 @@ TEST(CreepGate, HoldsASlowRampAndPassesAFastStep) {
   EXPECT_DOUBLE_EQ(
       map.pressure_kpa[1],
       reference.process_conductance(uniform_frame(conductance_for_volts(3.0)), 0).pressure_kpa[1]);
+}
+
+TEST(CreepGate, HoldsSlowDriftWithinTheCreepBoundButFollowsASlowRealLoadChange) {
+  PressurePipeline pipeline(mat::MatSpec::thesis());  // default: 4 % of the held voltage
+  // 0.05 V/s from 2.0 V (a slow lumbar inflation): held while within 4 % (0.08 V, 1.6 s)...
+  pipeline.process_conductance(uniform_frame(conductance_for_volts(2.0)), 0);
+  for (int k = 1; k <= 37; ++k) {  // to 1.48 s: +0.074 V
+    const double t = 40.0 * k;
+    ASSERT_TRUE(
+        pipeline.process_conductance(uniform_frame(conductance_for_volts(2.0 + 0.05e-3 * t)), t)
+            .flags[1] &
+        kFlagCreepHeld)
+        << "frame " << k;
+  }
+  // ...then let through once the change exceeds what creep can explain (+0.085 V at 1.72 s).
+  const PressureMap& map = pipeline.process_conductance(
+      uniform_frame(conductance_for_volts(2.0 + 0.05e-3 * 1720)), 1720);
+  EXPECT_FALSE(map.flags[1] & kFlagCreepHeld);
 }
 
 TEST(CreepGate, SwitchedOffFollowsTheRamp) {

@@ -17,11 +17,12 @@
 //             both air-springs in parallel on air-spring 1's pressure signal
 //   kOff      hold: valves closed, compressor off
 //
-// Outer loop (kAuto), after thesis §4.1.1 IV: starting from the warm-start set-points (the
-// passenger's learned settings, or empty), ramp the set-points up gently while watching a
-// comfort cost (BRD%, distance of the region shares from the ideal box, peak pressure); when the
-// cost has risen past its best by a margin the optimum has been passed: come back to the
-// pressures where it was best and hold. The lower/upper split follows the occupant's size,
+// Outer loop (kAuto), after thesis §4.1.1 IV: sweep the air-springs up (as fast as the pump and
+// the set-point rate limit allow) while scoring a comfort cost (BRD%, distance of the region
+// shares from the ideal box, peak pressure) at the measured pressure; when the cost has stayed
+// well above its best over a stretch of pressure, the optimum has been passed: come back to the
+// pressures where it was best and hold. With the passenger's learned settings (warm start) it goes
+// straight there. The lower/upper split follows the occupant's size,
 // estimated from the contact's extent along the spine (shorter occupants: more on the lower
 // air-spring). A shift, recline or new passenger (a sustained change of the map) restarts it.
 //
@@ -65,8 +66,8 @@ struct PneumaticReading {
 
 struct ControllerConfig {
   // Inner loop.
-  double deadband_kpa = 0.08;         // |error| below this: hold
-  double vent_hysteresis_kpa = 0.04;  // a vent closes once the error is back within this
+  double deadband_kpa = 0.15;         // hold within this (one pressure ADC count is 0.125 kPa)
+  double vent_hysteresis_kpa = 0.05;  // a vent closes once the error is back within this
   double kp_volts_per_kpa = 6.0;
   double ki_volts_per_kpa_s = 4.0;
   double integrator_limit_volts = 8.0;
@@ -75,9 +76,9 @@ struct ControllerConfig {
   double setpoint_rate_kpa_per_s = 1.2;  // gentle for the passenger
   double max_setpoint_kpa = 5.5;         // below the supervisor's 6 kPa vent limit
   // Outer loop.
-  double sweep_step_kpa = 0.25;   // set-point increments while searching
-  double sweep_dwell_ms = 320;    // wait at each step before judging the cost
-  double overshoot_margin = 0.6;  // cost above its best by this (BRD% points): passed it
+  double sweep_down_kpa = 2.0;    // a restarted search first sweeps down this far
+  double overshoot_margin = 5.0;  // cost above its best by this (BRD% points)...
+  double passed_span_kpa = 1.0;   // ...over this much pressure past the best: passed it
   double box_weight = 40.0;       // cost per unit of share-distance from the box
   double peak_weight = 1.0;       // cost per kPa of peak above peak_soft_kpa
   double peak_soft_kpa = 16.0;
@@ -106,6 +107,7 @@ struct ControllerStatus {
   double lower_share = 0.5;  // share of the lumbar push on the lower air-spring
   int searches = 0;          // restarts of the outer loop
   double integrator_volts = 0;
+  int pump_limited = 0;  // times a set-point was lowered to what the pump could reach
 };
 
 class LumbarController {
@@ -135,6 +137,8 @@ class LumbarController {
   void start_search(double t_ms, const Metrics& metrics);
   std::array<double, 2> split(double level_kpa) const;
   bool at_target() const;  // set-points reached their targets and the pressures followed
+  double measured_level() const;
+  double top_level() const;  // the highest level split() can give without clipping
   safety::ActuatorCommand inner(double dt_s, const PneumaticReading& pneumatics);
   safety::ActuatorCommand inner_thesis(const PneumaticReading& pneumatics);
 
@@ -143,14 +147,12 @@ class LumbarController {
   PassengerPreference preference_;
   int manual_level_ = 0;
   double last_t_ms_ = -1;
-  // Outer-loop search state.
-  double level_kpa_ = 0;  // the swept total level; split() gives the two set-points
+  // Outer-loop search state. A "level" is the mean of the two gauge pressures; split() turns it
+  // into the two set-points.
   double best_level_kpa_ = 0;
-  double start_level_kpa_ = 0;
-  int direction_ = 1;  // +1 sweeping up, -1 down (after a warm start above the optimum)
-  double step_started_ms_ = 0;
-  double cost_sum_ = 0;
-  int cost_samples_ = 0;
+  double sweep_end_kpa_ = 0;
+  bool sweeping_up_ = true;
+  double smoothed_cost_ = 0;
   bool search_pending_ = true;
   // Change detection while holding.
   double hold_brd_ = 0;
@@ -160,6 +162,9 @@ class LumbarController {
   std::array<bool, 2> venting_{false, false};
   std::array<bool, 2> filling_{false, false};
   double volts_ = 0;
+  double now_ms_ = 0;
+  std::array<double, 2> stall_since_ms_{-1, -1};
+  std::array<double, 2> stall_start_kpa_{};
   std::array<double, 2> gauge_kpa_{};  // the newest measured air-spring pressures
 };
 

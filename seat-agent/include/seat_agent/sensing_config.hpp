@@ -20,6 +20,12 @@ struct CreepGateConfig {
   double threshold_v_per_s = 0.2;  // Eq. 3-40
   double window_ms = 250.0;        // project choice (docs/sensing.md)
   double max_gap_ms = 1000.0;      // a longer gap between frames restarts the gate
+  // Creep is a small drift under a steady load (Table A-0-2: FSR time drift 4 %). A slow change
+  // that takes the reading further than this from the held value is a real load change (a slow
+  // lumbar inflation, a passenger settling) and is let through; 0 turns the bound off (the
+  // thesis's literal gate, which would freeze the map during a slow inflation).
+  double max_held_drift_fraction = 0.04;
+  double held_drift_floor_v = 0.05;  // about 10 ADC counts: the bound never gets finer than this
 };
 
 // Table 4-4 cubics are only valid up to their first maximum: beyond it the conductance is clamped

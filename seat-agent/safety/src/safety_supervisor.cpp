@@ -237,18 +237,27 @@ void SafetySupervisor::check_freshness(const SafetyInputs& in) {
 void SafetySupervisor::check_springs(const SafetyInputs& in) {
   if ((faults_ & kFaultStalePneumatics) != 0) {
     watch_ = {};
+    filter_started_ = false;
     return;
   }
   const std::array<std::uint32_t, 2> over{kFaultOverpressure1, kFaultOverpressure2};
   const std::array<std::uint32_t, 2> no_rise{kFaultFillNoRise1, kFaultFillNoRise2};
   const std::array<std::uint32_t, 2> no_fall{kFaultVentNoFall1, kFaultVentNoFall2};
   const std::array<std::uint32_t, 2> leak{kFaultLeak1, kFaultLeak2};
+  constexpr double kFilterTimeConstantMs = 500.0;
+  const double dt_ms = static_cast<double>(std::max<std::int64_t>(0, in.now_ms - previous_ms_));
+  const double alpha = filter_started_ ? dt_ms / (kFilterTimeConstantMs + dt_ms) : 1.0;
+  filter_started_ = true;
   for (std::size_t i = 0; i < 2; ++i) {
-    const double p = in.air_spring_gauge_kpa[i];
+    filtered_kpa_[i] += alpha * (in.air_spring_gauge_kpa[i] - filtered_kpa_[i]);
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double raw = in.air_spring_gauge_kpa[i];
+    const double p = filtered_kpa_[i];
     const double n = static_cast<double>(i + 1);
-    if (p > config_.overpressure_gauge_kpa) {
-      raise(over[i], format("air-spring %.0f at %.2f kPa gauge: venting it", n, p));
-    } else if (p < config_.overpressure_clear_kpa) {
+    if (raw > config_.overpressure_gauge_kpa) {
+      raise(over[i], format("air-spring %.0f at %.2f kPa gauge: venting it", n, raw));
+    } else if (raw < config_.overpressure_clear_kpa) {
       clear(over[i],
             format("air-spring %.0f back below %.1f kPa", n, config_.overpressure_clear_kpa));
     }

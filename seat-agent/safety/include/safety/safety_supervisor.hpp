@@ -133,8 +133,8 @@ struct SafetyConfig {
   double ttl_gauge_kpa = 0.3;                 // take-off/landing state: air-springs empty
   // Actuator fault detection.
   std::uint8_t fill_check_min_volts = 6;  // below this the pump may not beat the foam load
-  std::int64_t fill_check_window_ms = 4000;
-  double fill_min_rise_kpa = 0.15;  // in the window
+  std::int64_t fill_check_window_ms = 8000;
+  double fill_min_rise_kpa = 0.1;  // in the window
   std::int64_t vent_check_window_ms = 3000;
   double vent_check_min_gauge_kpa = 1.0;  // only judged when there is pressure to lose
   double vent_min_fall_kpa = 0.2;
@@ -207,6 +207,10 @@ class SafetySupervisor {
   std::int64_t previous_ms_ = 0;
   bool started_ = false;
   std::array<SpringWatch, 2> watch_{};
+  // Air-spring pressures low-passed for the fault checks: one reading carries ADC steps of
+  // 0.125 kPa and sensor noise, which would fake a stalled pump or a leak.
+  std::array<double, 2> filtered_kpa_{};
+  bool filter_started_ = false;
   std::array<Mode, 2> mode_{Mode::kIdle, Mode::kIdle};
   std::int64_t compressor_on_since_ms_ = -1;
   std::int64_t compressor_rest_until_ms_ = -1;

@@ -1,0 +1,276 @@
+// seat-lab alas-bench: ALAS against the thesis's P controller, side by side in one run, over a
+// population of simulated passengers, in simulated time. Comfort is judged on the simulator's
+// TRUE pressure map (the controllers only see the measured one).
+//
+//   seat-lab alas-bench [--json] [--seeds N] [--control-s S] [--quick]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "commands.hpp"
+
+namespace lab {
+namespace {
+
+using seat_agent::ControlMode;
+
+struct CaseResult {
+  std::string passenger;
+  double recline_deg = 0;
+  std::string posture;
+  std::uint64_t seed = 0;
+  std::string controller;
+  double brd_before = 0, brd_after = 0, brd_reduction_pct = 0;
+  double peak_before = 0, peak_after = 0, sd_before = 0, sd_after = 0;
+  double box_distance_before = 0, box_distance_after = 0;
+  bool in_box_before = false, in_box_after = false;
+  double settling_s = 0;
+  double overshoot_kpa = 0;
+  int crossings_after_settling = 0;
+  bool oscillating = false;
+  double compressor_on_s = 0;
+  double max_cell_kpa = 0;  // the largest true cell pressure while controlling
+  double final_gauge_kpa[2] = {0, 0};
+};
+
+struct Window {
+  double brd = 0, peak = 0, sd = 0;
+  seat_agent::RegionArray share{};
+  int n = 0;
+  void add(const sim::GroundTruth& t) {
+    brd += t.metrics.brd_percent;
+    peak += t.metrics.peak_kpa;
+    sd += t.metrics.sd_kpa;
+    for (std::size_t r = 0; r < share.size(); ++r) share[r] += t.region_share[r];
+    ++n;
+  }
+  void finish() {
+    brd /= n;
+    peak /= n;
+    sd /= n;
+    for (double& s : share) s /= n;
+  }
+};
+
+constexpr double kSettleS = 3.0;   // the passenger sits down and the foam settles, ALAS off
+constexpr double kAverageS = 1.0;  // before/after values are means over this long
+constexpr double kBandFraction = 0.02;
+// One MPXHZ6130A count is 0.125 kPa: no loop can hold tighter than about that.
+constexpr double kBandFloorKpa = 0.15;
+
+CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mode,
+                    double control_s) {
+  ClosedLoopSeat seat(c, seed);
+  Window before;
+  seat.run_s(kSettleS, [&](const LoopSample& s) {
+    if (s.t_s > kSettleS - kAverageS) before.add(*s.truth);
+  });
+  before.finish();
+
+  seat.controller().set_mode(mode);
+  const double start_s = seat.time_s();
+  std::vector<double> t, p;  // mean true air-spring gauge pressure over time
+  Window after;
+  CaseResult r;
+  seat.run_s(control_s, [&](const LoopSample& s) {
+    const double mean =
+        0.5 * (s.truth->air_springs[0].gauge_kpa + s.truth->air_springs[1].gauge_kpa);
+    t.push_back(s.t_s - start_s);
+    p.push_back(mean);
+    if (s.command.compressor_volts > 0) r.compressor_on_s += 1.0 / c.rate_hz;
+    r.max_cell_kpa = std::max(r.max_cell_kpa, s.truth->metrics.peak_kpa);
+    if (s.t_s - start_s > control_s - kAverageS) after.add(*s.truth);
+  });
+  after.finish();
+
+  r.passenger = c.passenger;
+  r.recline_deg = c.recline_deg;
+  r.posture = c.posture == sim::Posture::kUpright ? "upright" : "slouched";
+  r.seed = seed;
+  r.controller = mode == ControlMode::kAuto ? "alas" : "thesis_p";
+  r.brd_before = before.brd;
+  r.brd_after = after.brd;
+  r.brd_reduction_pct = before.brd > 0 ? (before.brd - after.brd) / before.brd * 100.0 : 0.0;
+  r.peak_before = before.peak;
+  r.peak_after = after.peak;
+  r.sd_before = before.sd;
+  r.sd_after = after.sd;
+  const auto box = seat_agent::zenk_2008_box();
+  r.box_distance_before = seat_agent::fit_box(before.share, box).distance;
+  r.box_distance_after = seat_agent::fit_box(after.share, box).distance;
+  r.in_box_before = r.box_distance_before < 1e-6;
+  r.in_box_after = r.box_distance_after < 1e-6;
+  r.final_gauge_kpa[0] = seat.model().truth().air_springs[0].gauge_kpa;
+  r.final_gauge_kpa[1] = seat.model().truth().air_springs[1].gauge_kpa;
+
+  // Settling: the last time the pressure was outside final +- band.
+  double final_kpa = 0;
+  int n_final = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] > control_s - kAverageS) {
+      final_kpa += p[i];
+      ++n_final;
+    }
+  }
+  final_kpa /= std::max(1, n_final);
+  const double band = std::max(kBandFraction * final_kpa, kBandFloorKpa);
+  std::size_t settled_index = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (std::abs(p[i] - final_kpa) > band) settled_index = i + 1;
+  }
+  r.settling_s = settled_index < t.size() ? t[settled_index] : control_s;
+  r.overshoot_kpa = std::max(0.0, *std::max_element(p.begin(), p.end()) - final_kpa);
+  // Oscillation: swings through the final value by more than the band, after the first
+  // approach to it (set-point crossings the inner loop could not stop).
+  int side = 0;
+  bool reached = false;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double e = p[i] - final_kpa;
+    if (!reached) {
+      reached = std::abs(e) <= band;
+      continue;
+    }
+    const int now = e > band ? 1 : (e < -band ? -1 : 0);
+    if (now != 0 && side != 0 && now != side) ++r.crossings_after_settling;
+    if (now != 0) side = now;
+  }
+  r.oscillating = r.crossings_after_settling >= 4;
+  return r;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+nlohmann::json summary_of(const std::vector<CaseResult>& results, const std::string& controller) {
+  std::vector<double> reduction, settling, peak_after, sd_after;
+  int oscillating = 0, in_box = 0, in_box_before = 0, cells_over_20 = 0, n = 0;
+  double max_cell = 0, settling_max = 0, on_s = 0;
+  for (const auto& r : results) {
+    if (r.controller != controller) continue;
+    ++n;
+    reduction.push_back(r.brd_reduction_pct);
+    settling.push_back(r.settling_s);
+    settling_max = std::max(settling_max, r.settling_s);
+    oscillating += r.oscillating;
+    in_box += r.in_box_after;
+    in_box_before += r.in_box_before;
+    max_cell = std::max(max_cell, r.max_cell_kpa);
+    cells_over_20 += r.max_cell_kpa > 20.0 && r.peak_before <= 20.0;
+    on_s += r.compressor_on_s;
+  }
+  return {{"cases", n},
+          {"brd_reduction_pct_median", median(reduction)},
+          {"brd_reduction_pct_min",
+           reduction.empty() ? 0 : *std::min_element(reduction.begin(), reduction.end())},
+          {"settling_s_median", median(settling)},
+          {"settling_s_max", settling_max},
+          {"oscillating_cases", oscillating},
+          {"cases_in_box", in_box},
+          {"cases_in_box_before", in_box_before},
+          {"max_cell_kpa", max_cell},
+          {"cases_actuation_above_20_kpa", cells_over_20},
+          {"compressor_on_s_mean", n ? on_s / n : 0.0}};
+}
+
+nlohmann::json to_json(const CaseResult& r) {
+  return {{"passenger", r.passenger},
+          {"recline_deg", r.recline_deg},
+          {"posture", r.posture},
+          {"seed", r.seed},
+          {"controller", r.controller},
+          {"brd_before", r.brd_before},
+          {"brd_after", r.brd_after},
+          {"brd_reduction_pct", r.brd_reduction_pct},
+          {"peak_before_kpa", r.peak_before},
+          {"peak_after_kpa", r.peak_after},
+          {"sd_before_kpa", r.sd_before},
+          {"sd_after_kpa", r.sd_after},
+          {"box_distance_before", r.box_distance_before},
+          {"box_distance_after", r.box_distance_after},
+          {"in_box_before", r.in_box_before},
+          {"in_box_after", r.in_box_after},
+          {"settling_s", r.settling_s},
+          {"overshoot_kpa", r.overshoot_kpa},
+          {"crossings_after_settling", r.crossings_after_settling},
+          {"oscillating", r.oscillating},
+          {"compressor_on_s", r.compressor_on_s},
+          {"max_cell_kpa", r.max_cell_kpa},
+          {"final_gauge_kpa", {r.final_gauge_kpa[0], r.final_gauge_kpa[1]}}};
+}
+
+}  // namespace
+
+std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
+  struct Options {
+    bool json = false;
+    int seeds = 3;
+    double control_s = 25.0;
+    bool quick = false;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* command =
+      app.add_subcommand("alas-bench", "ALAS vs the thesis P controller over a population");
+  command->add_flag("--json", options->json, "one JSON object: cases and summary");
+  command->add_option("--seeds", options->seeds, "seeds per passenger/recline/posture")
+      ->check(CLI::Range(1, 20));
+  command->add_option("--control-s", options->control_s, "seconds of closed loop per case")
+      ->check(CLI::Range(5.0, 600.0));
+  command->add_flag("--quick", options->quick, "m50 at 100 deg upright only (smoke test)");
+  return {command, [options] {
+            std::vector<std::string> passengers{"f05", "m50", "m95"};
+            std::vector<double> reclines{90, 100, 110, 120};
+            std::vector<sim::Posture> postures{sim::Posture::kUpright, sim::Posture::kSlouched};
+            int seeds = options->seeds;
+            if (options->quick) {
+              passengers = {"m50"};
+              reclines = {100};
+              postures = {sim::Posture::kUpright};
+              seeds = 1;
+            }
+            std::vector<CaseResult> results;
+            for (const auto& passenger : passengers) {
+              for (const double recline : reclines) {
+                for (const auto posture : postures) {
+                  for (int s = 1; s <= seeds; ++s) {
+                    const ClosedLoopCase c{passenger, recline, posture, 25.0};
+                    for (const ControlMode mode : {ControlMode::kAuto, ControlMode::kThesisP}) {
+                      results.push_back(
+                          run_case(c, static_cast<std::uint64_t>(s), mode, options->control_s));
+                    }
+                  }
+                }
+              }
+            }
+            nlohmann::json summary = {{"alas", summary_of(results, "alas")},
+                                      {"thesis_p", summary_of(results, "thesis_p")}};
+            if (options->json) {
+              nlohmann::json cases = nlohmann::json::array();
+              for (const auto& r : results) cases.push_back(to_json(r));
+              std::cout << nlohmann::json{{"cases", cases}, {"summary", summary}}.dump() << '\n';
+              return 0;
+            }
+            std::printf("%-5s %5s %-8s %4s %-8s %7s %7s %7s %6s %6s %6s %5s %4s\n", "pass", "recl",
+                        "posture", "seed", "ctrl", "brd0", "brd1", "red%", "peak1", "settle", "osc",
+                        "box", "on_s");
+            for (const auto& r : results) {
+              std::printf(
+                  "%-5s %5.0f %-8s %4llu %-8s %7.2f %7.2f %7.1f %6.2f %6.1f %6d %5s %4.1f\n",
+                  r.passenger.c_str(), r.recline_deg, r.posture.c_str(),
+                  static_cast<unsigned long long>(r.seed), r.controller.c_str(), r.brd_before,
+                  r.brd_after, r.brd_reduction_pct, r.peak_after, r.settling_s,
+                  r.crossings_after_settling, r.in_box_after ? "in" : "out", r.compressor_on_s);
+            }
+            std::printf("\nsummary\n%s\n", summary.dump(2).c_str());
+            return 0;
+          }};
+}
+
+}  // namespace lab
