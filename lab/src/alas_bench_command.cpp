@@ -212,7 +212,7 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
   struct Options {
     bool json = false;
     int seeds = 3;
-    double control_s = 25.0;
+    double control_s = 40.0;  // the simulated pump needs ~17 s from empty to 5.5 kPa
     bool quick = false;
   };
   auto options = std::make_shared<Options>();
