@@ -30,3 +30,35 @@ seat_add_library(seat_recording
     src/recording.cpp
   DEPS seat_sensing
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+# The seat-agent process (issue 5, item 4; docs/seat-agent.md).
+#   seat_agent_core  pure app layer: SeatAgent (frame -> pipeline -> metrics -> controller ->
+#                    supervisor -> command bytes) and the validated configuration
+#   seat_agent_io    the adapters: Asio runtime (serial link, timers, signals), the local cabin
+#                    link (control socket, status file), JSON status/protocol, spdlog logs
+#   seat-agent       the daemon, one per seat; seat-agent-ctl its control client
+find_package(spdlog REQUIRED)
+
+seat_add_library(seat_agent_core
+  SOURCES
+    src/agent.cpp
+    src/agent_config.cpp
+  DEPS seat_sensing seat_control seat_safety firmware_bridge_codec mat
+  PRIVATE_DEPS seat_recording nlohmann_json::nlohmann_json)
+
+seat_add_library(seat_agent_io
+  SOURCES
+    src/agent_json.cpp
+    src/agent_local_link.cpp
+    src/agent_log.cpp
+    src/agent_runtime.cpp
+  DEPS seat_agent_core seat_recording firmware_bridge_serial nlohmann_json::nlohmann_json
+  PRIVATE_DEPS spdlog::spdlog)
+
+seat_add_executable(seat-agent
+  SOURCES tools/seat_agent_main.cpp
+  DEPS seat_agent_io CLI11::CLI11)
+
+seat_add_executable(seat-agent-ctl
+  SOURCES tools/seat_agent_ctl_main.cpp
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)

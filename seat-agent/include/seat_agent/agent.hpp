@@ -1,0 +1,205 @@
+// The seat agent's app layer: the one loop read -> update -> write, written once. Pure: the
+// caller passes board frames and a monotonic clock in milliseconds and sends the bytes it gets
+// back; no Asio, no files, no threads. The process (seat_agent_main.cpp, agent_runtime.hpp) wires
+// it to the serial link, timers, the control socket and the status file; unit tests drive it
+// with hand-made frames and a fake clock.
+//
+//   seat_agent::SeatAgent agent(config, [](const seat_agent::AgentEvent& e) { log(e); });
+//   agent.on_link_state(LinkState::kConnected, "frames arriving", now_ms);
+//   link.send(agent.on_frame(frame, now_ms));     // every frame: pipeline -> metrics ->
+//                                                 // controller -> supervisor -> command
+//   link.send(agent.on_tick(now_ms));             // every period: catches stale data
+//   agent.set_lockout(false, LockoutReason::kNone);  // local lockout (no hub yet)
+//   seat_agent::AgentStatus s = agent.status();
+//
+// What goes to the board is always the supervisor's decision, never the controller's request:
+//   v1      a Command with the next sequence number, the decision's valves and volts and the
+//           configured watchdog period, after every frame (and from on_tick when frames are late,
+//           while the link is up).
+//   thesis  the two bytes for the decision, after every line: compressor running -> "11"
+//           (inflate), any vent open -> "01" (deflate), else "00" (close). The thesis link
+//           carries no volts (MC2 runs its own inflate level) and no per-spring valves: a
+//           decision that fills or vents one air-spring moves both. on_tick sends nothing: the
+//           sketch reads two bytes per line it prints, so extra bytes queue (architecture.md).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "firmware_bridge/board_frame.hpp"
+#include "firmware_bridge/decoder_stats.hpp"
+#include "safety/safety_supervisor.hpp"
+#include "seat_agent/agent_config.hpp"
+#include "seat_agent/lumbar_controller.hpp"
+#include "seat_agent/metrics.hpp"
+#include "seat_agent/pressure_map.hpp"
+#include "seat_agent/pressure_pipeline.hpp"
+
+namespace seat_agent {
+
+// The link's state as the agent sees it (firmware_bridge::LinkState without the Asio header).
+enum class AgentLinkState : std::uint8_t { kDisconnected, kConnected, kStale };
+std::string_view to_string(AgentLinkState state);
+
+// A structured log record: an event name and its fields, in order. The process prints them as
+// one JSON object per line (or text); tests collect them.
+enum class EventLevel : std::uint8_t { kDebug, kInfo, kWarn, kError };
+using FieldValue = std::variant<std::string, std::int64_t, double, bool>;
+struct AgentEvent {
+  std::int64_t t_ms = 0;
+  EventLevel level = EventLevel::kInfo;
+  std::string name;  // "safety", "link", "lockout", "mode", "command", ...
+  std::vector<std::pair<std::string, FieldValue>> fields;
+  const FieldValue* field(std::string_view key) const;  // nullptr if absent
+};
+using EventSink = std::function<void(const AgentEvent&)>;
+
+// The link's own counters, handed in by the adapter (the agent cannot see the port).
+struct LinkStats {
+  firmware_bridge::DecoderStats decoder;
+  std::uint64_t opens = 0;
+  std::uint64_t open_failures = 0;
+  std::uint64_t read_errors = 0;
+  std::uint64_t writes = 0;
+  std::uint64_t writes_dropped = 0;
+};
+
+// Everything a technician, the status file, the control socket or the hub wants to know.
+struct AgentStatus {
+  std::string seat_id;
+  firmware_bridge::Protocol protocol = firmware_bridge::Protocol::kV1;
+  std::int64_t t_ms = 0;  // agent clock of the last step
+  bool stopping = false;
+  // Link and counters.
+  AgentLinkState link = AgentLinkState::kDisconnected;
+  std::string link_reason;
+  std::uint64_t frames = 0;    // frames through the pipeline
+  std::uint64_t steps = 0;     // supervisor updates (frames + ticks without frames)
+  std::uint64_t commands = 0;  // commands handed out to send
+  std::optional<std::int64_t> last_frame_age_ms;
+  LinkStats link_stats;
+  // Safety.
+  safety::SafetyState safety_state = safety::SafetyState::kLockout;
+  std::uint32_t faults = 0;
+  bool adjustments_allowed = false;
+  safety::LockoutState lockout;
+  std::optional<std::uint32_t> acked_lockout_seq;
+  bool lockout_compliant = false;
+  safety::ActuatorCommand command;             // the last decision sent
+  std::optional<std::uint16_t> command_seq;    // v1: its sequence number
+  safety::ActuatorCommand controller_request;  // what the controller asked for
+  // Pneumatics of the newest frame.
+  bool pneumatics_valid = false;
+  double cabin_kpa = 0;
+  std::array<double, 2> gauge_kpa{};
+  std::optional<double> inlet_gauge_kpa;              // v1 only
+  std::optional<double> supply_volts;                 // v1 only
+  std::optional<firmware_bridge::BoardStatus> board;  // v1: what the board says it applies
+  // Control.
+  ControlMode mode = ControlMode::kOff;
+  int manual_level = 0;
+  ControllerStatus controller;
+  // Metrics of the newest frame.
+  bool has_contact = false;
+  double brd_percent = 0;
+  double peak_kpa = 0;
+  int peak_sensor_id = 0;
+  double contact_area_m2 = 0;
+  double total_force_n = 0;
+  RegionArray region_share{};
+  int excluded_count = 0;
+  int saturated_count = 0;
+};
+
+// What a command returned: ok, or why not; note says what else the caller should know.
+struct CommandResult {
+  bool ok = true;
+  std::string error;
+  std::string note;
+  static CommandResult failure(std::string why) { return {false, std::move(why), {}}; }
+};
+
+class SeatAgent {
+ public:
+  // Throws std::invalid_argument / CalibrationError if the configuration does not hold together
+  // (the loader validates first, so this only happens to hand-made configurations).
+  explicit SeatAgent(const AgentConfig& config, EventSink events = {});
+
+  // A good frame at t_ms: one full step. Returns the bytes for the board (empty: send nothing).
+  std::vector<std::uint8_t> on_frame(const firmware_bridge::BoardFrame& frame, std::int64_t t_ms);
+  // Call at least once per frame period. Steps without a frame when none came for 1.5 periods,
+  // so stale data is caught; v1: returns the (safe) command while the link is up.
+  std::vector<std::uint8_t> on_tick(std::int64_t t_ms);
+  void on_link_state(AgentLinkState state, std::string_view why, std::int64_t t_ms);
+  void update_link_stats(const LinkStats& stats) { status_.link_stats = stats; }
+
+  // Local commands (the control socket today, the cabin hub later). They take effect in the next
+  // step; the supervisor still has the last word.
+  CommandResult set_lockout(bool active, safety::LockoutReason reason,
+                            std::optional<std::uint32_t> seq = std::nullopt,
+                            std::string_view origin = "local");
+  CommandResult set_lockout_unknown(std::string_view why, std::string_view origin = "local");
+  CommandResult set_mode(ControlMode mode, std::optional<int> manual_level = std::nullopt,
+                         std::string_view origin = "local");
+  CommandResult set_manual_level(int level, std::string_view origin = "local");
+  CommandResult set_preference(const PassengerPreference& preference,
+                               std::string_view origin = "local");
+  CommandResult emergency_stop(std::string_view origin = "local");
+  CommandResult reset(std::string_view origin = "local");
+
+  // Clean stop: from now on every command is the safe one (valves closed, compressor off).
+  // Returns the first such command to send now (v1; thesis: empty, "00" goes after the next
+  // line). stop_confirmed() once the board shows it applied it (v1: its status echo; thesis:
+  // a line printed after the one the "00" followed).
+  std::vector<std::uint8_t> begin_stop(std::int64_t t_ms);
+  bool stop_confirmed() const { return stop_confirmed_; }
+
+  AgentStatus status() const;
+  const safety::SafetyDecision& decision() const { return supervisor_.last(); }
+  const PressureMap& pressure_map() const { return pipeline_.map(); }
+  const Metrics& metrics() const { return metrics_; }
+  const AgentConfig& config() const { return config_; }
+  // The bytes encoding a decision for this protocol (exposed for tests and docs).
+  std::vector<std::uint8_t> encode(const safety::ActuatorCommand& command);
+
+ private:
+  void step(std::int64_t t_ms, const firmware_bridge::BoardFrame* frame);
+  std::vector<std::uint8_t> command_bytes();
+  void emit(std::int64_t t_ms, EventLevel level, std::string name,
+            std::vector<std::pair<std::string, FieldValue>> fields) const;
+  void log_decision(const safety::SafetyDecision& decision);
+
+  AgentConfig config_;
+  EventSink events_;
+  PressurePipeline pipeline_;
+  LumbarController controller_;
+  safety::SafetySupervisor supervisor_;
+  Metrics metrics_;
+  safety::SafetyInputs inputs_;
+  PneumaticReading pneumatics_;
+  AgentStatus status_;  // the parts kept up to date per step; status() adds the rest
+  std::int64_t period_ms_ = 40;
+  std::int64_t last_step_ms_ = 0;
+  bool stepped_ = false;
+  std::optional<std::int64_t> last_frame_ms_;
+  std::uint16_t next_seq_ = 1;
+  std::optional<std::uint16_t> last_sent_seq_;
+  bool emergency_pulse_ = false;
+  bool reset_pulse_ = false;
+  bool was_allowed_ = false;
+  std::uint32_t local_lockout_seq_ = 0;
+  // Clean stop.
+  bool stopping_ = false;
+  bool stop_confirmed_ = false;
+  std::optional<std::uint16_t> first_safe_seq_;
+  int thesis_lines_since_stop_ = 0;
+};
+
+}  // namespace seat_agent

@@ -1,0 +1,222 @@
+// seat-agent-ctl: talks to a running seat-agent over its control socket (docs/seat-agent.md).
+//
+//   seat-agent-ctl [--socket PATH | --seat-id 12C] status [--table]
+//   seat-agent-ctl ... lockout on [--reason turbulence] [--seq N] | lockout off | lockout unknown
+//   seat-agent-ctl ... mode auto|off|thesis-p | mode manual --level 4 | level 4
+//   seat-agent-ctl ... estop | reset | record PATH | record-stop
+//
+// Prints the agent's JSON response (status --table: a short table). Exit codes: 0 ok, 1 the
+// agent refused (its "error" is printed), 2 no agent on the socket or no answer.
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace {
+
+constexpr int kExitRefused = 1;
+constexpr int kExitNoAgent = 2;
+constexpr int kReplyTimeoutMs = 5000;
+
+struct Failure {
+  std::string what;
+};
+
+// One request line out, one response line back.
+std::string round_trip(const std::string& path, const std::string& request) {
+  if (::access(path.c_str(), F_OK) != 0) {
+    throw Failure{"no control socket at " + path +
+                  " (is seat-agent running for this seat? see --socket / --seat-id)"};
+  }
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  if (fd < 0) throw Failure{std::string("socket: ") + std::strerror(errno)};
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (path.size() >= sizeof address.sun_path) {
+    ::close(fd);
+    throw Failure{path + ": path too long for a Unix socket"};
+  }
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw Failure{path + ": cannot connect: " + std::strerror(err) +
+                  (err == ECONNREFUSED ? " (a socket file left behind by a stopped agent?)" : "")};
+  }
+  const std::string line = request + "\n";
+  for (std::size_t sent = 0; sent < line.size();) {
+    const ssize_t n = ::send(fd, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) {
+      ::close(fd);
+      throw Failure{path + ": send failed: " + std::strerror(errno)};
+    }
+    sent += static_cast<std::size_t>(n);
+  }
+  std::string reply;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(kReplyTimeoutMs);
+  char buffer[4096];
+  while (reply.find('\n') == std::string::npos) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          deadline - std::chrono::steady_clock::now())
+                          .count();
+    pollfd pfd{fd, POLLIN, 0};
+    if (left <= 0 || ::poll(&pfd, 1, static_cast<int>(left)) <= 0) {
+      ::close(fd);
+      throw Failure{path + ": no answer within " + std::to_string(kReplyTimeoutMs) + " ms"};
+    }
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) {
+      ::close(fd);
+      throw Failure{path + ": the agent closed the connection without answering"};
+    }
+    reply.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return reply.substr(0, reply.find('\n'));
+}
+
+void print_table(const nlohmann::json& s) {
+  const auto get = [&](const char* a, const char* b) { return s.at(a).at(b).dump(); };
+  std::printf("seat        %s (%s)\n", s.at("seat").get<std::string>().c_str(),
+              s.at("protocol").get<std::string>().c_str());
+  std::printf("link        %s  frames %s  dropped %s\n",
+              s.at("link").at("state").get<std::string>().c_str(),
+              get("frames", "processed").c_str(), get("decoder", "dropped_total").c_str());
+  std::printf("safety      %s  faults [%s]\n",
+              s.at("safety").at("state").get<std::string>().c_str(),
+              s.at("safety").at("faults").get<std::string>().c_str());
+  std::printf("lockout     known %s  active %s  reason %s  acked %s  compliant %s\n",
+              get("lockout", "known").c_str(), get("lockout", "active").c_str(),
+              s.at("lockout").at("reason").get<std::string>().c_str(),
+              get("lockout", "acked_seq").c_str(), get("lockout", "compliant").c_str());
+  std::printf("control     %s  level %s  phase %s  setpoint %s kPa\n",
+              s.at("control").at("mode").get<std::string>().c_str(),
+              get("control", "manual_level").c_str(),
+              s.at("control").at("phase").get<std::string>().c_str(),
+              get("control", "setpoint_kpa").c_str());
+  std::printf("pneumatics  cabin %s kPa  gauge %s kPa  supply %s V\n",
+              get("pneumatics", "cabin_kpa").c_str(), get("pneumatics", "gauge_kpa").c_str(),
+              get("pneumatics", "supply_v").c_str());
+  std::printf("command     valves %s  compressor %s V\n", get("command", "valves").c_str(),
+              get("command", "compressor_volts").c_str());
+  std::printf("metrics     BRD %s %%  peak %s kPa  contact %s m^2\n",
+              get("metrics", "brd_percent").c_str(), get("metrics", "peak_kpa").c_str(),
+              get("metrics", "contact_area_m2").c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"seat-agent-ctl: control and status of a running seat-agent"};
+  app.require_subcommand(1);
+  std::string socket_path, seat_id;
+  app.add_option("--socket", socket_path, "the agent's control socket");
+  app.add_option("--seat-id", seat_id, "use the default socket /tmp/seat-agent-<seat>.sock");
+
+  bool table = false;
+  auto* status = app.add_subcommand("status", "print the agent's status");
+  status->add_flag("--table", table, "a short table instead of JSON");
+
+  std::string lockout_state, reason = "crew";
+  std::optional<std::uint32_t> seq;
+  auto* lockout = app.add_subcommand("lockout", "set the local lockout");
+  lockout->add_option("state", lockout_state, "on, off or unknown")
+      ->required()
+      ->check(CLI::IsMember({"on", "off", "unknown"}));
+  lockout->add_option("--reason", reason, "taxi, takeoff, landing, turbulence, emergency, crew");
+  lockout->add_option("--seq", seq, "lockout sequence number (default: the agent counts)");
+
+  std::string mode;
+  std::optional<int> mode_level;
+  auto* mode_cmd = app.add_subcommand("mode", "set the control mode");
+  mode_cmd->add_option("mode", mode, "off, auto, manual or thesis-p")
+      ->required()
+      ->check(CLI::IsMember({"off", "auto", "manual", "thesis-p"}));
+  mode_cmd->add_option("--level", mode_level, "manual lumbar level (0..10 by default)");
+
+  int level = 0;
+  auto* level_cmd = app.add_subcommand("level", "manual mode at this lumbar level");
+  level_cmd->add_option("level", level, "0..10 by default")->required();
+
+  auto* estop = app.add_subcommand("estop", "emergency stop (vent, latched until reset)");
+  auto* reset = app.add_subcommand("reset", "clear latched faults whose cause has gone");
+  std::string record_path;
+  auto* record = app.add_subcommand("record", "record raw frames and pressures (JSON Lines)");
+  record->add_option("path", record_path, "output file")->required();
+  auto* record_stop = app.add_subcommand("record-stop", "stop recording");
+  CLI11_PARSE(app, argc, argv);
+
+  if (socket_path.empty()) {
+    if (seat_id.empty()) {
+      std::fprintf(stderr, "seat-agent-ctl: give --socket PATH or --seat-id SEAT\n");
+      return kExitNoAgent;
+    }
+    socket_path = "/tmp/seat-agent-" + seat_id + ".sock";
+  }
+
+  nlohmann::json request;
+  if (status->parsed()) {
+    request = {{"cmd", "status"}};
+  } else if (lockout->parsed()) {
+    if (lockout_state == "unknown") {
+      request = {{"cmd", "lockout-unknown"}};
+    } else {
+      request = {{"cmd", "lockout"}, {"active", lockout_state == "on"}, {"reason", reason}};
+      if (seq) request["seq"] = *seq;
+    }
+  } else if (mode_cmd->parsed()) {
+    request = {{"cmd", "mode"}, {"mode", mode}};
+    if (mode_level) request["level"] = *mode_level;
+  } else if (level_cmd->parsed()) {
+    request = {{"cmd", "level"}, {"level", level}};
+  } else if (estop->parsed()) {
+    request = {{"cmd", "estop"}};
+  } else if (reset->parsed()) {
+    request = {{"cmd", "reset"}};
+  } else if (record->parsed()) {
+    request = {{"cmd", "record"}, {"path", record_path}};
+  } else if (record_stop->parsed()) {
+    request = {{"cmd", "record-stop"}};
+  }
+
+  try {
+    const std::string reply_text = round_trip(socket_path, request.dump());
+    nlohmann::json reply;
+    try {
+      reply = nlohmann::json::parse(reply_text);
+    } catch (const nlohmann::json::parse_error&) {
+      std::fprintf(stderr, "seat-agent-ctl: the agent answered something that is not JSON: %s\n",
+                   reply_text.c_str());
+      return kExitNoAgent;
+    }
+    const bool ok = reply.value("ok", false);
+    if (!ok) {
+      std::fprintf(stderr, "seat-agent-ctl: refused: %s\n",
+                   reply.value("error", std::string("(no reason given)")).c_str());
+      return kExitRefused;
+    }
+    if (table && reply.contains("status")) {
+      print_table(reply["status"]);
+    } else {
+      std::cout << reply.dump() << '\n';
+    }
+    return 0;
+  } catch (const Failure& failure) {
+    std::fprintf(stderr, "seat-agent-ctl: %s\n", failure.what.c_str());
+    return kExitNoAgent;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "seat-agent-ctl: %s\n", error.what());
+    return kExitNoAgent;
+  }
+}
