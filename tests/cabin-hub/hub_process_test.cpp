@@ -1,0 +1,328 @@
+// cabin-hub and cabin-ctl as processes: the hub on loopback DDS with dds-probe and
+// cabin-fake-seat processes as seats, cabin-ctl as the crew. Each test on its own domain id
+// (tests/proto/test_domain.hpp); every wait is bounded; every child is stopped by its PID; the
+// temporary database and socket are removed.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../proto/test_domain.hpp"
+#include "../support/child_process.hpp"
+
+namespace {
+
+using nlohmann::json;
+using std::chrono::milliseconds;
+using test_support::ChildProcess;
+using Clock = std::chrono::steady_clock;
+
+constexpr milliseconds kStartLimit{15'000};
+constexpr milliseconds kDiscoveryLimit{20'000};
+constexpr milliseconds kCtlLimit{15'000};
+
+struct CtlRun {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+template <typename Pred>
+bool wait_until(Pred pred, milliseconds limit) {
+  const auto deadline = Clock::now() + limit;
+  while (Clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  return pred();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class HubProcess : public ::testing::Test {
+ protected:
+  void SetUp() override { proto_test::ignore_profiles_from_environment(); }
+  void TearDown() override {
+    children_.clear();  // stops them by PID
+    for (const std::string& p : files_) std::remove(p.c_str());
+  }
+
+  void use_domain(int offset) {
+    domain_ = proto_test::test_domain(offset);
+    db_ = tmp("hub-process") + ".db";
+    socket_ = tmp("hub-process") + ".sock";
+    files_.push_back(db_);
+    files_.push_back(socket_);
+    files_.push_back(db_ + "-wal");
+    files_.push_back(db_ + "-shm");
+  }
+  std::string tmp(const std::string& stem) {
+    files_.push_back(test_support::unique_tmp_path(stem));
+    return files_.back();
+  }
+  std::vector<std::string> hub_args() const {
+    return {CABIN_HUB,
+            "--db",
+            db_,
+            "--domain",
+            std::to_string(domain_),
+            "--profiles",
+            CABIN_DDS_PROFILES,
+            "--control-socket",
+            socket_};
+  }
+  ChildProcess& start_hub() {
+    hub_ = spawn(hub_args());
+    EXPECT_TRUE(test_support::wait_for_path(socket_, kStartLimit)) << hub_->output();
+    return *hub_;
+  }
+  ChildProcess* spawn(std::vector<std::string> argv) {
+    children_.push_back(std::make_unique<ChildProcess>(std::move(argv)));
+    return children_.back().get();
+  }
+  ChildProcess* probe_seat(const std::string& seat, const std::string& ready) {
+    return spawn({DDS_PROBE, "--domain", std::to_string(domain_), "--profiles", CABIN_DDS_PROFILES,
+                  "seat", "--seat", seat, "--ready", ready});
+  }
+  ChildProcess* fake_seat(std::vector<std::string> args) {
+    std::vector<std::string> argv = {CABIN_FAKE_SEAT, "--domain", std::to_string(domain_),
+                                     "--profiles", CABIN_DDS_PROFILES};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return spawn(std::move(argv));
+  }
+
+  // Runs a process to its end (bounded) and returns its exit code and output.
+  static CtlRun run(std::vector<std::string> argv) {
+    ChildProcess child(std::move(argv));
+    CtlRun r;
+    if (!wait_until([&] { return !child.running(); }, kCtlLimit)) {
+      child.stop();
+      r.output = "(timed out) " + child.output();
+      return r;
+    }
+    const int status = child.stop();
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.output = child.output();
+    return r;
+  }
+  CtlRun ctl(std::vector<std::string> args) const {
+    std::vector<std::string> argv = {CABIN_CTL, "--control-socket", socket_};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return run(std::move(argv));
+  }
+  json ctl_json(std::vector<std::string> args) const {
+    args.push_back("--json");
+    const CtlRun r = ctl(std::move(args));
+    if (r.code != 0) return json();
+    return json::parse(r.output, nullptr, false);
+  }
+  json status() const { return ctl_json({"status"}); }
+
+  int domain_ = 0;
+  std::string db_;
+  std::string socket_;
+  ChildProcess* hub_ = nullptr;
+  std::vector<std::unique_ptr<ChildProcess>> children_;
+  std::vector<std::string> files_;
+};
+
+std::size_t heard(const json& status) {
+  std::size_t n = 0;
+  if (!status.is_object()) return 0;
+  for (const json& s : status["seats"]) n += s.value("heard", false) ? 1 : 0;
+  return n;
+}
+
+TEST_F(HubProcess, LockoutOnReachesThreeSeatsAndStatusShowsThemCompliant) {
+  use_domain(20);
+  start_hub();
+  std::vector<std::string> ready;
+  for (const char* seat : {"12A", "12B", "12C"}) {
+    ready.push_back(tmp("hub-seat-ready"));
+    probe_seat(seat, ready.back());
+  }
+  for (const std::string& r : ready) ASSERT_TRUE(test_support::wait_for_path(r, kDiscoveryLimit));
+  ASSERT_TRUE(wait_until([&] { return heard(status()) == 3; }, kDiscoveryLimit))
+      << status().dump() << hub_->output();
+
+  const CtlRun on = ctl({"lockout", "on", "--reason", "turbulence", "--json"});
+  ASSERT_EQ(on.code, 0) << on.output;
+  const json order = json::parse(on.output);
+  EXPECT_EQ(order["active"], true);
+  EXPECT_EQ(order["reason"], "turbulence");
+
+  json s;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = status();
+        return s.is_object() && s["lockout"]["seq"] == order["seq"] &&
+               s["lockout"]["all_compliant"] == true && s["lockout"]["compliant"] == 3;
+      },
+      milliseconds(10'000)))
+      << s.dump(2);
+  for (const json& seat : s["seats"]) {
+    EXPECT_EQ(seat["compliant"], true) << seat.dump();
+    EXPECT_EQ(seat["mode"], "locked") << seat.dump();
+  }
+
+  const CtlRun map = ctl({"status"});
+  ASSERT_EQ(map.code, 0) << map.output;
+  EXPECT_NE(map.output.find("lockout  ON (turbulence)"), std::string::npos) << map.output;
+  EXPECT_NE(map.output.find("12C LOCK ok"), std::string::npos) << map.output;
+  const CtlRun csv = ctl({"status", "--csv"});
+  EXPECT_NE(csv.output.find("12B,locked,true"), std::string::npos) << csv.output;
+
+  // The trail has the order and an acknowledgement from every seat, readable while the hub runs.
+  const json acks = ctl_json({"audit", "--kind", "ack", "--db", db_});
+  ASSERT_TRUE(acks.is_array()) << acks.dump();
+  std::size_t for_order = 0;
+  for (const json& a : acks) for_order += a["detail"]["lockout_seq"] == order["seq"] ? 1 : 0;
+  EXPECT_EQ(for_order, 3U) << acks.dump(2);
+}
+
+TEST_F(HubProcess, CrewErrorsAreClearAndHaveTheirExitCodes) {
+  use_domain(21);
+  start_hub();
+  const CtlRun takeoff = ctl({"phase", "takeoff"});
+  EXPECT_EQ(takeoff.code, 4) << takeoff.output;
+  EXPECT_NE(takeoff.output.find("boarding -> takeoff is not allowed"), std::string::npos)
+      << takeoff.output;
+
+  const CtlRun unknown = ctl({"maintain", "99K", "recalibrate"});
+  EXPECT_EQ(unknown.code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("unknown seat 99K"), std::string::npos) << unknown.output;
+  EXPECT_EQ(ctl({"assign", "12Z", "--passenger", "p-1"}).code, 2) << "not a seat id";
+  EXPECT_EQ(ctl({"lockout", "on"}).code, 2) << "needs a reason";
+  EXPECT_EQ(ctl({"lockout", "on", "--reason", "boredom"}).code, 2);
+  EXPECT_EQ(ctl({"frobnicate"}).code, 2);
+
+  const CtlRun history = ctl({"history", "99K", "--db", db_});
+  EXPECT_EQ(history.code, 2) << history.output;
+  EXPECT_NE(history.output.find("unknown seat 99K"), std::string::npos) << history.output;
+  const CtlRun date = ctl({"history", "--since", "2026-13-01", "--db", db_});
+  EXPECT_EQ(date.code, 2) << date.output;
+  EXPECT_NE(date.output.find("2026-13-01"), std::string::npos) << date.output;
+  EXPECT_EQ(ctl({"due", "--older-than", "90x", "--db", db_}).code, 2);
+
+  const CtlRun taxi = ctl({"phase", "taxi_out", "--json"});
+  ASSERT_EQ(taxi.code, 0) << taxi.output;
+  EXPECT_EQ(json::parse(taxi.output)["lockout"]["reason"], "taxi");
+}
+
+TEST_F(HubProcess, CabinCtlWithoutAHubExitsThreeAndSaysSo) {
+  use_domain(22);
+  const CtlRun r = ctl({"status"});
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("cabin-hub is not running"), std::string::npos) << r.output;
+  EXPECT_EQ(ctl({"lockout", "on", "--reason", "turbulence"}).code, 3);
+  const CtlRun history = ctl({"history"});
+  EXPECT_EQ(history.code, 3) << history.output;
+  EXPECT_NE(history.output.find("--db"), std::string::npos) << "says how to do without the hub";
+}
+
+TEST_F(HubProcess, ARecordPublishedWhileTheHubIsDownIsStoredExactlyOnce) {
+  use_domain(23);
+  ChildProcess& first = start_hub();
+  const std::string ready = tmp("hub-fake-ready");
+  const std::string acked = tmp("hub-fake-acked");
+  ChildProcess* seat =
+      fake_seat({"--seat", "14A", "--ready", ready, "--record-id", "14A-77-1", "--acked", acked});
+  ASSERT_TRUE(test_support::wait_for_path(ready, kDiscoveryLimit)) << seat->output();
+
+  first.signal(SIGKILL);
+  ASSERT_TRUE(wait_until([&] { return !first.running(); }, milliseconds(5000)));
+  seat->signal(SIGUSR1);  // the seat publishes (and republishes) while the hub is down
+  std::this_thread::sleep_for(milliseconds(1500));
+  EXPECT_FALSE(test_support::wait_for_path(acked, milliseconds(10))) << "nobody to ack it";
+
+  start_hub();  // same database, same socket path (the killed hub left the socket file)
+  ASSERT_TRUE(test_support::wait_for_path(acked, kDiscoveryLimit)) << hub_->output();
+  // A resend after the ack (as after a lost ack) is acknowledged again, not stored again.
+  const int acks_before = std::stoi(read_text(acked));
+  seat->signal(SIGUSR2);
+  ASSERT_TRUE(
+      wait_until([&] { return std::stoi(read_text(acked)) > acks_before; }, milliseconds(10'000)));
+
+  const json history = ctl_json({"history", "14A", "--db", db_});
+  ASSERT_TRUE(history.is_array()) << history.dump();
+  ASSERT_EQ(history.size(), 1U) << history.dump(2);
+  EXPECT_EQ(history[0]["record_id"], "14A-77-1");
+  EXPECT_EQ(history[0]["kind"], "zero_check");
+  // Without --db, cabin-ctl asks the running hub where its database is.
+  EXPECT_EQ(ctl_json({"history", "--kind", "zero_check"}).size(), 1U);
+
+  const json due = ctl_json({"due", "--older-than", "90d", "--db", db_});
+  ASSERT_TRUE(due.is_array()) << due.dump();
+  std::vector<std::string> kinds;
+  for (const json& d : due) {
+    if (d["seat"] == "14A") kinds.push_back(d["kind"]);
+  }
+  EXPECT_EQ(kinds, (std::vector<std::string>{"precondition", "normalize", "recalibrate"}))
+      << "the zero check passed just now; the others never ran";
+  const CtlRun table = ctl({"due", "--older-than", "90d", "--db", db_});
+  EXPECT_NE(table.output.find("never"), std::string::npos) << table.output;
+}
+
+TEST_F(HubProcess, AReaderRunsWhileTheHubWrites) {
+  use_domain(24);
+  start_hub();
+  const std::string ready = tmp("hub-fake-ready");
+  fake_seat({"--seat", "3C", "--ready", ready, "--pressure-kpa", "77.9"});
+  ASSERT_TRUE(test_support::wait_for_path(ready, kDiscoveryLimit));
+  std::size_t last = 0;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_EQ(ctl({"lockout", "on", "--reason", "crew"}).code, 0);
+    ASSERT_EQ(ctl({"lockout", "off"}).code, 0);
+    const json trail = ctl_json({"audit", "--db", db_});
+    ASSERT_TRUE(trail.is_array()) << "reader " << i;
+    EXPECT_GE(trail.size(), last + 2) << "the reader sees the hub's writes as they commit";
+    last = trail.size();
+  }
+}
+
+TEST_F(HubProcess, TheHubRefusesABadConfigACorruptDatabaseAndASecondHub) {
+  use_domain(25);
+  const std::string config = tmp("hub-config") + ".json";
+  files_.push_back(config);
+  {
+    std::ofstream out(config);
+    out << R"({"depressurization": {"level_limt_ft": 9000}})";
+  }
+  std::vector<std::string> args = hub_args();
+  args.insert(args.end(), {"--config", config});
+  const CtlRun bad = run(args);
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("depressurization.level_limt_ft"), std::string::npos) << bad.output;
+
+  start_hub();
+  const CtlRun second = run(hub_args());
+  EXPECT_EQ(second.code, 3) << second.output;
+  EXPECT_NE(second.output.find("another cabin-hub"), std::string::npos) << second.output;
+  hub_->stop();
+
+  const std::string corrupt = tmp("hub-corrupt") + ".db";
+  files_.push_back(corrupt);
+  {
+    std::ofstream out(corrupt);
+    out << std::string(8192, 'x');
+  }
+  std::vector<std::string> on_corrupt = hub_args();
+  on_corrupt[2] = corrupt;
+  const CtlRun broken = run(on_corrupt);
+  EXPECT_EQ(broken.code, 3) << broken.output;
+  EXPECT_NE(broken.output.find("db_unusable"), std::string::npos) << broken.output;
+}
+
+}  // namespace
