@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <new>
 
 using namespace safety;
 
@@ -344,4 +346,26 @@ TEST(SafetyConfig, RejectsLimitsBeyondTheThesisValues) {
   config.overvoltage_v = 30.0;
   EXPECT_EQ(config.validate().size(), 2u);
   EXPECT_THROW(SafetySupervisor{config}, std::invalid_argument);
+}
+
+namespace {
+std::size_t g_allocations = 0;
+}  // namespace
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+TEST(SafetySupervisor, AllocatesNothingPerUpdateInTheSteadyState) {
+  SafetySupervisor s{SafetyConfig{}};
+  SafetyInputs locked = cruise(0);
+  locked.lockout.known = false;  // a steady fault (lockout unknown) must not allocate either
+  s.update(locked, kInflate);
+  s.update(cruise(40), kInflate);
+  const std::size_t before = g_allocations;
+  for (std::int64_t t = 80; t <= 4000; t += 40) s.update(cruise(t), kInflate);
+  EXPECT_EQ(g_allocations, before);
 }

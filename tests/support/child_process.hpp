@@ -43,7 +43,10 @@ class ChildProcess {
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) throw std::runtime_error("posix_spawn " + argv_[0] + " failed");
   }
-  ~ChildProcess() { stop(); }
+  ~ChildProcess() {
+    stop();
+    ::unlink(log_path_.c_str());  // tests start only their own processes and leave no files
+  }
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 

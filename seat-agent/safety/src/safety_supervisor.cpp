@@ -114,16 +114,7 @@ SafetySupervisor::SafetySupervisor(SafetyConfig config) : config_(config) {
   decision_.events.reserve(8);
 }
 
-void SafetySupervisor::raise(std::uint32_t fault, const std::string& cause) {
-  if ((faults_ & fault) != 0) return;
-  faults_ |= fault;
-  if (!pending_cause_.empty()) pending_cause_ += "; ";
-  pending_cause_ += cause;
-}
-
-void SafetySupervisor::clear(std::uint32_t fault, const std::string& cause) {
-  if ((faults_ & fault) == 0) return;
-  faults_ &= ~fault;
+void SafetySupervisor::note(const std::string& cause) {
   if (!pending_cause_.empty()) pending_cause_ += "; ";
   pending_cause_ += cause;
 }
@@ -134,53 +125,61 @@ void SafetySupervisor::handle_reset(const SafetyInputs& in) {
       in.pneumatic_ms && in.now_ms - *in.pneumatic_ms <= config_.stale_after_ms;
   if ((faults_ & kFaultOvervoltage) != 0) {
     if (in.supply_volts && *in.supply_volts <= config_.overvoltage_v) {
-      clear(kFaultOvervoltage, format("reset: supply %.1f V is back at or below %.1f V",
-                                      *in.supply_volts, config_.overvoltage_v));
+      clear(kFaultOvervoltage, [&] {
+        return std::string(format("reset: supply %.1f V is back at or below %.1f V",
+                                  *in.supply_volts, config_.overvoltage_v));
+      });
     } else {
-      pending_cause_ += (pending_cause_.empty() ? "" : "; ");
-      pending_cause_ += "reset refused: supply still above the limit or unknown";
+      note("reset refused: supply still above the limit or unknown");
     }
   }
   if ((faults_ & kFaultEmergencyStop) != 0) {
     if (!in.emergency_stop) {
-      clear(kFaultEmergencyStop, "reset: emergency stop released");
+      clear(kFaultEmergencyStop, [&] { return std::string("reset: emergency stop released"); });
     } else {
-      pending_cause_ += (pending_cause_.empty() ? "" : "; ");
-      pending_cause_ += "reset refused: emergency stop still pressed";
+      note("reset refused: emergency stop still pressed");
     }
   }
   if ((faults_ & kFaultDepressurization) != 0) {
     if (pneumatics_fresh && in.cabin_pressure_kpa >= config_.repressurized_kpa) {
-      clear(kFaultDepressurization, format("reset: cabin %.1f kPa is at or above %.1f kPa",
-                                           in.cabin_pressure_kpa, config_.repressurized_kpa));
+      clear(kFaultDepressurization, [&] {
+        return std::string(format("reset: cabin %.1f kPa is at or above %.1f kPa",
+                                  in.cabin_pressure_kpa, config_.repressurized_kpa));
+      });
     } else {
-      pending_cause_ += (pending_cause_.empty() ? "" : "; ");
-      pending_cause_ += format("reset refused: cabin %.1f kPa below %.1f kPa (or unknown)",
-                               in.cabin_pressure_kpa, config_.repressurized_kpa);
+      note(format("reset refused: cabin %.1f kPa below %.1f kPa (or unknown)",
+                  in.cabin_pressure_kpa, config_.repressurized_kpa));
     }
   }
   constexpr std::uint32_t kActuatorFaults = kFaultFillNoRise1 | kFaultFillNoRise2 |
                                             kFaultVentNoFall1 | kFaultVentNoFall2 | kFaultLeak1 |
                                             kFaultLeak2;
   if ((faults_ & kActuatorFaults) != 0) {
-    clear(faults_ & kActuatorFaults, "reset: actuator faults cleared (" +
-                                         fault_names(faults_ & kActuatorFaults) +
-                                         "); detection starts again");
+    const std::uint32_t cleared = faults_ & kActuatorFaults;  // named before they are cleared
+    clear(cleared, [&] {
+      return "reset: actuator faults cleared (" + fault_names(cleared) +
+             "); detection starts again";
+    });
     watch_ = {};
     mode_ = {Mode::kIdle, Mode::kIdle};
   }
 }
 
 void SafetySupervisor::check_supply_and_cabin(const SafetyInputs& in) {
-  if (in.emergency_stop) raise(kFaultEmergencyStop, "emergency stop pressed");
+  if (in.emergency_stop)
+    raise(kFaultEmergencyStop, [&] { return std::string("emergency stop pressed"); });
   if (in.supply_volts && !(*in.supply_volts <= config_.overvoltage_v)) {  // NaN trips too
-    raise(kFaultOvervoltage,
+    raise(kFaultOvervoltage, [&] {
+      return std::string(
           format("supply %.2f V above %.1f V", *in.supply_volts, config_.overvoltage_v));
+    });
   }
   if ((faults_ & kFaultStalePneumatics) == 0 &&
       in.cabin_pressure_kpa < config_.depressurization_kpa) {
-    raise(kFaultDepressurization, format("cabin pressure %.2f kPa below %.1f kPa",
-                                         in.cabin_pressure_kpa, config_.depressurization_kpa));
+    raise(kFaultDepressurization, [&] {
+      return std::string(format("cabin pressure %.2f kPa below %.1f kPa", in.cabin_pressure_kpa,
+                                config_.depressurization_kpa));
+    });
   }
 }
 
@@ -189,48 +188,53 @@ void SafetySupervisor::check_freshness(const SafetyInputs& in) {
     return t && in.now_ms - *t <= config_.stale_after_ms;
   };
   if (!fresh(in.mat_frame_ms)) {
-    raise(kFaultStaleMat, in.mat_frame_ms
-                              ? format("no mat frame for %.0f ms",
-                                       static_cast<double>(in.now_ms - *in.mat_frame_ms))
-                              : std::string("no mat frame yet"));
+    raise(kFaultStaleMat, [&] {
+      return std::string(in.mat_frame_ms ? format("no mat frame for %.0f ms",
+                                                  static_cast<double>(in.now_ms - *in.mat_frame_ms))
+                                         : std::string("no mat frame yet"));
+    });
   } else {
-    clear(kFaultStaleMat, "mat frames fresh again");
+    clear(kFaultStaleMat, [&] { return std::string("mat frames fresh again"); });
   }
   const bool values_ok = std::isfinite(in.cabin_pressure_kpa) &&
                          std::isfinite(in.air_spring_gauge_kpa[0]) &&
                          std::isfinite(in.air_spring_gauge_kpa[1]);
   if (!fresh(in.pneumatic_ms) || !values_ok) {
-    raise(kFaultStalePneumatics, !values_ok ? std::string("pneumatic reading is not a number")
-                                 : in.pneumatic_ms
-                                     ? format("no pneumatic reading for %.0f ms",
-                                              static_cast<double>(in.now_ms - *in.pneumatic_ms))
-                                     : std::string("no pneumatic reading yet"));
+    raise(kFaultStalePneumatics, [&] {
+      return std::string(!values_ok ? std::string("pneumatic reading is not a number")
+                         : in.pneumatic_ms
+                             ? format("no pneumatic reading for %.0f ms",
+                                      static_cast<double>(in.now_ms - *in.pneumatic_ms))
+                             : std::string("no pneumatic reading yet"));
+    });
   } else {
-    clear(kFaultStalePneumatics, "pneumatic readings fresh again");
+    clear(kFaultStalePneumatics, [&] { return std::string("pneumatic readings fresh again"); });
   }
   // A v1 board echoes the command it applied; if it stops doing so, it is not listening.
   if (in.board_applied_command_seq && in.last_sent_command_seq &&
       *in.board_applied_command_seq != *in.last_sent_command_seq) {
     if (board_seq_mismatch_since_ms_ < 0) board_seq_mismatch_since_ms_ = in.now_ms;
     if (in.now_ms - board_seq_mismatch_since_ms_ > config_.board_silent_after_ms) {
-      raise(kFaultBoardNotAnswering,
-            format("board has not applied our commands for %.0f ms (it echoes %.0f)",
-                   static_cast<double>(in.now_ms - board_seq_mismatch_since_ms_),
-                   *in.board_applied_command_seq));
+      raise(kFaultBoardNotAnswering, [&] {
+        return std::string(format("board has not applied our commands for %.0f ms (it echoes %.0f)",
+                                  static_cast<double>(in.now_ms - board_seq_mismatch_since_ms_),
+                                  *in.board_applied_command_seq));
+      });
     }
   } else {
     board_seq_mismatch_since_ms_ = -1;
-    clear(kFaultBoardNotAnswering, "board applies our commands again");
+    clear(kFaultBoardNotAnswering, [&] { return std::string("board applies our commands again"); });
   }
   if (in.board_watchdog_tripped) {
-    raise(kFaultBoardWatchdog, "board reports its watchdog tripped");
+    raise(kFaultBoardWatchdog, [&] { return std::string("board reports its watchdog tripped"); });
   } else {
-    clear(kFaultBoardWatchdog, "board watchdog clear");
+    clear(kFaultBoardWatchdog, [&] { return std::string("board watchdog clear"); });
   }
   if (!in.lockout.known) {
-    raise(kFaultLockoutUnknown, "lockout state unknown (no word from the hub): held locked");
+    raise(kFaultLockoutUnknown,
+          [&] { return std::string("lockout state unknown (no word from the hub): held locked"); });
   } else {
-    clear(kFaultLockoutUnknown, "lockout state known");
+    clear(kFaultLockoutUnknown, [&] { return std::string("lockout state known"); });
   }
 }
 
@@ -256,10 +260,14 @@ void SafetySupervisor::check_springs(const SafetyInputs& in) {
     const double p = filtered_kpa_[i];
     const double n = static_cast<double>(i + 1);
     if (raw > config_.overpressure_gauge_kpa) {
-      raise(over[i], format("air-spring %.0f at %.2f kPa gauge: venting it", n, raw));
+      raise(over[i], [&] {
+        return std::string(format("air-spring %.0f at %.2f kPa gauge: venting it", n, raw));
+      });
     } else if (raw < config_.overpressure_clear_kpa) {
-      clear(over[i],
+      clear(over[i], [&] {
+        return std::string(
             format("air-spring %.0f back below %.1f kPa", n, config_.overpressure_clear_kpa));
+      });
     }
 
     // What the board has been doing to this spring since the last update.
@@ -284,8 +292,11 @@ void SafetySupervisor::check_springs(const SafetyInputs& in) {
       case Mode::kFilling:
         if (elapsed >= config_.fill_check_window_ms) {
           if (p - w.start_kpa < config_.fill_min_rise_kpa) {
-            raise(no_rise[i], format("compressor filling air-spring %.0f but it rose only %.2f kPa",
-                                     n, p - w.start_kpa));
+            raise(no_rise[i], [&] {
+              return std::string(
+                  format("compressor filling air-spring %.0f but it rose only %.2f kPa", n,
+                         p - w.start_kpa));
+            });
           }
           w = {in.now_ms, p};
         }
@@ -295,9 +306,12 @@ void SafetySupervisor::check_springs(const SafetyInputs& in) {
           w = {in.now_ms, p};
         } else if (elapsed >= config_.vent_check_window_ms) {
           if (w.start_kpa - p < config_.vent_min_fall_kpa) {
-            raise(no_fall[i], format("air-spring %.0f vented but fell only %.2f kPa: stuck "
-                                     "sensor or valve",
-                                     n, w.start_kpa - p));
+            raise(no_fall[i], [&] {
+              return std::string(
+                  format("air-spring %.0f vented but fell only %.2f kPa: stuck "
+                         "sensor or valve",
+                         n, w.start_kpa - p));
+            });
           }
           w = {in.now_ms, p};
         }
@@ -307,8 +321,11 @@ void SafetySupervisor::check_springs(const SafetyInputs& in) {
           w = {in.now_ms, p};
         } else if (elapsed >= config_.leak_check_window_ms) {
           if (w.start_kpa - p > config_.leak_max_fall_kpa) {
-            raise(leak[i], format("air-spring %.0f lost %.2f kPa with its valves closed: leak", n,
-                                  w.start_kpa - p));
+            raise(leak[i], [&] {
+              return std::string(
+                  format("air-spring %.0f lost %.2f kPa with its valves closed: leak", n,
+                         w.start_kpa - p));
+            });
           }
           w = {in.now_ms, p};
         }
@@ -353,15 +370,17 @@ void SafetySupervisor::check_duty(const SafetyInputs& in) {
       compressor_on_since_ms_ < 0 ? 0 : in.now_ms - compressor_on_since_ms_;
   if (continuous > config_.compressor_max_continuous_ms || duty > config_.compressor_max_duty) {
     compressor_rest_until_ms_ = in.now_ms + config_.compressor_rest_ms;
-    raise(kFaultDutyLimit,
-          continuous > config_.compressor_max_continuous_ms
-              ? format("compressor ran %.0f s without a break: resting %.0f s",
-                       static_cast<double>(continuous) / 1000.0,
-                       static_cast<double>(config_.compressor_rest_ms) / 1000.0)
-              : format("compressor duty %.0f %% over the window: resting %.0f s", duty * 100.0,
-                       static_cast<double>(config_.compressor_rest_ms) / 1000.0));
+    raise(kFaultDutyLimit, [&] {
+      return std::string(continuous > config_.compressor_max_continuous_ms
+                             ? format("compressor ran %.0f s without a break: resting %.0f s",
+                                      static_cast<double>(continuous) / 1000.0,
+                                      static_cast<double>(config_.compressor_rest_ms) / 1000.0)
+                             : format("compressor duty %.0f %% over the window: resting %.0f s",
+                                      duty * 100.0,
+                                      static_cast<double>(config_.compressor_rest_ms) / 1000.0));
+    });
   } else if (in.now_ms >= compressor_rest_until_ms_) {
-    clear(kFaultDutyLimit, "compressor rested");
+    clear(kFaultDutyLimit, [&] { return std::string("compressor rested"); });
   }
 }
 
@@ -394,9 +413,10 @@ ActuatorCommand SafetySupervisor::sanitise(const ActuatorCommand& request) {
     }
   }
   if (invalid) {
-    raise(kFaultRequestInvalid, "controller request out of bounds: corrected");
+    raise(kFaultRequestInvalid,
+          [&] { return std::string("controller request out of bounds: corrected"); });
   } else {
-    clear(kFaultRequestInvalid, "controller request valid");
+    clear(kFaultRequestInvalid, [&] { return std::string("controller request valid"); });
   }
   return c;
 }

@@ -187,8 +187,21 @@ class SafetySupervisor {
   };
   enum class Mode : std::uint8_t { kIdle, kFilling, kVenting, kHolding };
 
-  void raise(std::uint32_t fault, const std::string& cause);
-  void clear(std::uint32_t fault, const std::string& cause);
+  // Raise or clear a fault; the cause is only built (and logged) when the fault changes, so the
+  // steady state allocates nothing.
+  template <typename Cause>
+  void raise(std::uint32_t fault, Cause&& cause) {
+    if ((faults_ & fault) != 0) return;
+    faults_ |= fault;
+    note(cause());
+  }
+  template <typename Cause>
+  void clear(std::uint32_t fault, Cause&& cause) {
+    if ((faults_ & fault) == 0) return;
+    faults_ &= ~fault;
+    note(cause());
+  }
+  void note(const std::string& cause);
   void check_supply_and_cabin(const SafetyInputs& in);
   void check_freshness(const SafetyInputs& in);
   void check_springs(const SafetyInputs& in);
