@@ -10,7 +10,10 @@ seat_add_executable(seat-lab
     src/fit_ogden_command.cpp
     src/simulate_command.cpp
     src/alas_bench_command.cpp
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics seat_control seat_closed_loop)
+    src/rig_command.cpp
+    src/calibrate_command.cpp
+    src/accuracy_bench_command.cpp
+  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics seat_control seat_closed_loop seat_maintenance)
 
 # Heat-map PNG renderer (also for documentation figures and tests).
 find_package(PNG REQUIRED)

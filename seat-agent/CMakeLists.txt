@@ -23,6 +23,13 @@ seat_add_library(seat_sensing
   DEPS mat firmware_bridge_codec
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
+# seat_maintenance: the mat's maintenance procedures (pure; docs/sensing.md "Maintenance").
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+seat_add_library(seat_maintenance
+  SOURCES src/maintenance.cpp
+  DEPS seat_sensing firmware_bridge_codec mat
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
+
 seat_add_library(seat_recording
   SOURCES
     src/csv_grid.cpp
@@ -35,7 +42,8 @@ seat_add_library(seat_recording
 #   seat_agent_core  pure app layer: SeatAgent (frame -> pipeline -> metrics -> controller ->
 #                    supervisor -> command bytes) and the validated configuration
 #   seat_agent_io    the adapters: Asio runtime (serial link, timers, signals), the local cabin
-#                    link (control socket, status file), JSON status/protocol, spdlog logs
+#                    link (control socket, status file), the DDS link to the cabin hub
+#                    (agent_dds_link.hpp, cabin_dds), JSON status/protocol, spdlog logs
 #   seat-agent       the daemon, one per seat; seat-agent-ctl its control client
 find_package(spdlog REQUIRED)
 
@@ -48,12 +56,13 @@ seat_add_library(seat_agent_core
 
 seat_add_library(seat_agent_io
   SOURCES
+    src/agent_dds_link.cpp
     src/agent_json.cpp
     src/agent_local_link.cpp
     src/agent_log.cpp
     src/agent_runtime.cpp
   DEPS seat_agent_core seat_recording firmware_bridge_serial nlohmann_json::nlohmann_json
-  PRIVATE_DEPS spdlog::spdlog)
+  PRIVATE_DEPS spdlog::spdlog cabin_dds)
 
 seat_add_executable(seat-agent
   SOURCES tools/seat_agent_main.cpp

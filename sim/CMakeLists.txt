@@ -22,6 +22,7 @@ seat_add_library(seat_physics
     src/passenger.cpp
     src/pneumatics.cpp
     src/pressure_metrics.cpp
+    src/rig.cpp
     src/scenario.cpp
     src/seat_model.cpp
     src/seat_source.cpp

@@ -13,6 +13,11 @@ using Run = std::function<int()>;
 std::pair<CLI::App*, Run> add_analyze_command(CLI::App& app);
 std::pair<CLI::App*, Run> add_render_command(CLI::App& app);
 
+// Maintenance and accuracy (rig_command.cpp, calibrate_command.cpp, accuracy_bench_command.cpp).
+std::pair<CLI::App*, Run> add_rig_command(CLI::App& app);
+std::pair<CLI::App*, Run> add_calibrate_command(CLI::App& app);
+std::pair<CLI::App*, Run> add_accuracy_bench_command(CLI::App& app);
+
 // Simulator (fit_ogden_command.cpp, simulate_command.cpp).
 std::pair<CLI::App*, Run> add_fit_ogden_command(CLI::App& app);
 std::pair<CLI::App*, Run> add_simulate_command(CLI::App& app);

@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   commands.push_back(lab::add_fit_ogden_command(app));
   commands.push_back(lab::add_simulate_command(app));
   commands.push_back(lab::add_alas_bench_command(app));
+  commands.push_back(lab::add_rig_command(app));
+  commands.push_back(lab::add_calibrate_command(app));
+  commands.push_back(lab::add_accuracy_bench_command(app));
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto& [command, run] : commands) {

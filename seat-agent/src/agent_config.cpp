@@ -170,6 +170,18 @@ std::optional<safety::LockoutReason> parse_reason(std::string_view text) {
   return std::nullopt;
 }
 
+std::optional<LockoutSource> parse_source(std::string_view text) {
+  if (text == "local") return LockoutSource::kLocal;
+  if (text == "hub") return LockoutSource::kHub;
+  return std::nullopt;
+}
+
+std::optional<DdsProfile> parse_dds_profile(std::string_view text) {
+  if (text == "loopback") return DdsProfile::kLoopback;
+  if (text == "cabin") return DdsProfile::kCabin;
+  return std::nullopt;
+}
+
 std::optional<InitialLockout> parse_initial(std::string_view text) {
   if (text == "unknown") return InitialLockout::kUnknown;
   if (text == "locked") return InitialLockout::kLocked;
@@ -258,6 +270,14 @@ std::string_view to_string(InitialLockout initial) {
   return "unknown";
 }
 
+std::string_view to_string(LockoutSource source) {
+  return source == LockoutSource::kHub ? "hub" : "local";
+}
+
+std::string_view to_string(DdsProfile profile) {
+  return profile == DdsProfile::kCabin ? "cabin" : "loopback";
+}
+
 std::string_view to_string(LogLevel level) {
   switch (level) {
     case LogLevel::kDebug:
@@ -317,6 +337,7 @@ std::string AgentConfig::status_file_path() const {
 std::string AgentConfig::control_socket_path() const {
   return replace_seat(paths.control_socket, seat_id);
 }
+std::string AgentConfig::outbox_path() const { return replace_seat(cabin.outbox, seat_id); }
 
 void AgentConfig::validate(const std::string& where) const {
   const auto fail = [&](const std::string& key, const std::string& what) {
@@ -357,6 +378,17 @@ void AgentConfig::validate(const std::string& where) const {
   s.stale_after_ms = stale_after_ms;
   if (const auto problems = s.validate(); !problems.empty()) fail("safety", problems.front());
   if (paths.control_socket.empty()) fail("paths.control_socket", "must not be empty");
+  if (lockout.source == LockoutSource::kHub) {
+    if (lockout.initially != InitialLockout::kUnknown) {
+      fail("lockout.initially",
+           "must be \"unknown\" with lockout.source \"hub\": the seat is locked until the hub "
+           "speaks");
+    }
+    if (cabin.domain_id < 0 || cabin.domain_id > 232) {
+      fail("cabin.domain_id", std::to_string(cabin.domain_id) + " is outside 0..232");
+    }
+    if (cabin.outbox.empty()) fail("cabin.outbox", "must not be empty with lockout.source \"hub\"");
+  }
   // sockaddr_un::sun_path holds 108 bytes including the terminating NUL.
   if (control_socket_path().size() > 107) {
     fail("paths.control_socket", "\"" + control_socket_path() + "\" is longer than 107 bytes");
@@ -400,15 +432,19 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
   }
   if (const json* lockout = top.object("lockout")) {
     Section s(origin, "lockout.", *lockout);
-    std::string source = "local";
-    s.string("source", source);
-    if (source == "hub") {
-      s.fail("source", "\"hub\" needs the cabin link (issue 6), not in this build; use \"local\"");
-    }
-    if (source != "local") s.fail("source", "\"" + source + "\" is not one of local");
+    s.choice("source", config.lockout.source, parse_source, "local|hub");
     s.choice("initially", config.lockout.initially, parse_initial, "unknown|locked|unlocked");
     s.choice("reason", config.lockout.reason, parse_reason,
              "taxi|takeoff|landing|turbulence|emergency|crew|unknown");
+    s.reject_unknown();
+  }
+  if (const json* cabin = top.object("cabin")) {
+    Section s(origin, "cabin.", *cabin);
+    s.number("domain_id", config.cabin.domain_id, 0, 232, "");
+    s.choice("dds_profile", config.cabin.dds_profile, parse_dds_profile, "loopback|cabin");
+    s.string("profiles_file", config.cabin.profiles_file);
+    s.number("hub_silence_ms", config.cabin.hub_silence_ms, 200, 60000, "ms");
+    s.string("outbox", config.cabin.outbox);
     s.reject_unknown();
   }
   if (const json* paths = top.object("paths")) {
@@ -521,12 +557,17 @@ std::string default_agent_config_json() {
                  {"compressor_window_ms", s.compressor_window_ms},
                  {"compressor_max_duty", s.compressor_max_duty},
                  {"compressor_rest_ms", s.compressor_rest_ms}};
-  j["lockout"] = {{"source", "local"},
+  j["lockout"] = {{"source", to_string(d.lockout.source)},
                   {"initially", to_string(d.lockout.initially)},
                   {"reason", safety::to_string(d.lockout.reason)}};
   j["paths"] = {{"status_file", d.paths.status_file},
                 {"control_socket", d.paths.control_socket},
                 {"status_period_ms", d.paths.status_period_ms}};
+  j["cabin"] = {{"domain_id", d.cabin.domain_id},
+                {"dds_profile", to_string(d.cabin.dds_profile)},
+                {"profiles_file", d.cabin.profiles_file},
+                {"hub_silence_ms", d.cabin.hub_silence_ms},
+                {"outbox", d.cabin.outbox}};
   j["logging"] = {{"level", to_string(d.logging.level)}, {"format", "json"}};
   return j.dump(2) + "\n";
 }

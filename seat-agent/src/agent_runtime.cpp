@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 
+#include "seat_agent/agent_dds_link.hpp"
 #include "seat_agent/agent_local_link.hpp"
 
 namespace seat_agent {
@@ -38,7 +39,11 @@ AgentRuntime::AgentRuntime(asio::io_context& io, const AgentConfig& config, Agen
       config_(config),
       log_(log),
       start_(Clock::now()),
-      agent_(config_, [this](const AgentEvent& event) { log_.write(event); }),
+      agent_(config_,
+             [this](const AgentEvent& event) {
+               log_.write(event);
+               if (dds_ != nullptr) dds_->on_agent_event(event);  // latched faults -> records
+             }),
       link_(io,
             {.device = config_.device,
              .baud = config_.effective_baud(),
@@ -53,6 +58,7 @@ AgentRuntime::AgentRuntime(asio::io_context& io, const AgentConfig& config, Agen
 
 AgentRuntime::~AgentRuntime() {
   for (auto& link : links_) link->stop();
+  dds_ = nullptr;
 }
 
 std::int64_t AgentRuntime::now_ms() const {
@@ -75,7 +81,7 @@ void AgentRuntime::start() {
               {"calibration", calibration_id},
               {"creep", config_.sensing.creep.enabled},
               {"mode", std::string(to_string(config_.initial_mode))},
-              {"lockout_source", std::string("local")},
+              {"lockout_source", std::string(to_string(config_.lockout.source))},
               {"lockout_initially", std::string(to_string(config_.lockout.initially))},
               {"control_socket", config_.control_socket_path()},
               {"status_file", config_.status_file_path()}});
@@ -85,6 +91,25 @@ void AgentRuntime::start() {
       [this](EventLevel level, std::string event, std::string text) {
         log_.write(level, std::move(event), {{"message", std::move(text)}});
       }));
+  if (config_.lockout.source == LockoutSource::kHub) {
+    DdsLinkOptions options;
+    options.seat_id = config_.seat_id;
+    options.domain_id = config_.cabin.domain_id;
+    options.profile = config_.cabin.dds_profile;
+    options.profiles_file = config_.cabin.profiles_file;
+    options.hub_silence_ms = config_.cabin.hub_silence_ms;
+    options.outbox_path = config_.outbox_path();
+    options.manual_levels = config_.controller.manual_levels;
+    options.max_setpoint_kpa = config_.controller.max_setpoint_kpa;
+    auto dds = std::make_unique<DdsCabinLink>(
+        io_, std::move(options),
+        [this](EventLevel level, std::string event, std::string text) {
+          log_.write(level, std::move(event), {{"message", std::move(text)}});
+        },
+        [this]() -> const PressureMap& { return agent_.pressure_map(); });
+    dds_ = dds.get();
+    links_.push_back(std::move(dds));
+  }
   for (auto& link : links_) link->start(*this);
 
   link_.on_frame([this](const fb::BoardFrame& frame) { on_frame(frame); });
@@ -268,9 +293,11 @@ AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) 
     return reply;
   }
   const bool lockout_request = r.kind == K::kLockout || r.kind == K::kLockoutUnknown;
-  if (lockout_request && origin != "local") {
-    reply.result = CommandResult::failure("the lockout source is local (lockout.source); " +
-                                          std::string(origin) + " may not set it");
+  const std::string_view source = to_string(config_.lockout.source);
+  if (lockout_request && origin != source) {
+    reply.result =
+        CommandResult::failure("the lockout source is " + std::string(source) +
+                               " (lockout.source); " + std::string(origin) + " may not set it");
     return reply;
   }
   switch (r.kind) {

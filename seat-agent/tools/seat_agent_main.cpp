@@ -3,7 +3,7 @@
 // socket and a status file (docs/seat-agent.md).
 //
 //   seat-agent --seat-id 12C --device /dev/ttyUSB0 --protocol v1 [--config FILE]
-//              [--baud N] [--control-socket PATH] [--status-file PATH]
+//              [--baud N] [--control-socket PATH] [--status-file PATH] [--domain N]
 //   seat-agent --print-config            # the built-in defaults as a config file
 //   seat-agent --check-config FILE ...   # validate (with the other options) and exit
 //
@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   std::string config_file, seat_id, device, protocol_name, control_socket, status_file;
   std::string log_format, log_level;
   std::uint32_t baud = 0;
+  int domain = -1;
   bool print_config = false, check_config = false;
   app.add_option("--config", config_file, "JSON configuration file (default: built-in)");
   app.add_option("--seat-id", seat_id, "seat id, e.g. 12C (overrides seat_id)");
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"thesis", "v1"}));
   app.add_option("--baud", baud, "line rate (overrides baud; default: the protocol's)");
   app.add_option("--control-socket", control_socket, "overrides paths.control_socket");
+  app.add_option("--domain", domain, "DDS domain id of the cabin (overrides cabin.domain_id)")
+      ->check(CLI::Range(0, 232));
   app.add_option("--status-file", status_file, "overrides paths.status_file ('' for none)");
   app.add_option("--log-format", log_format, "json or text (overrides logging.format)")
       ->check(CLI::IsMember({"json", "text"}));
@@ -55,6 +58,7 @@ int main(int argc, char** argv) {
     if (!protocol_name.empty()) config.protocol = *fb::parse_protocol(protocol_name);
     if (baud != 0) config.baud = baud;
     if (!control_socket.empty()) config.paths.control_socket = control_socket;
+    if (domain >= 0) config.cabin.domain_id = domain;
     if (app.count("--status-file") != 0) config.paths.status_file = status_file;
     if (!log_format.empty()) {
       config.logging.format =

@@ -18,3 +18,28 @@ target_compile_definitions(seat_agent_process_test PRIVATE
   SEAT_AGENT_CTL="$<TARGET_FILE:seat-agent-ctl>"
   SEAT_LINK="$<TARGET_FILE:seat-link>")
 add_dependencies(seat_agent_process_test seat-board-sim seat-agent seat-agent-ctl seat-link)
+
+# seat-agent against the physics-backed seat-board-sim over a pty, through a wire tap that
+# time-stamps frames and commands: closed loop in both protocols and each safety rule.
+seat_add_test(agent_sim_test
+  SOURCES agent_sim_test.cpp
+  DEPS firmware_bridge_codec nlohmann_json::nlohmann_json Threads::Threads
+  LABELS integration)
+target_compile_definitions(agent_sim_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>")
+add_dependencies(agent_sim_test seat-board-sim seat-agent)
+
+# Real seat-agents (each on its own seat-board-sim) and the real cabin-hub on loopback DDS,
+# cabin-ctl as the crew (issue 6, item 6). Each test on its own domain id.
+seat_add_test(seat_agent_dds_test
+  SOURCES agent_dds_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS dds)
+target_compile_definitions(seat_agent_dds_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(seat_agent_dds_test seat-board-sim seat-agent cabin-hub cabin-ctl)

@@ -108,10 +108,24 @@ TEST(AgentConfig, seat_ids_are_digits_and_an_upper_case_letter_a_to_k) {
             "upper case, e.g. 12C)");
 }
 
-TEST(AgentConfig, lockout_source_hub_is_not_available_yet) {
-  EXPECT_EQ(error_of(R"({"lockout": {"source": "hub"}})"),
-            "seat.json: lockout.source: \"hub\" needs the cabin link (issue 6), not in this "
-            "build; use \"local\"");
+TEST(AgentConfig, lockout_source_hub_and_the_cabin_section) {
+  const AgentConfig hub = parse_agent_config(
+      R"({"lockout": {"source": "hub"}, "cabin": {"domain_id": 7, "dds_profile": "cabin",
+          "hub_silence_ms": 2000, "outbox": "/tmp/o-{seat}.json"}})",
+      "seat.json");
+  EXPECT_EQ(hub.lockout.source, seat_agent::LockoutSource::kHub);
+  EXPECT_EQ(hub.cabin.domain_id, 7);
+  EXPECT_EQ(hub.cabin.dds_profile, seat_agent::DdsProfile::kCabin);
+  EXPECT_EQ(hub.cabin.hub_silence_ms, 2000);
+  EXPECT_EQ(error_of(R"({"lockout": {"source": "radio"}})"),
+            "seat.json: lockout.source: \"radio\" is not one of local|hub");
+  EXPECT_EQ(error_of(R"({"cabin": {"domain_id": 300}})"),
+            "seat.json: cabin.domain_id: 300 is above the 232 maximum");
+  AgentConfig locked = runnable();
+  locked.lockout.source = seat_agent::LockoutSource::kHub;
+  locked.lockout.initially = seat_agent::InitialLockout::kUnlocked;
+  EXPECT_NE(validate_error(locked).find("lockout.initially: must be \"unknown\""),
+            std::string::npos);
   EXPECT_EQ(error_of(R"({"lockout": {"initially": "open"}})"),
             "seat.json: lockout.initially: \"open\" is not one of unknown|locked|unlocked");
 }

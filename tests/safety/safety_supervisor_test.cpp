@@ -264,7 +264,7 @@ TEST(SafetySupervisor, APressureThatRisesWhileFillingRaisesNoFault) {
 
 TEST(SafetySupervisor, AStuckPressureReadingWhileVentingIsAFault) {
   SafetySupervisor s{SafetyConfig{}};
-  const auto& d = run(s, 0, 4000, kVentAll, [](std::int64_t t) {
+  const auto& d = run(s, 0, 11000, kVentAll, [](std::int64_t t) {
     SafetyInputs x = cruise(t);
     x.air_spring_gauge_kpa = {4.0, 0.0};  // vent open, reading frozen at 4 kPa
     return x;

@@ -25,3 +25,8 @@ seat_add_test(seat_sensing_alloc_test
   SOURCES no_allocation_test.cpp
   DEPS seat_sensing
   LABELS unit)
+
+seat_add_test(seat_maintenance_test
+  SOURCES maintenance_test.cpp
+  DEPS seat_maintenance seat_recording seat_physics nlohmann_json::nlohmann_json
+  LABELS unit)

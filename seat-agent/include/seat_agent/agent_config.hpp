@@ -32,9 +32,11 @@ class ConfigError : public std::runtime_error {
 inline constexpr double kMinRateHz = 4.0;
 inline constexpr double kMaxRateHz = 112.0;
 
-// Who decides the lockout. Only "local" exists today; with the cabin hub (issue 6) the hub is the
-// source and its silence means locked.
-enum class LockoutSource : std::uint8_t { kLocal };
+// Who decides the lockout: "local" (the control socket) or "hub" (the cabin hub over DDS, issue 6:
+// its CabinState is the lockout and its silence means locked). Requests from any other origin
+// are refused.
+enum class LockoutSource : std::uint8_t { kLocal, kHub };
+std::string_view to_string(LockoutSource source);
 // The lockout before anybody has set it: unknown is treated as locked by the supervisor.
 enum class InitialLockout : std::uint8_t { kUnknown, kLocked, kUnlocked };
 std::string_view to_string(InitialLockout initial);
@@ -55,6 +57,18 @@ struct PathsConfig {
   std::string status_file = "/tmp/seat-agent-{seat}.status.json";
   std::string control_socket = "/tmp/seat-agent-{seat}.sock";
   std::int64_t status_period_ms = 500;
+};
+
+// The cabin network (DDS, docs/cabin-network.md): used when lockout.source is "hub".
+enum class DdsProfile : std::uint8_t { kLoopback, kCabin };  // cabin_loopback | cabin_network
+std::string_view to_string(DdsProfile profile);
+struct CabinConfig {
+  int domain_id = 0;  // 0..232; --domain overrides
+  DdsProfile dds_profile = DdsProfile::kLoopback;
+  std::string profiles_file;           // empty: $FASTRTPS_DEFAULT_PROFILES_FILE or
+                                       // the code defaults (equal to the XML)
+  std::int64_t hub_silence_ms = 3000;  // no CabinState for this long: locked
+  std::string outbox = "/tmp/seat-agent-{seat}.outbox.json";  // "{seat}" is the seat id
 };
 
 struct LoggingConfig {
@@ -80,6 +94,7 @@ struct AgentConfig {
   safety::SafetyConfig safety;  // stale_after_ms is set from the top-level key
   LockoutConfig lockout;
   PathsConfig paths;
+  CabinConfig cabin;
   LoggingConfig logging;
 
   // Loaded by load_agent_config (or set by the caller); the pipeline's inputs.
@@ -92,6 +107,7 @@ struct AgentConfig {
   // "{seat}" replaced.
   std::string status_file_path() const;
   std::string control_socket_path() const;
+  std::string outbox_path() const;
   // Cross-field checks (after command-line overrides): seat id, stale time against the frame
   // period, watchdog against the period, the thesis line's capacity. Throws ConfigError naming
   // `where` and the key.

@@ -1,7 +1,7 @@
 // The seat-agent process on Boost.Asio: one io_context, one thread, no busy loop.
 //   SerialLink (firmware-bridge) --frames--> SeatAgent --bytes--> SerialLink
 //   steady_timer every frame period --> SeatAgent::on_tick (stale data, safe command)
-//   steady_timer every status period --> every CabinLink's publish (status file, later DDS)
+//   steady_timer every status period --> every CabinLink's publish (status file, DDS)
 //   CabinLinks --requests--> handle() (lockout, mode, estop, reset, recording, status)
 //   signal_set SIGINT/SIGTERM --> clean stop: the safe command until the board shows it
 //                                 (bounded), then the io_context runs out and run() returns.
@@ -28,6 +28,8 @@
 #include "seat_agent/recording.hpp"
 
 namespace seat_agent {
+
+class DdsCabinLink;
 
 class AgentRuntime final : public AgentPort {
  public:
@@ -60,6 +62,7 @@ class AgentRuntime final : public AgentPort {
   AgentConfig config_;
   AgentLog& log_;
   std::chrono::steady_clock::time_point start_;
+  DdsCabinLink* dds_ = nullptr;  // the hub link when lockout.source is "hub" (owned by links_)
   SeatAgent agent_;
   firmware_bridge::SerialLink link_;
   std::vector<std::unique_ptr<CabinLink>> links_;

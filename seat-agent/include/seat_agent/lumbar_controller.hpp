@@ -78,7 +78,7 @@ struct ControllerConfig {
   // Outer loop.
   double sweep_down_kpa = 2.0;    // a restarted search first sweeps down this far
   double overshoot_margin = 5.0;  // cost above its best by this (BRD% points)...
-  double passed_span_kpa = 1.0;   // ...over this much pressure past the best: passed it
+  double passed_span_kpa = 2.0;   // ...over this much pressure past the best: passed it
   double box_weight = 40.0;       // cost per unit of share-distance from the box
   double peak_weight = 1.0;       // cost per kPa of peak above peak_soft_kpa
   double peak_soft_kpa = 16.0;

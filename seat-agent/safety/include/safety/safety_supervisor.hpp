@@ -135,7 +135,8 @@ struct SafetyConfig {
   std::uint8_t fill_check_min_volts = 6;  // below this the pump may not beat the foam load
   std::int64_t fill_check_window_ms = 8000;
   double fill_min_rise_kpa = 0.1;  // in the window
-  std::int64_t vent_check_window_ms = 3000;
+  // Long: a loaded air-spring keeps its pressure while its membrane comes down under the back.
+  std::int64_t vent_check_window_ms = 10000;
   double vent_check_min_gauge_kpa = 1.0;  // only judged when there is pressure to lose
   double vent_min_fall_kpa = 0.2;
   std::int64_t leak_check_window_ms = 10000;

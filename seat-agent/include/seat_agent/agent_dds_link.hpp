@@ -1,0 +1,71 @@
+// The DDS CabinLink: the seat-agent on the cabin network (issue 6, docs/cabin-network.md,
+// docs/seat-agent.md "Cabin link"). Over proto's Participant/Publisher/Subscriber:
+//   cabin_state (TRANSIENT_LOCAL)  -> lockout requests with origin "hub"; no CabinState for
+//                                     hub_silence_ms -> lockout unknown (locked)
+//   seat_command (this seat only)  -> passenger preference, mode, reset; maintenance is refused
+//                                     (not in this build); one CommandResult per command_id
+//   seat_status                    <- on change (checked every 20 ms) and at 2 Hz
+//   seat_map                       <- at 1 Hz
+//   maintenance_record             <- a "fault" record whenever the supervisor latches a fault;
+//                                     kept in a JSON outbox file and re-published every second
+//                                     until the hub's MaintenanceAck names it
+//   maintenance_ack                -> drops the record from the outbox
+//
+// Threads: DDS callbacks run on Fast DDS threads and only copy the sample into a handler posted
+// to the io_context (boost::asio::post); everything else, the AgentPort calls included, runs on
+// the io_context's one thread.
+//
+//   seat_agent::DdsCabinLink dds(io, options, log, [&]() -> const PressureMap& { return map; });
+//   dds.start(runtime);                 // throws std::runtime_error (DDS, outbox)
+//   dds.on_agent_event(event);          // the agent's events: latched faults become records
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "seat_agent/agent_cabin_link.hpp"
+#include "seat_agent/agent_config.hpp"
+#include "seat_agent/pressure_map.hpp"
+
+namespace seat_agent {
+
+struct DdsLinkOptions {
+  std::string seat_id;
+  int domain_id = 0;
+  DdsProfile profile = DdsProfile::kLoopback;
+  std::string profiles_file;  // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else code defaults
+  std::int64_t hub_silence_ms = 3000;
+  std::string outbox_path;  // JSON file of unacknowledged maintenance records
+  std::int64_t status_period_ms = 500;
+  std::int64_t map_period_ms = 1000;
+  std::int64_t resend_period_ms = 1000;
+  std::int64_t poll_period_ms = 20;  // change detection, hub silence
+  int manual_levels = 10;            // to turn a manual kPa into the agent's level
+  double max_setpoint_kpa = 5.5;
+};
+
+class DdsCabinLink final : public CabinLink {
+ public:
+  using Log = std::function<void(EventLevel, std::string, std::string)>;  // level, event, text
+  using MapSource = std::function<const PressureMap&()>;
+  DdsCabinLink(boost::asio::io_context& io, DdsLinkOptions options, Log log, MapSource map);
+  ~DdsCabinLink() override;
+
+  std::string_view name() const override { return "hub"; }
+  void start(AgentPort& agent) override;
+  void publish(const AgentStatus& status, const RecordingInfo& recording) override;
+  void stop() override;
+
+  // Every event of the agent (called on the io_context's thread).
+  void on_agent_event(const AgentEvent& event);
+  std::size_t outbox_size() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace seat_agent
