@@ -664,10 +664,8 @@ TEST(AgentSim, v1_lockout_on_stops_the_compressor_and_vents_to_take_off_state) {
   run_lockout("v1");
 }
 TEST(AgentSim, thesis_lockout_on_stops_the_compressor_and_vents_to_take_off_state) {
-  GTEST_SKIP() << "product bug: venting to the take-off/landing state on the thesis protocol "
-                  "raises vent_no_fall_1 (SafetySupervisor::check_springs, vent_check_window_ms "
-                  "3000 / vent_min_fall_kpa 0.2): a loaded air-spring keeps its pressure while "
-                  "its membrane comes down, so the seat goes to fault_safe instead of lockout";
+  // Was a product bug (vent_no_fall_1 while a loaded membrane came down within a 3 s window);
+  // the vent check now waits 10 s.
   run_lockout("thesis");
 }
 
