@@ -21,10 +21,13 @@
 
 #include "../proto/test_domain.hpp"
 #include "../support/child_process.hpp"
+#include "control_socket_client.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
+using agent_test::ask;
+using agent_test::status_of;
 using nlohmann::json;
 using std::chrono::milliseconds;
 using test_support::ChildProcess;
@@ -47,37 +50,6 @@ std::string read_text(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-// One request line to an agent's control socket, one response line; {} if it is not there.
-json ask(const std::string& socket_path, const json& request) {
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return json::object();
-  }
-  timeval timeout{2, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  const std::string line = request.dump() + "\n";
-  (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL);
-  std::string reply;
-  char buffer[8192];
-  while (reply.find('\n') == std::string::npos) {
-    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) break;
-    reply.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  if (reply.find('\n') == std::string::npos) return json::object();
-  return json::parse(reply.substr(0, reply.find('\n')), nullptr, false);
-}
-
-json agent_status(const std::string& socket_path) {
-  const json reply = ask(socket_path, {{"cmd", "status"}});
-  return reply.is_object() && reply.contains("status") ? reply["status"] : json::object();
 }
 
 struct Seat {
@@ -257,7 +229,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
       static_cast<long long>(
           std::chrono::duration_cast<milliseconds>(Clock::now() - ordered).count()));
   for (const auto& seat : seats_) {
-    const json a = agent_status(seat->socket);
+    const json a = status_of(seat->socket);
     EXPECT_EQ(a["lockout"]["known"], true) << a.dump();
     EXPECT_EQ(a["lockout"]["reason"], "turbulence") << a.dump();
     EXPECT_EQ(a["lockout"]["acked_seq"], seq) << a.dump();
@@ -278,7 +250,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
       10s))
       << s.dump(2) << agent_logs();
   for (const auto& seat : seats_) {
-    const json a = agent_status(seat->socket);
+    const json a = status_of(seat->socket);
     EXPECT_EQ(a["lockout"]["active"], false) << a.dump();
     EXPECT_EQ(a["safety"]["state"], "normal") << a.dump();
   }
@@ -388,7 +360,7 @@ TEST_F(AgentDds, ASeatStartedAfterTheLockoutGetsItAtOnce) {
   json a;
   ASSERT_TRUE(wait_until(
       [&] {
-        a = agent_status(seat.socket);
+        a = status_of(seat.socket);
         return a.contains("lockout") && a["lockout"]["known"] == true &&
                a["lockout"]["seq"] == seq && a["lockout"]["active"] == true;
       },

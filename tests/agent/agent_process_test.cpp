@@ -16,10 +16,13 @@
 #include <thread>
 
 #include "../support/child_process.hpp"
+#include "control_socket_client.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
+using agent_test::ask;
+using agent_test::status_of;
 using nlohmann::json;
 using test_support::ChildProcess;
 
@@ -30,37 +33,6 @@ bool wait_until(const std::function<bool()>& condition, std::chrono::millisecond
     std::this_thread::sleep_for(50ms);
   }
   return condition();
-}
-
-// One request line, one response line; an empty object if the agent is not there.
-json ask(const std::string& socket_path, const json& request) {
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return json::object();
-  }
-  timeval timeout{2, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  const std::string line = request.dump() + "\n";
-  (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL);
-  std::string reply;
-  char buffer[8192];
-  while (reply.find('\n') == std::string::npos) {
-    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) break;
-    reply.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  if (reply.find('\n') == std::string::npos) return json::object();
-  return json::parse(reply.substr(0, reply.find('\n')), nullptr, false);
-}
-
-json status_of(const std::string& socket_path) {
-  const json reply = ask(socket_path, {{"cmd", "status"}});
-  return reply.contains("status") ? reply["status"] : json::object();
 }
 
 // Runs a short-lived tool to its end (bounded); returns its exit code (-1: killed).

@@ -37,6 +37,7 @@
 
 #include "../support/child_process.hpp"
 #include "agent_sim_support.hpp"
+#include "control_socket_client.hpp"
 
 namespace {
 
@@ -45,6 +46,8 @@ using agent_sim::Clock;
 using agent_sim::ms_between;
 using agent_sim::TapCommand;
 using agent_sim::TapFrame;
+using agent_test::ask;
+using agent_test::status_of;
 using nlohmann::json;
 using test_support::ChildProcess;
 namespace fb = firmware_bridge;
@@ -68,36 +71,6 @@ bool wait_until(const std::function<bool()>& condition, std::chrono::millisecond
     std::this_thread::sleep_for(poll);
   }
   return condition();
-}
-
-json ask(const std::string& socket_path, const json& request) {
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  sockaddr_un address{};
-  address.sun_family = AF_UNIX;
-  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", socket_path.c_str());
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return json::object();
-  }
-  timeval timeout{2, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  const std::string line = request.dump() + "\n";
-  (void)!::send(fd, line.data(), line.size(), MSG_NOSIGNAL);
-  std::string reply;
-  char buffer[8192];
-  while (reply.find('\n') == std::string::npos) {
-    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) break;
-    reply.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  if (reply.find('\n') == std::string::npos) return json::object();
-  return json::parse(reply.substr(0, reply.find('\n')), nullptr, false);
-}
-
-json status_of(const std::string& socket_path) {
-  const json reply = ask(socket_path, {{"cmd", "status"}});
-  return reply.contains("status") ? reply["status"] : json::object();
 }
 
 std::string str(const json& j, const char* a, const char* b) {
