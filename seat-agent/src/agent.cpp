@@ -222,6 +222,10 @@ std::vector<std::uint8_t> SeatAgent::on_tick(std::int64_t t_ms) {
                       kTickStepPeriods * static_cast<double>(period_ms_)) {
     return {};
   }
+  return step_now(t_ms);
+}
+
+std::vector<std::uint8_t> SeatAgent::step_now(std::int64_t t_ms) {
   step(t_ms, nullptr);
   if (config_.protocol == fb::Protocol::kThesis || status_.link == AgentLinkState::kDisconnected) {
     return {};
@@ -254,7 +258,7 @@ CommandResult SeatAgent::set_lockout(bool active, safety::LockoutReason reason,
         {"seq", static_cast<std::int64_t>(local_lockout_seq_)}});
   return {true,
           {},
-          "lockout seq " + std::to_string(local_lockout_seq_) + " applies from the next frame"};
+          "lockout seq " + std::to_string(local_lockout_seq_) + " applies from the next step"};
 }
 
 CommandResult SeatAgent::set_lockout_unknown(std::string_view why, std::string_view origin) {

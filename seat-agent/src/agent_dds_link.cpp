@@ -330,6 +330,20 @@ struct DdsCabinLink::Impl {
         s.safety_state == safety::SafetyState::kNormal) {
       auto_mode_ms += dt_ms;
     }
+    write_status_if_changed(s, now);
+    if (now >= next_map) {
+      write_map();
+      next_map = now + std::chrono::milliseconds(options.map_period_ms);
+    }
+    if (now >= next_resend) {
+      for (const auto& r : outbox) record_pub->write(r);
+      next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
+    }
+  }
+
+  // On a change of what the hub tracks (mode, lockout ack, compressor, compliance, faults,
+  // passenger), or when the status period is up.
+  void write_status_if_changed(const AgentStatus& s, Clock::time_point now) {
     const Key key{static_cast<int>(seat_mode(s)),
                   s.acked_lockout_seq.value_or(0),
                   s.command.compressor_volts == 0,
@@ -341,14 +355,6 @@ struct DdsCabinLink::Impl {
       last_key = key;
       write_status(s);
       next_status = now + std::chrono::milliseconds(options.status_period_ms);
-    }
-    if (now >= next_map) {
-      write_map();
-      next_map = now + std::chrono::milliseconds(options.map_period_ms);
-    }
-    if (now >= next_resend) {
-      for (const auto& r : outbox) record_pub->write(r);
-      next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     }
   }
 
@@ -449,6 +455,8 @@ struct DdsCabinLink::Impl {
     hub_active = s.lockout_active();
     hub_reason = s.lockout_reason();
     if (was_silent) log(EventLevel::kInfo, "cabin", "the hub is heard again");
+    // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
+    write_status_if_changed(agent->current_status(), Clock::now());
   }
 
   void answer(const cabin::SeatCommand& c, bool ok, const std::string& message) {

@@ -333,6 +333,10 @@ AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) 
       reply.recording = recording();
       break;
   }
+  // The safety-relevant requests take effect now, not at the next frame (SeatAgent::step_now).
+  if (reply.result.ok && (lockout_request || r.kind == K::kEmergencyStop || r.kind == K::kReset)) {
+    send(agent_.step_now(now_ms()));
+  }
   return reply;
 }
 

@@ -9,14 +9,23 @@
 //
 // Prints the pty path on its first line. SIGUSR1 unplugs the board (the pty goes away), SIGUSR2
 // plugs it back (a new pty behind the same link); SIGINT/SIGTERM stop it.
+//
+// --events FILE writes what really happens at the seat, as JSON Lines stamped with the wall clock
+// (`wall_ms`, ms since the Unix epoch, microsecond resolution) so a cabin on one machine can line
+// them up: every change of what the board applies (valves, volts, watchdog), the true cabin
+// pressure crossing the seat's depressurization threshold, and once a second the ground truth
+// (cabin kPa, air-spring gauges, frames sent). docs/simulator.md, "Board events".
 #include <poll.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "firmware_bridge/board_frame.hpp"
 #include "sim/board_firmware.hpp"
@@ -47,6 +56,44 @@ void install_handlers() {
   std::signal(SIGPIPE, SIG_IGN);
 }
 
+// The seat's own depressurization rule (safety supervisor, issue 5): below this the seat vents.
+constexpr double kDepressurizationKpa = 55.2;
+
+double wall_ms() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// One JSON object per line; nothing is buffered across lines, so a killed process loses nothing
+// it wrote.
+class EventLog {
+ public:
+  explicit EventLog(const std::string& path) {
+    if (path.empty()) return;
+    out_.open(path, std::ios::out | std::ios::app);
+    if (!out_) throw std::runtime_error("cannot open the events file " + path);
+  }
+  bool enabled() const { return out_.is_open(); }
+  // fields: already-formatted `"key":value` pairs, comma-separated.
+  void write(const char* event, const std::string& fields, double at_wall_ms = wall_ms()) {
+    if (!enabled()) return;
+    char head[96];
+    std::snprintf(head, sizeof head, "{\"wall_ms\":%.3f,\"event\":\"%s\"", at_wall_ms, event);
+    out_ << head << (fields.empty() ? "" : ",") << fields << "}\n";
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+std::string format(const char* fmt, auto... args) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, fmt, args...);
+  return buffer;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -63,6 +110,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::string scenario_path;
   bool empty_seat = false;
+  std::string events_path;
   app.add_option("--protocol", protocol_name, "thesis or v1")
       ->required()
       ->check(CLI::IsMember({"thesis", "v1"}));
@@ -80,6 +128,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "noise seed (the same seed gives the same run)");
   app.add_option("--scenario", scenario_path, "timed events (docs/simulator.md)")
       ->check(CLI::ExistingFile);
+  app.add_option("--events", events_path,
+                 "append what the board applies and the ground truth "
+                 "here, as JSON Lines");
   CLI11_PARSE(app, argc, argv);
 
   const fb::Protocol protocol = *fb::parse_protocol(protocol_name);
@@ -88,6 +139,7 @@ int main(int argc, char** argv) {
   try {
     install_handlers();
     std::unique_ptr<sim::FrameSource> source;
+    sim::SeatSource* seat_source = nullptr;  // the physics, when they are the source
     if (pattern_path.empty()) {
       sim::SeatConfig config;
       config.recline_deg = recline_deg;
@@ -98,6 +150,7 @@ int main(int argc, char** argv) {
       }
       auto seat = std::make_unique<sim::SeatSource>(std::move(config), seed);
       if (!scenario_path.empty()) seat->model().schedule(sim::Scenario::load(scenario_path));
+      seat_source = seat.get();
       source = std::move(seat);
     } else {
       source = sim::PatternSource::from_file(pattern_path);
@@ -108,6 +161,53 @@ int main(int argc, char** argv) {
                 std::string(fb::to_string(protocol)).c_str(), rate_hz, baud,
                 port.slave_path().c_str(), link_path.empty() ? "" : " via ", link_path.c_str());
     std::fflush(stdout);
+    EventLog events(events_path);
+    events.write("start",
+                 format("\"pid\":%d,\"protocol\":\"%s\",\"rate_hz\":%.2f,\"pty\":\"%s\"",
+                        static_cast<int>(::getpid()), std::string(fb::to_string(protocol)).c_str(),
+                        rate_hz, port.slave_path().c_str()));
+    sim::ActuatorState applied = board.actuators();
+    std::uint64_t frames_sent = 0;  // written while plugged in
+    const auto log_actuators = [&] {
+      const sim::ActuatorState& a = board.actuators();
+      if (a.valves == applied.valves && a.compressor_volts == applied.compressor_volts &&
+          a.watchdog_tripped == applied.watchdog_tripped) {
+        return;
+      }
+      applied = a;
+      events.write("actuators",
+                   format("\"valves\":%u,\"volts\":%u,\"watchdog_tripped\":%s", a.valves,
+                          a.compressor_volts, a.watchdog_tripped ? "true" : "false"));
+    };
+    // The true cabin pressure of the last two samples, to place the threshold crossing between
+    // them (the board samples it once per frame; the crossing falls in between).
+    std::optional<std::pair<double, double>> last_cabin;  // wall ms, kPa
+    double next_truth_wall_ms = 0;
+    const auto log_truth = [&] {
+      if (seat_source == nullptr || !events.enabled()) return;
+      const sim::GroundTruth& t = seat_source->model().truth();
+      const double now = wall_ms();
+      if (last_cabin && last_cabin->second >= kDepressurizationKpa &&
+          t.cabin_kpa < kDepressurizationKpa) {
+        const double fraction =
+            (last_cabin->second - kDepressurizationKpa) / (last_cabin->second - t.cabin_kpa);
+        events.write("cabin_below_threshold",
+                     format("\"threshold_kpa\":%.1f,\"sampled_wall_ms\":%.3f,\"kpa\":%.3f",
+                            kDepressurizationKpa, now, t.cabin_kpa),
+                     last_cabin->first + fraction * (now - last_cabin->first));
+      }
+      last_cabin = {now, t.cabin_kpa};
+      if (now < next_truth_wall_ms) return;
+      next_truth_wall_ms = now + 1000.0;
+      events.write(
+          "truth",
+          format("\"cabin_kpa\":%.3f,\"gauge_kpa\":[%.3f,%.3f],\"valves\":%u,"
+                 "\"volts\":%u,\"frames_sent\":%llu,\"occupied\":%s,\"brd_pct\":%.2f",
+                 t.cabin_kpa, t.air_springs[0].gauge_kpa, t.air_springs[1].gauge_kpa,
+                 board.actuators().valves, board.actuators().compressor_volts,
+                 static_cast<unsigned long long>(frames_sent),
+                 seat_source->model().passenger() ? "true" : "false", t.metrics.brd_percent));
+    };
 
     using clock = std::chrono::steady_clock;
     const auto start = clock::now();
@@ -125,11 +225,14 @@ int main(int argc, char** argv) {
         g_unplug = 0;
         port.unplug();
         std::fprintf(stderr, "seat-board-sim: unplugged\n");
+        events.write("unplugged",
+                     format("\"frames_sent\":%llu", static_cast<unsigned long long>(frames_sent)));
       }
       if (g_replug) {
         g_replug = 0;
         port.replug();
         std::fprintf(stderr, "seat-board-sim: plugged back in on %s\n", port.slave_path().c_str());
+        events.write("plugged", format("\"pty\":\"%s\"", port.slave_path().c_str()));
       }
       const auto wait =
           std::chrono::duration_cast<std::chrono::milliseconds>(next_frame - clock::now());
@@ -140,10 +243,13 @@ int main(int argc, char** argv) {
         while (const std::size_t n = port.read(rx)) board.receive({rx.data(), n}, now_ms());
       }
       board.tick(now_ms());
+      log_actuators();
       if (clock::now() < next_frame) continue;
 
       const std::vector<std::uint8_t> wire =
           board.frame(source->sample(now_ms(), board.actuators()), now_ms());
+      log_truth();
+      if (port.plugged()) ++frames_sent;
       port.write(wire);
       // A frame takes 10 bits per byte on an 8N1 line: the next one cannot start sooner.
       const auto line_time =
@@ -159,6 +265,13 @@ int main(int argc, char** argv) {
       if (next_frame < clock::now()) next_frame = clock::now();  // never burst to catch up
     }
     const auto& c = board.counters();
+    events.write("stop", format("\"frames\":%llu,\"frames_sent\":%llu,\"commands_applied\":%llu,"
+                                "\"commands_rejected\":%llu,\"watchdog_trips\":%llu",
+                                static_cast<unsigned long long>(c.frames),
+                                static_cast<unsigned long long>(frames_sent),
+                                static_cast<unsigned long long>(c.commands_applied),
+                                static_cast<unsigned long long>(c.commands_rejected),
+                                static_cast<unsigned long long>(c.watchdog_trips)));
     std::fprintf(stderr,
                  "seat-board-sim: stopped after %llu frames; commands applied %llu, rejected %llu, "
                  "watchdog trips %llu\n",

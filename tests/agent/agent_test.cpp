@@ -52,6 +52,12 @@ class Seat {
     absorb(bytes);
     return bytes;
   }
+  std::vector<std::uint8_t> step_now(std::int64_t dt_ms) {
+    t_ms += dt_ms;
+    auto bytes = agent_.step_now(t_ms);
+    absorb(bytes);
+    return bytes;
+  }
   fb::v1::Command command() const { return *decode_command(last_bytes); }
   SeatAgent& agent() { return agent_; }
   seat_agent::AgentStatus status() const { return agent_.status(); }
@@ -140,6 +146,34 @@ TEST(SeatAgent, lockout_on_stops_the_compressor_in_the_very_next_command_then_re
   seat.frame();
   EXPECT_TRUE(seat.status().lockout_compliant);
   EXPECT_EQ(seat.command().valves, 0);  // empty: hold closed
+}
+
+TEST(SeatAgent, step_now_applies_a_lockout_between_frames_and_acknowledges_it) {
+  Seat seat;
+  seat.frames(5);
+  unlock_and_fill(seat);
+  ASSERT_TRUE(seat.agent().set_lockout(true, safety::LockoutReason::kTakeoff, 9).ok);
+  const auto bytes = seat.step_now(3);  // 3 ms after the frame, not a period later
+  ASSERT_FALSE(bytes.empty());
+  EXPECT_EQ(seat.command().compressor_volts, 0);
+  EXPECT_EQ(seat.command().valves & kFillBoth, 0);
+  EXPECT_EQ(seat.status().acked_lockout_seq, 9u);
+  EXPECT_EQ(seat.status().command.compressor_volts, 0);  // what the hub's ack reports
+}
+
+TEST(SeatAgentThesis, step_now_sends_nothing_between_lines_and_reports_the_compressor_as_running) {
+  Seat seat(fb::Protocol::kThesis);
+  seat.frame();
+  seat.agent().set_lockout(false, safety::LockoutReason::kNone);
+  seat.agent().set_mode(ControlMode::kManual, 8);
+  for (int i = 0; i < 50 && seat.status().command.compressor_volts == 0; ++i) seat.frame();
+  ASSERT_GT(seat.status().command.compressor_volts, 0);
+  seat.agent().set_lockout(true, safety::LockoutReason::kTakeoff, 4);
+  EXPECT_TRUE(seat.step_now(3).empty());  // the sketch reads two bytes per line it prints
+  EXPECT_GT(seat.status().command.compressor_volts, 0);  // "11" is still what the board runs
+  const auto bytes = seat.frame();
+  EXPECT_EQ(std::string(bytes.begin(), bytes.end()), "00");
+  EXPECT_EQ(seat.status().command.compressor_volts, 0);
 }
 
 TEST(SeatAgent, stale_frames_close_the_valves_and_stop_the_compressor) {

@@ -137,6 +137,11 @@ class SeatAgent {
   // Call at least once per frame period. Steps without a frame when none came for 1.5 periods,
   // so stale data is caught; v1: returns the (safe) command while the link is up.
   std::vector<std::uint8_t> on_tick(std::int64_t t_ms);
+  // A step now, without waiting for the next frame: after a lockout change or an emergency stop,
+  // so the board gets the compressor-off command within the command's transit rather than a
+  // frame period later, and the status says so at once. v1: the command to send now; thesis:
+  // empty (the sketch reads two bytes per line it prints, so the "00" follows the next line).
+  std::vector<std::uint8_t> step_now(std::int64_t t_ms);
   void on_link_state(AgentLinkState state, std::string_view why, std::int64_t t_ms);
   void update_link_stats(const LinkStats& stats) { status_.link_stats = stats; }
 

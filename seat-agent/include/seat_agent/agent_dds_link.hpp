@@ -4,7 +4,8 @@
 //                                     hub_silence_ms -> lockout unknown (locked)
 //   seat_command (this seat only)  -> passenger preference, mode, reset; maintenance is refused
 //                                     (not in this build); one CommandResult per command_id
-//   seat_status                    <- on change (checked every 20 ms) and at 2 Hz
+//   seat_status                    <- at once after a lockout change, on change (checked
+//                                     every 20 ms) and at 2 Hz
 //   seat_map                       <- at 1 Hz
 //   maintenance_record             <- a "fault" record whenever the supervisor latches a fault;
 //                                     kept in a JSON outbox file and re-published every second
