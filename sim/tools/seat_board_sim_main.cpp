@@ -168,6 +168,9 @@ int main(int argc, char** argv) {
                         rate_hz, port.slave_path().c_str()));
     sim::ActuatorState applied = board.actuators();
     std::uint64_t frames_sent = 0;  // written while plugged in
+    // Written while plugged in since the first command arrived: the agent was there to read them
+    // (it answers every frame), so each one should reach its pipeline.
+    std::uint64_t frames_sent_commanded = 0;
     const auto log_actuators = [&] {
       const sim::ActuatorState& a = board.actuators();
       if (a.valves == applied.valves && a.compressor_volts == applied.compressor_volts &&
@@ -249,7 +252,10 @@ int main(int argc, char** argv) {
       const std::vector<std::uint8_t> wire =
           board.frame(source->sample(now_ms(), board.actuators()), now_ms());
       log_truth();
-      if (port.plugged()) ++frames_sent;
+      if (port.plugged()) {
+        ++frames_sent;
+        if (!board.actuators().never_commanded) ++frames_sent_commanded;
+      }
       port.write(wire);
       // A frame takes 10 bits per byte on an 8N1 line: the next one cannot start sooner.
       const auto line_time =
@@ -265,13 +271,16 @@ int main(int argc, char** argv) {
       if (next_frame < clock::now()) next_frame = clock::now();  // never burst to catch up
     }
     const auto& c = board.counters();
-    events.write("stop", format("\"frames\":%llu,\"frames_sent\":%llu,\"commands_applied\":%llu,"
-                                "\"commands_rejected\":%llu,\"watchdog_trips\":%llu",
-                                static_cast<unsigned long long>(c.frames),
-                                static_cast<unsigned long long>(frames_sent),
-                                static_cast<unsigned long long>(c.commands_applied),
-                                static_cast<unsigned long long>(c.commands_rejected),
-                                static_cast<unsigned long long>(c.watchdog_trips)));
+    events.write("stop",
+                 format("\"frames\":%llu,\"frames_sent\":%llu,\"frames_sent_commanded\":%llu,"
+                        "\"commands_applied\":%llu,\"commands_rejected\":%llu,"
+                        "\"watchdog_trips\":%llu",
+                        static_cast<unsigned long long>(c.frames),
+                        static_cast<unsigned long long>(frames_sent),
+                        static_cast<unsigned long long>(frames_sent_commanded),
+                        static_cast<unsigned long long>(c.commands_applied),
+                        static_cast<unsigned long long>(c.commands_rejected),
+                        static_cast<unsigned long long>(c.watchdog_trips)));
     std::fprintf(stderr,
                  "seat-board-sim: stopped after %llu frames; commands applied %llu, rejected %llu, "
                  "watchdog trips %llu\n",
