@@ -15,6 +15,9 @@
 // them up: every change of what the board applies (valves, volts, watchdog), the true cabin
 // pressure crossing the seat's depressurization threshold, and once a second the ground truth
 // (cabin kPa, air-spring gauges, frames sent). docs/simulator.md, "Board events".
+//
+// --events-stdin applies scenario events read from stdin as they arrive, one per line without
+// the time (`sit_down passenger=f05 recline_deg=105`): how cabin-sim directs a whole cabin.
 #include <poll.h>
 #include <unistd.h>
 
@@ -111,6 +114,7 @@ int main(int argc, char** argv) {
   std::string scenario_path;
   bool empty_seat = false;
   std::string events_path;
+  bool events_stdin = false;
   app.add_option("--protocol", protocol_name, "thesis or v1")
       ->required()
       ->check(CLI::IsMember({"thesis", "v1"}));
@@ -131,6 +135,8 @@ int main(int argc, char** argv) {
   app.add_option("--events", events_path,
                  "append what the board applies and the ground truth "
                  "here, as JSON Lines");
+  app.add_flag("--events-stdin", events_stdin,
+               "apply scenario events read from stdin (one per line, no time) at once");
   CLI11_PARSE(app, argc, argv);
 
   const fb::Protocol protocol = *fb::parse_protocol(protocol_name);
@@ -212,6 +218,21 @@ int main(int argc, char** argv) {
                  seat_source->model().passenger() ? "true" : "false", t.metrics.brd_percent));
     };
 
+    bool stdin_open = true;
+    std::string stdin_line;
+    const auto apply_stdin_event = [&](const std::string& line) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) return;
+      try {
+        const sim::Scenario one = sim::Scenario::parse("0 " + line, "stdin");
+        for (const sim::ScenarioEvent& e : one.events) seat_source->model().apply(e);
+        events.write(
+            "scenario_event",
+            format("\"line\":\"%s\"", one.events.empty() ? "" : one.events[0].name.c_str()));
+      } catch (const std::exception& error) {
+        std::fprintf(stderr, "seat-board-sim: stdin event ignored: %s\n", error.what());
+      }
+    };
+
     using clock = std::chrono::steady_clock;
     const auto start = clock::now();
     const auto now_ms = [&] {
@@ -239,9 +260,26 @@ int main(int argc, char** argv) {
       }
       const auto wait =
           std::chrono::duration_cast<std::chrono::milliseconds>(next_frame - clock::now());
-      pollfd pfd{port.master_fd(), POLLIN, 0};
-      ::poll(port.plugged() ? &pfd : nullptr, port.plugged() ? 1 : 0,
-             static_cast<int>(std::clamp<long>(wait.count(), 0, 50)));
+      std::array<pollfd, 2> fds{};
+      nfds_t nfds = 0;
+      if (port.plugged()) fds[nfds++] = {port.master_fd(), POLLIN, 0};
+      const bool read_stdin = events_stdin && stdin_open && seat_source != nullptr;
+      if (read_stdin) fds[nfds++] = {STDIN_FILENO, POLLIN, 0};
+      ::poll(fds.data(), nfds, static_cast<int>(std::clamp<long>(wait.count(), 0, 50)));
+      if (read_stdin && (fds[nfds - 1].revents & (POLLIN | POLLHUP)) != 0) {
+        char buffer[1024];
+        const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
+        if (n <= 0) {
+          stdin_open = false;  // the director is gone; keep running what we have
+        } else {
+          stdin_line.append(buffer, static_cast<std::size_t>(n));
+          for (std::size_t eol; (eol = stdin_line.find('\n')) != std::string::npos;) {
+            const std::string line = stdin_line.substr(0, eol);
+            stdin_line.erase(0, eol + 1);
+            apply_stdin_event(line);
+          }
+        }
+      }
       if (port.plugged()) {
         while (const std::size_t n = port.read(rx)) board.receive({rx.data(), n}, now_ms());
       }
