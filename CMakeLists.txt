@@ -41,6 +41,7 @@ add_subdirectory(lab)
 add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(cabin-hub)
+add_subdirectory(cabin-sim)
 
 if(SEAT_BUILD_TESTS)
   add_subdirectory(tests)

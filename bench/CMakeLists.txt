@@ -5,3 +5,7 @@ seat_add_benchmark(decode_bench
 seat_add_benchmark(sensing_bench
   SOURCES sensing_bench.cpp
   DEPS seat_sensing)
+
+seat_add_benchmark(sim_bench
+  SOURCES sim_bench.cpp
+  DEPS seat_physics)

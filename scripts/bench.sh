@@ -8,6 +8,7 @@ benches=("$@")
 if ((${#benches[@]} == 0)); then
   benches=(decode_bench)
   [[ -f bench/sensing_bench.cpp ]] && benches+=(sensing_bench)
+  [[ -f bench/sim_bench.cpp ]] && benches+=(sim_bench)
 fi
 scripts/build.sh release "${benches[@]}" >/dev/null
 for b in "${benches[@]}"; do

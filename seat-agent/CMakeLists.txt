@@ -51,7 +51,7 @@ seat_add_library(seat_agent_core
   SOURCES
     src/agent.cpp
     src/agent_config.cpp
-  DEPS seat_sensing seat_control seat_safety firmware_bridge_codec mat
+  DEPS seat_sensing seat_control seat_safety seat_maintenance firmware_bridge_codec mat
   PRIVATE_DEPS seat_recording nlohmann_json::nlohmann_json)
 
 seat_add_library(seat_agent_io
@@ -61,6 +61,7 @@ seat_add_library(seat_agent_io
     src/agent_local_link.cpp
     src/agent_log.cpp
     src/agent_runtime.cpp
+    src/rig_port.cpp
   DEPS seat_agent_core seat_recording firmware_bridge_serial nlohmann_json::nlohmann_json
   PRIVATE_DEPS spdlog::spdlog cabin_dds)
 

@@ -23,6 +23,7 @@ seat_add_library(seat_physics
     src/pneumatics.cpp
     src/pressure_metrics.cpp
     src/rig.cpp
+    src/rig_server.cpp
     src/scenario.cpp
     src/seat_model.cpp
     src/seat_source.cpp

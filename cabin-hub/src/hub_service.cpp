@@ -23,6 +23,8 @@ static_assert(static_cast<int>(IdealModel::kMergl) == cabin::IDEAL_MERGL);
 constexpr std::string_view kHubActor = "hub";
 constexpr std::string_view kUnknownMat = "unknown";  // SeatStatus carries no mat name
 constexpr std::size_t kQueueWarnSize = 1000;         // queued writes worth a warning
+// A seat may take this long to report a passenger it was just sent before it is sent again.
+constexpr TimeMs kProfileResendAfterMs = 5000;
 // Audit details of these kinds are read back at start to restore the hub.
 constexpr std::string_view kLastDetailSql =
     "SELECT detail FROM audit_log WHERE kind = ?1 ORDER BY audit_id DESC LIMIT 1";
@@ -349,6 +351,19 @@ HubOutput Hub::on_seat_status(const cabin::SeatStatus& status, TimeMs now_ms) {
       now_ms);
   if (status.seat_cabin_pressure_valid()) {
     (void)aggregator_.add_reading(id, status.seat_cabin_pressure_kpa(), now_ms);
+  }
+  // A seat that reports no passenger while one is assigned has restarted (a new seat computer,
+  // a crashed agent): it gets the profile again, so the passenger keeps their settings.
+  if (!seat.assigned_passenger.empty() && status.passenger_id().to_string().empty() &&
+      seat.last_command && now_ms - seat.last_command->issued_ms >= kProfileResendAfterMs) {
+    const std::string passenger = seat.assigned_passenger;
+    Reply resent = assign_passenger(id, passenger, std::nullopt, std::nullopt, kHubActor, now_ms);
+    log(resent.ok() ? Level::kInfo : Level::kWarn, "profile_resent",
+        {{"seat", id},
+         {"passenger", passenger},
+         {"cause", "the seat reports no passenger (restarted)"},
+         {"ok", resent.ok()}});
+    out.append(std::move(resent.output));
   }
   const LockoutState& lockout = fsm_.lockout();
   if (status.acked_lockout_seq() >= lockout.seq && seat.audited_ack_seq < lockout.seq &&

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "firmware_bridge/electrical.hpp"
@@ -22,6 +23,27 @@ constexpr std::uint8_t kMinPneumaticChannels = 3;
 constexpr std::uint16_t kSeqHalfRange = 0x8000;
 // A thesis "00" follows one line; the sketch applies it while printing the next one.
 constexpr int kThesisLinesToConfirmStop = 2;
+
+// After the rig released its load the FSRs take a moment to read zero again (ramp 20 N/s, then
+// the polymer's recovery); contact on the mat before this is not a passenger.
+constexpr std::int64_t kContactCheckAfterReleaseMs = 1000;
+
+bool needs_rig(MaintenanceKind kind) { return kind != MaintenanceKind::kZeroCheck; }
+
+std::string rig_text(const RigRequest& r) {
+  char text[64];
+  switch (r.mode) {
+    case RigRequest::Mode::kNone:
+      return "nothing";
+    case RigRequest::Mode::kUniform:
+      std::snprintf(text, sizeof text, "%.3f N on every sensor", r.load_n);
+      return text;
+    case RigRequest::Mode::kSensor:
+      std::snprintf(text, sizeof text, "%.3f N on sensor %d", r.load_n, r.sensor_id);
+      return text;
+  }
+  return "?";
+}
 
 safety::SafetyConfig safety_config(const AgentConfig& config) {
   safety::SafetyConfig s = config.safety;
@@ -150,8 +172,12 @@ void SeatAgent::step(std::int64_t t_ms, const fb::BoardFrame* frame) {
     }
   }
 
-  const safety::ActuatorCommand request = controller_.update(
-      static_cast<double>(t_ms), frame != nullptr ? &metrics_ : nullptr, pneumatics_);
+  // During maintenance the controller is idle and the air-springs are vented, so nothing but the
+  // rig presses on the mat; the supervisor still decides what is sent.
+  const safety::ActuatorCommand request =
+      procedure_ ? safety::ActuatorCommand{safety::kVentBoth, 0}
+                 : controller_.update(static_cast<double>(t_ms),
+                                      frame != nullptr ? &metrics_ : nullptr, pneumatics_);
   inputs_.now_ms = t_ms;
   inputs_.last_sent_command_seq = last_sent_seq_;
   inputs_.emergency_stop = emergency_pulse_;
@@ -162,6 +188,7 @@ void SeatAgent::step(std::int64_t t_ms, const fb::BoardFrame* frame) {
   log_decision(decision);
   if (decision.adjustments_allowed && !was_allowed_) controller_.restart();
   was_allowed_ = decision.adjustments_allowed;
+  check_maintenance(t_ms, frame, decision);
 
   status_.controller_request = request;
   status_.t_ms = t_ms;
@@ -234,6 +261,9 @@ std::vector<std::uint8_t> SeatAgent::step_now(std::int64_t t_ms) {
 }
 
 void SeatAgent::on_link_state(AgentLinkState state, std::string_view why, std::int64_t t_ms) {
+  if (procedure_ && state != AgentLinkState::kConnected) {
+    end_maintenance(t_ms, "board link " + std::string(to_string(state)) + ": " + std::string(why));
+  }
   const AgentLinkState before = status_.link;
   status_.link = state;
   status_.link_reason = std::string(why);
@@ -322,6 +352,7 @@ CommandResult SeatAgent::reset(std::string_view origin) {
 
 std::vector<std::uint8_t> SeatAgent::begin_stop(std::int64_t t_ms) {
   if (stopping_) return {};
+  if (procedure_) end_maintenance(t_ms, std::string("the agent is stopping"));
   stopping_ = true;
   emit(t_ms, EventLevel::kInfo, "stop",
        {{"link", std::string(to_string(status_.link))},
@@ -357,7 +388,215 @@ AgentStatus SeatAgent::status() const {
   s.region_share = metrics_.region_share;
   s.excluded_count = metrics_.excluded_count;
   s.saturated_count = metrics_.saturated_count;
+  s.maintenance.running = procedure_ != nullptr;
+  if (procedure_) {
+    s.maintenance.request = procedure_->request();
+    s.maintenance.waiting_for_rig = pending_rig_request().has_value();
+    s.maintenance.planned_ms = procedure_->planned_ms();
+  }
   return s;
+}
+
+CommandResult SeatAgent::start_maintenance(MaintenanceKind kind, std::int64_t t_ms,
+                                           std::string_view origin) {
+  const std::string name = to_string(kind);
+  const auto refuse = [&](const std::string& why) {
+    emit(t_ms, EventLevel::kWarn, "maintenance",
+         {{"action", std::string("refused")},
+          {"kind", name},
+          {"origin", std::string(origin)},
+          {"cause", why}});
+    return CommandResult::failure(name + " not started: " + why);
+  };
+  const safety::SafetyDecision& d = supervisor_.last();
+  if (procedure_) {
+    return refuse(std::string("a ") + to_string(status_.maintenance.kind) +
+                  " is running (started by " + status_.maintenance.origin + ")");
+  }
+  if (stopping_) return refuse("the agent is stopping");
+  if (needs_rig(kind) && config_.maintenance.rig_device.empty()) {
+    return refuse(
+        "no rig configured (maintenance.rig_device); only the zero check runs without "
+        "the technician's rig");
+  }
+  if (!inputs_.lockout.known) return refuse("the lockout is unknown (the seat is held locked)");
+  if (inputs_.lockout.active) {
+    return refuse("the lockout is on (" + std::string(safety::to_string(inputs_.lockout.reason)) +
+                  "); maintenance waits until it ends");
+  }
+  if ((d.faults & safety::kLatchedFaults) != 0) {
+    return refuse("latched fault(s) " + safety::fault_names(d.faults & safety::kLatchedFaults) +
+                  ": reset first");
+  }
+  if (status_.link != AgentLinkState::kConnected || !stepped_) {
+    return refuse("the board link is " + std::string(to_string(status_.link)) +
+                  ": no frames to measure");
+  }
+  if (d.state != safety::SafetyState::kNormal) {
+    return refuse("the safety state is " + std::string(safety::to_string(d.state)) +
+                  (d.faults != 0 ? " (" + safety::fault_names(d.faults) + ")" : std::string()) +
+                  "; it must be normal");
+  }
+  if (metrics_.has_contact) {
+    return refuse("the seat is occupied (contact on the mat); maintenance needs an empty seat");
+  }
+  const MaintenanceConfig& m = config_.maintenance;
+  const std::size_t n = config_.mat.sensor_count();
+  try {
+    normalization_ = nullptr;
+    recalibration_ = nullptr;
+    switch (kind) {
+      case MaintenanceKind::kZeroCheck:
+        procedure_ = std::make_unique<ZeroCheckProcedure>(n, m.zero_check);
+        break;
+      case MaintenanceKind::kPreconditioning:
+        procedure_ = std::make_unique<PreconditioningProcedure>(n, m.preconditioning);
+        break;
+      case MaintenanceKind::kNormalization: {
+        NormalizationOptions o = m.normalization;
+        o.id = "normalized seat " + config_.seat_id;
+        auto p = std::make_unique<NormalizationProcedure>(pipeline_.calibration(), o);
+        normalization_ = p.get();
+        procedure_ = std::move(p);
+        break;
+      }
+      case MaintenanceKind::kRecalibration: {
+        RecalibrationOptions o = m.recalibration;
+        o.id = "recalibrated seat " + config_.seat_id;
+        auto p = std::make_unique<RecalibrationProcedure>(
+            pipeline_.calibration(), RecalibrationProcedure::reference_sensors(config_.mat), o);
+        recalibration_ = p.get();
+        procedure_ = std::move(p);
+        break;
+      }
+    }
+  } catch (const std::exception& error) {
+    procedure_.reset();
+    normalization_ = nullptr;
+    recalibration_ = nullptr;
+    return refuse(error.what());
+  }
+  status_.maintenance.kind = kind;
+  status_.maintenance.origin = std::string(origin);
+  status_.maintenance.started_ms = t_ms;
+  rig_confirmed_.reset();
+  if (!needs_rig(kind)) {
+    // Nothing presses on an empty seat: no rig to wait for, contact counts at once.
+    rig_confirmed_ = RigRequest{};
+    rig_confirmed_ms_ = t_ms - kContactCheckAfterReleaseMs;
+  }
+  const double planned = procedure_->planned_ms();
+  emit(t_ms, EventLevel::kInfo, "maintenance",
+       {{"action", std::string("start")},
+        {"kind", name},
+        {"origin", std::string(origin)},
+        {"planned_ms", planned}});
+  char note[96];
+  std::snprintf(note, sizeof note, "%s started: about %.0f ms of measuring%s", name.c_str(),
+                planned, needs_rig(kind) ? " plus the rig's moves" : "");
+  return {true, {}, note};
+}
+
+CommandResult SeatAgent::abort_maintenance(std::string_view why, std::int64_t t_ms) {
+  if (!procedure_) return CommandResult::failure("no maintenance procedure is running");
+  end_maintenance(t_ms, std::string(why));
+  return {};
+}
+
+std::optional<RigRequest> SeatAgent::pending_rig_request() const {
+  if (!procedure_ || !needs_rig(status_.maintenance.kind)) return std::nullopt;
+  const RigRequest wanted = procedure_->request();
+  if (rig_confirmed_ && *rig_confirmed_ == wanted) return std::nullopt;
+  return wanted;
+}
+
+void SeatAgent::rig_applied(const RigRequest& request, std::int64_t t_ms) {
+  if (!procedure_ || procedure_->request() != request) return;
+  rig_confirmed_ = request;
+  rig_confirmed_ms_ = t_ms;
+  emit(t_ms, EventLevel::kDebug, "maintenance",
+       {{"action", std::string("rig")}, {"load", rig_text(request)}});
+}
+
+std::optional<MaintenanceOutcome> SeatAgent::take_maintenance_outcome() {
+  std::optional<MaintenanceOutcome> out = std::move(outcome_);
+  outcome_.reset();
+  return out;
+}
+
+void SeatAgent::check_maintenance(std::int64_t t_ms, const fb::BoardFrame* frame,
+                                  const safety::SafetyDecision& decision) {
+  if (!procedure_) return;
+  if (!inputs_.lockout.known) {
+    end_maintenance(t_ms, std::string("the lockout became unknown (the seat is held locked)"));
+  } else if (inputs_.lockout.active) {
+    end_maintenance(t_ms,
+                    "lockout on (" + std::string(safety::to_string(inputs_.lockout.reason)) + ")");
+  } else if (decision.state != safety::SafetyState::kNormal || decision.faults != 0) {
+    end_maintenance(
+        t_ms, "safety state " + std::string(safety::to_string(decision.state)) +
+                  (decision.faults != 0 ? " with fault(s) " + safety::fault_names(decision.faults)
+                                        : std::string()));
+  } else if (frame != nullptr) {
+    const RigRequest wanted = procedure_->request();
+    const bool confirmed = rig_confirmed_ && *rig_confirmed_ == wanted;
+    if (confirmed && wanted.mode == RigRequest::Mode::kNone && metrics_.has_contact &&
+        t_ms - rig_confirmed_ms_ >= kContactCheckAfterReleaseMs) {
+      end_maintenance(t_ms, std::string("contact on the mat while nothing should press on it: "
+                                        "someone sat down"));
+      return;
+    }
+    if (!confirmed) return;  // the rig is still moving: these readings are not the load's
+    procedure_->feed(*frame, static_cast<double>(t_ms));
+    if (procedure_->done()) end_maintenance(t_ms, std::nullopt);
+  }
+}
+
+void SeatAgent::end_maintenance(std::int64_t t_ms, const std::optional<std::string>& aborted) {
+  MaintenanceOutcome out;
+  out.origin = status_.maintenance.origin;
+  out.record = procedure_->record();
+  MaintenanceRecord& r = out.record;
+  r.kind = status_.maintenance.kind;
+  r.started_ms = static_cast<double>(status_.maintenance.started_ms);
+  r.finished_ms = static_cast<double>(t_ms);
+  if (aborted) {
+    r.passed = false;
+    r.sensors.clear();
+    r.summary = std::string(to_string(r.kind)) + " aborted: " + *aborted;
+    const RigRequest at = procedure_->request();
+    r.details_json = nlohmann::json{{"aborted", *aborted}, {"rig_request", rig_text(at)}}.dump(
+        -1, ' ', false, nlohmann::json::error_handler_t::replace);
+  } else if (r.passed && (normalization_ != nullptr || recalibration_ != nullptr)) {
+    const CalibrationSet& fitted =
+        normalization_ != nullptr ? normalization_->calibration() : recalibration_->calibration();
+    try {
+      pipeline_ = PressurePipeline(config_.mat, fitted, config_.sensing);
+      out.calibration = fitted;
+    } catch (const std::exception& error) {
+      r.passed = false;
+      r.summary += std::string("; the new calibration was not applied: ") + error.what();
+    }
+  }
+  procedure_.reset();
+  normalization_ = nullptr;
+  recalibration_ = nullptr;
+  rig_confirmed_.reset();
+  controller_.restart();  // it was idle: search afresh
+  MaintenanceStatus& m = status_.maintenance;
+  ++m.records;
+  m.last_kind = r.kind;
+  m.last_passed = r.passed;
+  m.last_summary = r.summary;
+  emit(t_ms, r.passed ? EventLevel::kInfo : EventLevel::kWarn, "maintenance",
+       {{"action", std::string(aborted ? "aborted" : "finished")},
+        {"kind", std::string(to_string(r.kind))},
+        {"origin", out.origin},
+        {"passed", r.passed},
+        {"duration_ms", r.duration_ms()},
+        {"calibration", std::string(out.calibration ? out.calibration->id : "")},
+        {"summary", r.summary}});
+  outcome_ = std::move(out);
 }
 
 }  // namespace seat_agent

@@ -122,6 +122,35 @@ class Section {
     out = *parsed;
   }
 
+  // A non-empty array of numbers, each in [lo, hi], strictly increasing.
+  void increasing_numbers(const std::string& key, std::vector<double>& out, double lo, double hi,
+                          const char* unit, std::size_t min_count = 1) {
+    const json* value = find(key);
+    if (value == nullptr) return;
+    if (!value->is_array()) fail(key, "expected an array of numbers, got " + value->dump());
+    std::vector<double> parsed;
+    for (const json& v : *value) {
+      if (!v.is_number() || !std::isfinite(v.get<double>())) {
+        fail(key, "expected numbers, got " + v.dump());
+      }
+      const double x = v.get<double>();
+      if (x < lo || x > hi) {
+        fail(key,
+             v.dump() + " is outside " + number_text(lo) + ".." + number_text(hi) + " " + unit);
+      }
+      if (!parsed.empty() && x <= parsed.back()) {
+        fail(key, "must be strictly increasing (" + v.dump() + " after " +
+                      number_text(parsed.back()) + ")");
+      }
+      parsed.push_back(x);
+    }
+    if (parsed.size() < min_count) {
+      fail(key, "needs at least " + std::to_string(min_count) + " value(s), got " +
+                    std::to_string(parsed.size()));
+    }
+    out = std::move(parsed);
+  }
+
   // A nested object, if present.
   const json* object(const std::string& key) {
     const json* value = find(key);
@@ -223,6 +252,63 @@ void read_controller(Section& s, AgentConfig& config) {
   if (const auto problems = c.validate(); !problems.empty()) {
     s.fail_at("controller", problems.front());
   }
+}
+
+// A phase is held at most this long (an hour: a technician's bench run is minutes).
+constexpr double kMaxPhaseMs = 3'600'000.0;
+// The FSR 402's F_max (docs/sensing.md): no rig load above it.
+constexpr double kMaxRigLoadN = 98.1;
+
+void read_maintenance(const std::string& origin, Section& s, MaintenanceConfig& m) {
+  s.string("rig_device", m.rig_device);
+  s.number("rig_baud", m.rig_baud, 1200, 4'000'000, "baud");
+  s.number("rig_timeout_ms", m.rig_timeout_ms, 100, 60000, "ms");
+  s.string("calibration_out", m.calibration_out);
+  if (const json* o = s.object("zero_check")) {
+    Section z(origin, s.prefix() + "zero_check.", *o);
+    z.number("settle_ms", m.zero_check.settle_ms, 0, kMaxPhaseMs, "ms");
+    z.number("measure_ms", m.zero_check.measure_ms, 0, kMaxPhaseMs, "ms", true);
+    z.number("threshold_us", m.zero_check.threshold_us, 0, 1000, "uS", true);
+    z.reject_unknown();
+  }
+  if (const json* o = s.object("normalization")) {
+    Section n(origin, s.prefix() + "normalization.", *o);
+    n.number("settle_ms", m.normalization.settle_ms, 0, kMaxPhaseMs, "ms");
+    n.number("measure_ms", m.normalization.measure_ms, 0, kMaxPhaseMs, "ms", true);
+    n.increasing_numbers("load_points_n", m.normalization.load_points_n, 0.01, kMaxRigLoadN, "N");
+    n.choice(
+        "reference", m.normalization.reference,
+        [](std::string_view t) -> std::optional<NormalizationOptions::Reference> {
+          if (t == "known_load") return NormalizationOptions::Reference::kKnownLoad;
+          if (t == "mat_mean") return NormalizationOptions::Reference::kMatMean;
+          return std::nullopt;
+        },
+        "known_load|mat_mean");
+    n.reject_unknown();
+  }
+  if (const json* o = s.object("preconditioning")) {
+    Section p(origin, s.prefix() + "preconditioning.", *o);
+    p.number("cycles", m.preconditioning.cycles, 4, 100, "");
+    p.number("low_n", m.preconditioning.low_n, 0, kMaxRigLoadN, "N");
+    p.number("high_n", m.preconditioning.high_n, 0, kMaxRigLoadN, "N", true);
+    p.number("hold_ms", m.preconditioning.hold_ms, 0, kMaxPhaseMs, "ms", true);
+    p.number("settle_ms", m.preconditioning.settle_ms, 0, kMaxPhaseMs, "ms");
+    p.reject_unknown();
+    if (!(m.preconditioning.low_n < m.preconditioning.high_n)) {
+      p.fail("low_n", number_text(m.preconditioning.low_n) + " N must be below " + p.prefix() +
+                          "high_n (" + number_text(m.preconditioning.high_n) + " N)");
+    }
+  }
+  if (const json* o = s.object("recalibration")) {
+    Section r(origin, s.prefix() + "recalibration.", *o);
+    r.number("settle_ms", m.recalibration.settle_ms, 0, kMaxPhaseMs, "ms");
+    r.number("measure_ms", m.recalibration.measure_ms, 0, kMaxPhaseMs, "ms", true);
+    // The cubic fit needs at least 5 ramp points (RecalibrationProcedure).
+    r.increasing_numbers("ramp_loads_n", m.recalibration.ramp_loads_n, 0.01, kMaxRigLoadN, "N", 5);
+    r.increasing_numbers("assign_loads_n", m.recalibration.assign_loads_n, 0.01, kMaxRigLoadN, "N");
+    r.reject_unknown();
+  }
+  s.reject_unknown();
 }
 
 void read_safety(Section& s, safety::SafetyConfig& c) {
@@ -338,6 +424,9 @@ std::string AgentConfig::control_socket_path() const {
   return replace_seat(paths.control_socket, seat_id);
 }
 std::string AgentConfig::outbox_path() const { return replace_seat(cabin.outbox, seat_id); }
+std::string AgentConfig::calibration_out_path() const {
+  return replace_seat(maintenance.calibration_out, seat_id);
+}
 
 void AgentConfig::validate(const std::string& where) const {
   const auto fail = [&](const std::string& key, const std::string& what) {
@@ -378,6 +467,10 @@ void AgentConfig::validate(const std::string& where) const {
   s.stale_after_ms = stale_after_ms;
   if (const auto problems = s.validate(); !problems.empty()) fail("safety", problems.front());
   if (paths.control_socket.empty()) fail("paths.control_socket", "must not be empty");
+  if (!maintenance.rig_device.empty() && maintenance.rig_device == device) {
+    fail("maintenance.rig_device",
+         "\"" + device + "\" is the board's device; the rig has its own serial line");
+  }
   if (lockout.source == LockoutSource::kHub) {
     if (lockout.initially != InitialLockout::kUnknown) {
       fail("lockout.initially",
@@ -446,6 +539,10 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
     s.number("hub_silence_ms", config.cabin.hub_silence_ms, 200, 60000, "ms");
     s.string("outbox", config.cabin.outbox);
     s.reject_unknown();
+  }
+  if (const json* maintenance = top.object("maintenance")) {
+    Section s(origin, "maintenance.", *maintenance);
+    read_maintenance(origin, s, config.maintenance);
   }
   if (const json* paths = top.object("paths")) {
     Section s(origin, "paths.", *paths);
@@ -568,6 +665,31 @@ std::string default_agent_config_json() {
                 {"profiles_file", d.cabin.profiles_file},
                 {"hub_silence_ms", d.cabin.hub_silence_ms},
                 {"outbox", d.cabin.outbox}};
+  const MaintenanceConfig& m = d.maintenance;
+  j["maintenance"] = {{"rig_device", m.rig_device},
+                      {"rig_baud", m.rig_baud},
+                      {"rig_timeout_ms", m.rig_timeout_ms},
+                      {"calibration_out", m.calibration_out},
+                      {"zero_check",
+                       {{"settle_ms", m.zero_check.settle_ms},
+                        {"measure_ms", m.zero_check.measure_ms},
+                        {"threshold_us", m.zero_check.threshold_us}}},
+                      {"normalization",
+                       {{"settle_ms", m.normalization.settle_ms},
+                        {"measure_ms", m.normalization.measure_ms},
+                        {"load_points_n", m.normalization.load_points_n},
+                        {"reference", "known_load"}}},
+                      {"preconditioning",
+                       {{"cycles", m.preconditioning.cycles},
+                        {"low_n", m.preconditioning.low_n},
+                        {"high_n", m.preconditioning.high_n},
+                        {"hold_ms", m.preconditioning.hold_ms},
+                        {"settle_ms", m.preconditioning.settle_ms}}},
+                      {"recalibration",
+                       {{"settle_ms", m.recalibration.settle_ms},
+                        {"measure_ms", m.recalibration.measure_ms},
+                        {"ramp_loads_n", m.recalibration.ramp_loads_n},
+                        {"assign_loads_n", m.recalibration.assign_loads_n}}}};
   j["logging"] = {{"level", to_string(d.logging.level)}, {"format", "json"}};
   return j.dump(2) + "\n";
 }

@@ -98,6 +98,7 @@ cabin::SeatMode seat_mode(const AgentStatus& s) {
     default:
       return cabin::MODE_SAFE;
   }
+  if (s.maintenance.running) return cabin::MODE_MAINTENANCE;
   switch (s.mode) {
     case ControlMode::kOff:
       return cabin::MODE_OFF;
@@ -126,6 +127,37 @@ std::string maintenance_name(cabin::MaintenanceKind kind) {
       return "finding";
   }
   return "unknown";
+}
+
+std::optional<MaintenanceKind> from_idl(cabin::MaintenanceKind kind) {
+  switch (kind) {
+    case cabin::MAINT_PRECONDITION:
+      return MaintenanceKind::kPreconditioning;
+    case cabin::MAINT_NORMALIZE:
+      return MaintenanceKind::kNormalization;
+    case cabin::MAINT_RECALIBRATE:
+      return MaintenanceKind::kRecalibration;
+    case cabin::MAINT_ZERO_CHECK:
+      return MaintenanceKind::kZeroCheck;
+    case cabin::MAINT_FAULT:
+    case cabin::MAINT_FINDING:
+      break;
+  }
+  return std::nullopt;
+}
+
+cabin::MaintenanceKind to_idl(MaintenanceKind kind) {
+  switch (kind) {
+    case MaintenanceKind::kPreconditioning:
+      return cabin::MAINT_PRECONDITION;
+    case MaintenanceKind::kNormalization:
+      return cabin::MAINT_NORMALIZE;
+    case MaintenanceKind::kRecalibration:
+      return cabin::MAINT_RECALIBRATE;
+    case MaintenanceKind::kZeroCheck:
+      return cabin::MAINT_ZERO_CHECK;
+  }
+  return cabin::MAINT_ZERO_CHECK;
 }
 
 std::vector<std::string> split_names(const std::string& names) {
@@ -554,11 +586,19 @@ struct DdsCabinLink::Impl {
         answer(c, reply.result.ok, reply.result.ok ? reply.result.note : reply.result.error);
         break;
       }
-      case cabin::CMD_START_MAINTENANCE:
-        answer(c, false,
-               "maintenance procedure '" + maintenance_name(c.maintenance()) +
-                   "' is not implemented in this seat-agent build; nothing was run");
+      case cabin::CMD_START_MAINTENANCE: {
+        const std::optional<MaintenanceKind> kind = from_idl(c.maintenance());
+        if (!kind) {
+          answer(c, false,
+                 "'" + maintenance_name(c.maintenance()) + "' is a record kind, not a procedure");
+          break;
+        }
+        AgentRequest r = request_of(AgentRequest::Kind::kMaintain);
+        r.maintenance = *kind;
+        const AgentReply reply = agent->handle(r, "hub");
+        answer(c, reply.result.ok, reply.result.ok ? reply.result.note : reply.result.error);
         break;
+      }
     }
   }
 
@@ -622,6 +662,35 @@ struct DdsCabinLink::Impl {
     record_pub->write(r);
     log(EventLevel::kInfo, "cabin",
         "fault record " + r.record_id().to_string() + " queued: " + r.summary().to_string());
+  }
+
+  void on_outcome(const MaintenanceOutcome& outcome) {
+    if (!participant) return;
+    const MaintenanceRecord& rec = outcome.record;
+    // The record's times are the agent's monotonic clock; it ended just now.
+    const std::int64_t now = proto::wall_clock_ms();
+    const double duration = std::max(0.0, rec.duration_ms());
+    cabin::MaintenanceRecord r;
+    r.seat_id(options.seat_id);
+    r.record_id(options.seat_id + "-" + std::to_string(boot_ms) + "-" +
+                std::to_string(next_record++));
+    r.kind(to_idl(rec.kind));
+    r.finished_ms(now);
+    r.started_ms(now - static_cast<std::int64_t>(std::llround(duration)));
+    r.duration_ms(static_cast<std::uint32_t>(std::min(duration, 4.0e9)));
+    r.passed(rec.passed);
+    r.summary(bounded(rec.summary, cabin::SUMMARY_MAX));
+    r.details_json(rec.to_json_text_within(cabin::DETAILS_JSON_MAX));
+    if (std::string why = proto::validate(r); !why.empty()) {
+      log(EventLevel::kError, "cabin", "maintenance record not made: " + why);
+      return;
+    }
+    outbox.push_back(r);
+    save_outbox();
+    record_pub->write(r);
+    log(EventLevel::kInfo, "cabin",
+        std::string(to_string(rec.kind)) + " record " + r.record_id().to_string() +
+            " queued: " + r.summary().to_string());
   }
 
   void load_outbox() {
@@ -690,6 +759,10 @@ void DdsCabinLink::publish(const AgentStatus& status, const RecordingInfo& /*rec
 void DdsCabinLink::stop() { impl_->stop(); }
 
 void DdsCabinLink::on_agent_event(const AgentEvent& event) { impl_->on_event(event); }
+
+void DdsCabinLink::on_maintenance_outcome(const MaintenanceOutcome& outcome) {
+  impl_->on_outcome(outcome);
+}
 
 std::size_t DdsCabinLink::outbox_size() const { return impl_->outbox.size(); }
 

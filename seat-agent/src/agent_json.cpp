@@ -23,6 +23,50 @@ std::optional<safety::LockoutReason> parse_reason(std::string_view text) {
   return std::nullopt;
 }
 
+std::optional<MaintenanceKind> parse_maintenance_kind(std::string_view text) {
+  if (text == "zero" || text == "zero-check" || text == "zero_check") {
+    return MaintenanceKind::kZeroCheck;
+  }
+  if (text == "precondition" || text == "preconditioning") {
+    return MaintenanceKind::kPreconditioning;
+  }
+  if (text == "normalize" || text == "normalization") return MaintenanceKind::kNormalization;
+  if (text == "recalibrate" || text == "recalibration") return MaintenanceKind::kRecalibration;
+  return std::nullopt;
+}
+
+const char* rig_mode_name(RigRequest::Mode mode) {
+  switch (mode) {
+    case RigRequest::Mode::kNone:
+      return "none";
+    case RigRequest::Mode::kUniform:
+      return "uniform";
+    case RigRequest::Mode::kSensor:
+      return "sensor";
+  }
+  return "none";
+}
+
+ojson maintenance_json(const MaintenanceStatus& m) {
+  ojson out{{"running", m.running}};
+  if (m.running) {
+    out["kind"] = to_string(m.kind);
+    out["origin"] = m.origin;
+    out["started_ms"] = m.started_ms;
+    out["planned_ms"] = m.planned_ms;
+    out["rig_request"] = {{"mode", rig_mode_name(m.request.mode)},
+                          {"sensor_id", m.request.sensor_id},
+                          {"load_n", m.request.load_n}};
+    out["waiting_for_rig"] = m.waiting_for_rig;
+  }
+  out["records"] = m.records;
+  out["last"] = m.last_kind ? ojson{{"kind", to_string(*m.last_kind)},
+                                    {"passed", m.last_passed},
+                                    {"summary", m.last_summary}}
+                            : ojson(nullptr);
+  return out;
+}
+
 ojson recording_json(const RecordingInfo& r) {
   return {{"active", r.active}, {"path", r.path}, {"frames", r.frames}};
 }
@@ -52,6 +96,8 @@ std::string_view to_string(AgentRequest::Kind kind) {
       return "record";
     case K::kRecordStop:
       return "record-stop";
+    case K::kMaintain:
+      return "maintain";
   }
   return "unknown";
 }
@@ -147,6 +193,7 @@ ojson status_to_json(const AgentStatus& s, const RecordingInfo& recording) {
         {"excluded_sensors", s.excluded_count},
         {"saturated_sensors", s.saturated_count}}},
       {"recording", recording_json(recording)},
+      {"maintenance", maintenance_json(s.maintenance)},
   };
 }
 
@@ -157,7 +204,7 @@ std::variant<AgentRequest, std::string> parse_request(const nlohmann::json& j) {
   if (cmd_it == j.end() || !cmd_it->is_string()) {
     return std::string(
         "missing \"cmd\" (status, lockout, lockout-unknown, mode, level, estop, "
-        "reset, record, record-stop)");
+        "reset, record, record-stop, maintain)");
   }
   const std::string cmd = cmd_it->get<std::string>();
   AgentRequest r;
@@ -220,10 +267,20 @@ std::variant<AgentRequest, std::string> parse_request(const nlohmann::json& j) {
     r.path = path->get<std::string>();
   } else if (cmd == "record-stop") {
     r.kind = K::kRecordStop;
+  } else if (cmd == "maintain") {
+    r.kind = K::kMaintain;
+    const nlohmann::json* kind = get("kind");
+    const auto parsed = kind != nullptr && kind->is_string()
+                            ? parse_maintenance_kind(kind->get<std::string>())
+                            : std::nullopt;
+    if (!parsed) {
+      return std::string("maintain: \"kind\" must be zero, precondition, normalize or recalibrate");
+    }
+    r.maintenance = *parsed;
   } else {
     return "unknown cmd \"" + cmd +
            "\" (status, lockout, lockout-unknown, mode, level, estop, reset, record, "
-           "record-stop)";
+           "record-stop, maintain)";
   }
   return r;
 }

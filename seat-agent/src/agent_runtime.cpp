@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 
 #include "seat_agent/agent_dds_link.hpp"
 #include "seat_agent/agent_local_link.hpp"
+#include "seat_agent/files.hpp"
+#include "seat_agent/rig_port.hpp"
 
 namespace seat_agent {
 namespace asio = boost::asio;
@@ -84,7 +87,19 @@ void AgentRuntime::start() {
               {"lockout_source", std::string(to_string(config_.lockout.source))},
               {"lockout_initially", std::string(to_string(config_.lockout.initially))},
               {"control_socket", config_.control_socket_path()},
-              {"status_file", config_.status_file_path()}});
+              {"status_file", config_.status_file_path()},
+              {"rig_device", config_.maintenance.rig_device},
+              {"calibration_out", config_.calibration_out_path()}});
+  if (!config_.maintenance.rig_device.empty()) {
+    rig_ =
+        std::make_unique<RigPort>(io_, config_.maintenance.rig_device, config_.maintenance.rig_baud,
+                                  std::chrono::milliseconds(config_.maintenance.rig_timeout_ms));
+    rig_->on_abort([this](std::string why) {
+      rig_holds_.reset();
+      if (agent_.maintenance_running()) agent_.abort_maintenance(why, now_ms());
+      service_maintenance();
+    });
+  }
 
   links_.push_back(std::make_unique<LocalCabinLink>(
       io_, config_.control_socket_path(), config_.status_file_path(),
@@ -144,12 +159,14 @@ void AgentRuntime::send(std::vector<std::uint8_t> bytes) {
 void AgentRuntime::on_frame(const fb::BoardFrame& frame) {
   const std::int64_t t = now_ms();
   send(agent_.on_frame(frame, t));
+  service_maintenance();
   if (recorder_) recorder_->write(frame, static_cast<double>(t), &agent_.pressure_map());
   if (stopping_ && agent_.stop_confirmed()) finish("the board applied the safe command");
 }
 
 void AgentRuntime::on_link_state(fb::LinkState state, std::string_view why) {
   agent_.on_link_state(agent_state(state), why, now_ms());
+  service_maintenance();
   if (stopping_ && state == fb::LinkState::kDisconnected) {
     finish("link lost while stopping");
   }
@@ -162,6 +179,7 @@ void AgentRuntime::arm_tick() {
     if (ec || finished_) return;
     agent_.update_link_stats(current_status().link_stats);
     send(agent_.on_tick(now_ms()));
+    service_maintenance();
     if (Clock::now() > next_tick_ + tick_period_) next_tick_ = Clock::now();  // never burst
     arm_tick();
   });
@@ -208,6 +226,7 @@ void AgentRuntime::request_stop(std::string_view why) {
   stopping_ = true;
   log_.write(EventLevel::kInfo, "stopping", {{"cause", std::string(why)}});
   send(agent_.begin_stop(now_ms()));
+  service_maintenance();  // a running procedure ends (aborted): its record, the rig released
   if (link_.state() == fb::LinkState::kDisconnected) {
     finish(config_.protocol == fb::Protocol::kV1
                ? "link down: nothing to send; the board's watchdog stops it"
@@ -235,6 +254,7 @@ void AgentRuntime::finish(std::string_view how) {
        {"commands", static_cast<std::int64_t>(s.commands)},
        {"decoder_dropped", static_cast<std::int64_t>(s.link_stats.decoder.dropped_total())}});
   if (recorder_) stop_recording();
+  service_maintenance();  // a procedure the stop aborted still leaves its record
   publish();
   for (auto& link : links_) link->stop();
   link_.stop();
@@ -278,6 +298,80 @@ CommandResult AgentRuntime::stop_recording() {
   CommandResult result{true, {}, std::to_string(frames) + " frames written to " + recording_path_};
   recording_path_.clear();
   return result;
+}
+
+void AgentRuntime::service_maintenance() {
+  if (rig_ && !finished_) {
+    const std::optional<RigRequest> wanted = agent_.pending_rig_request();
+    if (wanted && !(rig_in_flight_ && *rig_in_flight_ == *wanted)) send_rig(*wanted);
+  }
+  if (std::optional<MaintenanceOutcome> outcome = agent_.take_maintenance_outcome()) {
+    finish_maintenance(*outcome);
+  }
+}
+
+void AgentRuntime::send_rig(const RigRequest& request) {
+  rig_in_flight_ = request;
+  rig_->send(request, [this, request](bool ok, std::string text) {
+    if (finished_) return;
+    rig_in_flight_.reset();
+    if (ok) {
+      rig_holds_ = request;
+      agent_.rig_applied(request, now_ms());
+    } else {
+      rig_holds_.reset();
+      if (agent_.maintenance_running()) {
+        agent_.abort_maintenance(text, now_ms());
+      } else {
+        log_.write(EventLevel::kWarn, "maintenance",
+                   {{"action", std::string("rig")}, {"cause", text}});
+      }
+    }
+    service_maintenance();
+  });
+}
+
+void AgentRuntime::finish_maintenance(const MaintenanceOutcome& outcome) {
+  const MaintenanceRecord& r = outcome.record;
+  log_.write(r.passed ? EventLevel::kInfo : EventLevel::kWarn, "maintenance",
+             {{"action", std::string("record")},
+              {"kind", std::string(to_string(r.kind))},
+              {"passed", r.passed},
+              {"record", r.to_json_text()}});
+  // The rig lets go of the mat once nothing needs it (best effort: a failure is only logged).
+  if (rig_ && !finished_ && (rig_in_flight_ || (rig_holds_ && *rig_holds_ != RigRequest{}))) {
+    send_rig(RigRequest{});
+  }
+  if (outcome.calibration) {
+    const std::string path = config_.calibration_out_path();
+    if (path.empty()) {
+      log_.write(EventLevel::kWarn, "calibration",
+                 {{"id", outcome.calibration->id},
+                  {"cause", std::string("applied but not saved: maintenance.calibration_out is "
+                                        "empty")}});
+    } else {
+      // Temporary file + rename: a crash never leaves half a calibration behind.
+      const std::string tmp = path + ".tmp";
+      try {
+        save_calibration_file(tmp, *outcome.calibration);
+        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+          throw CalibrationError(path + ": cannot replace it");
+        }
+        log_.write(EventLevel::kInfo, "calibration",
+                   {{"id", outcome.calibration->id},
+                    {"path", path},
+                    {"cause", std::string("saved; set calibration to this file to load it at "
+                                          "start")}});
+      } catch (const std::exception& error) {
+        std::remove(tmp.c_str());
+        log_.write(EventLevel::kError, "calibration",
+                   {{"id", outcome.calibration->id},
+                    {"path", path},
+                    {"cause", std::string("applied but not saved: ") + error.what()}});
+      }
+    }
+  }
+  if (dds_ != nullptr) dds_->on_maintenance_outcome(outcome);
 }
 
 AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) {
@@ -331,6 +425,10 @@ AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) 
     case K::kRecordStop:
       reply.result = stop_recording();
       reply.recording = recording();
+      break;
+    case K::kMaintain:
+      reply.result = agent_.start_maintenance(r.maintenance, now_ms(), origin);
+      service_maintenance();
       break;
   }
   // The safety-relevant requests take effect now, not at the next frame (SeatAgent::step_now).

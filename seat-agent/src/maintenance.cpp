@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -72,6 +74,51 @@ std::string MaintenanceRecord::to_json_text() const {
   j["summary"] = summary;
   j["details"] = details_json.empty() ? json::object() : json::parse(details_json);
   return j.dump();
+}
+
+namespace {
+void round_numbers(json& j) {
+  if (j.is_number_float()) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.4g", j.get<double>());
+    j = std::strtod(text, nullptr);
+  } else if (j.is_structured()) {
+    for (json& child : j) round_numbers(child);
+  }
+}
+}  // namespace
+
+std::string MaintenanceRecord::to_json_text_within(std::size_t max_bytes) const {
+  json j = json::parse(to_json_text());
+  const auto fits = [&](const json& x) { return x.dump().size() <= max_bytes; };
+  if (fits(j)) return j.dump();
+  round_numbers(j);
+  j["truncated"] = "numbers rounded to 4 digits";
+  if (fits(j)) return j.dump();
+  j.erase("details");
+  j["truncated"] = "numbers rounded to 4 digits; details dropped";
+  if (fits(j)) return j.dump();
+  for (json& s : j["sensors"]) {
+    if (s.value("passed", false)) s.erase("values");
+  }
+  j["truncated"] = "numbers rounded to 4 digits; details and the passed sensors' values dropped";
+  if (fits(j)) return j.dump();
+  json failed = json::array();
+  for (const json& s : j["sensors"]) {
+    if (!s.value("passed", false))
+      failed.push_back({{"id", s["id"]}, {"note", s.value("note", "")}});
+  }
+  j["sensors"] = failed;
+  j["truncated"] = "details and per-sensor values dropped; sensors lists only the failed ones";
+  if (fits(j)) return j.dump();
+  json minimal = {{"kind", j["kind"]},
+                  {"started_ms", j["started_ms"]},
+                  {"finished_ms", j["finished_ms"]},
+                  {"duration_ms", j["duration_ms"]},
+                  {"passed", passed},
+                  {"summary", summary},
+                  {"truncated", "all but the summary dropped"}};
+  return fits(minimal) ? minimal.dump() : std::string("{}");
 }
 
 void frame_conductance_us(const firmware_bridge::BoardFrame& frame, std::size_t sensor_count,

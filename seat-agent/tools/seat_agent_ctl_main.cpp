@@ -4,6 +4,7 @@
 //   seat-agent-ctl ... lockout on [--reason turbulence] [--seq N] | lockout off | lockout unknown
 //   seat-agent-ctl ... mode auto|off|thesis-p | mode manual --level 4 | level 4
 //   seat-agent-ctl ... estop | reset | record PATH | record-stop
+//   seat-agent-ctl ... maintain zero|precondition|normalize|recalibrate
 //
 // Prints the agent's JSON response (status --table: a short table). Exit codes: 0 ok, 1 the
 // agent refused (its "error" is printed), 2 no agent on the socket or no answer.
@@ -155,6 +156,12 @@ int main(int argc, char** argv) {
   auto* record = app.add_subcommand("record", "record raw frames and pressures (JSON Lines)");
   record->add_option("path", record_path, "output file")->required();
   auto* record_stop = app.add_subcommand("record-stop", "stop recording");
+  std::string procedure;
+  auto* maintain = app.add_subcommand(
+      "maintain", "start a maintenance procedure (its record: status.maintenance, the log)");
+  maintain->add_option("procedure", procedure, "zero, precondition, normalize or recalibrate")
+      ->required()
+      ->check(CLI::IsMember({"zero", "precondition", "normalize", "recalibrate"}));
   CLI11_PARSE(app, argc, argv);
 
   if (socket_path.empty()) {
@@ -188,6 +195,8 @@ int main(int argc, char** argv) {
     request = {{"cmd", "record"}, {"path", record_path}};
   } else if (record_stop->parsed()) {
     request = {{"cmd", "record-stop"}};
+  } else if (maintain->parsed()) {
+    request = {{"cmd", "maintain"}, {"kind", procedure}};
   }
 
   try {

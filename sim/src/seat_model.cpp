@@ -534,10 +534,15 @@ void SeatModel::step(double dt_s, const ActuatorState& actuators) {
   cabin_kpa_ = cabin_.kpa_at(time_s_);
   air_.step(dt_s, actuators.valves, actuators.compressor_volts, cabin_kpa_);
   solve_contact();
+  const double rig_step_n = rig_ramp_n_per_s_ * dt_s;
   std::array<double, fb::kFsrCount> forces{};
   for (std::size_t i = 0; i < fb::kFsrCount; ++i) {
+    const double d = rig_target_n_[i] - rig_force_n_[i];
+    rig_force_n_[i] = std::abs(d) <= rig_step_n ? rig_target_n_[i]
+                                                : rig_force_n_[i] + std::copysign(rig_step_n, d);
     forces[i] = cell_pressure_kpa_[static_cast<std::size_t>(sensor_cell_[i])] * 1000.0 *
-                config_.mat.active_area_m2;
+                    config_.mat.active_area_m2 +
+                rig_force_n_[i];
   }
   fsrs_.step(dt_s, forces);
   cabin_sensor_offset_kpa_ += cabin_sensor_drift_kpa_per_min_ * dt_s / 60.0;
@@ -546,6 +551,11 @@ void SeatModel::step(double dt_s, const ActuatorState& actuators) {
   supply_noise_ = config_.supply_noise_volts * gauss(rng_);
   last_actuators_ = actuators;
   fill_truth(actuators);
+}
+
+void SeatModel::set_rig_target_n(const std::array<double, 72>& target_n, double ramp_n_per_s) {
+  for (std::size_t i = 0; i < target_n.size(); ++i) rig_target_n_[i] = std::max(0.0, target_n[i]);
+  rig_ramp_n_per_s_ = std::max(1e-3, ramp_n_per_s);
 }
 
 RawSample SeatModel::sample() const {
@@ -601,7 +611,8 @@ void SeatModel::fill_truth(const ActuatorState& actuators) {
     const std::size_t i = static_cast<std::size_t>(s.id - 1);
     const double p = cell_pressure_kpa_[static_cast<std::size_t>(sensor_cell_[i])];
     t.pressure_kpa[i] = p;
-    t.force_n[i] = p * 1000.0 * m.active_area_m2;
+    t.force_n[i] = p * 1000.0 * m.active_area_m2 + rig_force_n_[i];
+    t.rig_force_n[i] = rig_force_n_[i];
     t.pressure_grid_kpa[static_cast<std::size_t>(s.row)][static_cast<std::size_t>(s.col)] = p;
   }
   t.metrics = pressure_metrics(t.pressure_kpa, m.element_area_m2());

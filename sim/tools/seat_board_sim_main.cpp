@@ -18,6 +18,10 @@
 //
 // --events-stdin applies scenario events read from stdin as they arrive, one per line without
 // the time (`sit_down passenger=f05 recline_deg=105`): how cabin-sim directs a whole cabin.
+//
+// --rig-pty PATH serves the technician's calibration rig on a second pty (sim::RigServer, the
+// line protocol of docs/seat-agent.md "Maintenance rig protocol"): the loads it is asked for press
+// on the simulated mat, so the frames show them; every answer is an event "rig" in --events.
 #include <poll.h>
 #include <unistd.h>
 
@@ -34,6 +38,7 @@
 #include "sim/board_firmware.hpp"
 #include "sim/frame_source.hpp"
 #include "sim/pty_port.hpp"
+#include "sim/rig_server.hpp"
 #include "sim/seat_source.hpp"
 
 namespace {
@@ -114,6 +119,7 @@ int main(int argc, char** argv) {
   std::string scenario_path;
   bool empty_seat = false;
   std::string events_path;
+  std::string rig_path;
   bool events_stdin = false;
   app.add_option("--protocol", protocol_name, "thesis or v1")
       ->required()
@@ -137,6 +143,8 @@ int main(int argc, char** argv) {
                  "here, as JSON Lines");
   app.add_flag("--events-stdin", events_stdin,
                "apply scenario events read from stdin (one per line, no time) at once");
+  app.add_option("--rig-pty", rig_path,
+                 "serve the calibration rig on a second pty, published as this symlink");
   CLI11_PARSE(app, argc, argv);
 
   const fb::Protocol protocol = *fb::parse_protocol(protocol_name);
@@ -168,6 +176,25 @@ int main(int argc, char** argv) {
                 port.slave_path().c_str(), link_path.empty() ? "" : " via ", link_path.c_str());
     std::fflush(stdout);
     EventLog events(events_path);
+    // The calibration rig on its own line, pressing on the seat physics' mat. Read without
+    // polling: the loop wakes at least every 50 ms, well within the agent's rig timeout.
+    std::unique_ptr<sim::PtyPort> rig_port;
+    std::unique_ptr<sim::RigServer> rig;
+    if (!rig_path.empty()) {
+      if (seat_source == nullptr) throw std::runtime_error("--rig-pty needs the seat physics");
+      rig_port = std::make_unique<sim::PtyPort>(rig_path);
+      rig = std::make_unique<sim::RigServer>(seat_source->model());
+      std::printf("seat-board-sim: calibration rig on %s via %s\n", rig_port->slave_path().c_str(),
+                  rig_path.c_str());
+      std::fflush(stdout);
+    }
+    const auto rig_answer = [&](const std::string& line) {
+      rig_port->write({reinterpret_cast<const std::uint8_t*>(line.data()), line.size()});
+      std::string text = line.substr(0, line.size() - 1);
+      for (char& ch : text) ch = ch == '"' || ch == '\\' ? '\'' : ch;  // stays a JSON string
+      events.write(
+          "rig", format("\"answer\":\"%s\",\"load\":\"%s\"", text.c_str(), rig->current().c_str()));
+    };
     events.write("start",
                  format("\"pid\":%d,\"protocol\":\"%s\",\"rate_hz\":%.2f,\"pty\":\"%s\"",
                         static_cast<int>(::getpid()), std::string(fb::to_string(protocol)).c_str(),
@@ -283,6 +310,11 @@ int main(int argc, char** argv) {
       if (port.plugged()) {
         while (const std::size_t n = port.read(rx)) board.receive({rx.data(), n}, now_ms());
       }
+      if (rig_port) {
+        while (const std::size_t n = rig_port->read(rx)) {
+          for (const std::string& answer : rig->receive({rx.data(), n})) rig_answer(answer);
+        }
+      }
       board.tick(now_ms());
       log_actuators();
       if (clock::now() < next_frame) continue;
@@ -290,6 +322,9 @@ int main(int argc, char** argv) {
       const std::vector<std::uint8_t> wire =
           board.frame(source->sample(now_ms(), board.actuators()), now_ms());
       log_truth();
+      if (rig) {
+        for (const std::string& answer : rig->poll()) rig_answer(answer);
+      }
       if (port.plugged()) {
         ++frames_sent;
         if (!board.actuators().never_commanded) ++frames_sent_commanded;

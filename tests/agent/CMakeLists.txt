@@ -43,3 +43,20 @@ target_compile_definitions(seat_agent_dds_test PRIVATE
   CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
 add_dependencies(seat_agent_dds_test seat-board-sim seat-agent cabin-hub cabin-ctl)
+
+# SeatAgent running the maintenance procedures (pure, simulated time, sim::CalibrationRig frames).
+seat_add_test(seat_agent_maintenance_test
+  SOURCES agent_maintenance_test.cpp
+  DEPS seat_agent_core seat_physics nlohmann_json::nlohmann_json
+  LABELS unit)
+
+# Maintenance through the processes: seat-board-sim --rig-pty + seat-agent + seat-agent-ctl.
+seat_add_test(seat_agent_maintenance_process_test
+  SOURCES agent_maintenance_process_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(seat_agent_maintenance_process_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  SEAT_AGENT_CTL="$<TARGET_FILE:seat-agent-ctl>")
+add_dependencies(seat_agent_maintenance_process_test seat-board-sim seat-agent seat-agent-ctl)

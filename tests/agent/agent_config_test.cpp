@@ -192,6 +192,53 @@ TEST(AgentConfig, the_example_config_loads_and_validates) {
   EXPECT_EQ(c.seat_id, "12C");
 }
 
+TEST(AgentConfig, maintenance_timings_and_the_rig_are_read_and_checked) {
+  const AgentConfig c = parse_agent_config(
+      R"({"maintenance": {"rig_device": "/dev/ttyUSB1", "rig_timeout_ms": 800,
+          "calibration_out": "/var/lib/seat/{seat}.cal.json",
+          "zero_check": {"settle_ms": 100, "measure_ms": 300},
+          "normalization": {"settle_ms": 200, "load_points_n": [1, 2], "reference": "mat_mean"},
+          "preconditioning": {"cycles": 4, "hold_ms": 100},
+          "recalibration": {"ramp_loads_n": [0.5, 1, 2, 3, 4]}}})",
+      "seat.json");
+  EXPECT_EQ(c.maintenance.rig_device, "/dev/ttyUSB1");
+  EXPECT_EQ(c.maintenance.rig_timeout_ms, 800);
+  EXPECT_EQ(c.maintenance.zero_check.measure_ms, 300);
+  EXPECT_EQ(c.maintenance.normalization.load_points_n, (std::vector<double>{1, 2}));
+  EXPECT_EQ(c.maintenance.normalization.reference,
+            seat_agent::NormalizationOptions::Reference::kMatMean);
+  EXPECT_EQ(c.maintenance.preconditioning.cycles, 4);
+  EXPECT_EQ(c.maintenance.recalibration.ramp_loads_n.size(), 5U);
+  AgentConfig with_seat = c;
+  with_seat.seat_id = "12C";
+  EXPECT_EQ(with_seat.calibration_out_path(), "/var/lib/seat/12C.cal.json");
+  // The defaults are the technician's (docs/sensing.md).
+  const AgentConfig d;
+  EXPECT_EQ(d.maintenance.normalization.load_points_n, (std::vector<double>{0.5, 1.57, 5.0}));
+  EXPECT_TRUE(d.maintenance.rig_device.empty());
+
+  EXPECT_EQ(error_of(R"({"maintenance": {"normalization": {"load_points_n": [1, 0.5]}}})"),
+            "seat.json: maintenance.normalization.load_points_n: must be strictly increasing "
+            "(0.5 after 1)");
+  EXPECT_EQ(error_of(R"({"maintenance": {"zero_check": {"measure_ms": 0}}})"),
+            "seat.json: maintenance.zero_check.measure_ms: 0 must be above 0 ms");
+  EXPECT_EQ(error_of(R"({"maintenance": {"preconditioning": {"low_n": 9}}})"),
+            "seat.json: maintenance.preconditioning.low_n: 9 N must be below "
+            "maintenance.preconditioning.high_n (8 N)");
+  EXPECT_EQ(error_of(R"({"maintenance": {"recalibration": {"ramp_loads_n": [1, 2]}}})"),
+            "seat.json: maintenance.recalibration.ramp_loads_n: needs at least 5 value(s), got 2");
+  EXPECT_EQ(error_of(R"({"maintenance": {"normalization": {"load_points_n": [200]}}})"),
+            "seat.json: maintenance.normalization.load_points_n: 200 is outside 0.01..98.1 N");
+  EXPECT_EQ(error_of(R"({"maintenance": {"rig_devise": "/dev/x"}})"),
+            "seat.json: maintenance.rig_devise: unknown key (did you mean "
+            "maintenance.rig_device?)");
+  AgentConfig same = runnable();
+  same.maintenance.rig_device = same.device;
+  EXPECT_EQ(validate_error(same),
+            "seat.json: maintenance.rig_device: \"/tmp/seat12C\" is the board's device; the rig "
+            "has its own serial line");
+}
+
 TEST(AgentConfig, a_missing_file_is_reported) {
   try {
     seat_agent::load_agent_config("/nonexistent/seat.json");

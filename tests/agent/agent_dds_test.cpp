@@ -1,7 +1,8 @@
 // Real seat-agents and the real cabin-hub on loopback DDS (issue 6, item 6): each seat-agent with
 // its own seat-board-sim (v1, 25 Hz) on a pty, cabin-ctl as the crew. Each test on its own
-// domain id (tests/proto/test_domain.hpp, offsets 28..30); every wait is bounded; every child
-// is stopped by its PID; temporary files are removed.
+// domain id (tests/proto/test_domain.hpp, offsets 28..30; the maintenance test 40 + pid % 190,
+// inside 0..232); every wait is bounded; every child is stopped by its PID; temporary files are
+// removed.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -72,8 +73,9 @@ class AgentDds : public ::testing::Test {
     }
   }
 
-  void use_domain(int offset) {
-    domain_ = proto_test::test_domain(offset);
+  void use_domain(int offset) { use_domain_id(proto_test::test_domain(offset)); }
+  void use_domain_id(int id) {
+    domain_ = id;
     db_ = tmp("agent-dds-hub", ".db");
     hub_socket_ = tmp("agent-dds-hub", ".sock");
     for (const char* suffix : {"-wal", "-shm"}) files_.push_back(db_ + suffix);
@@ -96,7 +98,8 @@ class AgentDds : public ::testing::Test {
   }
 
   // A board simulator on a pty and a seat-agent on it with lockout.source "hub".
-  Seat& add_seat(const std::string& id) {
+  Seat& add_seat(const std::string& id, std::vector<std::string> sim_extra = {},
+                 const json& maintenance = nullptr) {
     seats_.push_back(std::make_unique<Seat>());
     Seat& s = *seats_.back();
     s.id = id;
@@ -106,14 +109,18 @@ class AgentDds : public ::testing::Test {
     s.config = tmp("agent-dds-" + id, ".json");
     s.outbox = tmp("agent-dds-" + id, ".outbox.json");
     files_.push_back(s.outbox + ".bad");
-    std::ofstream(s.config) << json{
-        {"lockout", {{"source", "hub"}}},
-        {"cabin",
-         {{"dds_profile", "loopback"},
-          {"profiles_file", CABIN_DDS_PROFILES},
-          {"hub_silence_ms", 3000},
-          {"outbox", s.outbox}}}}.dump();
-    s.sim = spawn({SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link", s.link, "--rate", "25"});
+    json config{{"lockout", {{"source", "hub"}}},
+                {"cabin",
+                 {{"dds_profile", "loopback"},
+                  {"profiles_file", CABIN_DDS_PROFILES},
+                  {"hub_silence_ms", 3000},
+                  {"outbox", s.outbox}}}};
+    if (!maintenance.is_null()) config["maintenance"] = maintenance;
+    std::ofstream(s.config) << config.dump();
+    std::vector<std::string> sim_argv{SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link",
+                                      s.link,         "--rate",     "25"};
+    sim_argv.insert(sim_argv.end(), sim_extra.begin(), sim_extra.end());
+    s.sim = spawn(sim_argv);
     EXPECT_TRUE(test_support::wait_for_path(s.link, 5s)) << s.sim->output();
     start_agent(s);
     return s;
@@ -256,7 +263,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
   }
 
   // Commands: an assignment reaches the seat and shows in its status; a maintenance procedure
-  // the agent cannot run yet is refused with a clear message, never pretended.
+  // the seat cannot run (no rig) is refused with a clear message, never pretended.
   const Run assign = ctl({"assign", "12B", "--passenger", "p-7f3a"});
   ASSERT_EQ(assign.code, 0) << assign.output;
   ASSERT_TRUE(wait_until(
@@ -280,7 +287,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
       << s.dump(2) << agent_logs();
   const json& refused = (*seat_in(s, "12A"))["last_command"];
   EXPECT_EQ(refused["ok"], false) << refused.dump();
-  EXPECT_NE(refused["message"].get<std::string>().find("not implemented"), std::string::npos)
+  EXPECT_NE(refused["message"].get<std::string>().find("no rig configured"), std::string::npos)
       << refused.dump();
 }
 
@@ -380,6 +387,75 @@ TEST_F(AgentDds, ASeatStartedAfterTheLockoutGetsItAtOnce) {
       },
       10s))
       << s.dump(2) << agent_logs();
+}
+
+TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
+  use_domain_id(40 + static_cast<int>(::getpid() % 190));
+  start_hub();
+  Seat& seat =
+      add_seat("15A", {"--empty"}, {{"zero_check", {{"settle_ms", 200}, {"measure_ms", 600}}}});
+  json s;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        const json* one = seat_in(s, "15A");
+        return one != nullptr && one->value("heard", false) && one->value("mode", "") == "auto";
+      },
+      kDiscoveryLimit))
+      << s.dump(2) << agent_logs();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const json a = status_of(seat.socket);
+        return a.contains("metrics") && a["metrics"]["has_contact"] == false &&
+               a["safety"]["state"] == "normal";
+      },
+      10s))
+      << agent_logs();
+
+  const Run maintain = ctl({"maintain", "15A", "zero"});
+  ASSERT_EQ(maintain.code, 0) << maintain.output;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        const json* one = seat_in(s, "15A");
+        return one != nullptr && (*one)["last_command"].contains("ok");
+      },
+      10s))
+      << s.dump(2) << agent_logs();
+  const json& started = (*seat_in(s, "15A"))["last_command"];
+  EXPECT_EQ(started["ok"], true) << started.dump();
+
+  json history;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        history = ctl_json({"history", "15A", "--db", db_});
+        return history.is_array() && !history.empty();
+      },
+      20s))
+      << history.dump() << hub_->output() << agent_logs();
+  ASSERT_EQ(history.size(), 1U) << history.dump(2);
+  const json& record = history[0];
+  EXPECT_EQ(record["kind"], "zero_check") << record.dump(2);
+  EXPECT_EQ(record["passed"], true) << record.dump(2);
+  const std::string record_id = record["record_id"];
+  // The hub's ack empties the outbox; the record is not stored twice by the resends before it.
+  json box;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        box = json::parse(read_text(seat.outbox), nullptr, false);
+        return box.is_object() && box["records"].empty();
+      },
+      10s))
+      << read_text(seat.outbox) << agent_logs();
+  std::this_thread::sleep_for(2000ms);
+  history = ctl_json({"history", "15A", "--db", db_});
+  ASSERT_TRUE(history.is_array()) << history.dump();
+  std::size_t ours = 0;
+  for (const json& r : history) ours += r["record_id"] == record_id ? 1 : 0;
+  EXPECT_EQ(ours, 1U) << history.dump(2);
+  EXPECT_EQ(history.size(), 1U) << history.dump(2);
+  EXPECT_NE(agent_logs().find("zero-check record " + record_id + " queued"), std::string::npos)
+      << agent_logs();
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -603,10 +604,12 @@ void run_lockout(const std::string& protocol) {
   seat.request({{"cmd", "lockout"}, {"active", true}, {"reason", "turbulence"}, {"seq", 9}});
   const auto answered = Clock::now();
   std::this_thread::sleep_for(300ms);
-  const auto next = seat.tap->first_command([](const TapCommand&) { return true; }, answered);
-  ASSERT_TRUE(next) << seat.diagnostics();
+  // The agent applies a lockout at once (SeatAgent::step_now), so the vent may reach the tap in
+  // the same read as a fill command sent just before the request, with the same time stamp:
+  // the order of the commands, not their stamps, says what the board applies last.
+  const auto next = seat.tap->first_command(vents_both, answered);
+  ASSERT_TRUE(next) << describe(seat.tap->commands(), answered);
   EXPECT_LE(ms_between(answered, next->t), kReactionBoundMs);
-  EXPECT_TRUE(vents_both(*next)) << describe(seat.tap->commands(), answered);
   json s;
   ASSERT_TRUE(wait_until(
       [&] {
@@ -620,10 +623,14 @@ void run_lockout(const std::string& protocol) {
   EXPECT_LE(s["pneumatics"]["gauge_kpa"][0].get<double>(), 0.3 + 0.13) << s.dump();
   EXPECT_LE(s["pneumatics"]["gauge_kpa"][1].get<double>(), 0.3 + 0.13) << s.dump();
   std::this_thread::sleep_for(300ms);
-  // No fill ever after the answer, and closed once compliant.
-  EXPECT_FALSE(first_breaking(seat.tap->commands(), answered, [](const TapCommand& c) {
-    return c.volts == 0;
-  })) << describe(seat.tap->commands(), answered, 400);
+  // No fill ever after the vent, and closed once compliant.
+  const std::vector<TapCommand> all = seat.tap->commands();
+  const auto vent = std::find_if(all.begin(), all.end(), [&](const TapCommand& c) {
+    return c.t >= answered && vents_both(c);
+  });
+  ASSERT_NE(vent, all.end());
+  EXPECT_TRUE(std::all_of(vent, all.end(), [](const TapCommand& c) { return c.volts == 0; }))
+      << describe(all, answered, 400);
   // Held at the take-off/landing state: nothing fills; a vent may reopen while a noisy reading
   // (one ADC count is 0.125 kPa) is above ttl_gauge_kpa.
   ASSERT_TRUE(seat.tap->last_command());

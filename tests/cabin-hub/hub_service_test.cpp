@@ -261,6 +261,24 @@ TEST_F(HubTest, AssignmentSendsTheStoredProfile) {
   EXPECT_EQ(r.result["new_profile"], false);
 }
 
+TEST_F(HubTest, ARestartedSeatThatForgotItsPassengerGetsTheProfileAgainOnce) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("12C", 1), kT0);
+  ASSERT_TRUE(hub.assign_passenger("12C", "p-9", std::nullopt, std::nullopt, "crew", kT0).ok());
+  // Before the seat could apply it: no re-send.
+  EXPECT_TRUE(hub.on_seat_status(status("12C", 1), kT0 + 1000).commands.empty());
+  cabin::SeatStatus with = status("12C", 1);
+  with.passenger_id("p-9");
+  EXPECT_TRUE(hub.on_seat_status(with, kT0 + 2000).commands.empty());
+  // The agent restarted: it reports nobody. The profile goes out again, then not again at once.
+  const HubOutput out = hub.on_seat_status(status("12C", 1), kT0 + 60'000);
+  ASSERT_EQ(out.commands.size(), 1U);
+  EXPECT_EQ(out.commands[0].kind(), cabin::CMD_ASSIGN_PASSENGER);
+  EXPECT_EQ(out.commands[0].profile().passenger_id().to_string(), "p-9");
+  EXPECT_TRUE(hub.on_seat_status(status("12C", 1), kT0 + 60'500).commands.empty());
+  EXPECT_TRUE(logged("profile_resent"));
+}
+
 TEST_F(HubTest, DeboardingMergesTheLearnedSettingsIntoTheProfile) {
   Hub& hub = start();
   (void)hub.on_seat_status(status("12C", 1), kT0);

@@ -12,3 +12,9 @@ foreach(name ogden_test passenger_test seat_model_test scenario_test)
   target_compile_definitions(${name} PRIVATE
     SEAT_SIM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../sim/data")
 endforeach()
+
+# The calibration rig's line protocol on the simulated seat (seat-board-sim --rig-pty).
+seat_add_test(rig_server_test
+  SOURCES rig_server_test.cpp
+  DEPS seat_physics
+  LABELS unit)

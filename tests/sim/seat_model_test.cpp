@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "firmware_bridge/board_frame.hpp"
@@ -168,21 +167,6 @@ TEST(SeatModel, sensor_effects_stay_at_table_a_0_2_magnitudes) {
     EXPECT_GT(ratio, 0.80) << id;
     EXPECT_LT(ratio, 1.25) << id;
   }
-}
-
-TEST(SeatModel, one_step_is_well_under_a_millisecond) {
-  sim::SeatModel seat(seated("m50"), 1);
-  const auto start = std::chrono::steady_clock::now();
-  constexpr int kSteps = 1500;  // a minute of closed loop at 25 Hz
-  for (int i = 0; i < kSteps; ++i) {
-    const bool inflate = (i / 100) % 2 == 0;
-    seat.step(0.04, inflate ? sim::ActuatorState{.valves = kInflate, .compressor_volts = 12}
-                            : sim::ActuatorState{.valves = kDeflate});
-  }
-  const double per_step_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kSteps;
-  RecordProperty("step_us", std::to_string(per_step_s * 1e6));
-  EXPECT_LT(per_step_s, 0.5e-3);
 }
 
 TEST(SeatModel, results_are_reproducible_from_the_seed) {

@@ -26,6 +26,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,6 +39,7 @@
 #include "safety/safety_supervisor.hpp"
 #include "seat_agent/agent_config.hpp"
 #include "seat_agent/lumbar_controller.hpp"
+#include "seat_agent/maintenance.hpp"
 #include "seat_agent/metrics.hpp"
 #include "seat_agent/pressure_map.hpp"
 #include "seat_agent/pressure_pipeline.hpp"
@@ -69,6 +71,22 @@ struct LinkStats {
   std::uint64_t read_errors = 0;
   std::uint64_t writes = 0;
   std::uint64_t writes_dropped = 0;
+};
+
+// A maintenance procedure as the status shows it.
+struct MaintenanceStatus {
+  bool running = false;
+  MaintenanceKind kind = MaintenanceKind::kZeroCheck;
+  std::string origin;            // who started it: "local", "hub"
+  std::int64_t started_ms = 0;   // agent clock
+  double planned_ms = 0;         // settle + measure over all phases (rig waits not included)
+  RigRequest request;            // what must press on the mat now
+  bool waiting_for_rig = false;  // the rig has not confirmed the request yet (frames not used)
+  // The last record (finished or aborted).
+  std::uint64_t records = 0;
+  std::optional<MaintenanceKind> last_kind;
+  bool last_passed = false;
+  std::string last_summary;
 };
 
 // Everything a technician, the status file, the control socket or the hub wants to know.
@@ -116,6 +134,15 @@ struct AgentStatus {
   RegionArray region_share{};
   int excluded_count = 0;
   int saturated_count = 0;
+  MaintenanceStatus maintenance;
+};
+
+// A finished (or aborted) maintenance procedure, for the runtime to log, save and report.
+struct MaintenanceOutcome {
+  MaintenanceRecord record;
+  std::string origin;
+  // Normalization / recalibration that passed: the new set, already applied to the pipeline.
+  std::optional<CalibrationSet> calibration;
 };
 
 // What a command returned: ok, or why not; note says what else the caller should know.
@@ -159,6 +186,25 @@ class SeatAgent {
   CommandResult emergency_stop(std::string_view origin = "local");
   CommandResult reset(std::string_view origin = "local");
 
+  // Maintenance (docs/seat-agent.md "Maintenance"). Starts a procedure now, or says why not:
+  // the lockout must be known and off, no latched fault, the supervisor normal, frames arriving,
+  // the seat empty, a rig configured (maintenance.rig_device) for all but the zero check, and
+  // nothing else running. While it runs the controller is idle and the air-springs are vented
+  // (the supervisor still has the last word); frames feed the procedure once the rig has
+  // confirmed the current request (rig_applied). A lockout, a safety state other than normal, a
+  // fault, a link loss, contact on the mat while nothing should press on it, or abort_maintenance
+  // end it with a failed record saying why.
+  CommandResult start_maintenance(MaintenanceKind kind, std::int64_t t_ms,
+                                  std::string_view origin = "local");
+  CommandResult abort_maintenance(std::string_view why, std::int64_t t_ms);
+  // The load the rig must apply and has not confirmed yet (nullopt: nothing to send).
+  std::optional<RigRequest> pending_rig_request() const;
+  // The rig answered OK to request (ignored unless it is the current one).
+  void rig_applied(const RigRequest& request, std::int64_t t_ms);
+  bool maintenance_running() const { return procedure_ != nullptr; }
+  // The record of the procedure that ended, once (nullopt: none since the last call).
+  std::optional<MaintenanceOutcome> take_maintenance_outcome();
+
   // Clean stop: from now on every command is the safe one (valves closed, compressor off).
   // Returns the first such command to send now (v1; thesis: empty, "00" goes after the next
   // line). stop_confirmed() once the board shows it applied it (v1: its status echo; thesis:
@@ -169,6 +215,8 @@ class SeatAgent {
   AgentStatus status() const;
   const safety::SafetyDecision& decision() const { return supervisor_.last(); }
   const PressureMap& pressure_map() const { return pipeline_.map(); }
+  // The calibration the pipeline uses (a passed normalization / recalibration replaces it).
+  const CalibrationSet& calibration() const { return pipeline_.calibration(); }
   const Metrics& metrics() const { return metrics_; }
   const AgentConfig& config() const { return config_; }
   // The bytes encoding a decision for this protocol (exposed for tests and docs).
@@ -180,6 +228,9 @@ class SeatAgent {
   void emit(std::int64_t t_ms, EventLevel level, std::string name,
             std::vector<std::pair<std::string, FieldValue>> fields) const;
   void log_decision(const safety::SafetyDecision& decision);
+  void check_maintenance(std::int64_t t_ms, const firmware_bridge::BoardFrame* frame,
+                         const safety::SafetyDecision& decision);
+  void end_maintenance(std::int64_t t_ms, const std::optional<std::string>& aborted);
 
   AgentConfig config_;
   EventSink events_;
@@ -200,6 +251,13 @@ class SeatAgent {
   bool reset_pulse_ = false;
   bool was_allowed_ = false;
   std::uint32_t local_lockout_seq_ = 0;
+  // Maintenance.
+  std::unique_ptr<MaintenanceProcedure> procedure_;
+  const NormalizationProcedure* normalization_ = nullptr;  // procedure_, when it is one
+  const RecalibrationProcedure* recalibration_ = nullptr;
+  std::optional<RigRequest> rig_confirmed_;  // the request the rig has confirmed
+  std::int64_t rig_confirmed_ms_ = 0;
+  std::optional<MaintenanceOutcome> outcome_;
   // Clean stop.
   bool stopping_ = false;
   bool stop_confirmed_ = false;

@@ -37,6 +37,7 @@ struct AgentRequest {
     kReset,
     kRecord,  // path
     kRecordStop,
+    kMaintain,  // maintenance
   };
   Kind kind = Kind::kStatus;
   bool active = false;
@@ -46,6 +47,7 @@ struct AgentRequest {
   std::optional<int> level;
   PassengerPreference preference;
   std::string path;
+  MaintenanceKind maintenance = MaintenanceKind::kZeroCheck;
 };
 std::string_view to_string(AgentRequest::Kind kind);
 

@@ -20,6 +20,7 @@
 #include "safety/safety_supervisor.hpp"
 #include "seat_agent/calibration_set.hpp"
 #include "seat_agent/lumbar_controller.hpp"
+#include "seat_agent/maintenance.hpp"
 #include "seat_agent/sensing_config.hpp"
 
 namespace seat_agent {
@@ -71,6 +72,21 @@ struct CabinConfig {
   std::string outbox = "/tmp/seat-agent-{seat}.outbox.json";  // "{seat}" is the seat id
 };
 
+// Maintenance procedures (docs/seat-agent.md "Maintenance"): the technician's rig on its own
+// serial line, where a new calibration goes, and each procedure's timings. The defaults are what a
+// technician runs (docs/sensing.md "Maintenance procedures"); tests and the simulated cabin
+// shorten them.
+struct MaintenanceConfig {
+  std::string rig_device;              // empty: no rig; only the zero check runs
+  std::uint32_t rig_baud = 9600;       // the rig's line (a pty ignores it)
+  std::int64_t rig_timeout_ms = 5000;  // an answer includes the actuator's ramp (12.5 N: 0.6 s)
+  std::string calibration_out = "/tmp/seat-agent-{seat}.calibration.json";  // "{seat}": seat id
+  PreconditioningOptions preconditioning;
+  NormalizationOptions normalization;
+  RecalibrationOptions recalibration;
+  ZeroCheckOptions zero_check;
+};
+
 struct LoggingConfig {
   LogLevel level = LogLevel::kInfo;
   LogFormat format = LogFormat::kJson;
@@ -95,6 +111,7 @@ struct AgentConfig {
   LockoutConfig lockout;
   PathsConfig paths;
   CabinConfig cabin;
+  MaintenanceConfig maintenance;
   LoggingConfig logging;
 
   // Loaded by load_agent_config (or set by the caller); the pipeline's inputs.
@@ -108,6 +125,7 @@ struct AgentConfig {
   std::string status_file_path() const;
   std::string control_socket_path() const;
   std::string outbox_path() const;
+  std::string calibration_out_path() const;
   // Cross-field checks (after command-line overrides): seat id, stale time against the frame
   // period, watchdog against the period, the thesis line's capacity. Throws ConfigError naming
   // `where` and the key.

@@ -2,14 +2,15 @@
 // docs/seat-agent.md "Cabin link"). Over proto's Participant/Publisher/Subscriber:
 //   cabin_state (TRANSIENT_LOCAL)  -> lockout requests with origin "hub"; no CabinState for
 //                                     hub_silence_ms -> lockout unknown (locked)
-//   seat_command (this seat only)  -> passenger preference, mode, reset; maintenance is refused
-//                                     (not in this build); one CommandResult per command_id
+//   seat_command (this seat only)  -> passenger preference, mode, reset, maintenance (started or
+//                                     refused with the reason); one CommandResult per command_id
 //   seat_status                    <- at once after a lockout change, on change (checked
 //                                     every 20 ms) and at 2 Hz
 //   seat_map                       <- at 1 Hz
-//   maintenance_record             <- a "fault" record whenever the supervisor latches a fault;
-//                                     kept in a JSON outbox file and re-published every second
-//                                     until the hub's MaintenanceAck names it
+//   maintenance_record             <- a "fault" record whenever the supervisor latches a fault,
+//                                     a procedure's record when it ends; kept in a JSON outbox
+//                                     file and re-published every second until the hub's
+//                                     MaintenanceAck names it
 //   maintenance_ack                -> drops the record from the outbox
 //
 // Threads: DDS callbacks run on Fast DDS threads and only copy the sample into a handler posted
@@ -19,6 +20,7 @@
 //   seat_agent::DdsCabinLink dds(io, options, log, [&]() -> const PressureMap& { return map; });
 //   dds.start(runtime);                 // throws std::runtime_error (DDS, outbox)
 //   dds.on_agent_event(event);          // the agent's events: latched faults become records
+//   dds.on_maintenance_outcome(outcome);  // a procedure ended: its record to the hub
 #pragma once
 
 #include <boost/asio/io_context.hpp>
@@ -62,6 +64,8 @@ class DdsCabinLink final : public CabinLink {
 
   // Every event of the agent (called on the io_context's thread).
   void on_agent_event(const AgentEvent& event);
+  // A maintenance procedure ended (finished or aborted): its record goes out via the outbox.
+  void on_maintenance_outcome(const MaintenanceOutcome& outcome);
   std::size_t outbox_size() const;
 
  private:

@@ -30,6 +30,7 @@
 namespace seat_agent {
 
 class DdsCabinLink;
+class RigPort;
 
 class AgentRuntime final : public AgentPort {
  public:
@@ -57,6 +58,11 @@ class AgentRuntime final : public AgentPort {
   void finish(std::string_view how);
   CommandResult start_recording(const std::string& path);
   CommandResult stop_recording();
+  // Maintenance: the rig request the agent waits for goes out, a finished record is logged,
+  // saved (a new calibration) and handed to the hub link. Called after every agent step.
+  void service_maintenance();
+  void send_rig(const RigRequest& request);
+  void finish_maintenance(const MaintenanceOutcome& outcome);
 
   boost::asio::io_context& io_;
   AgentConfig config_;
@@ -72,6 +78,9 @@ class AgentRuntime final : public AgentPort {
   boost::asio::signal_set signals_;
   std::chrono::steady_clock::duration tick_period_;
   std::chrono::steady_clock::time_point next_tick_;
+  std::unique_ptr<RigPort> rig_;  // maintenance.rig_device, if any
+  std::optional<RigRequest> rig_in_flight_;
+  std::optional<RigRequest> rig_holds_;  // what the rig last confirmed
   std::unique_ptr<RecordingWriter> recorder_;
   std::string recording_path_;
   bool stopping_ = false;

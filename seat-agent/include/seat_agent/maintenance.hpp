@@ -68,6 +68,11 @@ struct MaintenanceRecord {
   // The whole record as one JSON object (kind, started_ms, finished_ms, duration_ms, inputs,
   // sensors [{id, passed, values {name: value}, note}], passed, summary, details).
   std::string to_json_text() const;
+  // The same, at most max_bytes long and always valid JSON (the hub's details_json is bounded):
+  // numbers rounded to 4 digits, then details dropped, then the passed sensors' values, then
+  // everything per sensor but the failed ones' notes, then all but kind, times, pass and summary.
+  // "truncated" says what went. "{}" if even that does not fit.
+  std::string to_json_text_within(std::size_t max_bytes) const;
 };
 
 // Shared machinery: a list of phases, each a rig request held for settle_ms (frames ignored) then

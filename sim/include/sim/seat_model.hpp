@@ -79,6 +79,7 @@ struct GroundTruth {
   double mat_load_n = 0;                  // the part of it on the mat's area
   std::array<double, 72> pressure_kpa{};  // true pressure at each FSR, by sensor ID - 1
   std::array<double, 72> force_n{};       // true force on each FSR's active area
+  std::array<double, 72> rig_force_n{};   // of it, what the calibration rig presses (RigServer)
   std::array<std::array<double, kCols>, kRows> pressure_grid_kpa{};  // [row][col], row 0 bottom
   std::array<double, mat::kRegionCount> region_share{};  // A1..A5 of the load on the mat
   PressureMetrics metrics;                               // of pressure_kpa (Eq. 3-37 and friends)
@@ -112,6 +113,12 @@ class SeatModel {
   CabinPressure& cabin() { return cabin_; }
   FsrArray& fsrs() { return fsrs_; }
   Pneumatics& pneumatics() { return air_; }
+  // The calibration rig pressing on the mat (sim::RigServer): a force per sensor (by ID - 1) on
+  // top of what a body puts there; the applied force ramps toward the target at ramp_n_per_s in
+  // step(), as the rig's actuator does.
+  void set_rig_target_n(const std::array<double, 72>& target_n, double ramp_n_per_s);
+  const std::array<double, 72>& rig_force_n() const { return rig_force_n_; }
+  bool rig_at_target() const { return rig_force_n_ == rig_target_n_; }
 
   void step(double dt_s, const ActuatorState& actuators);
   RawSample sample() const;
@@ -180,6 +187,9 @@ class SeatModel {
   double supply_noise_ = 0;
   GroundTruth truth_;
   ActuatorState last_actuators_;
+  std::array<double, 72> rig_target_n_{};
+  std::array<double, 72> rig_force_n_{};
+  double rig_ramp_n_per_s_ = 20.0;
 };
 
 }  // namespace sim

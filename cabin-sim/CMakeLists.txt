@@ -1,0 +1,41 @@
+# cabin-sim: the simulated cabin, end to end (issue 7, docs/cabin-sim.md).
+#   cabin_sim_core  pure: cabin scenarios, the seated population, board event timelines and the
+#                   checks on them, order statistics
+#   cabin_sim_run   the director: processes (hub, agents, board simulators), the hub's control
+#                   socket, the report; the executable below is its command line
+
+seat_add_library(cabin_sim_core
+  SOURCES
+    src/board_events.cpp
+    src/population.cpp
+    src/scenario.cpp
+    src/stats.cpp
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+seat_add_library(cabin_sim_run
+  SOURCES
+    src/cabin_run.cpp
+    src/process.cpp
+  DEPS cabin_sim_core nlohmann_json::nlohmann_json
+  PRIVATE_DEPS cabin_hub_control seat_storage)
+
+# The default scenario is compiled in, so `cabin-sim` runs on a fresh clone with no files.
+set(CABIN_SIM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/config/cabin-scenarios)
+file(READ ${CABIN_SIM_SCENARIO_DIR}/normal-flight.scn CABIN_SIM_DEFAULT_SCENARIO)
+configure_file(src/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.hpp
+               @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CABIN_SIM_SCENARIO_DIR}/normal-flight.scn)
+
+seat_add_executable(cabin-sim
+  SOURCES tools/cabin_sim_main.cpp
+  DEPS cabin_sim_run CLI11::CLI11)
+target_include_directories(cabin-sim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Where the other processes are in this build tree (the defaults; --bin-dir overrides).
+target_compile_definitions(cabin-sim PRIVATE
+  CABIN_SIM_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_SIM_AGENT="$<TARGET_FILE:seat-agent>"
+  CABIN_SIM_BOARD="$<TARGET_FILE:seat-board-sim>"
+  CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml"
+  CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
+add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim)

@@ -1,0 +1,55 @@
+// One simulated cabin flight, end to end, with every process as it runs on board: a cabin-hub,
+// and per seat a seat-board-sim (the seat's boards and physics, on a pseudo-terminal) and a
+// seat-agent (on that pty, on DDS over loopback). cabin-sim directs it from a scenario: it
+// seats passengers and moves them through the board simulators' stdin, flies the phases and
+// lockouts through the hub's control socket, and injects the faults; then it reports comfort,
+// lockout acknowledgement and compliance, venting, frames, findings and resources, and the
+// checks the cabin tests assert on. docs/cabin-sim.md.
+//
+//   cabin_sim::RunOptions o;  o.seats = 30;  o.speed = 60;
+//   o.scenario = cabin_sim::CabinScenario::load("config/cabin-scenarios/normal-flight.scn");
+//   nlohmann::ordered_json report = cabin_sim::run_cabin(o, stop_flag, std::cerr);
+//
+// Throws std::runtime_error when the cabin cannot be started (a binary missing, the hub not
+// answering); everything that goes wrong later is in the report (`checks`, `errors`).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "cabin_sim/scenario.hpp"
+
+namespace cabin_sim {
+
+struct Binaries {
+  std::string cabin_hub;
+  std::string seat_agent;
+  std::string seat_board_sim;
+  std::string dds_profiles;  // Fast DDS XML profiles (loopback)
+};
+
+struct RunOptions {
+  CabinScenario scenario;
+  std::string scenario_name = "normal-flight";
+  int seats = 30;
+  double speed = 60;  // flight seconds per wall second
+  std::uint64_t seed = 1;
+  int domain = -1;  // DDS domain id; -1: derived from the PID (100..199)
+  Binaries binaries;
+  std::string work_dir;  // empty: a fresh /tmp/cabin-sim-XXXXXX
+  bool keep_work_dir = false;
+  bool progress = true;  // a progress line on the progress stream
+  double rate_hz = 25;   // board frame rate
+  // Bounds the checks hold the cabin to (wall time).
+  double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
+  double compliance_bound_s = 30;  // every seat is at its take-off/landing state
+  double startup_timeout_s = 120;  // until the hub hears every seat
+};
+
+nlohmann::ordered_json run_cabin(const RunOptions& options, const std::atomic<bool>& stop,
+                                 std::ostream& progress);
+
+}  // namespace cabin_sim

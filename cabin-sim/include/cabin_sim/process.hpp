@@ -1,0 +1,59 @@
+// The cabin's processes, started and stopped by PID: fork + exec with the child's stdout and
+// stderr in a log file, optionally a pipe to its stdin, and PR_SET_PDEATHSIG so a killed
+// cabin-sim takes its children with it. Plus what /proc says about a process's CPU and memory.
+// The I/O edge of cabin-sim; errors are exceptions (std::runtime_error), as in the other
+// adapters.
+//
+//   cabin_sim::Process hub({"cabin-hub", "--db", db}, "/tmp/run/hub.log");
+//   hub.signal(SIGKILL);   // a crash
+//   int status = hub.stop(std::chrono::seconds(5));  // SIGTERM, then SIGKILL after the grace
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cabin_sim {
+
+class Process {
+ public:
+  Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe = false);
+  ~Process();  // stops it (SIGTERM, 3 s grace, SIGKILL)
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  pid_t pid() const { return pid_; }
+  const std::string& log_path() const { return log_path_; }
+  const std::vector<std::string>& argv() const { return argv_; }
+  bool running();  // reaps it when it has exited
+  std::optional<int> exit_status() const { return status_; }
+  void signal(int signal_number);
+  // SIGTERM, wait up to grace, then SIGKILL; returns the wait status (already reaped: that one).
+  int stop(std::chrono::milliseconds grace);
+  // One line to its stdin (adds the newline); false when the pipe is closed.
+  bool write_line(const std::string& line);
+  std::string log_tail(std::size_t max_bytes) const;
+
+ private:
+  std::vector<std::string> argv_;
+  std::string log_path_;
+  pid_t pid_ = -1;
+  int stdin_fd_ = -1;
+  std::optional<int> status_;
+};
+
+struct Usage {
+  double cpu_s = 0;  // user + system since the process started
+  double rss_mb = 0;
+  double pss_mb = 0;  // proportional set size (/proc/PID/smaps_rollup): shared pages split
+};
+// nullopt when the process is gone or /proc is not readable.
+std::optional<Usage> read_usage(pid_t pid);
+
+// True if a process with this PID exists (and is not a zombie of ours).
+bool process_alive(pid_t pid);
+
+}  // namespace cabin_sim

@@ -1,0 +1,180 @@
+#include "cabin_sim/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace cabin_sim {
+namespace {
+
+bool parse_number(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  std::size_t used = 0;
+  try {
+    out = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == text.size() && std::isfinite(out);
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+}  // namespace
+
+double CabinAction::number(const std::string& key, double fallback) const {
+  const auto it = params.find(key);
+  double value = fallback;
+  if (it != params.end()) parse_number(it->second, value);  // validated at parse time
+  return value;
+}
+
+std::string CabinAction::text(const std::string& key, const std::string& fallback) const {
+  const auto it = params.find(key);
+  return it == params.end() ? fallback : it->second;
+}
+
+const std::map<std::string, ActionSpec>& CabinScenario::actions_spec() {
+  static const std::map<std::string, ActionSpec> spec = {
+      // Passengers sit down one after the other over over_s; each is assigned on the hub.
+      {"board", {false, {}, {"over_s"}, {"over_s"}}},
+      // Passengers leave one after the other over over_s.
+      {"deboard", {false, {}, {"over_s"}, {"over_s"}}},
+      {"phase",
+       {true,
+        {"boarding", "taxi_out", "takeoff", "climb", "cruise", "descent", "approach", "landing",
+         "taxi_in", "deboarding"},
+        {},
+        {}}},
+      {"lockout", {true, {"on", "off"}, {"reason"}, {}}},
+      // The cabin pressure from here: climb, cruise, descent (rates and times scaled by --speed).
+      {"flight",
+       {false,
+        {},
+        {"cruise_kpa", "climb_fpm", "cruise_s", "descent_fpm"},
+        {"cruise_kpa", "climb_fpm", "cruise_s", "descent_fpm"}}},
+      // Rapid decompression at every seat (physics: tau_s is not scaled).
+      {"decompression", {false, {}, {"final_kpa", "tau_s"}, {"final_kpa", "tau_s"}}},
+      {"cabin_sensor_drift", {false, {}, {"seat", "kpa_per_min"}, {"kpa_per_min"}}},
+      {"supply_volts", {false, {}, {"seat", "volts"}, {"volts"}}},
+      {"unplug", {false, {}, {"seat"}, {}}},
+      {"replug", {false, {}, {"seat"}, {}}},
+      {"kill_agent", {false, {}, {"seat"}, {}}},
+      {"start_agent", {false, {}, {"seat"}, {}}},
+      {"kill_hub", {false, {}, {}, {}}},
+      {"start_hub", {false, {}, {}, {}}},
+      {"reset", {false, {}, {"seat"}, {}}},  // a seat's latched faults, or every seat's
+      {"reset_depressurization", {false, {}, {}, {}}},
+      {"maintain",
+       {true,
+        {"recalibrate", "normalize", "precondition", "zero"},
+        {"seat", "timeout_s"},
+        {"timeout_s"}}},
+      {"comfort", {true, {"before", "after"}, {}, {}}},
+      // The system benchmark: count lockout on/off changes, each waited for until every seat has
+      // acknowledged it (wall time, not scaled).
+      {"toggle_lockouts", {false, {}, {"count", "gap_ms"}, {"count", "gap_ms"}}},
+      {"end", {false, {}, {}, {}}},
+  };
+  return spec;
+}
+
+CabinScenario CabinScenario::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse(text.str(), path);
+}
+
+CabinScenario CabinScenario::parse(const std::string& text, const std::string& origin) {
+  CabinScenario scenario;
+  scenario.origin = origin;
+  std::istringstream lines(text);
+  std::string line;
+  int number = 0;
+  const auto fail = [&](const std::string& what) {
+    throw std::runtime_error(origin + ":" + std::to_string(number) + ": " + what);
+  };
+  while (std::getline(lines, line)) {
+    ++number;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    std::string time_text;
+    if (!(words >> time_text)) continue;
+    CabinAction action;
+    action.line = number;
+    if (!parse_number(time_text, action.t_s) || action.t_s < 0) {
+      fail("'" + time_text + "' is not a time in seconds >= 0");
+    }
+    if (!(words >> action.name)) fail("an action must follow the time");
+    const auto spec_it = actions_spec().find(action.name);
+    if (spec_it == actions_spec().end()) {
+      std::vector<std::string> names;
+      for (const auto& [name, spec] : actions_spec()) names.push_back(name);
+      fail("unknown action '" + action.name + "' (known: " + joined(names) + ")");
+    }
+    const ActionSpec& spec = spec_it->second;
+    for (std::string word; words >> word;) {
+      const auto eq = word.find('=');
+      if (eq == std::string::npos) {
+        if (!spec.positional || !action.arg.empty()) {
+          fail("unexpected '" + word + "' for " + action.name);
+        }
+        const auto& allowed = spec.positional_values;
+        if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), word) == allowed.end()) {
+          fail("'" + word + "' for " + action.name + " (expected one of: " + joined(allowed) + ")");
+        }
+        action.arg = word;
+        continue;
+      }
+      const std::string key = word.substr(0, eq);
+      const std::string value = word.substr(eq + 1);
+      if (std::find(spec.keys.begin(), spec.keys.end(), key) == spec.keys.end()) {
+        fail("unknown key '" + key + "' for " + action.name +
+             (spec.keys.empty() ? " (it takes none)" : " (keys: " + joined(spec.keys) + ")"));
+      }
+      double ignored = 0;
+      if (std::find(spec.numeric_keys.begin(), spec.numeric_keys.end(), key) !=
+              spec.numeric_keys.end() &&
+          !parse_number(value, ignored)) {
+        fail(key + "='" + value + "' is not a number");
+      }
+      if (!action.params.emplace(key, value).second) fail("key '" + key + "' given twice");
+    }
+    if (spec.positional && action.arg.empty()) {
+      fail(action.name + " needs " +
+           (spec.positional_values.empty() ? "an argument" : joined(spec.positional_values)));
+    }
+    if (action.name == "lockout" && action.arg == "on" && !action.has("reason")) {
+      action.params["reason"] = "crew";
+    }
+    scenario.actions.push_back(std::move(action));
+  }
+  if (scenario.actions.empty()) {
+    throw std::runtime_error(origin + ": the scenario has no actions");
+  }
+  std::stable_sort(scenario.actions.begin(), scenario.actions.end(),
+                   [](const CabinAction& a, const CabinAction& b) { return a.t_s < b.t_s; });
+  return scenario;
+}
+
+bool CabinScenario::contains(const std::string& action) const {
+  return std::any_of(actions.begin(), actions.end(),
+                     [&](const CabinAction& a) { return a.name == action; });
+}
+
+double CabinScenario::end_s() const {
+  for (const CabinAction& a : actions) {
+    if (a.name == "end") return a.t_s;
+  }
+  return actions.empty() ? 0.0 : actions.back().t_s;
+}
+
+}  // namespace cabin_sim

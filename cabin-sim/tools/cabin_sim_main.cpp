@@ -1,0 +1,189 @@
+// cabin-sim: a whole cabin, simulated, flying a whole flight with every process as on board
+// (docs/cabin-sim.md).
+//
+//   cabin-sim                                   # 30 seats, the embedded normal flight, 60x
+//   cabin-sim --seats 6 --scenario config/cabin-scenarios/decompression.scn --speed 120 --json
+//
+// A progress line a second on stderr; the report at the end on stdout (a table, or --json one
+// object). Exit 0 when every check passed, 1 when one failed, 2 when the cabin could not start.
+// SIGINT/SIGTERM stop every process it started and still print the report.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cabin_sim/cabin_run.hpp"
+#include "default_scenario.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+std::string number(const nlohmann::ordered_json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || j[key].is_null()) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", j[key].get<double>());
+  return text;
+}
+
+void print_table(const nlohmann::ordered_json& r) {
+  std::printf("\ncabin-sim: %s, %d seats at %.0fx, seed %llu: %s\n",
+              r["scenario"].get<std::string>().c_str(), r["seats"].get<int>(),
+              r["speed"].get<double>(), r["seed"].get<unsigned long long>(),
+              r["passed"].get<bool>() ? "all checks passed" : "CHECKS FAILED");
+  std::printf("\n%-5s %-4s %-8s %6s  %9s %9s %8s  %8s %7s\n", "seat", "pax", "posture", "recl",
+              "BRD% bef", "BRD% aft", "change", "vent ms", "frames");
+  for (const auto& s : r["per_seat"]) {
+    const auto& b = s["before"];
+    const auto& a = s["after"];
+    std::printf("%-5s %-4s %-8s %6.0f  %9s %9s %7s%%  %8s %7llu\n",
+                s["seat"].get<std::string>().c_str(), s["passenger"].get<std::string>().c_str(),
+                s["posture"].get<std::string>().c_str(), s["recline_deg"].get<double>(),
+                number(b, "true_brd_pct").c_str(), number(a, "true_brd_pct").c_str(),
+                s.contains("brd_reduction_pct")
+                    ? number(s, "brd_reduction_pct").insert(0, "-").c_str()
+                    : "-",
+                number(s, "vent_ms").c_str(), s["frames"].value("sent", 0ULL));
+  }
+  std::printf("\nlockouts (all seats acknowledged / all compliant, ms):\n");
+  for (const auto& l : r["lockouts"]) {
+    std::printf("  seq %-4u %-4s %-11s %-28s ack %6s  compliant %6s\n", l["seq"].get<unsigned>(),
+                l["active"].get<bool>() ? "on" : "off", l["reason"].get<std::string>().c_str(),
+                l["cause"].get<std::string>().c_str(), number(l, "all_acked_ms").c_str(),
+                number(l, "all_compliant_ms").c_str());
+  }
+  if (!r["lockout_ack_ms"].is_null()) {
+    const auto& a = r["lockout_ack_ms"];
+    std::printf("lockout ack, all seats: p50 %.0f ms, p99 %.0f ms, max %.0f ms over %d changes\n",
+                a["p50"].get<double>(), a["p99"].get<double>(), a["max"].get<double>(),
+                a["count"].get<int>());
+  }
+  if (!r["vent_ms"].is_null()) {
+    std::printf("vented after the cabin crossed 55.2 kPa: p50 %.1f ms, max %.1f ms (%d seats)\n",
+                r["vent_ms"]["p50"].get<double>(), r["vent_ms"]["max"].get<double>(),
+                r["vent_ms"]["seats"].get<int>());
+  }
+  if (!r["brd_reduction_pct"].is_null()) {
+    std::printf("BRD%% reduction (true, before -> after): median %.1f %%, min %.1f %%\n",
+                r["brd_reduction_pct"]["median"].get<double>(),
+                r["brd_reduction_pct"]["min"].get<double>());
+  }
+  const auto& f = r["frames"];
+  std::printf("frames: %llu sent, %llu processed, %llu dropped, %llu sequence gaps\n",
+              f["sent"].get<unsigned long long>(), f["processed"].get<unsigned long long>(),
+              f["dropped"].get<unsigned long long>(), f["sequence_gaps"].get<unsigned long long>());
+  const auto& res = r["resources"];
+  if (!res["agent"]["pss_mb"].is_null()) {
+    std::printf(
+        "per agent: CPU %.2f %% (median), RSS %.1f MB, PSS %.1f MB (median); cabin (hub + "
+        "agents): %.1f %% of one core, PSS %.0f MB\n",
+        res["agent"]["cpu_pct"].is_null() ? 0.0 : res["agent"]["cpu_pct"]["p50"].get<double>(),
+        res["agent"]["rss_mb"]["p50"].get<double>(), res["agent"]["pss_mb"]["p50"].get<double>(),
+        res["cabin"]["cpu_pct_of_one_core"].get<double>(), res["cabin"]["pss_mb"].get<double>());
+  }
+  std::printf("\nfindings and records in the hub's database:\n");
+  const auto& database = r["database"];
+  if (database.contains("records")) {
+    for (const auto& [kind, count] : database["records"].items()) {
+      std::printf("  %-14s %d\n", kind.c_str(), count.get<int>());
+    }
+  }
+  std::printf("\nchecks:\n");
+  for (const auto& [name, c] : r["checks"].items()) {
+    std::printf("  %-4s %-28s %s\n", c["passed"].get<bool>() ? "ok" : "FAIL", name.c_str(),
+                c["detail"].get<std::string>().c_str());
+  }
+  for (const auto& e : r["errors"]) std::printf("  error: %s\n", e.get<std::string>().c_str());
+  if (!r["work_dir"].is_null()) {
+    std::printf("\nlogs, configurations and the database: %s\n",
+                r["work_dir"].get<std::string>().c_str());
+  }
+}
+
+// The other processes: --bin-dir, else next to this executable, else this build tree's.
+std::string locate(const std::string& bin_dir, const char* name, const char* built) {
+  if (!bin_dir.empty()) return bin_dir + "/" + name;
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto beside = self.parent_path() / name;
+    if (std::filesystem::exists(beside)) return beside.string();
+  }
+  return built;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"A simulated cabin: hub, seat agents and seat boards as processes, one flight"};
+  cabin_sim::RunOptions o;
+  std::string scenario_path;
+  std::string bin_dir;
+  bool json_out = false;
+  bool quiet = false;
+  app.add_option("--seats", o.seats, "seats in the cabin (rows of six)")->check(CLI::Range(1, 200));
+  app.add_option("--scenario", scenario_path,
+                 "cabin scenario file (default: the embedded normal flight; others in " +
+                     std::string(CABIN_SIM_SCENARIO_DIR) + ")")
+      ->check(CLI::ExistingFile);
+  app.add_option("--speed", o.speed, "flight seconds per wall second")
+      ->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--seed", o.seed, "the population and the sensors' noise");
+  app.add_option("--domain", o.domain, "DDS domain id (default: from the PID, 100..199)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--rate", o.rate_hz, "board frame rate, Hz")->check(CLI::Range(1.0, 112.0));
+  app.add_option("--ack-bound-ms", o.ack_bound_ms,
+                 "a lockout change must be acknowledged by "
+                 "every seat within this");
+  app.add_option("--compliance-bound-s", o.compliance_bound_s,
+                 "every seat must reach its take-off/landing state within this");
+  app.add_option("--work-dir", o.work_dir, "logs, configurations, database (default: a temp dir)");
+  app.add_flag("--keep", o.keep_work_dir, "keep the work directory even when every check passed");
+  app.add_option("--bin-dir", bin_dir, "where cabin-hub, seat-agent and seat-board-sim are");
+  app.add_flag("--json", json_out, "print the report as one JSON object");
+  app.add_flag("--quiet", quiet, "no progress display");
+  CLI11_PARSE(app, argc, argv);
+
+  o.progress = !quiet;
+  o.binaries = {locate(bin_dir, "cabin-hub", CABIN_SIM_HUB),
+                locate(bin_dir, "seat-agent", CABIN_SIM_AGENT),
+                locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES};
+  try {
+    if (scenario_path.empty()) {
+      o.scenario = cabin_sim::CabinScenario::parse(cabin_sim::kDefaultScenario,
+                                                   "normal-flight.scn (embedded)");
+      o.scenario_name = cabin_sim::kDefaultScenarioName;
+    } else {
+      o.scenario = cabin_sim::CabinScenario::load(scenario_path);
+      o.scenario_name = std::filesystem::path(scenario_path).stem().string();
+    }
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "cabin-sim: %s\n", error.what());
+    return 2;
+  }
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  nlohmann::ordered_json report;
+  try {
+    report = cabin_sim::run_cabin(o, g_stop, std::cerr);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "\ncabin-sim: %s\n", error.what());
+    return 2;
+  }
+  if (json_out) {
+    std::cout << report.dump(2) << std::endl;
+  } else {
+    print_table(report);
+  }
+  return report.value("passed", false) ? 0 : 1;
+}
