@@ -14,6 +14,7 @@ packages=(
   libspdlog-dev libfmt-dev           # structured logging and formatting
   libpng-dev                         # heat-map PNGs
   gnuplot-nox                        # simulator figures (scripts/make-sim-figures.sh)
+  jq                                 # the cabin benchmark's table (scripts/cabin-bench.sh)
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   clang libclang-rt-14-dev           # libFuzzer targets
 )

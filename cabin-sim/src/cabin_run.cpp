@@ -866,8 +866,19 @@ class Cabin {
     std::set<std::string> noncompliant;
     int unacked = 0;
     int scenario_lockouts = 0;
+    int judged_lockouts = 0;
+    std::vector<double> bench_all, bench_on, bench_off;
+    int bench_unacked = 0;
     for (const LockoutWatch& w : watches_) {
       if (w.initial) continue;
+      if (w.bench) {
+        if (w.all_acked_ms) {
+          bench_all.push_back(*w.all_acked_ms);
+          (w.active ? bench_on : bench_off).push_back(*w.all_acked_ms);
+        } else {
+          ++bench_unacked;
+        }
+      }
       if (w.all_acked_ms) ack_all.push_back(*w.all_acked_ms);
       for (const auto& [id, ms] : w.seat_ack_ms) ack_seat.push_back(ms);
       const bool acked_in_bound = w.all_acked_ms && *w.all_acked_ms <= o_.ack_bound_ms;
@@ -877,7 +888,9 @@ class Cabin {
         if (w.all_compliant_ms) compliance_all.push_back(*w.all_compliant_ms);
         const double lasted_ms =
             (w.ended_wall_ms ? *w.ended_wall_ms : wall_ms()) - w.issued_wall_ms;
-        if (lasted_ms >= o_.compliance_bound_s * 1000.0) {
+        // Judged when it lasted the bound, or when every seat got there before it ended.
+        if (lasted_ms >= o_.compliance_bound_s * 1000.0 || w.all_compliant_ms) {
+          ++judged_lockouts;
           for (const auto& s : seats_) {
             const auto it = w.seat_compliant_ms.find(s->plan.seat_id);
             if (it == w.seat_compliant_ms.end() || it->second > o_.compliance_bound_s * 1000.0) {
@@ -908,10 +921,12 @@ class Cabin {
         {"detail",
          noncompliant.empty()
              ? "every seat compliant within " +
-                   std::to_string(static_cast<int>(o_.compliance_bound_s)) + " s of " +
-                   std::to_string(scenario_lockouts) + " lockouts"
+                   std::to_string(static_cast<int>(o_.compliance_bound_s)) + " s in " +
+                   std::to_string(judged_lockouts) + " of " + std::to_string(scenario_lockouts) +
+                   " lockouts (the others ended sooner)"
              : "not compliant in time: " +
-                   join(std::vector<std::string>(noncompliant.begin(), noncompliant.end()))}};
+                   join(std::vector<std::string>(noncompliant.begin(), noncompliant.end()))},
+        {"judged_lockouts", judged_lockouts}};
 
     // Per seat: board truth, compressor in lockouts, venting, frames, comfort.
     ojson per_seat = ojson::array();
@@ -1012,11 +1027,11 @@ class Cabin {
         seat["measured_brd_reduction_pct"] = round1(*r);
         measured_reductions.push_back(*r);
       }
-      if (s->comfort_after.is_object() && s->reported_passenger != p.passenger_id &&
-          !s->agent_killed) {
+      if (s->comfort_after.is_object() && s->reported_passenger != p.passenger_id) {
         wrong_passenger.push_back(p.seat_id + " reports '" + s->reported_passenger + "'");
       }
       seat["agent_starts"] = s->agent_starts;
+      seat["safety"] = safety_transitions(*s);
       per_seat.push_back(std::move(seat));
     }
     checks["no_compressor_in_lockout"] = {
@@ -1060,6 +1075,16 @@ class Cabin {
             : ojson(nullptr);
     report["lockout_ack_ms_per_seat"] = summary_json(ack_seat);
     report["lockout_compliance_ms"] = summary_json(compliance_all);
+    if (!bench_all.empty() || bench_unacked > 0) {
+      report["benchmark"] = {{"toggles", bench_all.size() + static_cast<std::size_t>(bench_unacked)},
+                             {"not_acknowledged", bench_unacked},
+                             {"all_seats_ack_ms", summary_json(bench_all)},
+                             {"lockout_on_ack_ms", summary_json(bench_on)},
+                             {"lockout_off_ack_ms", summary_json(bench_off)},
+                             {"what", "from the hub's lockout change until every seat's status "
+                                      "acknowledged it (seq held, compressor off), as the hub "
+                                      "measures it (ms resolution)"}};
+    }
     const std::optional<Summary> v = summarize(vent);
     report["vent_ms"] = v ? ojson{{"p50", round1(v->p50)},
                                   {"p99", round1(v->p99)},
@@ -1087,6 +1112,11 @@ class Cabin {
                     {"min", round1(*std::min_element(measured_reductions.begin(),
                                                      measured_reductions.end()))}};
     report["lockouts"] = lockouts;
+    if (last_hub_) {
+      report["hub_final"] = {{"phase", last_hub_->value("phase", "")},
+                             {"cabin", (*last_hub_)["cabin"]},
+                             {"lockout", (*last_hub_)["lockout"]}};
+    }
     report["resources"] = std::move(resources);
     report["database"] = std::move(database);
     report["events"] = events_;
@@ -1094,6 +1124,25 @@ class Cabin {
     report["per_seat"] = std::move(per_seat);
     report["checks"] = std::move(checks);
     return report;
+  }
+
+  // The supervisor's transitions from the seat's agent logs (every start), with their causes.
+  ojson safety_transitions(const SeatRun& s) const {
+    ojson out = ojson::array();
+    for (int start = 1; start <= s.agent_starts; ++start) {
+      std::istringstream lines(
+          read_file(dir_ + "/seat-" + s.plan.seat_id + ".agent-" + std::to_string(start) + ".log"));
+      for (std::string line; std::getline(lines, line) && out.size() < 40;) {
+        if (line.find("\"event\":\"safety\"") == std::string::npos) continue;
+        const json e = json::parse(line, nullptr, false);
+        if (!e.is_object()) continue;
+        out.push_back({{"agent_start", start},
+                       {"ts", e.value("ts", "")},
+                       {"to", e.value("to", "")},
+                       {"cause", e.value("cause", "")}});
+      }
+    }
+    return out;
   }
 
   ojson read_database(ojson& checks) {

@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "cabin_sim/cabin_run.hpp"
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
   std::string scenario_path;
   std::string bin_dir;
   bool json_out = false;
+  std::string report_path;
   bool quiet = false;
   app.add_option("--seats", o.seats, "seats in the cabin (rows of six)")->check(CLI::Range(1, 200));
   app.add_option("--scenario", scenario_path,
@@ -146,6 +148,7 @@ int main(int argc, char** argv) {
   app.add_flag("--keep", o.keep_work_dir, "keep the work directory even when every check passed");
   app.add_option("--bin-dir", bin_dir, "where cabin-hub, seat-agent and seat-board-sim are");
   app.add_flag("--json", json_out, "print the report as one JSON object");
+  app.add_option("--report", report_path, "also write the JSON report to this file");
   app.add_flag("--quiet", quiet, "no progress display");
   CLI11_PARSE(app, argc, argv);
 
@@ -179,6 +182,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception& error) {
     std::fprintf(stderr, "\ncabin-sim: %s\n", error.what());
     return 2;
+  }
+  if (!report_path.empty()) {
+    std::ofstream out(report_path, std::ios::trunc);
+    out << report.dump(2) << '\n';
+    if (!out)
+      std::fprintf(stderr, "cabin-sim: cannot write the report to %s\n", report_path.c_str());
   }
   if (json_out) {
     std::cout << report.dump(2) << std::endl;

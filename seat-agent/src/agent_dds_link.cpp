@@ -26,6 +26,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr std::size_t kRememberedCommands = 64;
+// Beyond the v1 watchdog period: the board has certainly acted on it.
+constexpr std::int64_t kWatchdogMarginMs = 50;
 
 AgentRequest request_of(AgentRequest::Kind kind) {
   AgentRequest r;
@@ -378,7 +380,7 @@ struct DdsCabinLink::Impl {
   void write_status_if_changed(const AgentStatus& s, Clock::time_point now) {
     const Key key{static_cast<int>(seat_mode(s)),
                   s.acked_lockout_seq.value_or(0),
-                  s.command.compressor_volts == 0,
+                  compressor_off(s),
                   s.lockout_compliant,
                   to_idl_faults(s.faults),
                   passenger_id,
@@ -390,12 +392,23 @@ struct DdsCabinLink::Impl {
     }
   }
 
+  // The compressor is off when the last command sent says so, or, on v1, when the board has
+  // had no command for longer than its watchdog (a board unplugged from the seat computer stops
+  // itself). The thesis boards have no watchdog: there an unplugged board's state is unknown,
+  // and the seat does not claim it is off.
+  bool compressor_off(const AgentStatus& s) const {
+    if (s.command.compressor_volts == 0) return true;
+    return s.protocol == firmware_bridge::Protocol::kV1 &&
+           s.link == AgentLinkState::kDisconnected && s.last_frame_age_ms &&
+           *s.last_frame_age_ms > options.watchdog_ms + kWatchdogMarginMs;
+  }
+
   void write_status(const AgentStatus& s) {
     cabin::SeatStatus m = proto::make_seat_status(options.seat_id, proto::wall_clock_ms());
     m.sample_seq(++status_seq);
     m.mode(seat_mode(s));
     m.acked_lockout_seq(s.acked_lockout_seq.value_or(0));
-    m.compressor_off(s.command.compressor_volts == 0);
+    m.compressor_off(compressor_off(s));
     m.lockout_compliant(s.lockout_compliant);
     const std::uint32_t idl_faults = to_idl_faults(s.faults);
     m.faults(idl_faults);

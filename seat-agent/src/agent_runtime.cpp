@@ -116,6 +116,7 @@ void AgentRuntime::start() {
     options.outbox_path = config_.outbox_path();
     options.manual_levels = config_.controller.manual_levels;
     options.max_setpoint_kpa = config_.controller.max_setpoint_kpa;
+    options.watchdog_ms = config_.watchdog_ms;
     auto dds = std::make_unique<DdsCabinLink>(
         io_, std::move(options),
         [this](EventLevel level, std::string event, std::string text) {

@@ -48,6 +48,7 @@ struct DdsLinkOptions {
   std::int64_t poll_period_ms = 20;  // change detection, hub silence
   int manual_levels = 10;            // to turn a manual kPa into the agent's level
   double max_setpoint_kpa = 5.5;
+  std::int64_t watchdog_ms = 250;  // the v1 board's: it stops itself this long after a command
 };
 
 class DdsCabinLink final : public CabinLink {

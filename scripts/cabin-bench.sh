@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The cabin's system benchmark (issue 7, item 4; docs/cabin-sim.md "System benchmark"), in one
+# run: the raw Fast DDS fan-out of one sample to N reader processes (the floor), then the
+# simulated cabin of N seats on config/cabin-scenarios/lockout-bench.scn (100 lockout toggles,
+# then a rapid decompression), then the fan-out again; a table of medians and tails side by side.
+# Usage: scripts/cabin-bench.sh [SEATS]   (default 30). Release build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seats=${1:-30}
+out=${CABIN_BENCH_OUT:-/tmp/cabin-bench-$$}
+mkdir -p "$out"
+scripts/build.sh release cabin-sim cabin-hub seat-agent seat-board-sim dds-fanout-bench >/dev/null
+bin=build/release
+fanout() {
+  "$bin/proto/dds-fanout-bench" --readers "$seats" --rounds 100 --warmup 10 --gap-ms 20 \
+    --profiles proto/config/cabin-dds.xml >"$1"
+}
+echo "== raw Fast DDS fan-out, 1 writer -> $seats reader processes (before)"
+fanout "$out/fanout-before.json"
+echo "== cabin-sim, $seats seats, lockout-bench.scn"
+"$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/lockout-bench.scn \
+  --quiet --report "$out/cabin.json" >"$out/cabin.txt" || true
+echo "== raw Fast DDS fan-out (after)"
+fanout "$out/fanout-after.json"
+
+jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json" \
+  --slurpfile a "$out/fanout-after.json" '
+  def f: if . == null then "-" else (. * 10 | round / 10 | tostring) end;
+  ($c[0].benchmark.all_seats_ack_ms) as $ack |
+  ([$b[0].latency_ms.p99, $a[0].latency_ms.p99] | max) as $floor99 |
+  "",
+  "| lockout broadcast, all \($c[0].seats) seats | p50 ms | p99 ms | max ms | n |",
+  "| --- | --- | --- | --- | --- |",
+  "| raw Fast DDS fan-out (before) | \($b[0].latency_ms.p50|f) | \($b[0].latency_ms.p99|f) | \($b[0].latency_ms.max|f) | \($b[0].completed) |",
+  "| cabin: every seat acknowledged | \($ack.p50|f) | \($ack.p99|f) | \($ack.max|f) | \($ack.count) |",
+  "| ... lockout on | \($c[0].benchmark.lockout_on_ack_ms.p50|f) | \($c[0].benchmark.lockout_on_ack_ms.p99|f) | \($c[0].benchmark.lockout_on_ack_ms.max|f) | \($c[0].benchmark.lockout_on_ack_ms.count) |",
+  "| ... lockout off | \($c[0].benchmark.lockout_off_ack_ms.p50|f) | \($c[0].benchmark.lockout_off_ack_ms.p99|f) | \($c[0].benchmark.lockout_off_ack_ms.max|f) | \($c[0].benchmark.lockout_off_ack_ms.count) |",
+  "| raw Fast DDS fan-out (after) | \($a[0].latency_ms.p50|f) | \($a[0].latency_ms.p99|f) | \($a[0].latency_ms.max|f) | \($a[0].completed) |",
+  "",
+  "cabin p99 / raw fan-out p99 (the larger of before and after): \(($ack.p99 / $floor99)|f)x",
+  "decompression: every seat vented \($c[0].vent_ms.p50|f) ms (p50), \($c[0].vent_ms.max|f) ms (max) after its cabin pressure crossed 55.2 kPa (\($c[0].vent_ms.seats) seats)",
+  "frames: \($c[0].frames.sent) sent, \($c[0].frames.sent_since_agents_answered) since the agents answered, \($c[0].frames.processed) processed, \($c[0].frames.dropped) dropped, \($c[0].frames.sequence_gaps) sequence gaps",
+  "per agent (median of \($c[0].resources.agent.pss_mb.count)): CPU \($c[0].resources.agent.cpu_pct.p50|f) % of one core, RSS \($c[0].resources.agent.rss_mb.p50|f) MB, PSS \($c[0].resources.agent.pss_mb.p50|f) MB (max \($c[0].resources.agent.pss_mb.max|f))",
+  "hub: CPU \($c[0].resources.hub.cpu_pct|f) %, RSS \($c[0].resources.hub.rss_mb|f) MB, PSS \($c[0].resources.hub.pss_mb|f) MB",
+  "cabin (hub + agents) at \($c[0].seats) seats, 25 Hz: \($c[0].resources.cabin.cpu_pct_of_one_core|f) % of one core, PSS \($c[0].resources.cabin.pss_mb|f) MB, RSS \($c[0].resources.cabin.rss_mb|f) MB",
+  "board simulators (not part of the cabin): \($c[0].resources.board_simulators.cpu_pct_total|f) % of one core",
+  "checks: \([$c[0].checks | to_entries[] | select(.value.passed | not) | .key] | if length == 0 then "all passed" else "FAILED: " + join(", ") end)"
+'
+echo
+echo "reports: $out"

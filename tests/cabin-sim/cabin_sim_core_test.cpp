@@ -1,0 +1,191 @@
+// cabin-sim's pure parts: cabin scenarios (and their errors), the seated population, the board
+// event timelines the report's checks read, and the order statistics it quotes.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "cabin_sim/board_events.hpp"
+#include "cabin_sim/population.hpp"
+#include "cabin_sim/scenario.hpp"
+#include "cabin_sim/stats.hpp"
+
+namespace {
+
+using cabin_sim::BoardTimeline;
+using cabin_sim::CabinScenario;
+
+std::string parse_error(const std::string& text) {
+  try {
+    (void)CabinScenario::parse(text, "test.scn");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CabinScenario, parses_actions_in_time_order_with_arguments_and_keys) {
+  const CabinScenario s = CabinScenario::parse(
+      "# a comment\n"
+      "300 phase taxi_out   # trailing comment\n"
+      "0   board over_s=240\n"
+      "2400 lockout on reason=turbulence\n"
+      "2700 lockout off\n"
+      "3000 decompression final_kpa=18.8 tau_s=3\n",
+      "t.scn");
+  ASSERT_EQ(s.actions.size(), 5U);
+  EXPECT_EQ(s.actions[0].name, "board");
+  EXPECT_DOUBLE_EQ(s.actions[0].number("over_s", 0), 240.0);
+  EXPECT_EQ(s.actions[1].arg, "taxi_out");
+  EXPECT_EQ(s.actions[1].line, 2);
+  EXPECT_EQ(s.actions[2].text("reason", ""), "turbulence");
+  EXPECT_EQ(s.actions[3].arg, "off");
+  EXPECT_DOUBLE_EQ(s.actions[4].number("tau_s", 0), 3.0);
+  EXPECT_TRUE(s.contains("decompression"));
+  EXPECT_FALSE(s.contains("kill_hub"));
+  EXPECT_DOUBLE_EQ(s.end_s(), 3000.0);
+}
+
+TEST(CabinScenario, a_lockout_without_a_reason_is_a_crew_lockout) {
+  const CabinScenario s = CabinScenario::parse("10 lockout on\n", "t.scn");
+  EXPECT_EQ(s.actions[0].text("reason", ""), "crew");
+}
+
+TEST(CabinScenario, errors_name_the_file_the_line_and_what_is_wrong) {
+  EXPECT_EQ(parse_error("0 board\n5 fly_away\n").rfind("test.scn:2: unknown action 'fly_away'", 0),
+            0U);
+  EXPECT_NE(parse_error("x phase taxi_out\n").find("test.scn:1: 'x' is not a time"),
+            std::string::npos);
+  EXPECT_NE(parse_error("-5 phase taxi_out\n").find("is not a time in seconds >= 0"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 phase orbit\n").find("'orbit' for phase (expected one of: boarding"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 phase\n").find("phase needs boarding"), std::string::npos);
+  EXPECT_NE(parse_error("0 board speed=3\n").find("unknown key 'speed' for board (keys: over_s)"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 board over_s=soon\n").find("over_s='soon' is not a number"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 board over_s=nan\n").find("is not a number"), std::string::npos);
+  EXPECT_NE(parse_error("0 kill_hub now\n").find("unexpected 'now' for kill_hub"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 board over_s=1 over_s=2\n").find("given twice"), std::string::npos);
+  EXPECT_NE(parse_error("# nothing\n").find("has no actions"), std::string::npos);
+}
+
+TEST(CabinScenario, every_shipped_scenario_parses) {
+  for (const char* name :
+       {"normal-flight", "decompression", "cabin-sensor-drift", "board-unplug", "hub-restart",
+        "agent-restart", "maintenance-campaign", "lockout-bench"}) {
+    EXPECT_NO_THROW((void)CabinScenario::load(std::string(CABIN_SCENARIOS) + "/" + name + ".scn"))
+        << name;
+  }
+  EXPECT_THROW((void)CabinScenario::load("/nonexistent.scn"), std::runtime_error);
+}
+
+TEST(Population, seats_rows_of_six_and_is_the_same_for_the_same_seed) {
+  const auto a = cabin_sim::plan_cabin(30, 7);
+  const auto b = cabin_sim::plan_cabin(30, 7);
+  const auto c = cabin_sim::plan_cabin(30, 8);
+  ASSERT_EQ(a.size(), 30U);
+  EXPECT_EQ(a[0].seat_id, "1A");
+  EXPECT_EQ(a[5].seat_id, "1F");
+  EXPECT_EQ(a[6].seat_id, "2A");
+  EXPECT_EQ(a[29].seat_id, "5F");
+  bool differs = false;
+  int female = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].passenger, b[i].passenger);
+    EXPECT_EQ(a[i].passenger_id, b[i].passenger_id);
+    EXPECT_GE(a[i].recline_deg, 100.0);
+    EXPECT_LE(a[i].recline_deg, 115.0);
+    differs = differs || a[i].passenger != c[i].passenger || a[i].recline_deg != c[i].recline_deg;
+    female += a[i].passenger[0] == 'f' ? 1 : 0;
+    for (std::size_t j = 0; j < i; ++j) EXPECT_NE(a[i].passenger_id, a[j].passenger_id);
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_EQ(female, 15);
+  EXPECT_THROW((void)cabin_sim::plan_cabin(0, 1), std::invalid_argument);
+  EXPECT_THROW((void)cabin_sim::plan_cabin(201, 1), std::invalid_argument);
+}
+
+TEST(Population, seats_are_chosen_by_number_id_or_all_and_unknown_ones_are_refused) {
+  const auto plan = cabin_sim::plan_cabin(12, 1);
+  EXPECT_EQ(cabin_sim::select_seats(plan, "3"), std::vector<int>{2});
+  EXPECT_EQ(cabin_sim::select_seats(plan, "2B"), std::vector<int>{7});
+  EXPECT_EQ(cabin_sim::select_seats(plan, "all").size(), 12U);
+  try {
+    (void)cabin_sim::select_seats(plan, "14C");
+    FAIL() << "14C is not in a 12-seat cabin";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("seat '14C' is not in this cabin (1..12"),
+              std::string::npos);
+  }
+  EXPECT_THROW((void)cabin_sim::select_seats(plan, "13"), std::invalid_argument);
+}
+
+constexpr const char* kEvents =
+    R"({"wall_ms":1000.0,"event":"start","pid":1,"protocol":"v1","rate_hz":25.0,"pty":"/dev/pts/1"}
+{"wall_ms":1100.0,"event":"actuators","valves":7,"volts":12,"watchdog_tripped":false}
+{"wall_ms":1500.0,"event":"truth","cabin_kpa":78.0,"gauge_kpa":[2.0,2.1],"valves":7,"volts":12,"frames_sent":12,"frames_sent_commanded":10,"occupied":true,"brd_pct":30.5}
+{"wall_ms":2000.0,"event":"actuators","valves":0,"volts":0,"watchdog_tripped":false}
+{"wall_ms":2500.0,"event":"truth","cabin_kpa":60.0,"gauge_kpa":[2.6,2.4],"valves":0,"volts":0,"frames_sent":37,"frames_sent_commanded":35,"occupied":true,"brd_pct":30.0}
+{"wall_ms":2940.0,"event":"cabin_below_threshold","threshold_kpa":55.2,"sampled_wall_ms":2960.0,"kpa":54.1}
+{"wall_ms":2981.5,"event":"actuators","valves":24,"volts":0,"watchdog_tripped":false}
+{"wall_ms":4000.0,"event":"actuators","valves":7,"volts":9,"watchdog_tripped":false}
+{"wall_ms":4100.0,"event":"stop","frames":80,"frames_sent":79,"frames_sent_commanded":77,"commands_applied":70,"commands_rejected":0,"watchdog_trips":0}
+{"wall_ms":4200.0,"event":"actuat)";
+
+TEST(BoardTimeline, reads_the_events_and_counts_a_torn_last_line) {
+  const BoardTimeline t = BoardTimeline::parse(kEvents);
+  EXPECT_EQ(t.start_wall_ms, 1000.0);
+  ASSERT_EQ(t.changes.size(), 4U);
+  ASSERT_EQ(t.truth.size(), 2U);
+  EXPECT_DOUBLE_EQ(t.truth[1].brd_pct, 30.0);
+  ASSERT_EQ(t.crossings.size(), 1U);
+  EXPECT_EQ(t.final_frames_sent, 79U);
+  EXPECT_EQ(t.final_frames_sent_commanded, 77U);
+  EXPECT_EQ(t.malformed_lines, 1);
+}
+
+TEST(BoardTimeline, vent_latency_is_from_the_crossing_to_both_vents_open) {
+  const BoardTimeline t = BoardTimeline::parse(kEvents);
+  ASSERT_TRUE(t.vent_latency_ms(2940.0));
+  EXPECT_NEAR(*t.vent_latency_ms(2940.0), 41.5, 1e-9);
+  EXPECT_EQ(t.vent_latency_ms(3000.0), 0.0);           // open already
+  EXPECT_EQ(t.vent_latency_ms(4050.0), std::nullopt);  // never vented again after this
+  const BoardTimeline already = BoardTimeline::parse(
+      R"({"wall_ms":10.0,"event":"actuators","valves":24,"volts":0,"watchdog_tripped":false})");
+  EXPECT_EQ(already.vent_latency_ms(50.0), 0.0);
+}
+
+TEST(BoardTimeline, compressor_runs_inside_a_window_are_found) {
+  const BoardTimeline t = BoardTimeline::parse(kEvents);
+  EXPECT_TRUE(t.compressor_runs(2100.0, 3900.0).empty());
+  const auto late = t.compressor_runs(2100.0, 4050.0);
+  ASSERT_EQ(late.size(), 1U);
+  EXPECT_DOUBLE_EQ(late[0], 4000.0);
+  const auto running = t.compressor_runs(1200.0, 1900.0);  // already running at the start
+  ASSERT_EQ(running.size(), 1U);
+  EXPECT_DOUBLE_EQ(running[0], 1200.0);
+  EXPECT_NEAR(t.max_gauge_rise_kpa(0.0, 5000.0), 0.6, 1e-9);
+  EXPECT_EQ(t.at(2500.0).valves, 0);
+  EXPECT_DOUBLE_EQ(t.truth_at(2000.0)->cabin_kpa, 78.0);
+  EXPECT_FALSE(t.truth_at(900.0));
+}
+
+TEST(Stats, nearest_rank_percentiles) {
+  EXPECT_FALSE(cabin_sim::summarize({}));
+  std::vector<double> v;
+  for (int i = 100; i >= 1; --i) v.push_back(i);
+  const auto s = cabin_sim::summarize(v);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->count, 100U);
+  EXPECT_DOUBLE_EQ(s->p50, 50.0);
+  EXPECT_DOUBLE_EQ(s->p99, 99.0);
+  EXPECT_DOUBLE_EQ(s->max, 100.0);
+  EXPECT_DOUBLE_EQ(s->min, 1.0);
+  EXPECT_DOUBLE_EQ(s->mean, 50.5);
+  EXPECT_DOUBLE_EQ(cabin_sim::summarize({7.0})->p99, 7.0);
+}
+
+}  // namespace

@@ -1,0 +1,205 @@
+// The simulated cabin end to end (issue 7, item 3): cabin-sim as a process, on the shipped
+// scenario files, with a few seats; each test reads cabin-sim's JSON report and asserts what
+// the crew and the technicians rely on. cabin-sim starts and stops the hub, the agents and the
+// board simulators itself (by PID; PR_SET_PDEATHSIG if it dies), each test on its own DDS
+// domain. Figures (latencies, venting times) are printed, never asserted: that is the system
+// benchmark's job (scripts/cabin-bench.sh).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../proto/test_domain.hpp"
+#include "../support/child_process.hpp"
+
+namespace {
+
+using json = nlohmann::json;
+using test_support::ChildProcess;
+
+struct CabinRun {
+  int exit_code = -1;
+  json report;
+  std::string output;
+};
+
+// cabin-sim with args; bounded by limit.
+CabinRun cabin_sim(std::vector<std::string> args, int domain_offset, std::chrono::seconds limit) {
+  const std::string dir = test_support::unique_tmp_path("cabin-test");
+  const std::string report = dir + ".report.json";
+  std::vector<std::string> argv = {
+      CABIN_SIM,    "--quiet", "--domain", std::to_string(proto_test::test_domain(domain_offset)),
+      "--work-dir", dir,       "--report", report};
+  argv.insert(argv.end(), args.begin(), args.end());
+  CabinRun r;
+  {
+    ChildProcess child(argv);
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (child.running() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    const int status = child.stop(std::chrono::seconds(20));  // cabin-sim stops its children
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.output = child.output();
+  }
+  std::ifstream in(report);
+  r.report = json::parse(in, nullptr, false);
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+  std::filesystem::remove(report, ignored);
+  return r;
+}
+
+std::string scenario(const char* name) {
+  return std::string(CABIN_SCENARIOS) + "/" + name + ".scn";
+}
+
+std::string explain(const CabinRun& r) {
+  std::string out = "exit " + std::to_string(r.exit_code) + "\n" + r.output.substr(0, 4000);
+  if (r.report.is_object()) {
+    out += "\nchecks: " + r.report["checks"].dump(1) + "\nevents: " + r.report["events"].dump(1) +
+           "\nerrors: " + r.report["errors"].dump();
+  }
+  return out;
+}
+
+void expect_check(const CabinRun& r, const char* name) {
+  ASSERT_TRUE(r.report.is_object()) << explain(r);
+  ASSERT_TRUE(r.report["checks"].contains(name)) << name << " missing\n" << explain(r);
+  EXPECT_TRUE(r.report["checks"][name].value("passed", false))
+      << name << ": " << r.report["checks"][name].dump() << "\n"
+      << explain(r);
+}
+
+// The checks every scenario must pass.
+void expect_cabin_sound(const CabinRun& r) {
+  ASSERT_TRUE(r.report.is_object()) << explain(r);
+  for (const char* name : {"lockouts_acknowledged", "lockouts_compliant",
+                           "no_compressor_in_lockout", "records_exactly_once", "no_process_left"}) {
+    expect_check(r, name);
+  }
+  EXPECT_TRUE(r.report["errors"].empty()) << explain(r);
+  EXPECT_EQ(r.report["noncompliant_seats"].size(), 0U) << explain(r);
+}
+
+bool any_transition(const json& seat, const std::string& to, const std::string& cause_part) {
+  for (const json& t : seat["safety"]) {
+    if ((to.empty() || t.value("to", "") == to) &&
+        t.value("cause", "").find(cause_part) != std::string::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void print_figures(const char* what, const CabinRun& r) {
+  if (!r.report.is_object()) return;
+  std::printf("[ %s ] lockout ack (all seats) %s ms, compliance %s ms, vent %s ms, frames %s\n",
+              what, r.report["lockout_ack_ms"].dump().c_str(),
+              r.report["lockout_compliance_ms"].dump().c_str(), r.report["vent_ms"].dump().c_str(),
+              r.report["frames"].dump().c_str());
+}
+
+TEST(Cabin, NormalFlightLocksComfortsLearnsAndLosesNothing) {
+  // The embedded default scenario, as the README's main job runs it.
+  const CabinRun r = cabin_sim({"--seats", "4", "--speed", "60"}, 13, std::chrono::seconds(360));
+  expect_cabin_sound(r);
+  for (const char* name : {"profiles_applied", "learned_settings_stored", "no_frame_lost"}) {
+    expect_check(r, name);
+  }
+  EXPECT_EQ(r.exit_code, 0) << explain(r);
+  // Not vacuous: lockouts were long enough for every seat to reach its take-off state.
+  EXPECT_GE(r.report["checks"]["lockouts_compliant"].value("judged_lockouts", 0), 2) << explain(r);
+  EXPECT_GE(r.report["lockout_ack_ms"].value("count", 0), 7) << explain(r);
+  EXPECT_GT(r.report["frames"].value("processed", 0), 10000) << explain(r);
+  ASSERT_TRUE(r.report["brd_reduction_pct"].is_object()) << explain(r);
+  EXPECT_EQ(r.report["database"].value("profiles_learned", 0), 4) << explain(r);
+  print_figures("normal flight", r);
+}
+
+TEST(Cabin, RapidDecompressionVentsEverySeatAndTheHubBroadcastsIt) {
+  const CabinRun r =
+      cabin_sim({"--seats", "4", "--speed", "90", "--scenario", scenario("decompression")}, 14,
+                std::chrono::seconds(240));
+  expect_cabin_sound(r);
+  expect_check(r, "vented_after_decompression");
+  ASSERT_TRUE(r.report["vent_ms"].is_object()) << explain(r);
+  EXPECT_EQ(r.report["vent_ms"].value("seats", 0), 4) << explain(r);
+  bool emergency = false;
+  for (const json& l : r.report["lockouts"]) emergency = emergency || l["reason"] == "emergency";
+  EXPECT_TRUE(emergency) << "the hub orders an emergency lockout\n" << explain(r);
+  for (const json& seat : r.report["per_seat"]) {
+    EXPECT_TRUE(any_transition(seat, "depressurized", "")) << seat.dump();
+  }
+  print_figures("decompression", r);
+}
+
+TEST(Cabin, ADriftingCabinSensorIsAFindingAndTheCabinPressureStaysRight) {
+  const CabinRun r =
+      cabin_sim({"--seats", "4", "--speed", "90", "--scenario", scenario("cabin-sensor-drift")}, 15,
+                std::chrono::seconds(240));
+  expect_cabin_sound(r);
+  expect_check(r, "drift_reported");
+  ASSERT_TRUE(r.report.contains("hub_final")) << explain(r);
+  EXPECT_NEAR(r.report["hub_final"]["cabin"].value("pressure_kpa", 0.0), 77.9, 1.0) << explain(r);
+  EXPECT_FALSE(r.report["hub_final"]["cabin"].value("depressurized", true)) << explain(r);
+}
+
+TEST(Cabin, AnUnpluggedBoardMakesItsSeatSafeAndItRecoversWhenPluggedBack) {
+  const CabinRun r =
+      cabin_sim({"--seats", "3", "--speed", "90", "--scenario", scenario("board-unplug")}, 16,
+                std::chrono::seconds(240));
+  expect_cabin_sound(r);
+  const json& seat = r.report["per_seat"][1];
+  ASSERT_EQ(seat["seat"], "1B");
+  EXPECT_TRUE(any_transition(seat, "stale_data", "")) << seat.dump();
+  // Plugged back in: fresh data again, and the seat follows the lockout off.
+  EXPECT_TRUE(any_transition(seat, "", "fresh again")) << seat.dump();
+  print_figures("board unplugged", r);
+}
+
+TEST(Cabin, AHubKilledMidFlightGetsTheRecordMadeWhileItWasDownExactlyOnce) {
+  const CabinRun r =
+      cabin_sim({"--seats", "3", "--speed", "90", "--scenario", scenario("hub-restart")}, 17,
+                std::chrono::seconds(240));
+  expect_cabin_sound(r);
+  ASSERT_TRUE(r.report["database"].contains("records")) << explain(r);
+  EXPECT_GE(r.report["database"]["records"].value("fault", 0), 1) << explain(r);
+  // While the hub was silent every seat held itself locked.
+  for (const json& seat : r.report["per_seat"]) {
+    EXPECT_TRUE(any_transition(seat, "", "lockout state unknown")) << seat.dump();
+  }
+  for (const json& e : r.report["events"]) {
+    EXPECT_EQ(e["what"].get<std::string>().find("went back"), std::string::npos) << e.dump();
+  }
+}
+
+TEST(Cabin, ASeatAgentKilledAndRestartedGetsTheLockoutAndItsPassengerBack) {
+  const CabinRun r =
+      cabin_sim({"--seats", "3", "--speed", "90", "--scenario", scenario("agent-restart")}, 18,
+                std::chrono::seconds(240));
+  expect_cabin_sound(r);
+  expect_check(r, "profiles_applied");
+  EXPECT_EQ(r.report["per_seat"][1].value("agent_starts", 0), 2) << explain(r);
+}
+
+TEST(Cabin, AMaintenanceCampaignRecalibratesEverySeatWithOneRecordEach) {
+  const CabinRun r =
+      cabin_sim({"--seats", "2", "--speed", "60", "--scenario", scenario("maintenance-campaign")},
+                19, std::chrono::seconds(360));
+  expect_cabin_sound(r);
+  expect_check(r, "maintenance_zero");
+  expect_check(r, "maintenance_recalibrate");
+  EXPECT_EQ(r.report["database"]["records"].value("recalibrate", 0), 2) << explain(r);
+  EXPECT_EQ(r.report["database"]["records"].value("zero_check", 0), 2) << explain(r);
+  EXPECT_EQ(r.exit_code, 0) << explain(r);
+}
+
+}  // namespace
