@@ -23,6 +23,8 @@ static_assert(static_cast<int>(IdealModel::kMergl) == cabin::IDEAL_MERGL);
 constexpr std::string_view kHubActor = "hub";
 constexpr std::string_view kUnknownMat = "unknown";  // SeatStatus carries no mat name
 constexpr std::size_t kQueueWarnSize = 1000;         // queued writes worth a warning
+// The seat counts in CabinState (reporting, pending) are republished at most this often.
+constexpr TimeMs kCountsPeriodMs = 250;
 // A seat may take this long to report a passenger it was just sent before it is sent again.
 constexpr TimeMs kProfileResendAfterMs = 5000;
 // Audit details of these kinds are read back at start to restore the hub.
@@ -183,11 +185,16 @@ std::pair<long, std::string_view> seat_key(std::string_view id) {
 }
 
 // What subscribers care about: a change in any of it is published at once.
-std::string signature_of(const cabin::CabinState& s) {
+// What every seat must hear at once: the phase, the lockout, a depressurization.
+std::string urgent_signature_of(const cabin::CabinState& s) {
   return std::to_string(s.phase()) + "/" + std::to_string(s.lockout_seq()) + "/" +
-         std::to_string(s.lockout_active()) + "/" + std::to_string(s.depressurized()) + "/" +
-         std::to_string(s.cabin_pressure_valid()) + "/" + std::to_string(s.seats_reporting()) +
-         "/" + std::to_string(s.seats_pending());
+         std::to_string(s.lockout_active()) + "/" + std::to_string(s.depressurized());
+}
+
+// Plus the counts for the displays, which change with every seat's acknowledgement.
+std::string signature_of(const cabin::CabinState& s) {
+  return urgent_signature_of(s) + "/" + std::to_string(s.cabin_pressure_valid()) + "/" +
+         std::to_string(s.seats_reporting()) + "/" + std::to_string(s.seats_pending());
 }
 
 Reply failure(RequestError error, std::string message) {
@@ -577,13 +584,23 @@ cabin::CabinState Hub::make_state(TimeMs now_ms) {
   cabin::CabinState s = build_state(now_ms);
   s.sample_seq(++state_seq_);
   published_signature_ = signature_of(s);
+  published_urgent_signature_ = urgent_signature_of(s);
   last_state_ms_ = now_ms;
   return s;
 }
 
+// A change of the phase, the lockout or the depressurization goes out at once. A change of the
+// counts alone waits kCountsPeriodMs: republishing the CabinState to every seat on each
+// acknowledgement would put 30 fan-outs on the hub's one thread just while the last seats'
+// acknowledgements are arriving (the system benchmark measured it: lockout-off acks spread to
+// 90 ms).
 void Hub::maybe_publish(TimeMs now_ms, HubOutput& out) {
   if (!out.states.empty()) return;
-  if (signature_of(build_state(now_ms)) == published_signature_) return;
+  const cabin::CabinState next = build_state(now_ms);
+  const std::string signature = signature_of(next);
+  if (signature == published_signature_) return;
+  const bool urgent = urgent_signature_of(next) != published_urgent_signature_;
+  if (!urgent && last_state_ms_ && now_ms - *last_state_ms_ < kCountsPeriodMs) return;
   out.states.push_back(make_state(now_ms));
 }
 
@@ -605,7 +622,18 @@ bool Hub::flush_now(TimeMs now_ms, HubOutput& out) {
   return writes_.empty();
 }
 
+HubOutput Hub::write_queued(TimeMs now_ms) {
+  HubOutput out;
+  write_pending(now_ms, out, false);
+  return out;
+}
+
 void Hub::flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff) {
+  if (config_.write_behind && !ignore_backoff) return;  // the process calls write_queued()
+  write_pending(now_ms, out, ignore_backoff);
+}
+
+void Hub::write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff) {
   if (!ignore_backoff && now_ms < retry_at_ms_) return;
   while (!writes_.empty()) {
     Write write = std::move(writes_.front());

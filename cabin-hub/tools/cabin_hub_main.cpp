@@ -253,6 +253,7 @@ int main(int argc, char** argv) {
       }
     }
     EventQueue queue;
+    config.write_behind = true;  // publish first, then write (Hub::write_queued)
     cabin_hub::Hub hub(config, store, now_ms(), [](const LogEvent& e) { log_event(e); });
 
     auto participant = std::make_unique<proto::Participant>(
@@ -356,6 +357,8 @@ int main(int argc, char** argv) {
         publish(hub.tick(now_ms()));
         next_tick = std::chrono::steady_clock::now() + kTickPeriod;
       }
+      // What this round's events published is out; now the database (write-behind).
+      publish(hub.write_queued(now_ms()));
     }
 
     log_event(LogEvent::Level::kInfo, "stopping", {{"pending_writes", hub.pending_writes()}});

@@ -35,8 +35,12 @@ using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
 constexpr int kControlTimeoutMs = 5000;
-constexpr double kHubPollMs = 100;  // hub status while nothing is pending
-constexpr double kWatchPollMs = 5;  // while a lockout change awaits acknowledgement
+// The board simulators stand in for hardware that has its own processors; on one machine they
+// must not take the CPU from the processes under test (hub, agents), so they run niced.
+constexpr int kBoardNiceness = 10;
+constexpr double kHubPollMs = 100;   // hub status while nothing is pending
+constexpr double kWatchPollMs = 10;  // while a lockout change awaits acknowledgement (the hub
+                                     // stamps the acks itself: polling faster only loads it)
 constexpr double kProgressEveryMs = 1000;
 constexpr double kComplianceMarginMs = 100;  // a run that starts this long after the ack counts
 
@@ -282,7 +286,7 @@ class Cabin {
                                  s.pty, "--rate", std::to_string(o_.rate_hz), "--seed",
                                  std::to_string(s.plan.seed), "--empty", "--recline", recline,
                                  "--events", s.events, "--events-stdin", "--rig-pty", s.rig},
-        dir_ + "/seat-" + s.plan.seat_id + ".board.log", /*stdin_pipe=*/true);
+        dir_ + "/seat-" + s.plan.seat_id + ".board.log", /*stdin_pipe=*/true, kBoardNiceness);
     pids_.push_back(s.board->pid());
   }
 
@@ -632,7 +636,7 @@ class Cabin {
       while (Clock::now() < deadline && !stop_) {
         poll(/*force=*/true);
         if (!watches_.empty() && watches_.back().bench && watches_.back().all_acked_ms) break;
-        std::this_thread::sleep_for(milliseconds(2));
+        std::this_thread::sleep_for(milliseconds(static_cast<int>(kWatchPollMs)));
       }
       ++done;
       wait_until(Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -1076,14 +1080,16 @@ class Cabin {
     report["lockout_ack_ms_per_seat"] = summary_json(ack_seat);
     report["lockout_compliance_ms"] = summary_json(compliance_all);
     if (!bench_all.empty() || bench_unacked > 0) {
-      report["benchmark"] = {{"toggles", bench_all.size() + static_cast<std::size_t>(bench_unacked)},
-                             {"not_acknowledged", bench_unacked},
-                             {"all_seats_ack_ms", summary_json(bench_all)},
-                             {"lockout_on_ack_ms", summary_json(bench_on)},
-                             {"lockout_off_ack_ms", summary_json(bench_off)},
-                             {"what", "from the hub's lockout change until every seat's status "
-                                      "acknowledged it (seq held, compressor off), as the hub "
-                                      "measures it (ms resolution)"}};
+      report["benchmark"] = {
+          {"toggles", bench_all.size() + static_cast<std::size_t>(bench_unacked)},
+          {"not_acknowledged", bench_unacked},
+          {"all_seats_ack_ms", summary_json(bench_all)},
+          {"lockout_on_ack_ms", summary_json(bench_on)},
+          {"lockout_off_ack_ms", summary_json(bench_off)},
+          {"what",
+           "from the hub's lockout change until every seat's status "
+           "acknowledged it (seq held, compressor off), as the hub "
+           "measures it (ms resolution)"}};
     }
     const std::optional<Summary> v = summarize(vent);
     report["vent_ms"] = v ? ojson{{"p50", round1(v->p50)},

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,7 +16,8 @@
 
 namespace cabin_sim {
 
-Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe)
+Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe,
+                 int niceness)
     : argv_(std::move(argv)), log_path_(std::move(log_path)) {
   if (argv_.empty()) throw std::runtime_error("Process: empty command line");
   const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -41,6 +43,7 @@ Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
     ::setpgid(0, 0);  // Ctrl-C in the terminal reaches cabin-sim only; it stops the cabin
+    if (niceness > 0) (void)::setpriority(PRIO_PROCESS, 0, niceness);
     const int in = stdin_pipe ? pipe_fds[0] : ::open("/dev/null", O_RDONLY);
     ::dup2(in, STDIN_FILENO);
     ::dup2(log_fd, STDOUT_FILENO);

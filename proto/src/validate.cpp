@@ -79,11 +79,16 @@ bool printable(std::string_view text) {
 
 }  // namespace
 
+// The cabin's one seat-id rule, the same as storage::validate_seat_id's (a test checks they
+// agree): a row 1..999 without a leading zero and a seat letter A..K, e.g. "12C", "101K".
 bool is_valid_seat_id(std::string_view id) {
-  if (id.empty() || id.size() > cabin::SEAT_ID_MAX) return false;
-  if (!std::isdigit(static_cast<unsigned char>(id.front()))) return false;
-  for (unsigned char c : id) {
-    if (!std::isdigit(c) && !(c >= 'A' && c <= 'Z')) return false;
+  if (id.size() < 2 || id.size() > 4) return false;
+  const char letter = id.back();
+  if (letter < 'A' || letter > 'K') return false;
+  const std::string_view row = id.substr(0, id.size() - 1);
+  if (row.front() == '0') return false;
+  for (unsigned char c : row) {
+    if (!std::isdigit(c)) return false;
   }
   return true;
 }

@@ -159,6 +159,27 @@ class AgentDds : public ::testing::Test {
   }
   json hub_status() const { return ctl_json({"status"}); }
 
+  // Waits (bounded) until the hub's ack has emptied the seat's outbox, then checks, 2 s later,
+  // that record_id is stored exactly once. Returns the seat's history.
+  json expect_delivered_once(const Seat& seat, const std::string& seat_id,
+                             const std::string& record_id) {
+    json box;
+    EXPECT_TRUE(wait_until(
+        [&] {
+          box = json::parse(read_text(seat.outbox), nullptr, false);
+          return box.is_object() && box["records"].empty();
+        },
+        10s))
+        << read_text(seat.outbox) << agent_logs();
+    std::this_thread::sleep_for(2000ms);
+    const json history = ctl_json({"history", seat_id, "--db", db_});
+    EXPECT_TRUE(history.is_array()) << history.dump();
+    std::size_t ours = 0;
+    for (const json& r : history) ours += r["record_id"] == record_id ? 1 : 0;
+    EXPECT_EQ(ours, 1U) << history.dump(2);
+    return history;
+  }
+
   static const json* seat_in(const json& status, const std::string& id) {
     if (!status.is_object() || !status.contains("seats")) return nullptr;
     for (const json& s : status["seats"]) {
@@ -337,19 +358,7 @@ TEST_F(AgentDds, AFaultLatchedWhileTheHubIsDownIsStoredExactlyOnce) {
       kDiscoveryLimit))
       << history.dump() << hub_->output() << agent_logs();
   // The hub's ack empties the outbox; later resends (none) or duplicates are not stored again.
-  ASSERT_TRUE(wait_until(
-      [&] {
-        box = json::parse(read_text(seat.outbox), nullptr, false);
-        return box.is_object() && box["records"].empty();
-      },
-      10s))
-      << read_text(seat.outbox) << agent_logs();
-  std::this_thread::sleep_for(2000ms);
-  history = ctl_json({"history", "14A", "--db", db_});
-  ASSERT_TRUE(history.is_array()) << history.dump();
-  std::size_t ours = 0;
-  for (const json& r : history) ours += r["record_id"] == record_id ? 1 : 0;
-  EXPECT_EQ(ours, 1U) << history.dump(2);
+  history = expect_delivered_once(seat, "14A", record_id);
   ASSERT_FALSE(history.empty());
   EXPECT_EQ(history[0]["kind"], "fault") << history.dump(2);
   EXPECT_EQ(history.size(), 1U) << history.dump(2);
@@ -439,20 +448,7 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
   EXPECT_EQ(record["passed"], true) << record.dump(2);
   const std::string record_id = record["record_id"];
   // The hub's ack empties the outbox; the record is not stored twice by the resends before it.
-  json box;
-  ASSERT_TRUE(wait_until(
-      [&] {
-        box = json::parse(read_text(seat.outbox), nullptr, false);
-        return box.is_object() && box["records"].empty();
-      },
-      10s))
-      << read_text(seat.outbox) << agent_logs();
-  std::this_thread::sleep_for(2000ms);
-  history = ctl_json({"history", "15A", "--db", db_});
-  ASSERT_TRUE(history.is_array()) << history.dump();
-  std::size_t ours = 0;
-  for (const json& r : history) ours += r["record_id"] == record_id ? 1 : 0;
-  EXPECT_EQ(ours, 1U) << history.dump(2);
+  history = expect_delivered_once(seat, "15A", record_id);
   EXPECT_EQ(history.size(), 1U) << history.dump(2);
   EXPECT_NE(agent_logs().find("zero-check record " + record_id + " queued"), std::string::npos)
       << agent_logs();

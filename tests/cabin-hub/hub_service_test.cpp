@@ -169,6 +169,53 @@ TEST_F(HubTest, LockoutOnBumpsTheSeqAndListsPendingSeatsWithHowLong) {
   EXPECT_EQ(for_seq2, 3U) << "one acknowledgement per seat in the audit trail";
 }
 
+TEST_F(HubTest, AcknowledgementsDoNotRepublishTheCabinStateEachButTheCountsFollowSoon) {
+  Hub& hub = start();
+  const std::vector<std::string> seats = {"12A", "12B", "12C", "12D"};
+  for (const auto& id : seats) (void)hub.on_seat_status(status(id, 1), kT0 + 100);
+  (void)hub.tick(kT0 + 1000);
+  ASSERT_TRUE(hub.request_lockout(true, "turbulence", "crew", kT0 + 2000).ok());
+  cabin_hub::Reply off = hub.request_lockout(false, "", "crew", kT0 + 3000);
+  ASSERT_EQ(off.output.states.size(), 1U) << "the release itself goes out at once";
+  EXPECT_EQ(off.output.states[0].seats_pending(), 4U);
+  // Every seat acknowledges within 20 ms: no CabinState for that.
+  std::size_t states = 0;
+  for (std::size_t i = 0; i < seats.size(); ++i) {
+    states += hub.on_seat_status(status(seats[i], 3), kT0 + 3005 + 5 * static_cast<TimeMs>(i))
+                  .states.size();
+  }
+  EXPECT_EQ(states, 0U);
+  // The next status after the counts period carries the new count.
+  const HubOutput later = hub.on_seat_status(status("12A", 3), kT0 + 3300);
+  ASSERT_EQ(later.states.size(), 1U);
+  EXPECT_EQ(later.states[0].seats_pending(), 0U);
+  EXPECT_EQ(later.states[0].lockout_seq(), off.output.states[0].lockout_seq());
+}
+
+TEST_F(HubTest, WriteBehindPublishesFirstAndWritesWhenAsked) {
+  HubConfig config;
+  config.write_behind = true;
+  Hub& hub = start(config);
+  (void)hub.on_seat_status(status("12A", 1), kT0 + 100);
+  (void)hub.write_queued(kT0 + 100);
+  storage::AuditFilter acks;
+  acks.kind = "ack";
+  const std::size_t before = store_->audit(acks)->size();  // the boarding state's
+  cabin_hub::Reply r = hub.request_lockout(true, "turbulence", "crew", kT0 + 1000);
+  ASSERT_EQ(r.output.states.size(), 1U) << "published at once";
+  (void)hub.on_seat_status(status("12A", 2), kT0 + 1010);
+  EXPECT_EQ(store_->audit(acks)->size(), before) << "not written yet";
+  EXPECT_EQ(seat_json(kT0 + 1010, "12A")["ack_latency_ms"], 10) << "stamped on arrival";
+  (void)hub.write_queued(kT0 + 1020);
+  EXPECT_EQ(store_->audit(acks)->size(), before + 1);
+  // A record is acknowledged to the seat only once it is stored.
+  EXPECT_TRUE(hub.on_maintenance_record(record("12A", "12A-1-1"), kT0 + 1100).acks.empty());
+  const HubOutput written = hub.write_queued(kT0 + 1110);
+  ASSERT_EQ(written.acks.size(), 1U);
+  EXPECT_TRUE(written.acks[0].stored());
+  EXPECT_EQ(history_count("12A", storage::MaintenanceKind::kRecalibrate), 1U);
+}
+
 TEST_F(HubTest, ASeatThatStopsReportingIsSilentAndNotCompliant) {
   Hub& hub = start();
   (void)hub.on_seat_status(status("14A", 1), kT0);

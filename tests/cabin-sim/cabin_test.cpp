@@ -5,6 +5,7 @@
 // domain. Figures (latencies, venting times) are printed, never asserted: that is the system
 // benchmark's job (scripts/cabin-bench.sh).
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -188,6 +189,44 @@ TEST(Cabin, ASeatAgentKilledAndRestartedGetsTheLockoutAndItsPassengerBack) {
   expect_cabin_sound(r);
   expect_check(r, "profiles_applied");
   EXPECT_EQ(r.report["per_seat"][1].value("agent_starts", 0), 2) << explain(r);
+}
+
+TEST(Cabin, CtrlCStopsEveryProcessItStartedAndStillReports) {
+  const std::string dir = test_support::unique_tmp_path("cabin-test-int");
+  const std::string report = dir + ".report.json";
+  json r;
+  {
+    // Not --quiet: its progress says when the flight has started.
+    ChildProcess child({CABIN_SIM, "--seats", "2", "--domain",
+                        std::to_string(proto_test::test_domain(26)), "--work-dir", dir, "--report",
+                        report});
+    // Until the flight has started (the hub is up and both seats are heard), at most 60 s.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (child.running() && std::chrono::steady_clock::now() < deadline &&
+           child.output().find("flight starts") == std::string::npos) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ASSERT_TRUE(child.running()) << child.output();
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    child.signal(SIGINT);
+    const auto stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (child.running() && std::chrono::steady_clock::now() < stop_deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_FALSE(child.running()) << "cabin-sim did not stop on SIGINT\n" << child.output();
+    std::ifstream in(report);
+    r = json::parse(in, nullptr, false);
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+  std::filesystem::remove(report, ignored);
+  ASSERT_TRUE(r.is_object());
+  EXPECT_TRUE(r["checks"]["no_process_left"].value("passed", false)) << r["checks"].dump();
+  bool stopped = false;
+  for (const json& e : r["events"]) {
+    stopped = stopped || e["what"].get<std::string>().find("stopped by a signal") == 0;
+  }
+  EXPECT_TRUE(stopped) << r["events"].dump(1);
 }
 
 TEST(Cabin, AMaintenanceCampaignRecalibratesEverySeatWithOneRecordEach) {

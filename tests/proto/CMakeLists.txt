@@ -10,7 +10,7 @@ seat_add_test(proto_types_test
 
 seat_add_test(proto_validate_test
   SOURCES validate_test.cpp
-  DEPS cabin_proto
+  DEPS cabin_proto seat_storage
   LABELS unit)
 
 seat_add_test(hub_enums_test

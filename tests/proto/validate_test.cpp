@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "proto/samples.hpp"
+#include "storage/cabin_store.hpp"
 
 namespace {
 
@@ -15,7 +16,7 @@ using ::testing::HasSubstr;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-TEST(ValidateSeatId, DigitsThenUpperCaseLetters) {
+TEST(ValidateSeatId, ARowThenASeatLetterAToK) {
   EXPECT_TRUE(proto::is_valid_seat_id("1A"));
   EXPECT_TRUE(proto::is_valid_seat_id("12C"));
   EXPECT_TRUE(proto::is_valid_seat_id("101K"));
@@ -24,6 +25,17 @@ TEST(ValidateSeatId, DigitsThenUpperCaseLetters) {
   EXPECT_FALSE(proto::is_valid_seat_id("12c"));
   EXPECT_FALSE(proto::is_valid_seat_id("12 C"));
   EXPECT_FALSE(proto::is_valid_seat_id("123456789"));
+  EXPECT_FALSE(proto::is_valid_seat_id("12Z"));  // no seat letter beyond K
+  EXPECT_FALSE(proto::is_valid_seat_id("012C"));
+  EXPECT_FALSE(proto::is_valid_seat_id("12CD"));
+}
+
+// The hub stores what DDS lets through: the two rules must be one.
+TEST(ValidateSeatId, TheSameRuleAsTheDatabase) {
+  for (const char* id : {"1A", "9K", "12C", "101K", "999A", "", "A", "1", "0A", "012C", "12c",
+                         "12L", "12Z", "1000A", "12CD", "1 A", "12-C", "1\tA"}) {
+    EXPECT_EQ(proto::is_valid_seat_id(id), storage::validate_seat_id(id).ok()) << "'" << id << "'";
+  }
 }
 
 TEST(ValidateCabinState, DefaultsAreValid) {

@@ -38,6 +38,9 @@ struct HubConfig {
   std::string dds_profile = "loopback";  // "loopback" or "cabin"
   std::string dds_profiles_file{};       // Fast DDS XML profiles; empty: the built-in default
   std::string control_socket{};          // empty: /tmp/cabin-hub-<domain>.sock
+  // The process writes the database after publishing (Hub::write_queued), not inside each call.
+  // Set by cabin_hub_main, not read from the file; off, each call writes before it returns.
+  bool write_behind = false;
 };
 
 class HubConfigError : public std::runtime_error {

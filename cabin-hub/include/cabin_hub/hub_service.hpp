@@ -131,6 +131,11 @@ class Hub {
 
   // Tries the queued writes now, ignoring the back-off (at shutdown). True when none is left.
   bool flush_now(TimeMs now_ms, HubOutput& out);
+  // With HubConfig::write_behind: the database writes the calls since the last one queued (audit,
+  // records, profiles), and the MaintenanceAcks of the records stored. The process calls it
+  // after publishing what those calls produced, so a lockout goes out before its audit row is
+  // written and a seat's acknowledgement is not stamped late by the writes of the seats before it.
+  HubOutput write_queued(TimeMs now_ms);
   std::size_t pending_writes() const { return writes_.size(); }
   const HubCounters& counters() const { return counters_; }
   FlightPhase phase() const { return fsm_.phase(); }
@@ -188,6 +193,7 @@ class Hub {
   void aggregate(TimeMs now_ms);
   void check_silence(TimeMs now_ms);
   void flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
+  void write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
   // One write: true when done (stored, or failed for good), false when busy (retry later).
   bool apply(Write& write, TimeMs now_ms, HubOutput& out);
 
@@ -212,6 +218,7 @@ class Hub {
   std::optional<TimeMs> last_state_ms_;
   std::optional<TimeMs> last_aggregate_ms_;
   std::string published_signature_;
+  std::string published_urgent_signature_;  // phase, lockout, depressurization
   bool lockout_complete_logged_ = false;
   HubCounters counters_;
 };

@@ -20,7 +20,9 @@ namespace cabin_sim {
 
 class Process {
  public:
-  Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe = false);
+  // niceness > 0 runs it at a lower CPU priority (setpriority in the child).
+  Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe = false,
+          int niceness = 0);
   ~Process();  // stops it (SIGTERM, 3 s grace, SIGKILL)
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;

@@ -28,8 +28,8 @@ inline constexpr double kContactPressureMaxKpa = 1000.0;
 inline constexpr double kCabinAltitudeMinFt = -2000.0;
 inline constexpr double kCabinAltitudeMaxFt = 60000.0;
 
-// 1..SEAT_ID_MAX characters, each a digit or an upper-case letter, starting with a digit
-// ("1A", "12C", "101K").
+// A row 1..999 (no leading zero) and a seat letter A..K ("1A", "12C", "101K"): the cabin's one
+// rule, the same as storage::validate_seat_id's.
 bool is_valid_seat_id(std::string_view id);
 // 1..SUMMARY_MAX printable characters; for command, record and passenger ids no spaces either.
 bool is_valid_token(std::string_view id);
