@@ -42,13 +42,14 @@ void print_table(const nlohmann::ordered_json& r) {
   for (const auto& s : r["per_seat"]) {
     const auto& b = s["before"];
     const auto& a = s["after"];
-    std::printf("%-5s %-4s %-8s %6.0f  %9s %9s %7s%%  %8s %7llu\n",
+    char change[16] = "-";
+    if (s.contains("brd_reduction_pct")) {
+      std::snprintf(change, sizeof change, "%+.1f%%", -s["brd_reduction_pct"].get<double>());
+    }
+    std::printf("%-5s %-4s %-8s %6.0f  %9s %9s %8s  %8s %7llu\n",
                 s["seat"].get<std::string>().c_str(), s["passenger"].get<std::string>().c_str(),
                 s["posture"].get<std::string>().c_str(), s["recline_deg"].get<double>(),
-                number(b, "true_brd_pct").c_str(), number(a, "true_brd_pct").c_str(),
-                s.contains("brd_reduction_pct")
-                    ? number(s, "brd_reduction_pct").insert(0, "-").c_str()
-                    : "-",
+                number(b, "true_brd_pct").c_str(), number(a, "true_brd_pct").c_str(), change,
                 number(s, "vent_ms").c_str(), s["frames"].value("sent", 0ULL));
   }
   std::printf("\nlockouts (all seats acknowledged / all compliant, ms):\n");
