@@ -937,6 +937,7 @@ class Cabin {
     std::vector<double> vent, reductions, measured_reductions;
     std::vector<std::string> compressor_violations, not_vented, lost_frames, wrong_passenger;
     std::uint64_t sent = 0, sent_to_agent = 0, processed = 0, dropped = 0, seq_gaps = 0;
+    double max_gauge_rise = 0;
     bool frames_comparable = true;
     for (const auto& s : seats_) {
       const SeatPlan& p = s->plan;
@@ -948,6 +949,7 @@ class Cabin {
                     {"posture", p.posture}};
       // No compressor inside a lockout, from each seat's acknowledgement to the lockout's end.
       int runs = 0;
+      double gauge_rise = 0;  // the largest rise of a true air-spring gauge inside a lockout
       ojson violations = ojson::array();
       for (const LockoutWatch& w : watches_) {
         if (!w.active || w.initial) continue;
@@ -957,6 +959,7 @@ class Cabin {
                             kComplianceMarginMs;
         const double to = w.ended_wall_ms ? *w.ended_wall_ms : wall_ms();
         if (to <= from) continue;
+        gauge_rise = std::max(gauge_rise, t.max_gauge_rise_kpa(from, to));
         for (double run : t.compressor_runs(from, to)) {
           ++runs;
           if (violations.size() < 5) {
@@ -967,6 +970,8 @@ class Cabin {
         }
       }
       seat["compressor_runs_in_lockout"] = runs;
+      seat["gauge_rise_in_lockout_kpa"] = round2(gauge_rise);
+      max_gauge_rise = std::max(max_gauge_rise, gauge_rise);
       if (runs > 0) seat["compressor_runs"] = violations;
       if (runs > 0) compressor_violations.push_back(p.seat_id);
       // Venting after the true cabin pressure crossed 55.2 kPa.
@@ -1042,7 +1047,10 @@ class Cabin {
         {"passed", compressor_violations.empty()},
         {"detail", compressor_violations.empty()
                        ? "no compressor run after a seat acknowledged a lockout, until its end"
-                       : "compressor ran in a lockout: " + join(compressor_violations)}};
+                       : "compressor ran in a lockout: " + join(compressor_violations)},
+        // The compressor is the only source of air, so no run means no inflation; the true
+        // gauge can still rise a little as the cabin climbs around closed air-springs.
+        {"max_gauge_rise_kpa", round2(max_gauge_rise)}};
     if (decompression_wall_ms_) {
       checks["vented_after_decompression"] = {
           {"passed", not_vented.empty() && vent.size() == seats_.size()},

@@ -180,6 +180,7 @@ void SeatAgent::step(std::int64_t t_ms, const fb::BoardFrame* frame) {
                                       frame != nullptr ? &metrics_ : nullptr, pneumatics_);
   inputs_.now_ms = t_ms;
   inputs_.last_sent_command_seq = last_sent_seq_;
+  inputs_.applied_command = thesis_applied_;  // thesis only: both air-springs move together
   inputs_.emergency_stop = emergency_pulse_;
   inputs_.reset_requested = reset_pulse_;
   const safety::SafetyDecision& decision = supervisor_.update(inputs_, request);
@@ -202,10 +203,17 @@ std::vector<std::uint8_t> SeatAgent::encode(const safety::ActuatorCommand& comma
     // Vent before inflate: the thesis link cannot vent one air-spring while filling the other,
     // and an over-pressure vent must never turn into an inflate of both.
     fb::thesis::ValveCommand thesis = fb::thesis::ValveCommand::kClose;
+    thesis_applied_ = safety::ActuatorCommand{};
     if ((command.valves & safety::kVentBoth) != 0) {
       thesis = fb::thesis::ValveCommand::kDeflate;
+      thesis_applied_ = safety::ActuatorCommand{safety::kVentBoth, 0};
     } else if (command.compressor_volts > 0) {
       thesis = fb::thesis::ValveCommand::kInflate;
+      // MC2 fills both at its own level; the sketch has no volts on the wire (the full 15 V is
+      // what the simulated MC2 runs, and what the fill check must assume).
+      thesis_applied_ = safety::ActuatorCommand{
+          static_cast<std::uint8_t>(safety::kInlet | safety::kFill[0] | safety::kFill[1]),
+          fb::kMaxCompressorVolts};
     }
     const std::array<std::uint8_t, 2> bytes = fb::thesis::encode_command(thesis);
     return {bytes.begin(), bytes.end()};

@@ -340,10 +340,11 @@ TEST(AgentSim, v1_sits_down_converges_reclines_and_reconverges) { run_closed_loo
 
 TEST(AgentSim, thesis_sits_down_converges_reclines_and_reconverges) {
   GTEST_SKIP()
-      << "product bug: on the thesis protocol the supervisor's actuator checks raise "
-         "fill_no_rise_2 / vent_no_fall_1 during the search after the recline (fault_safe, "
-         "the search never reconverges); the first search also settles at near-empty "
-         "air-springs (BRD% not lower than at the start)";
+      << "open (issue 5): on the thesis link both air-springs move together, and ALAS's "
+         "two-spring search neither lowers BRD% (22.0 vs 21.9 at the start) nor reconverges "
+         "after the recline within the bound; it needs a one-pressure search there. The false "
+         "fill_no_rise / vent_no_fall faults it also raised are fixed (the supervisor judges "
+         "what the thesis board applies: SafetyInputs::applied_command)";
   run_closed_loop("thesis");
 }
 

@@ -250,6 +250,31 @@ TEST(SafetySupervisor, CompressorRunningWithNoRiseDegradesToSafeModeAndReports) 
   EXPECT_EQ(d.command, kVentAll);
 }
 
+TEST(SafetySupervisor, TheChecksJudgeWhatTheBoardAppliesWhenTheLinkCannotSayTheDecision) {
+  // Thesis link: the decision fills both, but vent goes first on the wire ("01" vents both), so
+  // the air-springs fall. Judged on what the board does, that is no pump failure.
+  SafetySupervisor s{SafetyConfig{}};
+  const auto& d = run(s, 0, 10000, kInflate, [](std::int64_t t) {
+    SafetyInputs x = cruise(t);
+    const double kpa = 2.0 - 0.1 * static_cast<double>(t) / 1000.0;  // venting, 0.1 kPa/s
+    x.air_spring_gauge_kpa = {kpa, kpa};
+    x.applied_command = ActuatorCommand{kVentBoth, 0};
+    return x;
+  });
+  EXPECT_EQ(d.state, SafetyState::kNormal);
+  EXPECT_EQ(d.faults & kFaultFillNoRise1, 0u);
+  EXPECT_EQ(d.faults & kFaultFillNoRise2, 0u);
+  // And the board really filling with no rise is still a fault.
+  SafetySupervisor t{SafetyConfig{}};
+  const auto& e = run(t, 0, 10000, ActuatorCommand{}, [](std::int64_t at_ms) {
+    SafetyInputs x = cruise(at_ms);
+    x.air_spring_gauge_kpa = {1.0, 1.0};
+    x.applied_command = kInflate;
+    return x;
+  });
+  EXPECT_TRUE(e.faults & kFaultFillNoRise1);
+}
+
 TEST(SafetySupervisor, APressureThatRisesWhileFillingRaisesNoFault) {
   SafetySupervisor s{SafetyConfig{}};
   const auto& d = run(s, 0, 5000, kInflate, [](std::int64_t t) {

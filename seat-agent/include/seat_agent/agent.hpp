@@ -247,6 +247,8 @@ class SeatAgent {
   std::optional<std::int64_t> last_frame_ms_;
   std::uint16_t next_seq_ = 1;
   std::optional<std::uint16_t> last_sent_seq_;
+  // Thesis link: what the board does with the last two bytes sent (both air-springs together).
+  std::optional<safety::ActuatorCommand> thesis_applied_;
   bool emergency_pulse_ = false;
   bool reset_pulse_ = false;
   bool was_allowed_ = false;

@@ -271,7 +271,7 @@ void SafetySupervisor::check_springs(const SafetyInputs& in) {
     }
 
     // What the board has been doing to this spring since the last update.
-    const ActuatorCommand& c = previous_command_;
+    const ActuatorCommand& c = in.applied_command ? *in.applied_command : previous_command_;
     Mode mode = Mode::kHolding;
     if ((c.valves & kVent[i]) != 0) {
       mode = Mode::kVenting;
@@ -341,7 +341,8 @@ std::int64_t SafetySupervisor::compressor_on_ms_in_window() const { return duty_
 
 void SafetySupervisor::check_duty(const SafetyInputs& in) {
   const std::int64_t dt_ms = std::max<std::int64_t>(0, in.now_ms - previous_ms_);
-  const bool was_on = previous_command_.compressor_volts > 0;
+  const bool was_on =
+      (in.applied_command ? *in.applied_command : previous_command_).compressor_volts > 0;
   // Advance the ring to this second, forgetting what fell out of the window.
   const auto buckets = static_cast<std::int64_t>(duty_ms_per_s_.size());
   const std::int64_t now_s = in.now_ms / 1000;

@@ -80,6 +80,11 @@ struct SafetyInputs {
   LockoutState lockout;
   bool emergency_stop = false;   // the crew's button or a hub command; latches
   bool reset_requested = false;  // clears latched faults whose cause has gone
+  // What the board really does since the last update, when the link cannot say what the
+  // decision said: the thesis link moves both air-springs together (vent before inflate), so a
+  // decision to fill one spring and vent the other vents both. The actuator checks (fill, vent,
+  // leak) and the duty limit judge this; nullopt: the last decision (v1, per-valve commands).
+  std::optional<ActuatorCommand> applied_command;
 };
 
 enum class SafetyState : std::uint8_t {
