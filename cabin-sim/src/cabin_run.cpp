@@ -560,15 +560,7 @@ class Cabin {
       done = 0;
       if (auto store = storage::CabinStore::open(db_)) {
         if (auto history = store->history({})) {
-          for (const std::string& seat : m.seats) {
-            for (const storage::MaintenanceRecord& r : *history) {
-              if (r.seat_id == seat && maintenance_kind_matches(r.kind, m.kind) &&
-                  static_cast<double>(r.finished_ms) >= m.ordered_wall_ms - 1000.0) {
-                ++done;
-                break;
-              }
-            }
-          }
+          for (const std::string& seat : m.seats) done += record_of(*history, m, seat) ? 1 : 0;
         }
       }
       if (done >= m.seats.size()) break;
@@ -1206,16 +1198,12 @@ class Cabin {
       std::vector<std::string> missing;
       int passed = 0;
       for (const std::string& seat : m.seats) {
-        bool found = false;
-        for (const storage::MaintenanceRecord& r : *history) {
-          if (r.seat_id == seat && maintenance_kind_matches(r.kind, m.kind) &&
-              static_cast<double>(r.finished_ms) >= m.ordered_wall_ms - 1000.0) {
-            found = true;
-            passed += r.passed ? 1 : 0;
-            break;
-          }
+        const storage::MaintenanceRecord* r = record_of(*history, m, seat);
+        if (r == nullptr) {
+          missing.push_back(seat);
+        } else {
+          passed += r->passed ? 1 : 0;
         }
-        if (!found) missing.push_back(seat);
       }
       checks["maintenance_" + m.kind] = {
           {"passed", missing.empty() && !m.seats.empty() && m.seats.size() == seats_.size()},
@@ -1262,10 +1250,19 @@ class Cabin {
     return out;
   }
 
-  // The hub's `maintain` kinds against the stored kinds (only the zero check is named apart).
-  static bool maintenance_kind_matches(storage::MaintenanceKind kind, const std::string& name) {
-    const std::string stored(storage::to_string(kind));
-    return stored == name || (name == "zero" && stored == "zero_check");
+  // The record a seat made for an ordered procedure (finished after the order, with 1 s for
+  // the clocks), or nullptr. The hub's `maintain` kinds are the stored ones but for the zero check.
+  static const storage::MaintenanceRecord* record_of(
+      const std::vector<storage::MaintenanceRecord>& history, const Maintenance& m,
+      const std::string& seat) {
+    for (const storage::MaintenanceRecord& r : history) {
+      const std::string kind(storage::to_string(r.kind));
+      if (r.seat_id == seat && (kind == m.kind || (m.kind == "zero" && kind == "zero_check")) &&
+          static_cast<double>(r.finished_ms) >= m.ordered_wall_ms - 1000.0) {
+        return &r;
+      }
+    }
+    return nullptr;
   }
 
   const RunOptions& o_;

@@ -16,8 +16,7 @@
 
 namespace cabin_sim {
 
-Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe,
-                 int niceness)
+Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe, int niceness)
     : argv_(std::move(argv)), log_path_(std::move(log_path)) {
   if (argv_.empty()) throw std::runtime_error("Process: empty command line");
   const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

@@ -26,6 +26,8 @@
 
 namespace {
 
+using test_support::read_file;
+
 using namespace std::chrono_literals;
 using agent_test::ask;
 using agent_test::status_of;
@@ -37,20 +39,10 @@ using Clock = std::chrono::steady_clock;
 constexpr milliseconds kStartLimit{15'000};
 constexpr milliseconds kDiscoveryLimit{20'000};
 
-bool wait_until(const std::function<bool()>& condition, milliseconds limit) {
-  const auto deadline = Clock::now() + limit;
-  while (Clock::now() < deadline) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(100ms);
-  }
-  return condition();
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+// Polls every 100 ms: a check often runs cabin-ctl.
+template <typename Pred>
+bool wait_until(Pred pred, std::chrono::milliseconds limit) {
+  return test_support::wait_until(pred, limit, std::chrono::milliseconds(100));
 }
 
 struct Seat {
@@ -166,11 +158,11 @@ class AgentDds : public ::testing::Test {
     json box;
     EXPECT_TRUE(wait_until(
         [&] {
-          box = json::parse(read_text(seat.outbox), nullptr, false);
+          box = json::parse(read_file(seat.outbox), nullptr, false);
           return box.is_object() && box["records"].empty();
         },
         10s))
-        << read_text(seat.outbox) << agent_logs();
+        << read_file(seat.outbox) << agent_logs();
     std::this_thread::sleep_for(2000ms);
     const json history = ctl_json({"history", seat_id, "--db", db_});
     EXPECT_TRUE(history.is_array()) << history.dump();
@@ -332,11 +324,11 @@ TEST_F(AgentDds, AFaultLatchedWhileTheHubIsDownIsStoredExactlyOnce) {
   json box;
   ASSERT_TRUE(wait_until(
       [&] {
-        box = json::parse(read_text(seat.outbox), nullptr, false);
+        box = json::parse(read_file(seat.outbox), nullptr, false);
         return box.is_object() && box["records"].size() == 1;
       },
       5s))
-      << read_text(seat.outbox) << agent_logs();
+      << read_file(seat.outbox) << agent_logs();
   const std::string record_id = box["records"][0]["record_id"];
   EXPECT_NE(box["records"][0]["summary"].get<std::string>().find("emergency_stop"),
             std::string::npos)

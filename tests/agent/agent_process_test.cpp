@@ -20,20 +20,14 @@
 
 namespace {
 
+using test_support::read_file;
+using test_support::wait_until;
+
 using namespace std::chrono_literals;
 using agent_test::ask;
 using agent_test::status_of;
 using nlohmann::json;
 using test_support::ChildProcess;
-
-bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(50ms);
-  }
-  return condition();
-}
 
 // Runs a short-lived tool to its end (bounded); returns its exit code (-1: killed).
 int run_tool(std::vector<std::string> argv, std::string* output = nullptr) {
@@ -42,13 +36,6 @@ int run_tool(std::vector<std::string> argv, std::string* output = nullptr) {
   const int status = tool.stop();
   if (output != nullptr) *output = tool.output();
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // A board simulator and an agent on its pty, with private socket and status paths.

@@ -64,15 +64,7 @@ std::string binary(const char* variable, const char* built) {
   return value != nullptr && *value != '\0' ? value : built;
 }
 
-bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds limit,
-                std::chrono::milliseconds poll = 50ms) {
-  const auto deadline = Clock::now() + limit;
-  while (Clock::now() < deadline) {
-    if (condition()) return true;
-    std::this_thread::sleep_for(poll);
-  }
-  return condition();
-}
+using test_support::wait_until;
 
 std::string str(const json& j, const char* a, const char* b) {
   if (!j.contains(a) || !j[a].is_object() || !j[a].contains(b) || !j[a][b].is_string()) return "";

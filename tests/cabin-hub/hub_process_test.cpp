@@ -20,6 +20,8 @@
 
 namespace {
 
+using test_support::read_file;
+
 using nlohmann::json;
 using std::chrono::milliseconds;
 using test_support::ChildProcess;
@@ -34,21 +36,10 @@ struct CtlRun {
   std::string output;  // stdout and stderr
 };
 
+// Polls every 100 ms: a check often runs cabin-ctl.
 template <typename Pred>
-bool wait_until(Pred pred, milliseconds limit) {
-  const auto deadline = Clock::now() + limit;
-  while (Clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(milliseconds(100));
-  }
-  return pred();
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+bool wait_until(Pred pred, std::chrono::milliseconds limit) {
+  return test_support::wait_until(pred, limit, std::chrono::milliseconds(100));
 }
 
 class HubProcess : public ::testing::Test {
@@ -250,10 +241,10 @@ TEST_F(HubProcess, ARecordPublishedWhileTheHubIsDownIsStoredExactlyOnce) {
   start_hub();  // same database, same socket path (the killed hub left the socket file)
   ASSERT_TRUE(test_support::wait_for_path(acked, kDiscoveryLimit)) << hub_->output();
   // A resend after the ack (as after a lost ack) is acknowledged again, not stored again.
-  const int acks_before = std::stoi(read_text(acked));
+  const int acks_before = std::stoi(read_file(acked));
   seat->signal(SIGUSR2);
   ASSERT_TRUE(
-      wait_until([&] { return std::stoi(read_text(acked)) > acks_before; }, milliseconds(10'000)));
+      wait_until([&] { return std::stoi(read_file(acked)) > acks_before; }, milliseconds(10'000)));
 
   const json history = ctl_json({"history", "14A", "--db", db_});
   ASSERT_TRUE(history.is_array()) << history.dump();

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "../support/child_process.hpp"
 #include "proto/dds.hpp"
 #include "proto/qos_defaults.hpp"
 #include "proto/samples.hpp"
@@ -27,14 +28,10 @@ using Clock = std::chrono::steady_clock;
 
 constexpr milliseconds kMatchLimit{10'000};
 
+// Polls every 5 ms: DDS delivery is what is measured.
 template <typename Pred>
-bool wait_until(Pred pred, milliseconds limit) {
-  const auto deadline = Clock::now() + limit;
-  while (Clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(milliseconds(5));
-  }
-  return pred();
+bool wait_until(Pred pred, std::chrono::milliseconds limit) {
+  return test_support::wait_until(pred, limit, std::chrono::milliseconds(5));
 }
 
 proto::ParticipantOptions options(int offset, std::string profiles = CABIN_DDS_PROFILES) {

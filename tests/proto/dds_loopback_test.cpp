@@ -20,27 +20,18 @@
 
 namespace {
 
+using test_support::read_file;
+
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 using test_support::ChildProcess;
 
 constexpr milliseconds kDiscoveryLimit{15'000};
 
+// Polls every 5 ms: DDS delivery is what is measured.
 template <typename Pred>
-bool wait_until(Pred pred, milliseconds limit) {
-  const auto deadline = Clock::now() + limit;
-  while (Clock::now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(milliseconds(5));
-  }
-  return pred();
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+bool wait_until(Pred pred, std::chrono::milliseconds limit) {
+  return test_support::wait_until(pred, limit, std::chrono::milliseconds(5));
 }
 
 // The value of "key": N in the probe's one-line JSON, or -1.

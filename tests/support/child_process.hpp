@@ -98,6 +98,26 @@ class ChildProcess {
   int exit_status_ = 0;
 };
 
+// Polls pred every poll until it holds or limit has passed (then one last look). Bounded.
+template <typename Pred>
+bool wait_until(Pred pred, std::chrono::milliseconds limit,
+                std::chrono::milliseconds poll = std::chrono::milliseconds(50)) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(poll);
+  }
+  return pred();
+}
+
+// A whole file as text ("" when it cannot be read).
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 // Waits (bounded) until a path exists.
 inline bool wait_for_path(const std::string& path, std::chrono::milliseconds limit) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
