@@ -3,6 +3,9 @@
 // TRUE pressure map (the controllers only see the measured one).
 //
 //   seat-lab alas-bench [--json] [--seeds N] [--control-s S] [--quick]
+//   seat-lab alas-bench --pump-l-per-min 24        # what-if: a bigger compressor
+//   seat-lab alas-bench --passenger m50 --recline 90 --posture upright --seed 2 --controller alas
+//   --trace
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +38,7 @@ struct CaseResult {
   double compressor_on_s = 0;
   double max_cell_kpa = 0;  // the largest true cell pressure while controlling
   double final_gauge_kpa[2] = {0, 0};
+  int searches = 0;  // ALAS: restarts of its outer loop (1 = the first search only)
 };
 
 struct Window {
@@ -62,8 +66,8 @@ constexpr double kBandFraction = 0.02;
 // One MPXHZ6130A count is 0.125 kPa: no loop can hold tighter than about that.
 constexpr double kBandFloorKpa = 0.15;
 
-CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mode,
-                    double control_s) {
+CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mode, double control_s,
+                    bool trace) {
   ClosedLoopSeat seat(c, seed);
   Window before;
   seat.run_s(kSettleS, [&](const LoopSample& s) {
@@ -84,6 +88,18 @@ CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mod
     if (s.command.compressor_volts > 0) r.compressor_on_s += 1.0 / c.rate_hz;
     r.max_cell_kpa = std::max(r.max_cell_kpa, s.truth->metrics.peak_kpa);
     if (s.t_s - start_s > control_s - kAverageS) after.add(*s.truth);
+    if (trace && t.size() % 5 == 1) {  // every 0.2 s at 25 Hz
+      const auto& st = seat.controller().status();
+      std::printf(
+          "%6.2f %-9s tgt %4.2f/%4.2f sp %4.2f/%4.2f true %4.2f/%4.2f h %4.1f/%4.1f mm "
+          "V %2d valves %02x cost %6.2f best %6.2f@%4.2f brd %5.2f\n",
+          s.t_s - start_s, std::string(seat_agent::to_string(st.phase)).c_str(), st.target_kpa[0],
+          st.target_kpa[1], st.setpoint_kpa[0], st.setpoint_kpa[1],
+          s.truth->air_springs[0].gauge_kpa, s.truth->air_springs[1].gauge_kpa,
+          s.truth->air_springs[0].height_m * 1000, s.truth->air_springs[1].height_m * 1000,
+          s.command.compressor_volts, s.command.valves, st.cost, st.best_cost,
+          0.5 * (st.best_kpa[0] + st.best_kpa[1]), s.truth->metrics.brd_percent);
+    }
   });
   after.finish();
 
@@ -106,6 +122,7 @@ CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mod
   r.in_box_after = r.box_distance_after < 1e-6;
   r.final_gauge_kpa[0] = seat.model().truth().air_springs[0].gauge_kpa;
   r.final_gauge_kpa[1] = seat.model().truth().air_springs[1].gauge_kpa;
+  r.searches = seat.controller().status().searches;
 
   // Settling: the last time the pressure was outside final +- band.
   double final_kpa = 0;
@@ -203,7 +220,8 @@ nlohmann::json to_json(const CaseResult& r) {
           {"oscillating", r.oscillating},
           {"compressor_on_s", r.compressor_on_s},
           {"max_cell_kpa", r.max_cell_kpa},
-          {"final_gauge_kpa", {r.final_gauge_kpa[0], r.final_gauge_kpa[1]}}};
+          {"final_gauge_kpa", {r.final_gauge_kpa[0], r.final_gauge_kpa[1]}},
+          {"searches", r.searches}};
 }
 
 }  // namespace
@@ -214,6 +232,11 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
     int seeds = 3;
     double control_s = 40.0;  // the simulated pump needs ~17 s from empty to 5.5 kPa
     bool quick = false;
+    bool trace = false;
+    std::string passenger, posture, controller;
+    double recline_deg = 0;
+    int seed = 0;
+    double pump_l_per_min = 0;
   };
   auto options = std::make_shared<Options>();
   CLI::App* command =
@@ -224,6 +247,20 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
   command->add_option("--control-s", options->control_s, "seconds of closed loop per case")
       ->check(CLI::Range(5.0, 600.0));
   command->add_flag("--quick", options->quick, "m50 at 100 deg upright only (smoke test)");
+  command->add_option("--passenger", options->passenger, "only this passenger (f05, m50, m95)");
+  command->add_option("--recline", options->recline_deg, "only this recline [deg]");
+  command->add_option("--posture", options->posture, "only this posture")
+      ->check(CLI::IsMember({"upright", "slouched"}));
+  command->add_option("--seed", options->seed, "only this seed");
+  command->add_option("--controller", options->controller, "only this controller")
+      ->check(CLI::IsMember({"alas", "thesis_p"}));
+  command
+      ->add_option("--pump-l-per-min", options->pump_l_per_min,
+                   "what-if: the compressor's free flow at 15 V [L/min] (default: the "
+                   "simulator's, 12)")
+      ->check(CLI::Range(1.0, 200.0));
+  command->add_flag("--trace", options->trace,
+                    "print each case's loop every 0.2 s (phase, set-points, pressures, cost)");
   return {command, [options] {
             std::vector<std::string> passengers{"f05", "m50", "m95"};
             std::vector<double> reclines{90, 100, 110, 120};
@@ -240,10 +277,22 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
               for (const double recline : reclines) {
                 for (const auto posture : postures) {
                   for (int s = 1; s <= seeds; ++s) {
-                    const ClosedLoopCase c{passenger, recline, posture, 25.0};
+                    const Options& o = *options;
+                    if ((!o.passenger.empty() && o.passenger != passenger) ||
+                        (o.recline_deg > 0 && o.recline_deg != recline) ||
+                        (!o.posture.empty() &&
+                         (o.posture == "upright") != (posture == sim::Posture::kUpright)) ||
+                        (o.seed > 0 && o.seed != s)) {
+                      continue;
+                    }
+                    const ClosedLoopCase c{passenger, recline, posture, 25.0, o.pump_l_per_min};
                     for (const ControlMode mode : {ControlMode::kAuto, ControlMode::kThesisP}) {
+                      if (!o.controller.empty() &&
+                          (o.controller == "alas") != (mode == ControlMode::kAuto)) {
+                        continue;
+                      }
                       results.push_back(
-                          run_case(c, static_cast<std::uint64_t>(s), mode, options->control_s));
+                          run_case(c, static_cast<std::uint64_t>(s), mode, o.control_s, o.trace));
                     }
                   }
                 }

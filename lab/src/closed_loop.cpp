@@ -14,6 +14,10 @@ ClosedLoopSeat::ClosedLoopSeat(const ClosedLoopCase& c, std::uint64_t seed)
             config.passenger = sim::Passenger::preset(c.passenger);
             config.posture = c.posture;
             config.recline_deg = c.recline_deg;
+            if (c.pump_free_flow_l_per_min > 0) {
+              config.pneumatics.compressor_free_flow_m3_per_s =
+                  c.pump_free_flow_l_per_min / 1000.0 / 60.0;
+            }
             return config;
           }(),
           seed),

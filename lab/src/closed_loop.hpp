@@ -26,6 +26,7 @@ struct ClosedLoopCase {
   double recline_deg = 100.0;
   sim::Posture posture = sim::Posture::kUpright;
   double rate_hz = 25.0;
+  double pump_free_flow_l_per_min = 0;  // 0: the simulator's compressor (docs/simulator.md)
 };
 
 // What the loop saw and did in one period.

@@ -51,6 +51,13 @@ safety::SafetyConfig safety_config(const AgentConfig& config) {
   return s;
 }
 
+ControllerConfig controller_config(const AgentConfig& config) {
+  ControllerConfig c = config.controller;
+  // The thesis link's valve states act on both air-springs together.
+  if (config.protocol == fb::Protocol::kThesis) c.coupled_air_springs = true;
+  return c;
+}
+
 CalibrationSet calibration_of(const AgentConfig& config) {
   return config.calibration ? *config.calibration : CalibrationSet::from_mat(config.mat);
 }
@@ -91,7 +98,7 @@ SeatAgent::SeatAgent(const AgentConfig& config, EventSink events)
     : config_(config),
       events_(std::move(events)),
       pipeline_(config.mat, calibration_of(config), config.sensing),
-      controller_(config.controller),
+      controller_(controller_config(config)),
       supervisor_(safety_config(config)) {
   period_ms_ = std::max<std::int64_t>(1, std::llround(config_.frame_period_ms()));
   controller_.set_mode(config_.initial_mode);

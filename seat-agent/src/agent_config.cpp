@@ -225,6 +225,7 @@ void read_controller(Section& s, AgentConfig& config) {
   s.number("manual_level", config.initial_manual_level, 0, 100, "");
   s.number("deadband_kpa", c.deadband_kpa, 0, 2, "kPa");
   s.number("vent_hysteresis_kpa", c.vent_hysteresis_kpa, 0, 2, "kPa");
+  s.number("start_filter_s", c.start_filter_s, 0, 5, "s");
   s.number("kp_volts_per_kpa", c.kp_volts_per_kpa, 0, 100, "V/kPa");
   s.number("ki_volts_per_kpa_s", c.ki_volts_per_kpa_s, 0, 100, "V/(kPa s)");
   s.number("integrator_limit_volts", c.integrator_limit_volts, 0, 15, "V");
@@ -240,6 +241,8 @@ void read_controller(Section& s, AgentConfig& config) {
   s.number("peak_soft_kpa", c.peak_soft_kpa, 0, 1000, "kPa");
   s.number("restart_brd_change", c.restart_brd_change, 0, kBig, "", true);
   s.number("restart_share_change", c.restart_share_change, 0, 1, "", true);
+  s.number("restart_load_change", c.restart_load_change, 0, 1, "", true);
+  s.number("restart_cop_change_m", c.restart_cop_change_m, 0, 1, "m", true);
   s.number("restart_after_ms", c.restart_after_ms, 0, 600000, "ms");
   s.number("manual_levels", c.manual_levels, 1, 100, "");
   s.number("thesis_kp_volts_per_kpa", c.thesis_kp_volts_per_kpa, 0, 100, "V/kPa");
@@ -615,6 +618,7 @@ std::string default_agent_config_json() {
                      {"manual_level", d.initial_manual_level},
                      {"deadband_kpa", c.deadband_kpa},
                      {"vent_hysteresis_kpa", c.vent_hysteresis_kpa},
+                     {"start_filter_s", c.start_filter_s},
                      {"kp_volts_per_kpa", c.kp_volts_per_kpa},
                      {"ki_volts_per_kpa_s", c.ki_volts_per_kpa_s},
                      {"integrator_limit_volts", c.integrator_limit_volts},
@@ -630,6 +634,8 @@ std::string default_agent_config_json() {
                      {"peak_soft_kpa", c.peak_soft_kpa},
                      {"restart_brd_change", c.restart_brd_change},
                      {"restart_share_change", c.restart_share_change},
+                     {"restart_load_change", c.restart_load_change},
+                     {"restart_cop_change_m", c.restart_cop_change_m},
                      {"restart_after_ms", c.restart_after_ms},
                      {"manual_levels", c.manual_levels},
                      {"thesis_kp_volts_per_kpa", c.thesis_kp_volts_per_kpa},

@@ -64,6 +64,7 @@ std::vector<std::string> ControllerConfig::validate() const {
   need(deadband_kpa > 0 && deadband_kpa < 1, "deadband_kpa must be in (0, 1)");
   need(vent_hysteresis_kpa >= 0 && vent_hysteresis_kpa < deadband_kpa,
        "vent_hysteresis_kpa must be in [0, deadband_kpa)");
+  need(start_filter_s >= 0 && start_filter_s <= 5, "start_filter_s must be in [0, 5]");
   need(kp_volts_per_kpa >= 0 && ki_volts_per_kpa_s >= 0, "gains must be >= 0");
   need(integrator_limit_volts >= 0 && integrator_limit_volts <= kMaxVolts,
        "integrator_limit_volts must be in [0, 15]");
@@ -75,7 +76,13 @@ std::vector<std::string> ControllerConfig::validate() const {
        "max_setpoint_kpa must be in (0, 6) (the supervisor vents at 6 kPa)");
   need(sweep_down_kpa >= 0 && sweep_down_kpa <= 6, "sweep_down_kpa must be in [0, 6]");
   need(passed_span_kpa > 0 && passed_span_kpa <= 6, "passed_span_kpa must be in (0, 6]");
+  need(empty_below_kpa >= 0 && empty_below_kpa <= 2, "empty_below_kpa must be in [0, 2]");
+  need(return_undershoot_kpa >= 0 && return_undershoot_kpa <= 6,
+       "return_undershoot_kpa must be in [0, 6]");
   need(overshoot_margin > 0, "overshoot_margin must be > 0");
+  need(restart_brd_change > 0 && restart_share_change > 0 && restart_load_change > 0 &&
+           restart_cop_change_m > 0,
+       "restart_* thresholds must be > 0");
   need(manual_levels >= 1 && manual_levels <= 100, "manual_levels must be in [1, 100]");
   need(thesis_kp_volts_per_kpa > 0, "thesis_kp_volts_per_kpa must be > 0");
   return problems;
@@ -128,22 +135,27 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
   (void)t_ms;
   ++status_.searches;
   search_pending_ = false;
+  return_kpa_.reset();
   // Occupant size from where the load sits along the spine: a centre of pressure low on the mat
   // (a short passenger, or slouched) puts more of the push on the lower air-spring.
   constexpr double kMatCentreM = 0.22;
   constexpr double kSharePerMetre = 3.0;
-  status_.lower_share = std::clamp(
-      0.5 + kSharePerMetre * (kMatCentreM - m.cop_y_m) + 1.0 * (0.08 - m.region_share[kA1]), 0.35,
-      0.8);
+  status_.lower_share = config_.coupled_air_springs
+                            ? 0.5
+                            : std::clamp(0.5 + kSharePerMetre * (kMatCentreM - m.cop_y_m) +
+                                             1.0 * (0.08 - m.region_share[kA1]),
+                                         0.35, 0.8);
   status_.best_cost = std::numeric_limits<double>::infinity();
   smoothed_cost_ = cost_of(m);
   const auto& learned = preference_.learned_gauge_kpa;
   if (learned && status_.searches == 1) {
     // Warm start: go straight to what this passenger liked last time, then watch for changes.
     best_level_kpa_ = 0.5 * ((*learned)[0] + (*learned)[1]);
-    status_.best_kpa = split(best_level_kpa_);
-    status_.target_kpa = status_.best_kpa;
-    status_.phase = OuterPhase::kReturning;
+    status_.best_kpa = config_.coupled_air_springs
+                           ? std::array<double, 2>{best_level_kpa_, best_level_kpa_}
+                           : *learned;
+    for (double& kpa : status_.best_kpa) kpa = std::clamp(kpa, 0.0, config_.max_setpoint_kpa);
+    go_to(status_.best_kpa);
     return;
   }
   // Sweep: first down by up to sweep_down_kpa from where we are (a restart may sit above the new
@@ -153,6 +165,30 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
   sweeping_up_ = now_level < kAtSetpointKpa;
   sweep_end_kpa_ = sweeping_up_ ? top_level() : std::max(0.0, now_level - config_.sweep_down_kpa);
   status_.target_kpa = split(sweep_end_kpa_);
+}
+
+// Come back to where it was best (thesis §4.1.1 IV), from below, as the sweep went: where the
+// membrane is slack the pressure changes little with volume, and coming down onto a pressure
+// from above leaves far less air in the air-spring than going up to it had.
+void LumbarController::go_to(const std::array<double, 2>& wanted_kpa) {
+  return_kpa_.reset();
+  // Below the membrane's opening pressure an air-spring carries nothing: hold it empty rather
+  // than chase a fraction of a kPa it cannot keep still.
+  std::array<double, 2> kpa = wanted_kpa;
+  for (double& p : kpa) {
+    if (p < config_.empty_below_kpa) p = 0.0;
+  }
+  std::array<double, 2> first = kpa;
+  bool from_above = false;
+  for (std::size_t k = 0; k < 2; ++k) {
+    if (kpa[k] > 0 && kpa[k] < gauge_kpa_[k] - kAtSetpointKpa) {
+      first[k] = std::max(0.0, kpa[k] - config_.return_undershoot_kpa);
+      from_above = true;
+    }
+  }
+  if (from_above) return_kpa_ = kpa;
+  status_.target_kpa = first;
+  status_.phase = OuterPhase::kReturning;
 }
 
 double LumbarController::measured_level() const { return 0.5 * (gauge_kpa_[0] + gauge_kpa_[1]); }
@@ -165,7 +201,10 @@ double LumbarController::top_level() const {
 void LumbarController::detect_change(double t_ms, const Metrics& m) {
   const bool changed =
       std::abs(m.brd_percent - hold_brd_) > config_.restart_brd_change ||
-      std::abs(m.region_share[kA5] - hold_lumbar_share_) > config_.restart_share_change;
+      std::abs(m.region_share[kA5] - hold_lumbar_share_) > config_.restart_share_change ||
+      std::abs(m.total_force_n - hold_force_n_) >
+          config_.restart_load_change * std::max(hold_force_n_, 1.0) ||
+      std::abs(m.cop_y_m - hold_cop_y_m_) > config_.restart_cop_change_m;
   if (!changed) {
     change_since_ms_ = -1;
     return;
@@ -195,7 +234,10 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
       if (smoothed_cost_ < status_.best_cost) {
         status_.best_cost = smoothed_cost_;
         best_level_kpa_ = level;
-        status_.best_kpa = split(level);
+        // What the air-springs really held: during a sweep the shared pump fills both, and
+        // their pressures need not follow the split of the set-points they are ramping toward.
+        status_.best_kpa =
+            config_.coupled_air_springs ? std::array<double, 2>{level, level} : gauge_kpa_;
       }
       if (!sweeping_up_) {
         if (at_target()) {
@@ -212,22 +254,41 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
       const bool at_top = level >= top_level() - kAtSetpointKpa || at_target();
       if (passed_optimum || at_top) {
         // Come back to where it was best (thesis §4.1.1 IV), adjusted by the passenger's taste.
-        const double chosen = std::clamp(
-            best_level_kpa_ * (1.0 + 0.3 * preference_.lumbar_preference), 0.0, top_level());
-        status_.target_kpa = split(chosen);
-        status_.phase = OuterPhase::kReturning;
+        std::array<double, 2> chosen{};
+        for (std::size_t k = 0; k < 2; ++k) {
+          chosen[k] = std::clamp(status_.best_kpa[k] * (1.0 + 0.3 * preference_.lumbar_preference),
+                                 0.0, config_.max_setpoint_kpa);
+        }
+        go_to(chosen);
       }
       break;
     }
     case OuterPhase::kReturning:
+      if (at_target() && return_kpa_) {
+        status_.target_kpa = *return_kpa_;  // down first; now up onto it
+        return_kpa_.reset();
+        break;
+      }
       if (at_target()) {
         status_.phase = OuterPhase::kHolding;
         hold_brd_ = m.brd_percent;
         hold_lumbar_share_ = m.region_share[kA5];
+        hold_force_n_ = m.total_force_n;
+        hold_cop_y_m_ = m.cop_y_m;
+        hold_since_ms_ = t_ms;
         change_since_ms_ = -1;
       }
       break;
     case OuterPhase::kHolding:
+      if (t_ms - hold_since_ms_ < config_.restart_after_ms) {
+        // The map still settles after the last move (foam, creep): the reference for "the
+        // passenger moved" is what it settles to, not the moment the set-point was reached.
+        hold_brd_ = m.brd_percent;
+        hold_lumbar_share_ = m.region_share[kA5];
+        hold_force_n_ = m.total_force_n;
+        hold_cop_y_m_ = m.cop_y_m;
+        break;
+      }
       detect_change(t_ms, m);
       break;
   }
@@ -273,19 +334,51 @@ safety::ActuatorCommand LumbarController::inner_thesis(const PneumaticReading& p
 }
 
 safety::ActuatorCommand LumbarController::inner(double dt_s, const PneumaticReading& pn) {
+  if (config_.coupled_air_springs) {
+    // One pressure: both set-points are equal (split() at 0.5) and the board fills or vents both,
+    // so judge and drive their mean as if it were one air-spring.
+    PneumaticReading one = pn;
+    const double mean_kpa = 0.5 * (pn.gauge_kpa[0] + pn.gauge_kpa[1]);
+    one.gauge_kpa = {mean_kpa, mean_kpa};
+    status_.setpoint_kpa[1] = status_.setpoint_kpa[0];
+    status_.target_kpa[1] = status_.target_kpa[0];
+    safety::ActuatorCommand out = inner_independent(dt_s, one);
+    if ((out.valves & safety::kVentBoth) != 0) return {safety::kVentBoth, 0};
+    if ((out.valves & (safety::kFill[0] | safety::kFill[1])) != 0) {
+      out.valves = safety::kInlet | safety::kFill[0] | safety::kFill[1];
+    }
+    return out;
+  }
+  return inner_independent(dt_s, pn);
+}
+
+safety::ActuatorCommand LumbarController::inner_independent(double dt_s,
+                                                            const PneumaticReading& pn) {
   safety::ActuatorCommand out;
   double fill_error = 0;
   bool any_filling = false;
+  // One pressure count is 0.125 kPa and each reading carries ~0.1 kPa of noise: starting a fill or
+  // a vent on one frame would make a held air-spring chatter (and run the pump) on noise alone.
+  // Starting judges a short average; stopping judges the newest reading, so nothing overshoots.
+  const double alpha =
+      config_.start_filter_s > 0 ? std::clamp(dt_s / config_.start_filter_s, 0.0, 1.0) : 1.0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    filtered_kpa_[i] = have_filtered_
+                           ? filtered_kpa_[i] + alpha * (pn.gauge_kpa[i] - filtered_kpa_[i])
+                           : pn.gauge_kpa[i];
+  }
+  have_filtered_ = true;
   for (std::size_t i = 0; i < 2; ++i) {
     const double error = status_.setpoint_kpa[i] - pn.gauge_kpa[i];
+    const double steady_error = status_.setpoint_kpa[i] - filtered_kpa_[i];
     if (venting_[i]) {
       venting_[i] = error < -config_.vent_hysteresis_kpa;
-    } else if (error < -config_.deadband_kpa) {
+    } else if (steady_error < -config_.deadband_kpa && error < -config_.deadband_kpa) {
       venting_[i] = true;
     }
     if (filling_[i]) {
       filling_[i] = error > 0;
-    } else if (error > config_.deadband_kpa) {
+    } else if (steady_error > config_.deadband_kpa && error > config_.deadband_kpa) {
       filling_[i] = true;
     }
     if (venting_[i]) filling_[i] = false;

@@ -331,12 +331,7 @@ void run_closed_loop(const std::string& protocol) {
 TEST(AgentSim, v1_sits_down_converges_reclines_and_reconverges) { run_closed_loop("v1"); }
 
 TEST(AgentSim, thesis_sits_down_converges_reclines_and_reconverges) {
-  GTEST_SKIP()
-      << "open (issue 5): on the thesis link both air-springs move together, and ALAS's "
-         "two-spring search neither lowers BRD% (22.0 vs 21.9 at the start) nor reconverges "
-         "after the recline within the bound; it needs a one-pressure search there. The false "
-         "fill_no_rise / vent_no_fall faults it also raised are fixed (the supervisor judges "
-         "what the thesis board applies: SafetyInputs::applied_command)";
+  // Both air-springs move together on this link: ALAS searches one pressure there.
   run_closed_loop("thesis");
 }
 

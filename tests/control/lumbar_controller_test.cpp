@@ -27,10 +27,11 @@ struct AirSpringPlant {
 };
 
 // A seated passenger whose BRD% is lowest when the mean air-spring pressure is optimum_kpa.
-Metrics comfort(double mean_gauge_kpa, double optimum_kpa, double t_ms) {
+Metrics comfort(double mean_gauge_kpa, double optimum_kpa, double t_ms, double load_n = 180.0) {
   Metrics m;
   m.t_ms = t_ms;
   m.has_contact = true;
+  m.total_force_n = load_n;
   m.brd_percent = 14.0 + 2.0 * std::pow(mean_gauge_kpa - optimum_kpa, 2.0);
   m.peak_kpa = 12.0;
   m.cop_y_m = 0.22;
@@ -46,12 +47,12 @@ struct Loop {
   std::uint8_t last_volts = 0;
 
   // Runs for `seconds` with the comfort optimum at optimum_kpa; returns the last command.
-  safety::ActuatorCommand run(double seconds, double optimum_kpa) {
+  safety::ActuatorCommand run(double seconds, double optimum_kpa, double load_n = 180.0) {
     safety::ActuatorCommand c;
     for (int k = 0; k < static_cast<int>(seconds * 1000 / kDtMs); ++k) {
       t_ms += kDtMs;
       const double mean = 0.5 * (plant.gauge_kpa[0] + plant.gauge_kpa[1]);
-      const Metrics m = comfort(mean, optimum_kpa, t_ms);
+      const Metrics m = comfort(mean, optimum_kpa, t_ms, load_n);
       c = alas.update(t_ms, &m, plant.reading(t_ms));
       EXPECT_LE(c.compressor_volts, 15);
       volts_changes += c.compressor_volts != last_volts;
@@ -143,16 +144,69 @@ TEST(LumbarController, AutoFindsTheComfortOptimumComesBackToItAndHolds) {
   EXPECT_GT(loop.alas.status().best_cost, 0.0);
 }
 
+// The thesis link: the board fills or vents both air-springs together. Coupled, ALAS never asks
+// to fill one while venting the other (the board would vent both), and still finds the optimum.
+TEST(LumbarController, CoupledAirSpringsSearchOnePressureAndMoveBothTogether) {
+  ControllerConfig config;
+  config.coupled_air_springs = true;
+  Loop loop;
+  loop.alas = LumbarController(config);
+  loop.alas.set_mode(ControlMode::kAuto);
+  // An off-centre load would split the push between the air-springs if they were independent.
+  int mixed = 0;
+  int commands = 0;
+  for (int k = 0; k < static_cast<int>(25'000 / kDtMs); ++k) {
+    loop.t_ms += kDtMs;
+    const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+    Metrics m = comfort(mean, 2.0, loop.t_ms);
+    m.cop_y_m = 0.12;  // low on the mat: a short passenger
+    m.region_share[0] = 0.02;
+    const safety::ActuatorCommand c =
+        loop.alas.update(loop.t_ms, &m, loop.plant.reading(loop.t_ms));
+    const bool fills = (c.valves & (safety::kFill[0] | safety::kFill[1])) != 0;
+    const bool vents = (c.valves & safety::kVentBoth) != 0;
+    mixed += fills && vents;
+    if (fills) {
+      EXPECT_EQ(c.valves & (safety::kFill[0] | safety::kFill[1]),
+                safety::kFill[0] | safety::kFill[1]);
+    }
+    if (vents) {
+      EXPECT_EQ(c.valves & safety::kVentBoth, safety::kVentBoth);
+    }
+    commands += fills || vents;
+    loop.plant.step(c, kDtMs / 1000.0);
+  }
+  EXPECT_EQ(mixed, 0);
+  EXPECT_GT(commands, 0);
+  EXPECT_DOUBLE_EQ(loop.alas.status().lower_share, 0.5);
+  EXPECT_DOUBLE_EQ(loop.alas.status().setpoint_kpa[0], loop.alas.status().setpoint_kpa[1]);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_NEAR(0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]), 2.0, 0.35);
+}
+
 TEST(LumbarController, AutoRestartsTheSearchWhenThePassengerChanges) {
   Loop loop;
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(20.0, 2.5);
   ASSERT_EQ(loop.alas.status().searches, 1);
-  // A recline moves the optimum to 1.0 kPa: BRD% jumps by 4.5 points, sustained.
-  loop.run(25.0, 1.0);
+  // A recline puts more load on the backrest and moves the optimum to 1.0 kPa.
+  loop.run(25.0, 1.0, 220.0);
   EXPECT_EQ(loop.alas.status().searches, 2);
   const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
   EXPECT_NEAR(mean, 1.0, 0.35);
+}
+
+// BRD% alone jumps when an element crosses the active threshold while the held air-springs wander
+// within their deadband; with the load and where it sits unchanged that is no reason to search
+// again (the passenger would feel the air-springs empty and refill).
+TEST(LumbarController, AutoHoldsThroughABrdJumpWhileTheLoadStaysPut) {
+  Loop loop;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(20.0, 2.5);
+  ASSERT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.run(10.0, 1.0);  // BRD% up by 4.5 points, same load, same shares
+  EXPECT_EQ(loop.alas.status().searches, 1);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
 }
 
 TEST(LumbarController, AutoEmptiesTheAirSpringsWhenTheSeatIsEmpty) {

@@ -68,6 +68,7 @@ struct ControllerConfig {
   // Inner loop.
   double deadband_kpa = 0.15;         // hold within this (one pressure ADC count is 0.125 kPa)
   double vent_hysteresis_kpa = 0.05;  // a vent closes once the error is back within this
+  double start_filter_s = 0.4;        // a fill or vent starts on the error averaged over this
   double kp_volts_per_kpa = 6.0;
   double ki_volts_per_kpa_s = 4.0;
   double integrator_limit_volts = 8.0;
@@ -75,15 +76,27 @@ struct ControllerConfig {
   double volts_slew_per_s = 30.0;        // compressor volts change at most this fast
   double setpoint_rate_kpa_per_s = 1.2;  // gentle for the passenger
   double max_setpoint_kpa = 5.5;         // below the supervisor's 6 kPa vent limit
+  // The board moves both air-springs together (the thesis link: Table 4-7's inflate / deflate /
+  // close act on both). Then the search is over one pressure and the inner loop fills or vents
+  // both as one; a split between them would only make the board vent both.
+  bool coupled_air_springs = false;
   // Outer loop.
-  double sweep_down_kpa = 2.0;    // a restarted search first sweeps down this far
-  double overshoot_margin = 5.0;  // cost above its best by this (BRD% points)...
-  double passed_span_kpa = 2.0;   // ...over this much pressure past the best: passed it
-  double box_weight = 40.0;       // cost per unit of share-distance from the box
-  double peak_weight = 1.0;       // cost per kPa of peak above peak_soft_kpa
+  double sweep_down_kpa = 2.0;         // a restarted search first sweeps down this far
+  double overshoot_margin = 5.0;       // cost above its best by this (BRD% points)...
+  double passed_span_kpa = 2.0;        // ...over this much pressure past the best: passed it
+  double return_undershoot_kpa = 0.5;  // coming back, go this far below the best, then up to it
+  double empty_below_kpa = 0.5;        // a best pressure below this is held empty
+  double box_weight = 40.0;            // cost per unit of share-distance from the box
+  double peak_weight = 1.0;            // cost per kPa of peak above peak_soft_kpa
   double peak_soft_kpa = 16.0;
-  double restart_brd_change = 4.0;  // a sustained change of BRD% this large restarts the search
-  double restart_share_change = 0.06;
+  // A sustained change of any of these restarts the search: a shift, a recline, a new passenger.
+  // BRD% alone also moves when an element crosses the active threshold as a held air-spring
+  // wanders within its deadband, so its own threshold is wide; the load on the mat and where it
+  // sits are what a person's movement changes.
+  double restart_brd_change = 8.0;     // [BRD% points]
+  double restart_share_change = 0.06;  // lumbar region share
+  double restart_load_change = 0.12;   // fraction of the mat's total force
+  double restart_cop_change_m = 0.02;  // centre of pressure along the spine
   double restart_after_ms = 1500;
   int manual_levels = 10;
   // Thesis baseline (kThesisP).
@@ -101,7 +114,7 @@ struct ControllerStatus {
   OuterPhase phase = OuterPhase::kIdle;
   std::array<double, 2> setpoint_kpa{};  // what the inner loop tracks now (rate-limited)
   std::array<double, 2> target_kpa{};    // where the outer loop wants to go
-  std::array<double, 2> best_kpa{};      // the set-points with the best cost so far
+  std::array<double, 2> best_kpa{};      // the air-spring pressures at the best cost so far
   double best_cost = 0;
   double cost = 0;
   double lower_share = 0.5;  // share of the lumbar push on the lower air-spring
@@ -136,10 +149,12 @@ class LumbarController {
   void detect_change(double t_ms, const Metrics& metrics);
   void start_search(double t_ms, const Metrics& metrics);
   std::array<double, 2> split(double level_kpa) const;
+  void go_to(const std::array<double, 2>& wanted_kpa);
   bool at_target() const;  // set-points reached their targets and the pressures followed
   double measured_level() const;
   double top_level() const;  // the highest level split() can give without clipping
   safety::ActuatorCommand inner(double dt_s, const PneumaticReading& pneumatics);
+  safety::ActuatorCommand inner_independent(double dt_s, const PneumaticReading& pneumatics);
   safety::ActuatorCommand inner_thesis(const PneumaticReading& pneumatics);
 
   ControllerConfig config_;
@@ -157,6 +172,10 @@ class LumbarController {
   // Change detection while holding.
   double hold_brd_ = 0;
   double hold_lumbar_share_ = 0;
+  double hold_force_n_ = 0;
+  double hold_cop_y_m_ = 0;
+  double hold_since_ms_ = 0;
+  std::optional<std::array<double, 2>> return_kpa_;  // where go_to() is going (from below)
   double change_since_ms_ = -1;
   // Inner loop state.
   std::array<bool, 2> venting_{false, false};
@@ -165,7 +184,9 @@ class LumbarController {
   double now_ms_ = 0;
   std::array<double, 2> stall_since_ms_{-1, -1};
   std::array<double, 2> stall_start_kpa_{};
-  std::array<double, 2> gauge_kpa_{};  // the newest measured air-spring pressures
+  std::array<double, 2> gauge_kpa_{};     // the newest measured air-spring pressures
+  std::array<double, 2> filtered_kpa_{};  // their short average (start_filter_s)
+  bool have_filtered_ = false;
 };
 
 }  // namespace seat_agent
