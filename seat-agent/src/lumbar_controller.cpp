@@ -280,6 +280,9 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
       }
       break;
     case OuterPhase::kHolding:
+      // Air still moving (a refill, a vent) changes the map by the seat's own doing: that is no
+      // passenger moving, so the reference follows until the air-springs are still again.
+      if (filling_[0] || filling_[1] || venting_[0] || venting_[1]) hold_since_ms_ = t_ms;
       if (t_ms - hold_since_ms_ < config_.restart_after_ms) {
         // The map still settles after the last move (foam, creep): the reference for "the
         // passenger moved" is what it settles to, not the moment the set-point was reached.
