@@ -34,7 +34,8 @@ set_source_files_properties(${CABIN_GENERATED_SOURCES} PROPERTIES COMPILE_OPTION
 
 seat_add_library(cabin_proto
   SOURCES ${CABIN_GENERATED_SOURCES} src/samples.cpp src/validate.cpp
-  DEPS fastcdr fastrtps)
+  DEPS fastcdr fastrtps
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_include_directories(cabin_proto SYSTEM PUBLIC ${CABIN_GENERATED_DIR})
 
 seat_add_library(cabin_dds

@@ -226,6 +226,8 @@ void HubOutput::append(HubOutput&& other) {
   for (auto& s : other.states) states.push_back(std::move(s));
   for (auto& c : other.commands) commands.push_back(std::move(c));
   for (auto& a : other.acks) acks.push_back(std::move(a));
+  for (auto& a : other.calibration_acks) calibration_acks.push_back(std::move(a));
+  for (auto& r : other.calibration_restores) calibration_restores.push_back(std::move(r));
 }
 
 bool Hub::SeatOrder::operator()(std::string_view a, std::string_view b) const {
@@ -478,6 +480,105 @@ HubOutput Hub::on_command_result(const cabin::CommandResult& result, TimeMs now_
   return out;
 }
 
+// ---- calibration sets ----------------------------------------------------------------------
+
+HubOutput Hub::on_calibration_set(const cabin::CalibrationSetMsg& set, TimeMs now_ms) {
+  HubOutput out;
+  ++counters_.calibrations;
+  if (std::string why = proto::validate(set); !why.empty()) {
+    reject(std::move(why), now_ms);
+    return out;
+  }
+  const std::string id = set.seat_id().to_string();
+  if (storage::Status s = storage::validate_seat_id(id); !s.ok()) {
+    reject("CalibrationSetMsg: " + s.error().message, now_ms);
+    return out;
+  }
+  register_seat(id, now_ms);  // queued before the set: the set's foreign key needs the seat
+  CalibrationWrite w;
+  w.set.set_id = set.set_id().to_string();
+  w.set.seat_id = id;
+  w.set.format_version = set.format_version();
+  w.set.mat_name = set.mat_name().to_string();
+  w.set.created_ms = set.created_ms();
+  w.set.calibration_json = set.calibration_json().to_string();
+  w.record_id = set.record_id().to_string();
+  writes_.push_back(std::move(w));
+  flush(now_ms, out, false);
+  return out;
+}
+
+HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, TimeMs now_ms) {
+  HubOutput out;
+  if (std::string why = proto::validate(request); !why.empty()) {
+    reject(std::move(why), now_ms);
+    return out;
+  }
+  const std::string id = request.seat_id().to_string();
+  if (storage::Status s = storage::validate_seat_id(id); !s.ok()) {
+    reject("CalibrationRequest: " + s.error().message, now_ms);
+    return out;
+  }
+  ++counters_.calibration_requests;
+  cabin::CalibrationRestore r;
+  r.seat_id(id);
+  r.request_id(request.request_id());
+  r.hub_time_ms(now_ms);
+  r.found(false);
+  storage::Result<storage::CalibrationSet> latest = store_.latest_calibration(id);
+  if (!latest.ok() && latest.code() != storage::ErrorCode::kNotFound) {
+    // Locked or unreadable now is not "nothing stored": leave the request unanswered, and the
+    // seat asks again (backing off to 30 s) instead of settling on its factory default.
+    log(Level::kWarn, "calibration_request_unanswered",
+        {{"seat", id},
+         {"request_id", request.request_id().to_string()},
+         {"error", latest.error().message}});
+    return out;
+  }
+  std::string why_not;
+  if (!latest.ok()) {
+    why_not = latest.code() == storage::ErrorCode::kNotFound
+                  ? "no calibration set stored for seat " + id
+                  : latest.error().message;
+  } else if (latest->calibration_json.size() >= cabin::CALIBRATION_JSON_MAX) {
+    why_not = "stored set version " + std::to_string(latest->version) + " has " +
+              std::to_string(latest->calibration_json.size()) +
+              " bytes, too large for CALIBRATION_JSON_MAX";
+  } else {
+    r.found(true);
+    r.set_id(latest->set_id);
+    r.version(static_cast<std::uint32_t>(latest->version));
+    r.format_version(static_cast<std::uint16_t>(latest->format_version));
+    r.mat_name(latest->mat_name);
+    r.created_ms(latest->created_ms);
+    r.received_ms(latest->received_ms);
+    r.calibration_json(latest->calibration_json);
+  }
+  r.message(why_not.substr(0, cabin::MESSAGE_MAX));
+  if (std::string bad = proto::validate(r); !bad.empty()) {
+    // A stored set this build cannot vouch for (written by another tool): say so, send none.
+    why_not = "stored set not sent: " + bad;
+    r = cabin::CalibrationRestore{};
+    r.seat_id(id);
+    r.request_id(request.request_id());
+    r.hub_time_ms(now_ms);
+    r.found(false);
+    r.message(why_not.substr(0, cabin::MESSAGE_MAX));
+  }
+  const bool none_stored = !latest.ok() && latest.code() == storage::ErrorCode::kNotFound;
+  if (r.found()) ++counters_.calibrations_restored;
+  log(r.found() || none_stored ? Level::kInfo : Level::kError,
+      r.found() ? "calibration_restore" : "calibration_restore_none",
+      {{"seat", id},
+       {"request_id", request.request_id().to_string()},
+       {"seat_mat", request.mat_name().to_string()},
+       {"set_id", r.set_id().to_string()},
+       {"version", r.version()},
+       {"why_not", why_not}});
+  out.calibration_restores.push_back(std::move(r));
+  return out;
+}
+
 // ---- periodic ------------------------------------------------------------------------------
 
 HubOutput Hub::tick(TimeMs now_ms) {
@@ -710,10 +811,62 @@ bool Hub::apply(Write& write, TimeMs now_ms, HubOutput& out) {
     }
     return true;
   }
+  if (auto* cal = std::get_if<CalibrationWrite>(&write))
+    return apply_calibration(*cal, now_ms, out);
   auto& entry = std::get<storage::AuditEntry>(write);
   storage::Result<std::int64_t> appended = store_.append_audit(entry);
   if (!appended.ok() && retryable(appended.code())) return false;
   if (!appended.ok()) failed("audit " + entry.kind, appended.error());
+  return true;
+}
+
+// Stored (a new version, or a resend of a stored one): acknowledged as stored with its version.
+// The same id with other content, or a set the store refuses: acknowledged as not stored, so the
+// seat drops it (resending cannot help); a conflict is audited as a finding.
+bool Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out) {
+  const storage::CalibrationSet& set = write.set;
+  storage::Result<storage::CalibrationSaved> saved = store_.save_calibration(set);
+  if (!saved.ok() && retryable(saved.code())) return false;
+  cabin::CalibrationAck ack;
+  ack.seat_id(set.seat_id);
+  ack.set_id(set.set_id);
+  ack.hub_time_ms(now_ms);
+  if (saved.ok()) {
+    const bool inserted = saved->outcome == storage::InsertOutcome::kInserted;
+    ++(inserted ? counters_.calibrations_stored : counters_.calibrations_duplicate);
+    log(Level::kInfo, inserted ? "calibration_stored" : "calibration_duplicate",
+        {{"seat", set.seat_id},
+         {"set_id", set.set_id},
+         {"version", saved->version},
+         {"record_id", write.record_id}});
+    if (inserted) {
+      audit(now_ms, "seat:" + set.seat_id, storage::audit_kind::kCalibration, set.seat_id,
+            {{"set_id", set.set_id},
+             {"version", saved->version},
+             {"record_id", write.record_id},
+             {"mat", set.mat_name},
+             {"created_ms", set.created_ms}});
+    }
+    ack.stored(true);
+    ack.version(static_cast<std::uint32_t>(saved->version));
+    ack.message(inserted ? "stored" : "already stored");
+  } else {
+    ++counters_.calibrations_refused;
+    ++counters_.write_failures;
+    log(Level::kError, "calibration_refused",
+        {{"seat", set.seat_id},
+         {"set_id", set.set_id},
+         {"code", storage::to_string(saved.code())},
+         {"error", saved.error().message}});
+    ack.stored(false);
+    ack.version(0);
+    ack.message(saved.error().message.substr(0, cabin::MESSAGE_MAX));
+    if (saved.code() == storage::ErrorCode::kConflict) {
+      audit(now_ms, kHubActor, storage::audit_kind::kFinding, set.seat_id,
+            {{"set_id", set.set_id}, {"conflict", saved.error().message}});
+    }
+  }
+  out.calibration_acks.push_back(std::move(ack));
   return true;
 }
 
@@ -1138,6 +1291,12 @@ json Hub::status(TimeMs now_ms) const {
                    {"records_stored", counters_.records_stored},
                    {"records_duplicate", counters_.records_duplicate},
                    {"records_refused", counters_.records_refused},
+                   {"calibrations", counters_.calibrations},
+                   {"calibrations_stored", counters_.calibrations_stored},
+                   {"calibrations_duplicate", counters_.calibrations_duplicate},
+                   {"calibrations_refused", counters_.calibrations_refused},
+                   {"calibration_requests", counters_.calibration_requests},
+                   {"calibrations_restored", counters_.calibrations_restored},
                    {"write_retries", counters_.write_retries},
                    {"write_failures", counters_.write_failures},
                    {"pending_writes", writes_.size()}};

@@ -7,8 +7,10 @@
 //   cabin-ctl maintain 12C recalibrate
 //   cabin-ctl history 12C --since 2026-03-01 --kind recalibrate --json
 //   cabin-ctl due --older-than 90d --csv
+//   cabin-ctl calibration 12C [--version 3]  # the seat's calibration-set versions, or one set
 //
-// Requests go to the hub over its control socket (JSON Lines); history, due and audit read the
+// Requests go to the hub over its control socket (JSON Lines); history, due, audit and
+// calibration read the
 // database directly, read-only (WAL: never in the hub's way), from --db or from the path the
 // running hub reports. Tables for people, --json and --csv for scripts.
 //
@@ -450,6 +452,59 @@ void due_command(const Options& o, const std::string& older_than) {
   print_rows(o.format(), {"seat", "kind", "last_passed_utc", "days_ago"}, rows, out);
 }
 
+// Without a version: one row per stored version of the seat's calibration set (oldest first).
+// With one: that set's document itself (--json: with its metadata), for a technician to keep or
+// load into a seat (calibration = FILE).
+void calibration_command(const Options& o, const std::string& seat, std::optional<int> version) {
+  storage::CabinStore store = open_db(o);
+  check_known_seat(store, seat);
+  if (version) {
+    auto set = store.calibration(seat, *version);
+    if (!set.ok() && set.code() == storage::ErrorCode::kNotFound) {
+      fail(kExitUsage, "seat " + seat + " has no calibration set version " +
+                           std::to_string(*version) + " (cabin-ctl calibration " + seat +
+                           " lists them)");
+    }
+    if (!set.ok()) fail(kExitFailed, set.error().message);
+    const json document = json::parse(set->calibration_json, nullptr, false);
+    if (o.format() == Format::kJson) {
+      std::cout << json{{"seat", set->seat_id},
+                        {"version", set->version},
+                        {"set_id", set->set_id},
+                        {"format_version", set->format_version},
+                        {"mat", set->mat_name},
+                        {"created_ms", set->created_ms},
+                        {"created", utc(set->created_ms)},
+                        {"received_ms", set->received_ms},
+                        {"calibration", document}}
+                       .dump(2)
+                << "\n";
+    } else {
+      std::cout << document.dump(2) << "\n";
+    }
+    return;
+  }
+  auto versions = store.calibration_versions(seat);
+  if (!versions.ok()) fail(kExitFailed, versions.error().message);
+  json out = json::array();
+  std::vector<std::vector<std::string>> rows;
+  for (const storage::CalibrationVersion& v : *versions) {
+    out.push_back({{"seat", seat},
+                   {"version", v.version},
+                   {"set_id", v.set_id},
+                   {"format_version", v.format_version},
+                   {"mat", v.mat_name},
+                   {"created_ms", v.created_ms},
+                   {"created", utc(v.created_ms)},
+                   {"received_ms", v.received_ms},
+                   {"received", utc(v.received_ms)}});
+    rows.push_back({seat, std::to_string(v.version), utc(v.created_ms), utc(v.received_ms),
+                    v.mat_name, v.set_id});
+  }
+  print_rows(o.format(), {"seat", "version", "created_utc", "received_utc", "mat", "set_id"}, rows,
+             out);
+}
+
 void audit_command(const Options& o, const HistoryArgs& a) {
   storage::AuditFilter filter;
   filter.since_ms = date_option(a.since, "--since");
@@ -499,7 +554,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 232));
   app.add_option("--control-socket", o.socket,
                  "the hub's socket (default: /tmp/cabin-hub-<domain>.sock)");
-  app.add_option("--db", o.db, "read history/due/audit from this database file (read-only)");
+  app.add_option("--db", o.db,
+                 "read history/due/audit/calibration from this database file (read-only)");
   app.add_option("--actor", o.actor, "who asks, for the audit trail (e.g. crew:FA2)");
   app.add_option("--timeout-ms", o.timeout_ms, "how long to wait for the hub")
       ->check(CLI::Range(100, 600'000));
@@ -567,6 +623,14 @@ int main(int argc, char** argv) {
   auto* due = app.add_subcommand("due", "routine maintenance due (reads the database)");
   due->add_option("--older-than", older_than, "age, e.g. 90d, 12w, 36h")->required();
 
+  std::string calibration_seat;
+  std::optional<int> calibration_version;
+  auto* calibration =
+      app.add_subcommand("calibration", "a seat's stored calibration sets (reads the database)");
+  calibration->add_option("SEAT", calibration_seat, "seat id")->required();
+  calibration->add_option("--version", calibration_version, "print this version's set")
+      ->check(CLI::Range(1, 1'000'000));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -605,6 +669,8 @@ int main(int argc, char** argv) {
       audit_command(o, a);
     } else if (due->parsed()) {
       due_command(o, older_than);
+    } else if (calibration->parsed()) {
+      calibration_command(o, calibration_seat, calibration_version);
     }
   } catch (const Failure& f) {
     std::cerr << "cabin-ctl: " << f.message << "\n";

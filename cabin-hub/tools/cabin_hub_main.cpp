@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -89,8 +90,16 @@ struct ControlCall {
   json request;
   std::shared_ptr<std::promise<std::string>> answer;
 };
-using Event =
-    std::variant<cabin::SeatStatus, cabin::MaintenanceRecord, cabin::CommandResult, ControlCall>;
+// A seat's status with the time the hub's DDS reader delivered it: an acknowledgement counts from
+// its arrival, not from when the hub's loop got round to it (as the raw fan-out bench counts).
+struct ReceivedStatus {
+  cabin::SeatStatus status;
+  std::int64_t received_ms = 0;
+};
+// A calibration set is 32 KiB inline (its bounded JSON): boxed, so every other event stays small.
+using CalibrationSetBox = std::shared_ptr<const cabin::CalibrationSetMsg>;
+using Event = std::variant<ReceivedStatus, cabin::MaintenanceRecord, cabin::CommandResult,
+                           CalibrationSetBox, cabin::CalibrationRequest, ControlCall>;
 
 class EventQueue {
  public:
@@ -261,11 +270,17 @@ int main(int argc, char** argv) {
     auto state_pub = std::make_unique<proto::Publisher<cabin::CabinState>>(*participant);
     auto command_pub = std::make_unique<proto::Publisher<cabin::SeatCommand>>(*participant);
     auto ack_pub = std::make_unique<proto::Publisher<cabin::MaintenanceAck>>(*participant);
+    auto calibration_ack_pub =
+        std::make_unique<proto::Publisher<cabin::CalibrationAck>>(*participant);
+    auto restore_pub = std::make_unique<proto::Publisher<cabin::CalibrationRestore>>(*participant);
     auto rejected = [](const std::string& why) {
       log_event(LogEvent::Level::kWarn, "message_rejected", {{"why", why}, {"by", "dds"}});
     };
     auto status_sub = std::make_unique<proto::Subscriber<cabin::SeatStatus>>(
-        *participant, [&](const cabin::SeatStatus& s, const proto::SampleMeta&) { queue.push(s); },
+        *participant,
+        [&](const cabin::SeatStatus& s, const proto::SampleMeta&) {
+          queue.push(ReceivedStatus{s, now_ms()});
+        },
         rejected);
     auto record_sub = std::make_unique<proto::Subscriber<cabin::MaintenanceRecord>>(
         *participant,
@@ -274,6 +289,16 @@ int main(int argc, char** argv) {
     auto result_sub = std::make_unique<proto::Subscriber<cabin::CommandResult>>(
         *participant,
         [&](const cabin::CommandResult& r, const proto::SampleMeta&) { queue.push(r); }, rejected);
+    auto calibration_sub = std::make_unique<proto::Subscriber<cabin::CalibrationSetMsg>>(
+        *participant,
+        [&](const cabin::CalibrationSetMsg& c, const proto::SampleMeta&) {
+          queue.push(std::make_shared<const cabin::CalibrationSetMsg>(c));
+        },
+        rejected);
+    auto request_sub = std::make_unique<proto::Subscriber<cabin::CalibrationRequest>>(
+        *participant,
+        [&](const cabin::CalibrationRequest& r, const proto::SampleMeta&) { queue.push(r); },
+        rejected);
 
     auto publish = [&](const cabin_hub::HubOutput& out) {
       for (const auto& s : out.states) {
@@ -290,6 +315,18 @@ int main(int argc, char** argv) {
         if (!ack_pub->write(a)) {
           log_event(LogEvent::Level::kError, "dds_write_failed",
                     {{"topic", "maintenance_ack"}, {"record_id", a.record_id().to_string()}});
+        }
+      }
+      for (const auto& a : out.calibration_acks) {
+        if (!calibration_ack_pub->write(a)) {
+          log_event(LogEvent::Level::kError, "dds_write_failed",
+                    {{"topic", "calibration_ack"}, {"set_id", a.set_id().to_string()}});
+        }
+      }
+      for (const auto& r : out.calibration_restores) {
+        if (!restore_pub->write(r)) {
+          log_event(LogEvent::Level::kError, "dds_write_failed",
+                    {{"topic", "calibration_restore"}, {"seat", r.seat_id().to_string()}});
         }
       }
     };
@@ -332,22 +369,31 @@ int main(int argc, char** argv) {
                {"qos_from_xml", participant->qos_from_xml()}});
 
     auto next_tick = std::chrono::steady_clock::now();
+    std::int64_t last_event_ms = 0;  // the hub's clock never steps back between events
     while (!g_stop) {
       std::deque<Event> events = queue.wait(next_tick);
       for (Event& event : events) {
-        const std::int64_t t = now_ms();
-        if (auto* s = std::get_if<cabin::SeatStatus>(&event)) {
-          publish(hub.on_seat_status(*s, t));
+        std::int64_t t = now_ms();
+        if (auto* s = std::get_if<ReceivedStatus>(&event)) t = s->received_ms;
+        t = std::max(t, last_event_ms);
+        last_event_ms = t;
+        if (auto* s = std::get_if<ReceivedStatus>(&event)) {
+          publish(hub.on_seat_status(s->status, t));
         } else if (auto* r = std::get_if<cabin::MaintenanceRecord>(&event)) {
           publish(hub.on_maintenance_record(*r, t));
         } else if (auto* c = std::get_if<cabin::CommandResult>(&event)) {
           publish(hub.on_command_result(*c, t));
+        } else if (auto* set = std::get_if<CalibrationSetBox>(&event)) {
+          publish(hub.on_calibration_set(**set, t));
+        } else if (auto* q = std::get_if<cabin::CalibrationRequest>(&event)) {
+          publish(hub.on_calibration_request(*q, t));
         } else {
           auto& call = std::get<ControlCall>(event);
           cabin_hub::Reply reply = hub.handle_request(call.request, t);
           if (reply.ok() && call.request.value("cmd", "") == "status") {
             reply.result["counters"]["dds_rejected"] =
-                status_sub->rejected() + record_sub->rejected() + result_sub->rejected();
+                status_sub->rejected() + record_sub->rejected() + result_sub->rejected() +
+                calibration_sub->rejected() + request_sub->rejected();
           }
           publish(reply.output);
           call.answer->set_value(answer_line(call.request, reply));
@@ -363,6 +409,8 @@ int main(int argc, char** argv) {
 
     log_event(LogEvent::Level::kInfo, "stopping", {{"pending_writes", hub.pending_writes()}});
     control.reset();  // no more requests
+    request_sub.reset();
+    calibration_sub.reset();
     result_sub.reset();
     record_sub.reset();
     status_sub.reset();
@@ -383,6 +431,8 @@ int main(int argc, char** argv) {
                 {{"pending_writes", hub.pending_writes()}});
       rc = kExitRuntime;
     }
+    restore_pub.reset();
+    calibration_ack_pub.reset();
     ack_pub.reset();
     command_pub.reset();
     state_pub.reset();

@@ -14,6 +14,7 @@
                     host (Fast DDS's builtin transports): seats and hub across the cabin network.
   Endpoints: one writer and one reader profile per topic, named <topic>_writer / <topic>_reader;
   the classes (state, map, command, record) are in proto/include/proto/topics.hpp.
+  The calibration_* topics were added under version 1 (proto/idl/cabin.idl's header).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -298,6 +299,158 @@
           <max_instances>256</max_instances>
           <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- calibration_set (record): seat -> hub: a calibration set from a passed normalization / recalibration; kept in the seat's writer history (64 per seat) and outbox until acknowledged. -->
+    <data_writer profile_name="calibration_set_writer">
+      <!-- samples up to 32 KiB, rare: buffers sized per sample, one sample allocated up front (not 32 x 33 KB) -->
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>16384</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="calibration_set_reader">
+      <!-- samples up to 32 KiB, rare: buffers sized per sample, one sample allocated up front (not 32 x 33 KB) -->
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>16384</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- calibration_ack (command): hub -> seat: a calibration set is stored (with its version). -->
+    <data_writer profile_name="calibration_ack_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="calibration_ack_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- calibration_request (command): seat -> hub: a seat on its factory default asks for its latest stored set; repeated until answered. -->
+    <data_writer profile_name="calibration_request_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="calibration_request_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>32</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+    <!-- calibration_restore (command): hub -> seat: the answer, the latest stored set or why none. -->
+    <data_writer profile_name="calibration_restore_writer">
+      <!-- samples up to 32 KiB, rare: buffers sized per sample, one sample allocated up front (not 32 x 33 KB) -->
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="calibration_restore_reader">
+      <!-- samples up to 32 KiB, rare: buffers sized per sample, one sample allocated up front (not 32 x 33 KB) -->
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

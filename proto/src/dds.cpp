@@ -69,6 +69,18 @@ QosShape shape_of(QosClass c) {
   return {true, false, 1};
 }
 
+// kPerSample: payload buffers sized per sample, and one sample object allocated up front instead
+// of kAllocatedSamples (a reader's loan pool holds whole samples: 32 x 33 KB, each zeroed by
+// fixed_string's constructor, was 1.1 MB of RSS per calibration reader, measured).
+template <typename Qos>
+void apply_memory(PayloadMemory memory, Qos& q) {
+  const bool per_sample = memory == PayloadMemory::kPerSample;
+  q.endpoint().history_memory_policy =
+      per_sample ? eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE
+                 : eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  if (per_sample) q.resource_limits().allocated_samples = kPerSampleAllocatedSamples;
+}
+
 template <typename Qos>
 void apply_common(const QosShape& s, Qos& q) {
   q.reliability().kind =
@@ -86,10 +98,11 @@ void apply_common(const QosShape& s, Qos& q) {
 
 }  // namespace
 
-dds::DataWriterQos default_writer_qos(QosClass c) {
+dds::DataWriterQos default_writer_qos(QosClass c, PayloadMemory memory) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   const QosShape s = shape_of(c);
   apply_common(s, q);
+  apply_memory(memory, q);
   if (s.reliable) {
     q.reliable_writer_qos().times.heartbeatPeriod =
         eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodNs);
@@ -97,9 +110,10 @@ dds::DataWriterQos default_writer_qos(QosClass c) {
   return q;
 }
 
-dds::DataReaderQos default_reader_qos(QosClass c) {
+dds::DataReaderQos default_reader_qos(QosClass c, PayloadMemory memory) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   apply_common(shape_of(c), q);
+  apply_memory(memory, q);
   return q;
 }
 
@@ -262,7 +276,7 @@ WriterCore::WriterCore(Participant& participant, const TopicSpec& spec)
                                                                  qos) == ReturnCode_t::RETCODE_OK) {
     impl_->qos_from_xml = true;
   } else {
-    qos = default_writer_qos(spec.qos);
+    qos = default_writer_qos(spec.qos, spec.memory);
   }
   impl_->publisher = p.publisher;
   impl_->writer = p.publisher->create_datawriter(topic, qos, nullptr, dds::StatusMask::none());
@@ -311,7 +325,7 @@ ReaderCore::ReaderCore(Participant& participant, const TopicSpec& spec,
                         std::string(spec.reader_profile), qos) == ReturnCode_t::RETCODE_OK) {
     impl_->qos_from_xml = true;
   } else {
-    qos = default_reader_qos(spec.qos);
+    qos = default_reader_qos(spec.qos, spec.memory);
   }
   impl_->subscriber = p.subscriber;
   impl_->on_data = std::move(on_data);

@@ -2,10 +2,19 @@
 
 #include <cctype>
 #include <cmath>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 namespace proto {
 namespace {
+
+bool printable(std::string_view text) {
+  for (unsigned char c : text) {
+    if (c < 0x20 || c == 0x7f) return false;
+  }
+  return true;
+}
 
 // Collects the first problem found; every check is a no-op once one is found.
 class Check {
@@ -59,6 +68,12 @@ class Check {
                                            "' is empty or has spaces or control characters");
   }
 
+  // A name for people (a mat's): 1.. printable characters, spaces allowed.
+  Check& name(std::string_view field, std::string_view value) {
+    return that(!value.empty() && printable(value), std::string(field) + " '" + std::string(value) +
+                                                        "' is empty or has control characters");
+  }
+
   Check& time(std::string_view field, long long ms) {
     return that(ms >= 0, std::string(field) + " = " + std::to_string(ms) + " ms is negative");
   }
@@ -70,11 +85,36 @@ class Check {
   std::string error_;
 };
 
-bool printable(std::string_view text) {
-  for (unsigned char c : text) {
-    if (c < 0x20 || c == 0x7f) return false;
+// A seat-calibration document nests four levels (sensors[i].gains[k]); anything deeper is not
+// one, and the bound keeps the walk below short on a Fast DDS thread's stack.
+constexpr int kMaxCalibrationJsonDepth = 8;
+
+// The first null, non-finite number or too-deep nesting in a JSON value, with its path
+// ("sensors[3].gains[1] is null"), or nothing.
+std::optional<std::string> first_non_finite(const nlohmann::json& j, const std::string& path,
+                                            int depth) {
+  if (j.is_null()) return path + " is null";
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) {
+    return path + " is not a finite number";
   }
-  return true;
+  if (!j.is_structured()) return std::nullopt;
+  if (depth >= kMaxCalibrationJsonDepth) {
+    return path + " nests deeper than " + std::to_string(kMaxCalibrationJsonDepth) + " levels";
+  }
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      if (auto bad = first_non_finite(value, path.empty() ? key : path + "." + key, depth + 1)) {
+        return bad;
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (auto bad = first_non_finite(j[i], path + "[" + std::to_string(i) + "]", depth + 1)) {
+        return bad;
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -238,6 +278,104 @@ std::string validate(const cabin::MaintenanceAck& m) {
       .token("record_id", m.record_id().c_str())
       .that(printable(m.message().c_str()), "message has control characters")
       .time("hub_time_ms", m.hub_time_ms());
+  return c.result();
+}
+
+}  // namespace proto
+
+namespace proto {
+
+std::string check_calibration_json(std::string_view json_text, unsigned format_version,
+                                   std::string_view mat_name) {
+  if (json_text.empty()) return "calibration_json is empty";
+  if (json_text.size() >= cabin::CALIBRATION_JSON_MAX) {
+    // A bounded string that arrives full was cut when the sender assigned it.
+    return "calibration_json has " + std::to_string(json_text.size()) +
+           " bytes, at CALIBRATION_JSON_MAX: cut off";
+  }
+  const nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, false);
+  if (doc.is_discarded()) return "calibration_json is not valid JSON";
+  if (!doc.is_object()) return "calibration_json is not a JSON object";
+  const auto text_field = [&](const char* key) -> std::string {
+    const auto it = doc.find(key);
+    return it != doc.end() && it->is_string() ? it->get<std::string>() : std::string("(none)");
+  };
+  if (text_field("format") != "seat-calibration") {
+    return "calibration_json: \"format\" is '" + text_field("format") + "', not 'seat-calibration'";
+  }
+  const auto version = doc.find("version");
+  if (version == doc.end() || !version->is_number_unsigned() ||
+      version->get<unsigned long long>() != format_version) {
+    return "calibration_json: \"version\" is not format_version " + std::to_string(format_version);
+  }
+  if (text_field("mat") != mat_name) {
+    return "calibration_json: \"mat\" is '" + text_field("mat") + "', not mat_name '" +
+           std::string(mat_name) + "'";
+  }
+  for (const char* key : {"load_points_n", "curves", "sensors"}) {
+    const auto it = doc.find(key);
+    if (it == doc.end() || !it->is_array() || it->empty()) {
+      return std::string("calibration_json: \"") + key + "\" is missing or empty";
+    }
+  }
+  if (auto bad = first_non_finite(doc, "", 0)) return "calibration_json: " + *bad;
+  return {};
+}
+
+std::string validate(const cabin::CalibrationSetMsg& m) {
+  Check c("CalibrationSetMsg", m.set_id().c_str());
+  c.seat_id(m.seat_id().c_str())
+      .token("set_id", m.set_id().c_str())
+      .token("record_id", m.record_id().c_str())
+      .that(m.format_version() >= 1, "format_version must be 1 or more")
+      .name("mat_name", m.mat_name().c_str())
+      .time("created_ms", m.created_ms());
+  if (std::string why = check_calibration_json(m.calibration_json().c_str(), m.format_version(),
+                                               m.mat_name().c_str());
+      !why.empty()) {
+    c.that(false, why);
+  }
+  return c.result();
+}
+
+std::string validate(const cabin::CalibrationAck& m) {
+  Check c("CalibrationAck", m.set_id().c_str());
+  c.seat_id(m.seat_id().c_str())
+      .token("set_id", m.set_id().c_str())
+      .that(!m.stored() || m.version() >= 1, "a stored set has version 1 or more")
+      .that(printable(m.message().c_str()), "message has control characters")
+      .time("hub_time_ms", m.hub_time_ms());
+  return c.result();
+}
+
+std::string validate(const cabin::CalibrationRequest& m) {
+  Check c("CalibrationRequest", m.seat_id().c_str());
+  c.seat_id(m.seat_id().c_str())
+      .token("request_id", m.request_id().c_str())
+      .name("mat_name", m.mat_name().c_str())
+      .time("agent_time_ms", m.agent_time_ms());
+  return c.result();
+}
+
+std::string validate(const cabin::CalibrationRestore& m) {
+  Check c("CalibrationRestore", m.seat_id().c_str());
+  c.seat_id(m.seat_id().c_str())
+      .token("request_id", m.request_id().c_str())
+      .that(printable(m.message().c_str()), "message has control characters")
+      .time("hub_time_ms", m.hub_time_ms());
+  if (m.found()) {
+    c.token("set_id", m.set_id().c_str())
+        .that(m.version() >= 1, "version must be 1 or more")
+        .that(m.format_version() >= 1, "format_version must be 1 or more")
+        .name("mat_name", m.mat_name().c_str())
+        .time("created_ms", m.created_ms())
+        .time("received_ms", m.received_ms());
+    if (std::string why = check_calibration_json(m.calibration_json().c_str(), m.format_version(),
+                                                 m.mat_name().c_str());
+        !why.empty()) {
+      c.that(false, why);
+    }
+  }
   return c.result();
 }
 

@@ -87,6 +87,20 @@ std::string_view to_string(AgentLinkState state) {
   return "unknown";
 }
 
+std::string_view to_string(CalibrationSource source) {
+  switch (source) {
+    case CalibrationSource::kFactory:
+      return "factory";
+    case CalibrationSource::kFile:
+      return "file";
+    case CalibrationSource::kMaintenance:
+      return "maintenance";
+    case CalibrationSource::kHub:
+      return "hub";
+  }
+  return "unknown";
+}
+
 const FieldValue* AgentEvent::field(std::string_view key) const {
   for (const auto& [field_name, value] : fields) {
     if (field_name == key) return &value;
@@ -118,6 +132,9 @@ SeatAgent::SeatAgent(const AgentConfig& config, EventSink events)
   }
   status_.seat_id = config_.seat_id;
   status_.protocol = config_.protocol;
+  calibration_status_.source =
+      config_.calibration ? CalibrationSource::kFile : CalibrationSource::kFactory;
+  calibration_status_.id = pipeline_.calibration().id;
 }
 
 void SeatAgent::emit(std::int64_t t_ms, EventLevel level, std::string name,
@@ -403,6 +420,7 @@ AgentStatus SeatAgent::status() const {
   s.region_share = metrics_.region_share;
   s.excluded_count = metrics_.excluded_count;
   s.saturated_count = metrics_.saturated_count;
+  s.calibration = calibration_status_;
   s.maintenance.running = procedure_ != nullptr;
   if (procedure_) {
     s.maintenance.request = procedure_->request();
@@ -512,6 +530,56 @@ CommandResult SeatAgent::start_maintenance(MaintenanceKind kind, std::int64_t t_
   return {true, {}, note};
 }
 
+CommandResult SeatAgent::restore_calibration(const StoredCalibration& stored, std::int64_t t_ms) {
+  const auto refuse = [&](const std::string& why) {
+    emit(t_ms, EventLevel::kWarn, "calibration",
+         {{"action", std::string("refused")},
+          {"source", std::string("hub")},
+          {"set_id", stored.set_id},
+          {"hub_version", static_cast<std::int64_t>(stored.version)},
+          {"kept", calibration_status_.id},
+          {"cause", why}});
+    return CommandResult::failure("calibration set " + stored.set_id + " from the hub refused: " +
+                                  why + "; the seat keeps '" + calibration_status_.id + "'");
+  };
+  if (!wants_hub_calibration()) {
+    return refuse("the seat has its own calibration (" +
+                  std::string(to_string(calibration_status_.source)) +
+                  "), which a hub copy never replaces");
+  }
+  if (procedure_) {
+    return refuse("a " + std::string(to_string(status_.maintenance.kind)) +
+                  " is running; its result becomes the seat's calibration");
+  }
+  if (stopping_) return refuse("the agent is stopping");
+  CalibrationSet set;
+  try {
+    set = CalibrationSet::from_json_text(stored.json_text, "hub set " + stored.set_id);
+    set.validate("hub set " + stored.set_id, &config_.mat);
+    if (set.mat_name != config_.mat.name) {
+      throw CalibrationError("it belongs to mat '" + set.mat_name + "', this seat has mat '" +
+                             config_.mat.name + "'");
+    }
+    pipeline_ = PressurePipeline(config_.mat, set, config_.sensing);
+  } catch (const std::exception& error) {
+    return refuse(error.what());
+  }
+  controller_.restart();  // its search was on the factory default's pressures
+  calibration_status_ = CalibrationStatus{CalibrationSource::kHub, set.id, stored.set_id,
+                                          stored.version, stored.created_ms};
+  emit(t_ms, EventLevel::kInfo, "calibration",
+       {{"action", std::string("restored")},
+        {"source", std::string("hub")},
+        {"id", set.id},
+        {"set_id", stored.set_id},
+        {"hub_version", static_cast<std::int64_t>(stored.version)},
+        {"created_ms", stored.created_ms}});
+  return {true,
+          {},
+          "calibration set " + stored.set_id + " (hub version " + std::to_string(stored.version) +
+              ", '" + set.id + "') in use from the next frame"};
+}
+
 CommandResult SeatAgent::abort_maintenance(std::string_view why, std::int64_t t_ms) {
   if (!procedure_) return CommandResult::failure("no maintenance procedure is running");
   end_maintenance(t_ms, std::string(why));
@@ -588,6 +656,8 @@ void SeatAgent::end_maintenance(std::int64_t t_ms, const std::optional<std::stri
     try {
       pipeline_ = PressurePipeline(config_.mat, fitted, config_.sensing);
       out.calibration = fitted;
+      calibration_status_ =
+          CalibrationStatus{CalibrationSource::kMaintenance, fitted.id, {}, {}, {}};
     } catch (const std::exception& error) {
       r.passed = false;
       r.summary += std::string("; the new calibration was not applied: ") + error.what();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -580,7 +581,13 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
   }
   try {
     if (!config.mat_file.empty()) config.mat = mat::MatSpec::load(config.mat_file);
-    if (!config.calibration_file.empty()) {
+    // An absent file is a seat computer without a calibration of its own (a new or replaced
+    // one): the factory default, until the hub's stored set arrives. A file that is there but
+    // unreadable or invalid is an error: that is a broken seat, not a new one.
+    std::error_code ec;
+    config.calibration_file_absent = !config.calibration_file.empty() &&
+                                     !std::filesystem::exists(config.calibration_file, ec) && !ec;
+    if (!config.calibration_file.empty() && !config.calibration_file_absent) {
       config.calibration = load_calibration_file(config.calibration_file);
       config.calibration->validate(config.calibration_file, &config.mat);
     }

@@ -28,6 +28,9 @@ namespace {
 constexpr std::size_t kRememberedCommands = 64;
 // Beyond the v1 watchdog period: the board has certainly acted on it.
 constexpr std::int64_t kWatchdogMarginMs = 50;
+// An unanswered calibration request is repeated, the period doubling from resend_period_ms up to
+// this: a hub that is down for long is asked twice a minute.
+constexpr std::chrono::milliseconds kMaxRequestPeriod{30'000};
 
 AgentRequest request_of(AgentRequest::Kind kind) {
   AgentRequest r;
@@ -205,6 +208,28 @@ cabin::MaintenanceRecord record_from_json(const json& j) {
   return r;
 }
 
+json set_to_json(const cabin::CalibrationSetMsg& m) {
+  return {{"seat_id", m.seat_id().to_string()},
+          {"set_id", m.set_id().to_string()},
+          {"record_id", m.record_id().to_string()},
+          {"format_version", m.format_version()},
+          {"mat_name", m.mat_name().to_string()},
+          {"created_ms", m.created_ms()},
+          {"calibration_json", m.calibration_json().to_string()}};
+}
+
+cabin::CalibrationSetMsg set_from_json(const json& j) {
+  cabin::CalibrationSetMsg m;
+  m.seat_id(j.at("seat_id").get<std::string>());
+  m.set_id(j.at("set_id").get<std::string>());
+  m.record_id(j.at("record_id").get<std::string>());
+  m.format_version(j.at("format_version").get<std::uint16_t>());
+  m.mat_name(j.at("mat_name").get<std::string>());
+  m.created_ms(j.at("created_ms").get<std::int64_t>());
+  m.calibration_json(j.at("calibration_json").get<std::string>());
+  return m;
+}
+
 }  // namespace
 
 struct DdsCabinLink::Impl {
@@ -229,9 +254,13 @@ struct DdsCabinLink::Impl {
   std::unique_ptr<proto::Publisher<cabin::SeatPressureMap>> map_pub;
   std::unique_ptr<proto::Publisher<cabin::CommandResult>> result_pub;
   std::unique_ptr<proto::Publisher<cabin::MaintenanceRecord>> record_pub;
+  std::unique_ptr<proto::Publisher<cabin::CalibrationSetMsg>> calibration_pub;
+  std::unique_ptr<proto::Publisher<cabin::CalibrationRequest>> request_pub;
   std::unique_ptr<proto::Subscriber<cabin::CabinState>> state_sub;
   std::unique_ptr<proto::Subscriber<cabin::SeatCommand>> command_sub;
   std::unique_ptr<proto::Subscriber<cabin::MaintenanceAck>> ack_sub;
+  std::unique_ptr<proto::Subscriber<cabin::CalibrationAck>> calibration_ack_sub;
+  std::unique_ptr<proto::Subscriber<cabin::CalibrationRestore>> restore_sub;
 
   // Lockout from the hub.
   std::optional<Clock::time_point> last_state_at;
@@ -256,8 +285,14 @@ struct DdsCabinLink::Impl {
   double auto_mode_ms = 0;
   std::deque<std::string> seen_commands;
 
-  // Outbox.
+  // Outbox: records and calibration sets, until the hub acknowledges them.
   std::vector<cabin::MaintenanceRecord> outbox;
+  std::vector<cabin::CalibrationSetMsg> calibration_outbox;
+  // The start-up request for the hub's stored calibration set (while on the factory default).
+  std::optional<std::string> open_request;
+  Clock::time_point next_request{};
+  std::chrono::milliseconds request_backoff{0};
+  std::size_t request_readers = 0;  // hub readers the request writer had matched at the last poll
   std::int64_t boot_ms = proto::wall_clock_ms();
   std::uint64_t next_record = 1;
   bool outbox_error_logged = false;
@@ -282,6 +317,8 @@ struct DdsCabinLink::Impl {
     map_pub = std::make_unique<proto::Publisher<cabin::SeatPressureMap>>(*participant);
     result_pub = std::make_unique<proto::Publisher<cabin::CommandResult>>(*participant);
     record_pub = std::make_unique<proto::Publisher<cabin::MaintenanceRecord>>(*participant);
+    calibration_pub = std::make_unique<proto::Publisher<cabin::CalibrationSetMsg>>(*participant);
+    request_pub = std::make_unique<proto::Publisher<cabin::CalibrationRequest>>(*participant);
     const auto rejected = [this](const std::string& why) {
       post([this, why] { log(EventLevel::kWarn, "cabin", "message rejected: " + why); });
     };
@@ -305,18 +342,45 @@ struct DdsCabinLink::Impl {
           post([this, a] { on_ack(a); });
         },
         rejected);
+    calibration_ack_sub = std::make_unique<proto::Subscriber<cabin::CalibrationAck>>(
+        *participant,
+        [this](const cabin::CalibrationAck& a, const proto::SampleMeta&) {
+          if (a.seat_id().to_string() != options.seat_id) return;
+          post([this, a] { on_calibration_ack(a); });
+        },
+        rejected);
+    restore_sub = std::make_unique<proto::Subscriber<cabin::CalibrationRestore>>(
+        *participant,
+        [this](const cabin::CalibrationRestore& r, const proto::SampleMeta&) {
+          if (r.seat_id().to_string() != options.seat_id) return;
+          // 32 KiB inline: moved to the io_context's thread in a box.
+          auto boxed = std::make_shared<const cabin::CalibrationRestore>(r);
+          post([this, boxed] { on_restore(*boxed); });
+        },
+        rejected);
     log(EventLevel::kInfo, "cabin",
         "DDS on domain " + std::to_string(options.domain_id) + " (" +
             std::string(to_string(options.profile)) + ", QoS from " +
             (participant->qos_from_xml() ? "XML" : "code defaults") + "), outbox " +
-            options.outbox_path + " with " + std::to_string(outbox.size()) + " record(s)");
+            options.outbox_path + " with " + std::to_string(outbox.size()) + " record(s) and " +
+            std::to_string(calibration_outbox.size()) + " calibration set(s)");
     const auto now = Clock::now();
     next_status = now;
     next_map = now;
     next_resend = now;
     last_poll = now;
     for (const auto& r : outbox) record_pub->write(r);
+    for (const auto& c : calibration_outbox) calibration_pub->write(c);
     next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
+    if (agent->current_status().calibration.source == CalibrationSource::kFactory) {
+      open_request = options.seat_id + "-" + std::to_string(boot_ms) + "-req";
+      request_backoff = std::chrono::milliseconds(options.resend_period_ms);
+      write_request();
+      next_request = now + request_backoff;
+      log(EventLevel::kInfo, "cabin",
+          "no calibration of its own (mat factory default): asking the hub for seat " +
+              options.seat_id + "'s stored set");
+    }
     arm();
   }
 
@@ -325,9 +389,13 @@ struct DdsCabinLink::Impl {
     *alive = false;
     timer.cancel();
     // Readers first: no callback outlives what it uses.
+    restore_sub.reset();
+    calibration_ack_sub.reset();
     ack_sub.reset();
     command_sub.reset();
     state_sub.reset();
+    request_pub.reset();
+    calibration_pub.reset();
     record_pub.reset();
     result_pub.reset();
     map_pub.reset();
@@ -371,7 +439,81 @@ struct DdsCabinLink::Impl {
     }
     if (now >= next_resend) {
       for (const auto& r : outbox) record_pub->write(r);
+      for (const auto& c : calibration_outbox) calibration_pub->write(c);
       next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
+    }
+    // A hub (re)appearing: ask at once rather than at the next back-off step.
+    const std::size_t readers = request_pub->matched();
+    if (open_request && readers > request_readers) {
+      request_backoff = std::chrono::milliseconds(options.resend_period_ms);
+      next_request = now;
+    }
+    request_readers = readers;
+    if (open_request && now >= next_request) {
+      if (s.calibration.source != CalibrationSource::kFactory) {
+        log(EventLevel::kInfo, "cabin",
+            "calibration request " + *open_request + " withdrawn: the seat has its own now (" +
+                std::string(to_string(s.calibration.source)) + ")");
+        open_request.reset();
+      } else {
+        // Unanswered: the hub is down, not matched yet, or its answer was refused. Ask again,
+        // less often each time.
+        write_request();
+        next_request = now + request_backoff;
+        request_backoff = std::min(2 * request_backoff, kMaxRequestPeriod);
+      }
+    }
+  }
+
+  void write_request() {
+    cabin::CalibrationRequest q;
+    q.seat_id(options.seat_id);
+    q.request_id(*open_request);
+    q.mat_name(bounded(options.mat_name, cabin::MAT_NAME_MAX));
+    q.agent_time_ms(proto::wall_clock_ms());
+    if (std::string why = proto::validate(q); !why.empty()) {
+      log(EventLevel::kError, "cabin", "calibration request not sent: " + why);
+      open_request.reset();
+      return;
+    }
+    request_pub->write(q);
+  }
+
+  void on_restore(const cabin::CalibrationRestore& m) {
+    if (!agent || !open_request || m.request_id().to_string() != *open_request) return;
+    open_request.reset();
+    if (!m.found()) {
+      log(EventLevel::kInfo, "cabin",
+          "the hub has no calibration set to restore (" + m.message().to_string() +
+              "): the mat's factory default stays");
+      return;
+    }
+    AgentRequest r = request_of(AgentRequest::Kind::kRestoreCalibration);
+    r.calibration.set_id = m.set_id().to_string();
+    r.calibration.version = m.version();
+    r.calibration.created_ms = m.created_ms();
+    r.calibration.json_text = m.calibration_json().to_string();
+    const AgentReply reply = agent->handle(r, "hub");
+    if (reply.result.ok) {
+      log(EventLevel::kInfo, "cabin", "restored from the hub: " + reply.result.note);
+    } else {
+      log(EventLevel::kWarn, "cabin", reply.result.error);
+    }
+  }
+
+  void on_calibration_ack(const cabin::CalibrationAck& a) {
+    const std::string id = a.set_id().to_string();
+    const auto it = std::find_if(calibration_outbox.begin(), calibration_outbox.end(),
+                                 [&](const auto& c) { return c.set_id().to_string() == id; });
+    if (it == calibration_outbox.end()) return;  // a repeated ack
+    calibration_outbox.erase(it);
+    save_outbox();
+    if (a.stored()) {
+      log(EventLevel::kInfo, "cabin",
+          "calibration set " + id + " stored by the hub as version " + std::to_string(a.version()));
+    } else {
+      log(EventLevel::kWarn, "cabin",
+          "calibration set " + id + " refused by the hub: " + a.message().to_string());
     }
   }
 
@@ -704,6 +846,41 @@ struct DdsCabinLink::Impl {
     log(EventLevel::kInfo, "cabin",
         std::string(to_string(rec.kind)) + " record " + r.record_id().to_string() +
             " queued: " + r.summary().to_string());
+    if (outcome.calibration)
+      queue_calibration(*outcome.calibration, r.record_id().to_string(), now);
+  }
+
+  // A passed normalization / recalibration's new set: to the hub through the outbox, as compact
+  // JSON (the file on the seat keeps the readable form).
+  void queue_calibration(const CalibrationSet& cal, const std::string& record_id,
+                         std::int64_t now_ms) {
+    const std::string set_id = record_id + "-cal";
+    const std::string text = json::parse(cal.to_json_text()).dump();
+    const auto refuse = [&](const std::string& why) {
+      log(EventLevel::kError, "cabin", "calibration set " + set_id + " not sent: " + why);
+    };
+    if (set_id.size() > cabin::RECORD_ID_MAX) {
+      return refuse("the id is longer than RECORD_ID_MAX");
+    }
+    if (text.size() >= cabin::CALIBRATION_JSON_MAX) {
+      return refuse(std::to_string(text.size()) + " bytes of JSON, CALIBRATION_JSON_MAX is " +
+                    std::to_string(cabin::CALIBRATION_JSON_MAX));
+    }
+    cabin::CalibrationSetMsg m;
+    m.seat_id(options.seat_id);
+    m.set_id(set_id);
+    m.record_id(record_id);
+    m.format_version(static_cast<std::uint16_t>(CalibrationSet::kFormatVersion));
+    m.mat_name(bounded(cal.mat_name, cabin::MAT_NAME_MAX));
+    m.created_ms(now_ms);
+    m.calibration_json(text);
+    if (std::string why = proto::validate(m); !why.empty()) return refuse(why);
+    calibration_outbox.push_back(m);
+    save_outbox();
+    calibration_pub->write(m);
+    log(EventLevel::kInfo, "cabin",
+        "calibration set " + set_id + " ('" + cal.id + "', " + std::to_string(text.size()) +
+            " bytes) queued for the hub");
   }
 
   void load_outbox() {
@@ -725,19 +902,32 @@ struct DdsCabinLink::Impl {
         }
         outbox.push_back(r);
       }
+      for (const json& j : doc.value("calibration_sets", json::array())) {
+        cabin::CalibrationSetMsg c = set_from_json(j);
+        if (c.seat_id().to_string() != options.seat_id) continue;
+        if (std::string why = proto::validate(c); !why.empty()) {
+          log(EventLevel::kWarn, "cabin", "outbox calibration set dropped: " + why);
+          continue;
+        }
+        calibration_outbox.push_back(c);
+      }
     } catch (const std::exception& error) {
       const std::string aside = options.outbox_path + ".bad";
       std::rename(options.outbox_path.c_str(), aside.c_str());
       log(EventLevel::kError, "cabin",
           options.outbox_path + ": unreadable outbox (" + error.what() + "), moved to " + aside);
       outbox.clear();
+      calibration_outbox.clear();
     }
   }
 
   void save_outbox() {
     json records = json::array();
     for (const auto& r : outbox) records.push_back(record_to_json(r));
-    const json doc = {{"seat_id", options.seat_id}, {"records", records}};
+    json sets = json::array();
+    for (const auto& c : calibration_outbox) sets.push_back(set_to_json(c));
+    const json doc = {
+        {"seat_id", options.seat_id}, {"records", records}, {"calibration_sets", sets}};
     const std::string tmp = options.outbox_path + ".tmp";
     bool ok = false;
     {

@@ -67,6 +67,14 @@ ojson maintenance_json(const MaintenanceStatus& m) {
   return out;
 }
 
+ojson calibration_json(const CalibrationStatus& c) {
+  return {{"source", to_string(c.source)},
+          {"id", c.id},
+          {"set_id", c.set_id.empty() ? ojson(nullptr) : ojson(c.set_id)},
+          {"hub_version", c.hub_version ? ojson(*c.hub_version) : ojson(nullptr)},
+          {"created_ms", c.created_ms ? ojson(*c.created_ms) : ojson(nullptr)}};
+}
+
 ojson recording_json(const RecordingInfo& r) {
   return {{"active", r.active}, {"path", r.path}, {"frames", r.frames}};
 }
@@ -98,6 +106,8 @@ std::string_view to_string(AgentRequest::Kind kind) {
       return "record-stop";
     case K::kMaintain:
       return "maintain";
+    case K::kRestoreCalibration:
+      return "restore-calibration";
   }
   return "unknown";
 }
@@ -194,6 +204,7 @@ ojson status_to_json(const AgentStatus& s, const RecordingInfo& recording) {
         {"saturated_sensors", s.saturated_count}}},
       {"recording", recording_json(recording)},
       {"maintenance", maintenance_json(s.maintenance)},
+      {"calibration", calibration_json(s.calibration)},
   };
 }
 

@@ -71,6 +71,7 @@ std::int64_t AgentRuntime::now_ms() const {
 void AgentRuntime::start() {
   const std::string calibration_id =
       config_.calibration ? config_.calibration->id : std::string("thesis default (from mat)");
+  const AgentStatus at_start = agent_.status();
   log_.write(EventLevel::kInfo, "start",
              {{"config", config_.origin},
               {"device", config_.device},
@@ -82,6 +83,7 @@ void AgentRuntime::start() {
               {"stale_after_ms", config_.stale_after_ms},
               {"mat", config_.mat.name},
               {"calibration", calibration_id},
+              {"calibration_source", std::string(to_string(at_start.calibration.source))},
               {"creep", config_.sensing.creep.enabled},
               {"mode", std::string(to_string(config_.initial_mode))},
               {"lockout_source", std::string(to_string(config_.lockout.source))},
@@ -90,6 +92,13 @@ void AgentRuntime::start() {
               {"status_file", config_.status_file_path()},
               {"rig_device", config_.maintenance.rig_device},
               {"calibration_out", config_.calibration_out_path()}});
+  if (config_.calibration_file_absent) {
+    log_.write(EventLevel::kWarn, "calibration",
+               {{"action", std::string("absent")},
+                {"path", config_.calibration_file},
+                {"cause", std::string("no such file: the mat's factory default, until the hub's "
+                                      "stored set for this seat arrives (lockout.source hub)")}});
+  }
   if (!config_.maintenance.rig_device.empty()) {
     rig_ =
         std::make_unique<RigPort>(io_, config_.maintenance.rig_device, config_.maintenance.rig_baud,
@@ -114,6 +123,7 @@ void AgentRuntime::start() {
     options.profiles_file = config_.cabin.profiles_file;
     options.hub_silence_ms = config_.cabin.hub_silence_ms;
     options.outbox_path = config_.outbox_path();
+    options.mat_name = config_.mat.name;
     options.manual_levels = config_.controller.manual_levels;
     options.max_setpoint_kpa = config_.controller.max_setpoint_kpa;
     options.watchdog_ms = config_.watchdog_ms;
@@ -343,36 +353,42 @@ void AgentRuntime::finish_maintenance(const MaintenanceOutcome& outcome) {
   if (rig_ && !finished_ && (rig_in_flight_ || (rig_holds_ && *rig_holds_ != RigRequest{}))) {
     send_rig(RigRequest{});
   }
-  if (outcome.calibration) {
-    const std::string path = config_.calibration_out_path();
-    if (path.empty()) {
-      log_.write(EventLevel::kWarn, "calibration",
-                 {{"id", outcome.calibration->id},
-                  {"cause", std::string("applied but not saved: maintenance.calibration_out is "
-                                        "empty")}});
-    } else {
-      // Temporary file + rename: a crash never leaves half a calibration behind.
-      const std::string tmp = path + ".tmp";
-      try {
-        save_calibration_file(tmp, *outcome.calibration);
-        if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-          throw CalibrationError(path + ": cannot replace it");
-        }
-        log_.write(EventLevel::kInfo, "calibration",
-                   {{"id", outcome.calibration->id},
-                    {"path", path},
-                    {"cause", std::string("saved; set calibration to this file to load it at "
-                                          "start")}});
-      } catch (const std::exception& error) {
-        std::remove(tmp.c_str());
-        log_.write(EventLevel::kError, "calibration",
-                   {{"id", outcome.calibration->id},
-                    {"path", path},
-                    {"cause", std::string("applied but not saved: ") + error.what()}});
-      }
-    }
-  }
+  if (outcome.calibration) save_calibration_out(*outcome.calibration, "maintenance");
   if (dds_ != nullptr) dds_->on_maintenance_outcome(outcome);
+}
+
+void AgentRuntime::save_calibration_out(const CalibrationSet& calibration,
+                                        std::string_view source) {
+  const std::string path = config_.calibration_out_path();
+  if (path.empty()) {
+    log_.write(EventLevel::kWarn, "calibration",
+               {{"id", calibration.id},
+                {"source", std::string(source)},
+                {"cause", std::string("applied but not saved: maintenance.calibration_out is "
+                                      "empty")}});
+    return;
+  }
+  // Temporary file + rename: a crash never leaves half a calibration behind.
+  const std::string tmp = path + ".tmp";
+  try {
+    save_calibration_file(tmp, calibration);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+      throw CalibrationError(path + ": cannot replace it");
+    }
+    log_.write(EventLevel::kInfo, "calibration",
+               {{"id", calibration.id},
+                {"source", std::string(source)},
+                {"path", path},
+                {"cause", std::string("saved; set calibration to this file to load it at "
+                                      "start")}});
+  } catch (const std::exception& error) {
+    std::remove(tmp.c_str());
+    log_.write(EventLevel::kError, "calibration",
+               {{"id", calibration.id},
+                {"source", std::string(source)},
+                {"path", path},
+                {"cause", std::string("applied but not saved: ") + error.what()}});
+  }
 }
 
 AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) {
@@ -430,6 +446,14 @@ AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) 
     case K::kMaintain:
       reply.result = agent_.start_maintenance(r.maintenance, now_ms(), origin);
       service_maintenance();
+      break;
+    case K::kRestoreCalibration:
+      if (origin != "hub") {
+        reply.result = CommandResult::failure("only the hub restores a calibration set");
+        break;
+      }
+      reply.result = agent_.restore_calibration(r.calibration, now_ms());
+      if (reply.result.ok) save_calibration_out(agent_.calibration(), "hub");
       break;
   }
   // The safety-relevant requests take effect now, not at the next frame (SeatAgent::step_now).

@@ -3,7 +3,10 @@
 #include "seat_agent/agent_config.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -175,6 +178,23 @@ TEST(AgentConfig, missing_mat_file_is_reported_with_its_path) {
   const std::string e = error_of(R"({"mat": "/nonexistent/mat.json"})");
   EXPECT_EQ(e.rfind("seat.json: ", 0), 0u) << e;
   EXPECT_NE(e.find("/nonexistent/mat.json"), std::string::npos) << e;
+}
+
+// A new or replaced seat computer has no calibration file yet: the factory default, flagged so
+// the agent says so and asks the hub. A file that is there but broken is still an error.
+TEST(AgentConfig, an_absent_calibration_file_is_the_factory_default_a_broken_one_an_error) {
+  const AgentConfig absent = parse_agent_config(
+      R"({"calibration": "/nonexistent/seat12C.calibration.json"})", "seat.json");
+  EXPECT_TRUE(absent.calibration_file_absent);
+  EXPECT_FALSE(absent.calibration.has_value());
+  EXPECT_EQ(absent.calibration_file, "/nonexistent/seat12C.calibration.json");
+  EXPECT_FALSE(parse_agent_config("{}", "seat.json").calibration_file_absent);
+
+  const std::string broken = "/tmp/agent-config-test-" + std::to_string(::getpid()) + ".json";
+  std::ofstream(broken) << "{\"format\": \"seat-calibration\"";
+  const std::string e = error_of(R"({"calibration": ")" + broken + "\"}");
+  std::remove(broken.c_str());
+  EXPECT_EQ(e.rfind("seat.json: " + broken + ": not valid JSON", 0), 0u) << e;
 }
 
 TEST(AgentConfig, the_printed_defaults_load_back_as_the_defaults) {

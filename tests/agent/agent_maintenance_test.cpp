@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -262,6 +263,19 @@ TEST(SeatAgentMaintenance, normalization_on_the_rig_applies_new_gains) {
   EXPECT_EQ(seat.agent().calibration().id, "normalized seat 12C");
   EXPECT_EQ(seat.agent().calibration().load_points_n,
             config.maintenance.normalization.load_points_n);
+  // It is the seat's own now: a hub copy (a replaced seat computer's restore) never replaces it.
+  EXPECT_EQ(seat.agent().status().calibration.source, seat_agent::CalibrationSource::kMaintenance);
+  EXPECT_FALSE(seat.agent().wants_hub_calibration());
+  EXPECT_FALSE(
+      seat.agent().restore_calibration({"12C-1-1-cal", 1, 0, before.to_json_text()}, seat.t_ms).ok);
+  EXPECT_EQ(seat.agent().calibration().id, "normalized seat 12C");
+  // What goes to the hub: the set as compact JSON, within cabin.idl's CALIBRATION_JSON_MAX
+  // (32768) with room to spare.
+  const std::string compact =
+      nlohmann::json::parse(seat.outcome->calibration->to_json_text()).dump();
+  std::printf("normalized 72-sensor set, 3 load points: %zu bytes of compact JSON (%zu pretty)\n",
+              compact.size(), seat.outcome->calibration->to_json_text().size());
+  EXPECT_LT(compact.size(), 32768U / 2);
   // The fitted gains follow the unit's true gains, not the thesis default's.
   double moved = 0;
   for (std::size_t i = 0; i < 72; ++i) {

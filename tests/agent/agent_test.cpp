@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "agent_test_support.hpp"
@@ -364,6 +365,124 @@ TEST(SeatAgent, pneumatics_come_from_the_frame_as_gauge_over_cabin) {
   EXPECT_NEAR(*s.supply_volts, 20.0, 0.1);
   EXPECT_TRUE(s.has_contact);
   EXPECT_GT(s.peak_kpa, 0.0);
+}
+
+}  // namespace
+
+// ---- Calibration at start-up: the hub's stored set (docs/seat-agent.md) -----------------------
+
+namespace {
+
+using seat_agent::CalibrationSet;
+using seat_agent::CalibrationSource;
+using seat_agent::StoredCalibration;
+
+// The thesis set with every gain doubled, as the hub would have stored it for seat 12C.
+StoredCalibration hub_set(double gain_factor = 2.0) {
+  CalibrationSet cal = CalibrationSet::from_mat(mat::MatSpec::thesis());
+  cal.id = "normalized seat 12C";
+  for (double& g : cal.gains) g *= gain_factor;
+  return {"12C-1700000000000-4-cal", 3, 1'700'000'000'000, cal.to_json_text()};
+}
+
+const seat_agent::AgentEvent* last_event(const std::vector<seat_agent::AgentEvent>& events,
+                                         const std::string& name) {
+  for (auto it = events.rbegin(); it != events.rend(); ++it) {
+    if (it->name == name) return &*it;
+  }
+  return nullptr;
+}
+
+TEST(SeatAgentCalibration, on_the_factory_default_the_hubs_set_is_applied_and_reported) {
+  Seat seat;
+  seat.agent().set_lockout(false, safety::LockoutReason::kNone);
+  seat.frames(5);
+  EXPECT_EQ(seat.status().calibration.source, CalibrationSource::kFactory);
+  EXPECT_EQ(seat.status().calibration.id, "thesis-default");
+  EXPECT_TRUE(seat.agent().wants_hub_calibration());
+  const double force_before = seat.status().total_force_n;
+  ASSERT_GT(force_before, 0.0);
+
+  const seat_agent::CommandResult r = seat.agent().restore_calibration(hub_set(), seat.t_ms);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_NE(r.note.find("hub version 3"), std::string::npos) << r.note;
+  const seat_agent::CalibrationStatus c = seat.status().calibration;
+  EXPECT_EQ(c.source, CalibrationSource::kHub);
+  EXPECT_EQ(c.id, "normalized seat 12C");
+  EXPECT_EQ(c.set_id, "12C-1700000000000-4-cal");
+  EXPECT_EQ(c.hub_version, 3U);
+  EXPECT_EQ(c.created_ms, 1'700'000'000'000);
+  EXPECT_FALSE(seat.agent().wants_hub_calibration());
+  // The pipeline measures with it from the next frame: doubled gains, about twice the force.
+  seat.frames(2);
+  EXPECT_NEAR(seat.status().total_force_n / force_before, 2.0, 0.05);
+  const seat_agent::AgentEvent* e = last_event(seat.events, "calibration");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(std::get<std::string>(*e->field("action")), "restored");
+
+  // Once it has a set, a later (or repeated) hub copy changes nothing.
+  const seat_agent::CommandResult again = seat.agent().restore_calibration(hub_set(3.0), seat.t_ms);
+  EXPECT_FALSE(again.ok);
+  EXPECT_NE(again.error.find("the seat has its own calibration (hub)"), std::string::npos)
+      << again.error;
+  EXPECT_DOUBLE_EQ(seat.agent().calibration().gains[0],
+                   2.0 * CalibrationSet::from_mat(mat::MatSpec::thesis()).gains[0]);
+}
+
+TEST(SeatAgentCalibration, a_seat_with_its_own_calibration_file_never_takes_the_hubs_copy) {
+  seat_agent::AgentConfig config = test_config(fb::Protocol::kV1);
+  CalibrationSet own = CalibrationSet::from_mat(config.mat);
+  own.id = "bench set 12C";
+  config.calibration = own;
+  SeatAgent agent(config);
+  EXPECT_EQ(agent.status().calibration.source, CalibrationSource::kFile);
+  EXPECT_FALSE(agent.wants_hub_calibration());
+  const seat_agent::CommandResult r = agent.restore_calibration(hub_set(), 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("own calibration (file)"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("the seat keeps 'bench set 12C'"), std::string::npos) << r.error;
+  EXPECT_EQ(agent.calibration().id, "bench set 12C");
+}
+
+TEST(SeatAgentCalibration, a_malformed_or_foreign_set_is_refused_and_the_factory_default_stays) {
+  Seat seat;
+  seat.frames(2);
+  StoredCalibration bad = hub_set();
+  const auto expect_refused = [&](const StoredCalibration& set, const std::string& why) {
+    const seat_agent::CommandResult r = seat.agent().restore_calibration(set, seat.t_ms);
+    EXPECT_FALSE(r.ok) << why;
+    EXPECT_NE(r.error.find(why), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("the seat keeps 'thesis-default'"), std::string::npos) << r.error;
+    EXPECT_EQ(seat.status().calibration.source, CalibrationSource::kFactory);
+    EXPECT_EQ(seat.agent().calibration().id, "thesis-default");
+    const seat_agent::AgentEvent* e = last_event(seat.events, "calibration");
+    ASSERT_NE(e, nullptr);
+    EXPECT_EQ(e->level, seat_agent::EventLevel::kWarn);
+    EXPECT_EQ(std::get<std::string>(*e->field("action")), "refused");
+  };
+  bad.json_text = "{\"format\": \"seat-calibration\", \"vers";
+  expect_refused(bad, "not valid JSON");
+  // A NaN gain: printed as null, refused by the parser.
+  CalibrationSet nan_gain = CalibrationSet::from_mat(mat::MatSpec::thesis());
+  nan_gain.gains[5] = std::nan("");
+  bad.json_text = nan_gain.to_json_text();
+  expect_refused(bad, "field 'gains' has the wrong type (array)");
+  CalibrationSet negative = CalibrationSet::from_mat(mat::MatSpec::thesis());
+  negative.gains[5] = -1.0;
+  bad.json_text = negative.to_json_text();
+  expect_refused(bad, "sensor 6: gains must be finite and > 0");
+  // Another mat: a different sensor count, or the same count under another name.
+  CalibrationSet small = CalibrationSet::from_mat(mat::MatSpec::thesis());
+  small.curve_of_sensor.resize(10);
+  small.gains.resize(10);
+  bad.json_text = small.to_json_text();
+  expect_refused(bad, "has 10 sensors but mat '" + mat::MatSpec::thesis().name + "' has 72");
+  CalibrationSet renamed = CalibrationSet::from_mat(mat::MatSpec::thesis());
+  renamed.mat_name = "other-mat";
+  bad.json_text = renamed.to_json_text();
+  expect_refused(bad, "it belongs to mat 'other-mat'");
+  // And a good one still goes in afterwards.
+  EXPECT_TRUE(seat.agent().restore_calibration(hub_set(), seat.t_ms).ok);
 }
 
 }  // namespace

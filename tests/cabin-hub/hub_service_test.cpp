@@ -409,6 +409,148 @@ TEST_F(HubTest, ABusyDatabaseKeepsTheRecordUntilItIsStored) {
   EXPECT_EQ(history_count("7B", storage::MaintenanceKind::kRecalibrate), 1U);
 }
 
+cabin::CalibrationRequest calibration_request(const std::string& seat, const std::string& id) {
+  cabin::CalibrationRequest q;
+  q.seat_id(seat);
+  q.request_id(id);
+  q.mat_name("thesis");
+  q.agent_time_ms(kT0);
+  return q;
+}
+
+TEST_F(HubTest, ACalibrationSetIsStoredOnceAndAckedWithItsVersionEvenWhenResent) {
+  Hub& hub = start();
+  const cabin::CalibrationSetMsg set = proto::make_calibration_set(
+      "7B", "7B-1-1", kT0 - 1000, proto::minimal_calibration_json("thesis", "normalized seat 7B"));
+  for (int i = 0; i < 3; ++i) {
+    const HubOutput out = hub.on_calibration_set(set, kT0 + 100 * i);
+    ASSERT_EQ(out.calibration_acks.size(), 1U) << "send " << i;
+    EXPECT_TRUE(out.calibration_acks[0].stored());
+    EXPECT_EQ(out.calibration_acks[0].version(), 1U);
+    EXPECT_EQ(out.calibration_acks[0].set_id().to_string(), "7B-1-1-cal");
+    EXPECT_EQ(proto::validate(out.calibration_acks[0]), "");
+  }
+  auto versions = store_->calibration_versions("7B");
+  ASSERT_TRUE(versions.ok()) << versions.to_string();
+  ASSERT_EQ(versions->size(), 1U);
+  EXPECT_EQ((*versions)[0].set_id, "7B-1-1-cal");
+  EXPECT_EQ(hub.counters().calibrations_stored, 1U);
+  EXPECT_EQ(hub.counters().calibrations_duplicate, 2U);
+  // A second set is version 2; the audit names the procedure's record.
+  (void)hub.on_calibration_set(
+      proto::make_calibration_set("7B", "7B-1-2", kT0, proto::minimal_calibration_json()),
+      kT0 + 500);
+  ASSERT_EQ(store_->calibration_versions("7B")->size(), 2U);
+  storage::AuditFilter f;
+  f.kind = std::string(storage::audit_kind::kCalibration);
+  auto audit = store_->audit(f);
+  ASSERT_TRUE(audit.ok());
+  ASSERT_EQ(audit->size(), 2U);
+  EXPECT_EQ(json::parse((*audit)[0].detail)["record_id"], "7B-1-1");
+  EXPECT_EQ(json::parse((*audit)[1].detail)["version"], 2);
+}
+
+TEST_F(HubTest, TheSameSetIdWithOtherContentIsRefusedAndTheStoredOneKept) {
+  Hub& hub = start();
+  (void)hub.on_calibration_set(
+      proto::make_calibration_set("7B", "7B-1-1", kT0, proto::minimal_calibration_json()), kT0);
+  const HubOutput out = hub.on_calibration_set(
+      proto::make_calibration_set("7B", "7B-1-1", kT0,
+                                  proto::minimal_calibration_json("thesis", "sample", 1.25)),
+      kT0 + 100);
+  ASSERT_EQ(out.calibration_acks.size(), 1U);
+  EXPECT_FALSE(out.calibration_acks[0].stored()) << "the seat drops it: resending cannot help";
+  EXPECT_EQ(hub.counters().calibrations_refused, 1U);
+  auto kept = store_->latest_calibration("7B");
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(json::parse(kept->calibration_json)["sensors"][0]["gains"][0], 1.0);
+}
+
+TEST_F(HubTest, ARequestIsAnsweredWithTheSeatsLatestStoredSet) {
+  Hub& hub = start();
+  HubOutput none = hub.on_calibration_request(calibration_request("7B", "7B-5-req"), kT0);
+  ASSERT_EQ(none.calibration_restores.size(), 1U);
+  EXPECT_FALSE(none.calibration_restores[0].found());
+  EXPECT_EQ(none.calibration_restores[0].request_id().to_string(), "7B-5-req");
+  EXPECT_NE(none.calibration_restores[0].message().to_string().find("no calibration set stored"),
+            std::string::npos);
+
+  clock_ms_ = kT0 + 1000;  // the store's received_ms
+  for (const char* record : {"7B-1-1", "7B-1-2"}) {
+    (void)hub.on_calibration_set(
+        proto::make_calibration_set("7B", record, kT0 - 5000,
+                                    proto::minimal_calibration_json("thesis", record)),
+        kT0 + 1000);
+  }
+  const HubOutput out =
+      hub.on_calibration_request(calibration_request("7B", "7B-6-req"), kT0 + 2000);
+  ASSERT_EQ(out.calibration_restores.size(), 1U);
+  const cabin::CalibrationRestore& r = out.calibration_restores[0];
+  EXPECT_EQ(proto::validate(r), "");
+  EXPECT_TRUE(r.found());
+  EXPECT_EQ(r.request_id().to_string(), "7B-6-req");
+  EXPECT_EQ(r.set_id().to_string(), "7B-1-2-cal");
+  EXPECT_EQ(r.version(), 2U);
+  EXPECT_EQ(r.created_ms(), kT0 - 5000);
+  EXPECT_EQ(r.received_ms(), kT0 + 1000);
+  EXPECT_EQ(json::parse(r.calibration_json().to_string())["id"], "7B-1-2");
+  EXPECT_EQ(hub.counters().calibration_requests, 2U);
+  EXPECT_EQ(hub.counters().calibrations_restored, 1U);
+  // Another seat's sets are not this one's.
+  EXPECT_FALSE(hub.on_calibration_request(calibration_request("7C", "7C-1-req"), kT0 + 3000)
+                   .calibration_restores[0]
+                   .found());
+}
+
+TEST_F(HubTest, ABusyDatabaseKeepsTheCalibrationSetUntilItIsStored) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("7B", 1), kT0);
+  (void)hub.tick(kT0);
+  auto other = storage::Database::open(path_);
+  ASSERT_TRUE(other.ok());
+  std::optional<storage::Transaction> lock;
+  {
+    auto txn = storage::Transaction::begin(*other);
+    ASSERT_TRUE(txn.ok());
+    lock.emplace(std::move(*txn));
+  }
+  HubOutput out = hub.on_calibration_set(
+      proto::make_calibration_set("7B", "7B-9-9", kT0, proto::minimal_calibration_json()),
+      kT0 + 100);
+  EXPECT_TRUE(out.calibration_acks.empty()) << "not stored, so not acknowledged";
+  EXPECT_GT(hub.pending_writes(), 0U);
+  ASSERT_TRUE(lock->commit().ok());
+  lock.reset();
+  out = hub.tick(kT0 + 10'000);
+  ASSERT_EQ(out.calibration_acks.size(), 1U);
+  EXPECT_TRUE(out.calibration_acks[0].stored());
+  EXPECT_EQ(store_->calibration_versions("7B")->size(), 1U);
+}
+
+// A database the hub cannot read is not "nothing stored": the request stays unanswered, so the
+// seat keeps asking instead of settling on its factory default.
+TEST_F(HubTest, ARequestTheDatabaseCannotAnswerIsLeftForTheSeatToRepeat) {
+  Hub& hub = start();
+  auto other = storage::Database::open(path_);
+  ASSERT_TRUE(other.ok());
+  ASSERT_TRUE(other->exec_script("DROP TABLE calibration_sets;", "test: damage the database").ok());
+  const HubOutput out = hub.on_calibration_request(calibration_request("7B", "7B-5-req"), kT0);
+  EXPECT_TRUE(out.calibration_restores.empty());
+  EXPECT_EQ(hub.counters().calibration_requests, 1U);
+}
+
+TEST_F(HubTest, InvalidCalibrationMessagesAreDroppedAndCounted) {
+  Hub& hub = start();
+  cabin::CalibrationSetMsg bad = proto::make_calibration_set(
+      "12C", "12C-1-1", kT0, proto::minimal_calibration_json("thesis", "x", std::nan("")));
+  EXPECT_TRUE(hub.on_calibration_set(bad, kT0).empty());
+  EXPECT_NE(hub.counters().last_rejection.find("sensors[0].gains[0] is null"), std::string::npos)
+      << hub.counters().last_rejection;
+  EXPECT_TRUE(hub.on_calibration_request(calibration_request("12Z", "12Z-1-req"), kT0).empty());
+  EXPECT_EQ(hub.counters().rejected, 2U);
+  EXPECT_FALSE(store_->seat("12C").ok()) << "a rejected set does not register its seat";
+}
+
 TEST_F(HubTest, CommandsForUnknownSeatsAreRefused) {
   Hub& hub = start();
   EXPECT_EQ(hub.start_maintenance("99K", "zero", "tech", kT0).error, RequestError::kUnknownSeat);

@@ -56,8 +56,8 @@ void expect_xml_equals_defaults(proto::Participant& participant) {
   ASSERT_EQ(sub->get_datareader_qos_from_profile(std::string(Traits::kReaderProfile), rx),
             ReturnCode_t::RETCODE_OK)
       << Traits::kReaderProfile;
-  const dds::DataWriterQos wd = proto::default_writer_qos(Traits::kQos);
-  const dds::DataReaderQos rd = proto::default_reader_qos(Traits::kQos);
+  const dds::DataWriterQos wd = proto::default_writer_qos(Traits::kQos, Traits::kMemory);
+  const dds::DataReaderQos rd = proto::default_reader_qos(Traits::kQos, Traits::kMemory);
   SCOPED_TRACE(std::string(Traits::kName));
   EXPECT_EQ(wx.reliability().kind, wd.reliability().kind);
   EXPECT_EQ(wx.durability().kind, wd.durability().kind);
@@ -65,6 +65,8 @@ void expect_xml_equals_defaults(proto::Participant& participant) {
   EXPECT_EQ(wx.history().depth, wd.history().depth);
   EXPECT_EQ(wx.resource_limits(), wd.resource_limits());
   EXPECT_EQ(wx.data_sharing().kind(), dds::OFF);
+  EXPECT_EQ(wx.endpoint().history_memory_policy, wd.endpoint().history_memory_policy);
+  EXPECT_EQ(rx.endpoint().history_memory_policy, rd.endpoint().history_memory_policy);
   EXPECT_EQ(wx.reliable_writer_qos().times.heartbeatPeriod,
             wd.reliable_writer_qos().times.heartbeatPeriod);
   EXPECT_EQ(rx.reliability().kind, rd.reliability().kind);
@@ -87,6 +89,10 @@ TEST(DdsProfiles, XmlProfilesEqualTheCodeDefaultsForEveryTopic) {
   expect_xml_equals_defaults<cabin::CommandResult>(participant);
   expect_xml_equals_defaults<cabin::MaintenanceRecord>(participant);
   expect_xml_equals_defaults<cabin::MaintenanceAck>(participant);
+  expect_xml_equals_defaults<cabin::CalibrationSetMsg>(participant);
+  expect_xml_equals_defaults<cabin::CalibrationAck>(participant);
+  expect_xml_equals_defaults<cabin::CalibrationRequest>(participant);
+  expect_xml_equals_defaults<cabin::CalibrationRestore>(participant);
 }
 
 TEST(DdsProfiles, StateIsReliableTransientLocalKeepLastOne) {
@@ -99,6 +105,15 @@ TEST(DdsProfiles, StateIsReliableTransientLocalKeepLastOne) {
   EXPECT_EQ(m.reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
   EXPECT_EQ(m.durability().kind, dds::VOLATILE_DURABILITY_QOS);
   EXPECT_EQ(proto::history_depth(proto::QosClass::kRecord), 64);
+  // The calibration sets' 32 KiB bound is not preallocated 32 times per endpoint.
+  EXPECT_EQ(proto::TopicTraits<cabin::CalibrationSetMsg>::kMemory,
+            proto::PayloadMemory::kPerSample);
+  EXPECT_EQ(proto::default_writer_qos(proto::QosClass::kRecord, proto::PayloadMemory::kPerSample)
+                .endpoint()
+                .history_memory_policy,
+            eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE);
+  EXPECT_EQ(q.endpoint().history_memory_policy,
+            eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
 }
 
 TEST(DdsProfiles, LoopbackProfileUsesOnlyUdpOn127001) {

@@ -146,6 +146,45 @@ TEST(CabinTypes, ResultRecordAndAckRoundTrip) {
   EXPECT_EQ((round_trip<cabin::MaintenanceAckPubSubType>(ack)), ack);
 }
 
+TEST(CabinTypes, CalibrationSetAckRequestAndRestoreRoundTrip) {
+  // A full-size document: the bound, not the 72-sensor set, is what must fit.
+  std::string doc = proto::minimal_calibration_json();
+  doc.insert(
+      1, "\"pad\":\"" + std::string(cabin::CALIBRATION_JSON_MAX - doc.size() - 10, 'x') + "\",");
+  ASSERT_LT(doc.size(), cabin::CALIBRATION_JSON_MAX);
+  cabin::CalibrationSetMsg set = proto::make_calibration_set("12C", "12C-1700000000000-3", 7, doc);
+  std::uint32_t bytes = 0;
+  EXPECT_EQ((round_trip<cabin::CalibrationSetMsgPubSubType>(set, &bytes)), set);
+  // One sample fits a UDP datagram, so Fast DDS never fragments it.
+  EXPECT_LT(bytes, 64'000u);
+  EXPECT_EQ(set.set_id().to_string(), "12C-1700000000000-3-cal");
+
+  cabin::CalibrationAck ack;
+  ack.seat_id("12C");
+  ack.set_id(set.set_id());
+  ack.stored(true);
+  ack.version(4);
+  EXPECT_EQ((round_trip<cabin::CalibrationAckPubSubType>(ack)), ack);
+
+  cabin::CalibrationRequest q;
+  q.seat_id("12C");
+  q.request_id("12C-1700000000000-req");
+  q.mat_name("thesis");
+  EXPECT_EQ((round_trip<cabin::CalibrationRequestPubSubType>(q)), q);
+
+  cabin::CalibrationRestore r;
+  r.seat_id("12C");
+  r.request_id(q.request_id());
+  r.found(true);
+  r.set_id(set.set_id());
+  r.version(4);
+  r.format_version(1);
+  r.mat_name("thesis");
+  r.calibration_json(doc);
+  EXPECT_EQ((round_trip<cabin::CalibrationRestorePubSubType>(r, &bytes)), r);
+  EXPECT_LT(bytes, 64'000u);
+}
+
 TEST(CabinTypes, FastCdrSerializesAndDeserializesDirectly) {
   // The same bytes by hand with Fast CDR: encapsulation header, then the struct.
   const cabin::SeatStatus s = busy_status();
@@ -172,6 +211,12 @@ TEST(CabinTypes, SeatIdIsTheKeyWhereItBelongs) {
   EXPECT_TRUE(cabin::CommandResult::isKeyDefined());
   EXPECT_TRUE(cabin::MaintenanceRecord::isKeyDefined());
   EXPECT_TRUE(cabin::MaintenanceAck::isKeyDefined());
+  EXPECT_TRUE(cabin::CalibrationSetMsg::isKeyDefined());
+  EXPECT_TRUE(cabin::CalibrationAck::isKeyDefined());
+  EXPECT_TRUE(cabin::CalibrationRequest::isKeyDefined());
+  EXPECT_TRUE(cabin::CalibrationRestore::isKeyDefined());
+  EXPECT_LE(cabin::CalibrationSetMsg::getKeyMaxCdrSerializedSize(), 16u);
+  EXPECT_LE(cabin::CalibrationRestore::getKeyMaxCdrSerializedSize(), 16u);
 
   cabin::SeatStatus a = busy_status();
   cabin::SeatStatus b = proto::make_seat_status("12C", 5);  // same seat, other values

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "proto/samples.hpp"
@@ -180,6 +181,117 @@ TEST(ValidateCommandResult, NeedsSeatAndCommand) {
   EXPECT_EQ(proto::validate(r), "");
   r.seat_id("x");
   EXPECT_THAT(proto::validate(r), HasSubstr("is not a seat id"));
+}
+
+}  // namespace
+
+namespace {
+
+cabin::CalibrationSetMsg calibration_set() {
+  return proto::make_calibration_set("12C", "12C-1700000000000-4", 1'700'000'000'000,
+                                     proto::minimal_calibration_json());
+}
+
+TEST(ValidateCalibration, AGoodSetPassesAndItsIdsAndTimesAreChecked) {
+  cabin::CalibrationSetMsg m = calibration_set();
+  EXPECT_EQ(m.set_id().to_string(), "12C-1700000000000-4-cal");
+  EXPECT_EQ(proto::validate(m), "");
+  m.set_id("");
+  EXPECT_THAT(proto::validate(m), HasSubstr("set_id '' is empty"));
+  m = calibration_set();
+  m.seat_id("12Z");
+  EXPECT_THAT(proto::validate(m), HasSubstr("is not a seat id"));
+  m = calibration_set();
+  m.created_ms(-1);
+  EXPECT_THAT(proto::validate(m), HasSubstr("created_ms = -1 ms is negative"));
+  m = calibration_set();
+  m.format_version(0);
+  EXPECT_THAT(proto::validate(m), HasSubstr("format_version must be 1 or more"));
+}
+
+TEST(ValidateCalibration, TheDocumentMustBeASeatCalibrationOfThatMatAndVersion) {
+  cabin::CalibrationSetMsg m = calibration_set();
+  m.calibration_json("{\"format\": \"seat-calibration\", ");
+  EXPECT_THAT(proto::validate(m), HasSubstr("calibration_json is not valid JSON"));
+  m.calibration_json("[1, 2]");
+  EXPECT_THAT(proto::validate(m), HasSubstr("not a JSON object"));
+  m.calibration_json("");
+  EXPECT_THAT(proto::validate(m), HasSubstr("calibration_json is empty"));
+  m.calibration_json(proto::minimal_calibration_json("lab-mat"));
+  EXPECT_THAT(proto::validate(m), HasSubstr("\"mat\" is 'lab-mat', not mat_name 'thesis'"));
+  m = calibration_set();
+  m.format_version(2);
+  EXPECT_THAT(proto::validate(m), HasSubstr("\"version\" is not format_version 2"));
+  m = calibration_set();
+  m.calibration_json(R"({"format":"something-else","version":1,"mat":"thesis"})");
+  EXPECT_THAT(proto::validate(m), HasSubstr("\"format\" is 'something-else'"));
+  m.calibration_json(R"({"format":"seat-calibration","version":1,"mat":"thesis","curves":[]})");
+  EXPECT_THAT(proto::validate(m), HasSubstr("\"load_points_n\" is missing or empty"));
+}
+
+TEST(ValidateCalibration, ANanGainPrintedAsNullIsRefusedWithItsPath) {
+  // nlohmann::json prints NaN and infinities as null: that is how a NaN arrives.
+  cabin::CalibrationSetMsg m = proto::make_calibration_set(
+      "12C", "12C-1-1", 5, proto::minimal_calibration_json("thesis", "x", std::nan("")));
+  EXPECT_THAT(proto::validate(m), HasSubstr("calibration_json: sensors[0].gains[0] is null"));
+  m.calibration_json(R"({"format":"seat-calibration","version":1,"mat":"thesis",
+      "load_points_n":[1e999],"curves":[1],"sensors":[1]})");
+  EXPECT_THAT(proto::validate(m), HasSubstr("not valid JSON")) << "the parser refuses overflow";
+}
+
+TEST(ValidateCalibration, AnOversizedOrDeeplyNestedDocumentIsRefusedWithoutCrashing) {
+  cabin::CalibrationSetMsg m = calibration_set();
+  // A sender that did not check the bound: the bounded string keeps CALIBRATION_JSON_MAX bytes.
+  std::string big = proto::minimal_calibration_json();
+  big.insert(1, "\"pad\":\"" + std::string(cabin::CALIBRATION_JSON_MAX, 'x') + "\",");
+  m.calibration_json(big);
+  EXPECT_EQ(m.calibration_json().size(), cabin::CALIBRATION_JSON_MAX);
+  EXPECT_THAT(proto::validate(m), HasSubstr("at CALIBRATION_JSON_MAX: cut off"));
+  // 10,000 levels of arrays: refused by the depth bound, not by a stack overflow.
+  std::string deep = R"({"format":"seat-calibration","version":1,"mat":"thesis",)"
+                     R"("load_points_n":[1],"curves":[1],"sensors":[)" +
+                     std::string(10'000, '[') + std::string(10'000, ']') + "]}";
+  m.calibration_json(deep);
+  EXPECT_THAT(proto::validate(m), HasSubstr("nests deeper than 8 levels"));
+  EXPECT_EQ(proto::check_calibration_json(proto::minimal_calibration_json(), 1, "thesis"), "");
+}
+
+TEST(ValidateCalibration, AckRequestAndRestore) {
+  cabin::CalibrationAck ack;
+  ack.seat_id("12C");
+  ack.set_id("12C-1-1-cal");
+  ack.stored(true);
+  ack.version(0);
+  EXPECT_THAT(proto::validate(ack), HasSubstr("a stored set has version 1 or more"));
+  ack.version(3);
+  EXPECT_EQ(proto::validate(ack), "");
+
+  cabin::CalibrationRequest q;
+  q.seat_id("12C");
+  q.request_id("12C-1700000000000-req");
+  q.mat_name("thesis");
+  EXPECT_EQ(proto::validate(q), "");
+  q.mat_name("");
+  EXPECT_THAT(proto::validate(q), HasSubstr("mat_name '' is empty or has control characters"));
+  q.mat_name("thesis mat, unit 7");
+  EXPECT_EQ(proto::validate(q), "") << "a mat name may have spaces";
+
+  cabin::CalibrationRestore r;
+  r.seat_id("12C");
+  r.request_id("12C-1700000000000-req");
+  r.found(false);
+  r.message("no calibration set stored for seat 12C");
+  EXPECT_EQ(proto::validate(r), "") << "nothing found: the set fields are not looked at";
+  r.found(true);
+  EXPECT_THAT(proto::validate(r), HasSubstr("set_id '' is empty"));
+  r.set_id("12C-1-1-cal");
+  r.version(1);
+  r.format_version(1);
+  r.mat_name("thesis");
+  r.calibration_json(proto::minimal_calibration_json("thesis", "x", std::nan("")));
+  EXPECT_THAT(proto::validate(r), HasSubstr("sensors[0].gains[0] is null"));
+  r.calibration_json(proto::minimal_calibration_json());
+  EXPECT_EQ(proto::validate(r), "");
 }
 
 }  // namespace

@@ -9,14 +9,17 @@
 //   publish(hub.start(now_ms));                       // the first CabinState (restored phase)
 //   publish(hub.on_seat_status(status, now_ms));      // validated; registers the seat
 //   publish(hub.on_maintenance_record(rec, now_ms));  // stored once, then acknowledged
+//   publish(hub.on_calibration_set(set, now_ms));     // the same for a seat's calibration set
+//   publish(hub.on_calibration_request(req, now_ms)); // answered with the seat's latest set
 //   cabin_hub::Reply r = hub.request_lockout(true, "turbulence", "crew", now_ms);
 //   if (!r.ok()) print(r.message); else publish(r.output);
 //   publish(hub.tick(now_ms));                        // call often (>= 10 Hz); 1 Hz work inside
 //
 // Incoming messages are checked with proto::validate() and storage's seat-id rule (row 1..999,
 // letter A..K); a bad one is dropped, counted (counters()) and logged, never used. A seat exists
-// for commands once it has sent a valid status or record (now or on an earlier flight: the
-// seats table); a command for any other seat is refused with RequestError::kUnknownSeat.
+// for commands once it has sent a valid status, record or calibration set (now or on an earlier
+// flight: the seats table); a command for any other seat is refused with
+// RequestError::kUnknownSeat.
 //
 // Database writes go through an ordered in-memory queue: a busy database (kBusy, another
 // writer) leaves the write queued and retried with back-off, so nothing is lost, and a seat's
@@ -50,8 +53,13 @@ struct HubOutput {
   std::vector<cabin::CabinState> states;  // to broadcast on cabin_state (at most one)
   std::vector<cabin::SeatCommand> commands;
   std::vector<cabin::MaintenanceAck> acks;
+  std::vector<cabin::CalibrationAck> calibration_acks;
+  std::vector<cabin::CalibrationRestore> calibration_restores;
   void append(HubOutput&& other);
-  bool empty() const { return states.empty() && commands.empty() && acks.empty(); }
+  bool empty() const {
+    return states.empty() && commands.empty() && acks.empty() && calibration_acks.empty() &&
+           calibration_restores.empty();
+  }
 };
 
 enum class RequestError : std::uint8_t {
@@ -75,13 +83,19 @@ struct HubCounters {
   std::uint64_t statuses = 0;
   std::uint64_t records = 0;
   std::uint64_t results = 0;
-  std::uint64_t rejected = 0;           // invalid messages dropped
-  std::uint64_t unknown_results = 0;    // CommandResults for commands the hub did not send
-  std::uint64_t records_stored = 0;     // kInserted
-  std::uint64_t records_duplicate = 0;  // kDuplicate (acknowledged again)
-  std::uint64_t records_refused = 0;    // conflict or invalid: acknowledged with stored = false
-  std::uint64_t write_retries = 0;      // busy writes retried
-  std::uint64_t write_failures = 0;     // writes dropped on a non-busy error (logged)
+  std::uint64_t rejected = 0;             // invalid messages dropped
+  std::uint64_t unknown_results = 0;      // CommandResults for commands the hub did not send
+  std::uint64_t records_stored = 0;       // kInserted
+  std::uint64_t records_duplicate = 0;    // kDuplicate (acknowledged again)
+  std::uint64_t records_refused = 0;      // conflict or invalid: acknowledged with stored = false
+  std::uint64_t calibrations = 0;         // CalibrationSetMsgs received (resends included)
+  std::uint64_t calibrations_stored = 0;  // new versions
+  std::uint64_t calibrations_duplicate = 0;  // resends of a stored set (acknowledged again)
+  std::uint64_t calibrations_refused = 0;    // conflict or invalid: acked with stored = false
+  std::uint64_t calibration_requests = 0;    // CalibrationRequests answered
+  std::uint64_t calibrations_restored = 0;   // ... with a stored set (found = true)
+  std::uint64_t write_retries = 0;           // busy writes retried
+  std::uint64_t write_failures = 0;          // writes dropped on a non-busy error (logged)
   std::string last_rejection{};
 };
 
@@ -106,6 +120,12 @@ class Hub {
   HubOutput on_seat_status(const cabin::SeatStatus& status, TimeMs now_ms);
   HubOutput on_maintenance_record(const cabin::MaintenanceRecord& record, TimeMs now_ms);
   HubOutput on_command_result(const cabin::CommandResult& result, TimeMs now_ms);
+  // A seat's calibration set: stored once (a new version of that seat's sets), then acknowledged
+  // with its version; a resend is acknowledged again. Registers the seat like a record.
+  HubOutput on_calibration_set(const cabin::CalibrationSetMsg& set, TimeMs now_ms);
+  // A seat asks for its latest stored calibration set: one CalibrationRestore at once (found,
+  // or not with the reason). A set still queued for writing is not in the answer yet.
+  HubOutput on_calibration_request(const cabin::CalibrationRequest& request, TimeMs now_ms);
   // Periodic work: CabinState every state_period_ms, pressure aggregation and depressurization,
   // drift findings, silence, retried writes.
   HubOutput tick(TimeMs now_ms);
@@ -168,7 +188,12 @@ class Hub {
     std::string seat_id;
     TimeMs seen_ms = 0;
   };
-  using Write = std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry>;
+  struct CalibrationWrite {
+    storage::CalibrationSet set;
+    std::string record_id;  // the procedure's record, for the audit entry
+  };
+  using Write =
+      std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry, CalibrationWrite>;
   struct SeatOrder {
     using is_transparent = void;
     bool operator()(std::string_view a, std::string_view b) const;
@@ -196,6 +221,7 @@ class Hub {
   void write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
   // One write: true when done (stored, or failed for good), false when busy (retry later).
   bool apply(Write& write, TimeMs now_ms, HubOutput& out);
+  bool apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
 
   HubConfig config_;
   storage::CabinStore& store_;

@@ -71,6 +71,7 @@ namespace detail {
 struct TopicSpec {
   std::string_view name;
   QosClass qos;
+  PayloadMemory memory;
   std::string_view writer_profile;
   std::string_view reader_profile;
   eprosima::fastdds::dds::TopicDataType* (*make_type)();
@@ -79,7 +80,11 @@ template <typename T>
 TopicSpec spec_of() {
   using Traits = TopicTraits<T>;
   return {
-      Traits::kName, Traits::kQos, Traits::kWriterProfile, Traits::kReaderProfile,
+      Traits::kName,
+      Traits::kQos,
+      Traits::kMemory,
+      Traits::kWriterProfile,
+      Traits::kReaderProfile,
       []() -> eprosima::fastdds::dds::TopicDataType* { return new typename Traits::PubSubType(); }};
 }
 class WriterCore;

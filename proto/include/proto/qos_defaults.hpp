@@ -15,6 +15,7 @@ namespace proto {
 
 inline constexpr std::int32_t kMaxInstances = 256;  // seats (keys) one reader or writer keeps
 inline constexpr std::int32_t kAllocatedSamples = 32;
+inline constexpr std::int32_t kPerSampleAllocatedSamples = 1;  // PayloadMemory::kPerSample topics
 // Reliable writers announce every 100 ms, so a lost sample is repaired within ~0.1 s, not the
 // default 3 s.
 inline constexpr std::uint32_t kHeartbeatPeriodNs = 100'000'000;
@@ -22,8 +23,10 @@ inline constexpr std::uint32_t kHeartbeatPeriodNs = 100'000'000;
 inline constexpr std::uint32_t kLoopbackInitialPeersRange = 64;
 
 std::int32_t history_depth(QosClass qos);
-eprosima::fastdds::dds::DataWriterQos default_writer_qos(QosClass qos);
-eprosima::fastdds::dds::DataReaderQos default_reader_qos(QosClass qos);
+eprosima::fastdds::dds::DataWriterQos default_writer_qos(
+    QosClass qos, PayloadMemory memory = PayloadMemory::kPreallocated);
+eprosima::fastdds::dds::DataReaderQos default_reader_qos(
+    QosClass qos, PayloadMemory memory = PayloadMemory::kPreallocated);
 eprosima::fastdds::dds::DomainParticipantQos default_participant_qos(Network network);
 
 }  // namespace proto

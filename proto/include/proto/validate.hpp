@@ -42,5 +42,17 @@ std::string validate(const cabin::SeatCommand& m);
 std::string validate(const cabin::CommandResult& m);
 std::string validate(const cabin::MaintenanceRecord& m);
 std::string validate(const cabin::MaintenanceAck& m);
+// Calibration sets: the ids, the times and the document's shape. calibration_json must parse as a
+// JSON object whose "format" is "seat-calibration", whose "version" and "mat" equal
+// format_version and mat_name, and which holds no null and no non-finite number anywhere (a NaN
+// printed by a JSON library becomes null). Whether the set fits a mat (sensor count, curves,
+// gains > 0) is the seat's check when it applies a set (seat_agent::CalibrationSet).
+std::string validate(const cabin::CalibrationSetMsg& m);
+std::string validate(const cabin::CalibrationAck& m);
+std::string validate(const cabin::CalibrationRequest& m);
+std::string validate(const cabin::CalibrationRestore& m);
+// The document rule above on its own: empty when usable, else what is wrong.
+std::string check_calibration_json(std::string_view json_text, unsigned format_version,
+                                   std::string_view mat_name);
 
 }  // namespace proto

@@ -89,6 +89,31 @@ struct MaintenanceStatus {
   std::string last_summary;
 };
 
+// Where the pipeline's calibration set came from (docs/seat-agent.md "Calibration at start-up").
+enum class CalibrationSource : std::uint8_t {
+  kFactory,      // the mat's factory default (no calibration file, or the file is absent)
+  kFile,         // the configured calibration file
+  kMaintenance,  // a normalization / recalibration that passed on this seat since start
+  kHub,          // the cabin hub's latest stored set for this seat (a replaced seat computer)
+};
+std::string_view to_string(CalibrationSource source);  // "factory", "file", "maintenance", "hub"
+
+struct CalibrationStatus {
+  CalibrationSource source = CalibrationSource::kFactory;
+  std::string id;                            // CalibrationSet::id
+  std::string set_id;                        // the cabin's id of a set from the hub
+  std::optional<std::uint32_t> hub_version;  // the hub's version of it for this seat
+  std::optional<std::int64_t> created_ms;    // when it was made (ms since epoch), if known
+};
+
+// A calibration set as the hub keeps it, for SeatAgent::restore_calibration.
+struct StoredCalibration {
+  std::string set_id;
+  std::uint32_t version = 0;    // the hub's version for this seat
+  std::int64_t created_ms = 0;  // [ms since epoch] when the seat that measured it made it
+  std::string json_text;        // a calibration-set document (docs/sensing.md)
+};
+
 // Everything a technician, the status file, the control socket or the hub wants to know.
 struct AgentStatus {
   std::string seat_id;
@@ -135,6 +160,7 @@ struct AgentStatus {
   int excluded_count = 0;
   int saturated_count = 0;
   MaintenanceStatus maintenance;
+  CalibrationStatus calibration;  // the set the pipeline uses
 };
 
 // A finished (or aborted) maintenance procedure, for the runtime to log, save and report.
@@ -217,6 +243,18 @@ class SeatAgent {
   const PressureMap& pressure_map() const { return pipeline_.map(); }
   // The calibration the pipeline uses (a passed normalization / recalibration replaces it).
   const CalibrationSet& calibration() const { return pipeline_.calibration(); }
+  // The hub's latest set for this seat (a replaced seat computer gets its mat's calibration
+  // back). Applied only while the seat runs on its mat's factory default: a set of its own (the
+  // calibration file, or a procedure passed since start) is the seat's own measurement and is
+  // never replaced by the hub's copy, which is at best the same set and at worst an older one.
+  // Refused, and nothing changes, when a procedure is running or the set does not parse or fit
+  // this mat (sensor count, curves, finite gains > 0: CalibrationSet::validate); the result says
+  // why. On success the pipeline uses it from the next frame and the status says "hub".
+  CommandResult restore_calibration(const StoredCalibration& stored, std::int64_t t_ms);
+  // True while restore_calibration would take a set (the seat has none of its own).
+  bool wants_hub_calibration() const {
+    return calibration_status_.source == CalibrationSource::kFactory;
+  }
   const Metrics& metrics() const { return metrics_; }
   const AgentConfig& config() const { return config_; }
   // The bytes encoding a decision for this protocol (exposed for tests and docs).
@@ -260,6 +298,7 @@ class SeatAgent {
   std::optional<RigRequest> rig_confirmed_;  // the request the rig has confirmed
   std::int64_t rig_confirmed_ms_ = 0;
   std::optional<MaintenanceOutcome> outcome_;
+  CalibrationStatus calibration_status_;
   // Clean stop.
   bool stopping_ = false;
   bool stop_confirmed_ = false;

@@ -37,7 +37,8 @@ struct AgentRequest {
     kReset,
     kRecord,  // path
     kRecordStop,
-    kMaintain,  // maintenance
+    kMaintain,            // maintenance
+    kRestoreCalibration,  // calibration: the hub's stored set (SeatAgent::restore_calibration)
   };
   Kind kind = Kind::kStatus;
   bool active = false;
@@ -48,6 +49,7 @@ struct AgentRequest {
   PassengerPreference preference;
   std::string path;
   MaintenanceKind maintenance = MaintenanceKind::kZeroCheck;
+  StoredCalibration calibration;
 };
 std::string_view to_string(AgentRequest::Kind kind);
 

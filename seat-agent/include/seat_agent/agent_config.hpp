@@ -102,7 +102,7 @@ struct AgentConfig {
   std::uint16_t watchdog_ms = 250;    // v1: sent in every command; the board goes safe after
   std::int64_t stale_after_ms = 200;  // no good frame for this long: link stale, safety stale
   std::string mat_file;               // empty: the embedded thesis mat
-  std::string calibration_file;       // empty: the thesis default built from the mat
+  std::string calibration_file;       // empty or absent: the thesis default built from the mat
   SensingConfig sensing;              // only creep on/off is in the file
   ControllerConfig controller;
   ControlMode initial_mode = ControlMode::kAuto;
@@ -117,6 +117,9 @@ struct AgentConfig {
   // Loaded by load_agent_config (or set by the caller); the pipeline's inputs.
   mat::MatSpec mat = mat::MatSpec::thesis();
   std::optional<CalibrationSet> calibration;
+  // calibration_file is set but no such file exists: the factory default (a new seat computer),
+  // until the hub's stored set for this seat arrives (docs/seat-agent.md).
+  bool calibration_file_absent = false;
 
   std::uint32_t effective_baud() const;
   // The period frames can arrive at: the rate, or what the line carries if that is slower.

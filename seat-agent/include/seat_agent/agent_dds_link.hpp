@@ -12,6 +12,13 @@
 //                                     file and re-published every second until the hub's
 //                                     MaintenanceAck names it
 //   maintenance_ack                -> drops the record from the outbox
+//   calibration_set                <- a passed normalization / recalibration's new set, through
+//                                     the same outbox, re-published until calibration_ack names it
+//   calibration_ack                -> drops the set from the outbox
+//   calibration_request            <- at start, while the seat runs on its mat's factory default:
+//                                     repeated (backing off to 30 s) until answered
+//   calibration_restore            -> the answer: the hub's latest set for this seat, applied
+//                                     (AgentRequest kRestoreCalibration) or refused with the reason
 //
 // Threads: DDS callbacks run on Fast DDS threads and only copy the sample into a handler posted
 // to the io_context (boost::asio::post); everything else, the AgentPort calls included, runs on
@@ -41,7 +48,8 @@ struct DdsLinkOptions {
   DdsProfile profile = DdsProfile::kLoopback;
   std::string profiles_file;  // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else code defaults
   std::int64_t hub_silence_ms = 3000;
-  std::string outbox_path;  // JSON file of unacknowledged maintenance records
+  std::string outbox_path;  // JSON file of unacknowledged maintenance records and calibration sets
+  std::string mat_name;     // the seat's mat, named in a calibration request
   std::int64_t status_period_ms = 500;
   std::int64_t map_period_ms = 1000;
   std::int64_t resend_period_ms = 1000;

@@ -63,6 +63,9 @@ class AgentRuntime final : public AgentPort {
   void service_maintenance();
   void send_rig(const RigRequest& request);
   void finish_maintenance(const MaintenanceOutcome& outcome);
+  // Writes a calibration the pipeline now uses to maintenance.calibration_out (atomically), or
+  // logs why not; source ("maintenance", "hub") is for the log.
+  void save_calibration_out(const CalibrationSet& calibration, std::string_view source);
 
   boost::asio::io_context& io_;
   AgentConfig config_;

@@ -150,6 +150,8 @@ inline constexpr std::string_view kAssign = "assign";    // profile sent to a se
 inline constexpr std::string_view kDeboard = "deboard";  // profile updated at deboarding
 inline constexpr std::string_view kCommand = "command";  // a command sent to a seat
 inline constexpr std::string_view kFinding = "finding";  // the hub found something
+// A seat's calibration set stored (its version and the record of the procedure that made it).
+inline constexpr std::string_view kCalibration = "calibration";
 }  // namespace audit_kind
 
 struct AuditEntry {
