@@ -2,7 +2,9 @@
 # The cabin's system benchmark (issue 7, item 4; docs/cabin-sim.md "System benchmark"), in one
 # run: the raw Fast DDS fan-out of one sample to N reader processes (the floor), then the
 # simulated cabin of N seats on config/cabin-scenarios/lockout-bench.scn (100 lockout toggles,
-# then a rapid decompression), then the fan-out again; a table of medians and tails side by side.
+# then a rapid decompression), then the fan-out again, and once more while a second cabin cruises
+# beside it (config/cabin-scenarios/cabin-load.scn: the floor under the cabin's own load on this
+# machine); a table of medians and tails side by side.
 # Usage: scripts/cabin-bench.sh [SEATS]   (default 30). Release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,8 +14,10 @@ mkdir -p "$out"
 scripts/build.sh release cabin-sim cabin-hub seat-agent seat-board-sim dds-fanout-bench >/dev/null
 bin=build/release
 fanout() {
+  local report=$1
+  shift
   "$bin/proto/dds-fanout-bench" --readers "$seats" --rounds 100 --warmup 10 --gap-ms 20 \
-    --profiles proto/config/cabin-dds.xml >"$1"
+    --profiles proto/config/cabin-dds.xml "$@" >"$report"
 }
 echo "== raw Fast DDS fan-out, 1 writer -> $seats reader processes (before)"
 fanout "$out/fanout-before.json"
@@ -22,9 +26,16 @@ echo "== cabin-sim, $seats seats, lockout-bench.scn"
   --quiet --report "$out/cabin.json" >"$out/cabin.txt" || true
 echo "== raw Fast DDS fan-out (after)"
 fanout "$out/fanout-after.json"
+echo "== raw Fast DDS fan-out beside a cruising $seats-seat cabin (cabin-load.scn)"
+"$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/cabin-load.scn \
+  --quiet --domain 170 --report "$out/cabin-load.json" >"$out/cabin-load.txt" 2>&1 &
+load_pid=$!
+sleep 35  # start-up and climb; the cruise lasts about 30 s
+fanout "$out/fanout-loaded.json" --domain 171
+wait "$load_pid" || true
 
 jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json" \
-  --slurpfile a "$out/fanout-after.json" '
+  --slurpfile a "$out/fanout-after.json" --slurpfile l "$out/fanout-loaded.json" '
   def f: if . == null then "-" else (. * 10 | round / 10 | tostring) end;
   ($c[0].benchmark.all_seats_ack_ms) as $ack |
   ([$b[0].latency_ms.p99, $a[0].latency_ms.p99] | max) as $floor99 |
@@ -36,8 +47,10 @@ jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json"
   "| ... lockout on | \($c[0].benchmark.lockout_on_ack_ms.p50|f) | \($c[0].benchmark.lockout_on_ack_ms.p99|f) | \($c[0].benchmark.lockout_on_ack_ms.max|f) | \($c[0].benchmark.lockout_on_ack_ms.count) |",
   "| ... lockout off | \($c[0].benchmark.lockout_off_ack_ms.p50|f) | \($c[0].benchmark.lockout_off_ack_ms.p99|f) | \($c[0].benchmark.lockout_off_ack_ms.max|f) | \($c[0].benchmark.lockout_off_ack_ms.count) |",
   "| raw Fast DDS fan-out (after) | \($a[0].latency_ms.p50|f) | \($a[0].latency_ms.p99|f) | \($a[0].latency_ms.max|f) | \($a[0].completed) |",
+  "| raw Fast DDS fan-out beside a cruising cabin | \($l[0].latency_ms.p50|f) | \($l[0].latency_ms.p99|f) | \($l[0].latency_ms.max|f) | \($l[0].completed) |",
   "",
   "cabin p99 / raw fan-out p99 (the larger of before and after): \(($ack.p99 / $floor99)|f)x",
+  "cabin p99 / raw fan-out p99 beside a cruising cabin: \(($ack.p99 / $l[0].latency_ms.p99)|f)x",
   "decompression: every seat vented \($c[0].vent_ms.p50|f) ms (p50), \($c[0].vent_ms.max|f) ms (max) after its cabin pressure crossed 55.2 kPa (\($c[0].vent_ms.seats) seats)",
   "frames: \($c[0].frames.sent) sent, \($c[0].frames.sent_since_agents_answered) since the agents answered, \($c[0].frames.processed) processed, \($c[0].frames.dropped) dropped, \($c[0].frames.sequence_gaps) sequence gaps",
   "per agent (median of \($c[0].resources.agent.pss_mb.count)): CPU \($c[0].resources.agent.cpu_pct.p50|f) % of one core, RSS \($c[0].resources.agent.rss_mb.p50|f) MB, PSS \($c[0].resources.agent.pss_mb.p50|f) MB (max \($c[0].resources.agent.pss_mb.max|f))",
