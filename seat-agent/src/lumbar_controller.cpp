@@ -282,7 +282,15 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
     case OuterPhase::kHolding:
       // Air still moving (a refill, a vent) changes the map by the seat's own doing: that is no
       // passenger moving, so the reference follows until the air-springs are still again.
-      if (filling_[0] || filling_[1] || venting_[0] || venting_[1]) hold_since_ms_ = t_ms;
+      {
+        bool moving = false;
+        for (std::size_t k = 0; k < 2; ++k) {
+          // An air-spring venting to empty carries nothing whatever its valve does.
+          moving =
+              moving || filling_[k] || (venting_[k] && gauge_kpa_[k] > config_.empty_below_kpa);
+        }
+        if (moving) hold_since_ms_ = t_ms;
+      }
       if (t_ms - hold_since_ms_ < config_.restart_after_ms) {
         // The map still settles after the last move (foam, creep): the reference for "the
         // passenger moved" is what it settles to, not the moment the set-point was reached.
@@ -381,7 +389,10 @@ safety::ActuatorCommand LumbarController::inner_independent(double dt_s,
     }
     if (filling_[i]) {
       filling_[i] = error > 0;
-    } else if (steady_error > config_.deadband_kpa && error > config_.deadband_kpa) {
+    } else if (steady_error > config_.deadband_kpa && error > config_.deadband_kpa &&
+               status_.setpoint_kpa[i] > config_.deadband_kpa) {
+      // (An empty set-point is never filled toward: a reading a count below zero is the
+      // sensor's offset, not air to make up.)
       filling_[i] = true;
     }
     if (venting_[i]) filling_[i] = false;
