@@ -452,23 +452,8 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
   start_hub();
   Seat& seat =
       add_seat("15A", {"--empty"}, {{"zero_check", {{"settle_ms", 200}, {"measure_ms", 600}}}});
+  ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(seat));
   json s;
-  ASSERT_TRUE(wait_until(
-      [&] {
-        s = hub_status();
-        const json* one = seat_in(s, "15A");
-        return one != nullptr && one->value("heard", false) && one->value("mode", "") == "auto";
-      },
-      kDiscoveryLimit))
-      << s.dump(2) << agent_logs();
-  ASSERT_TRUE(wait_until(
-      [&] {
-        const json a = status_of(seat.socket);
-        return a.contains("metrics") && a["metrics"]["has_contact"] == false &&
-               a["safety"]["state"] == "normal";
-      },
-      10s))
-      << agent_logs();
 
   const Run maintain = ctl({"maintain", "15A", "zero"});
   ASSERT_EQ(maintain.code, 0) << maintain.output;
