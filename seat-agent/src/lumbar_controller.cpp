@@ -271,10 +271,7 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
       }
       if (at_target()) {
         status_.phase = OuterPhase::kHolding;
-        hold_brd_ = m.brd_percent;
-        hold_lumbar_share_ = m.region_share[kA5];
-        hold_force_n_ = m.total_force_n;
-        hold_cop_y_m_ = m.cop_y_m;
+        take_hold_reference(m);
         hold_since_ms_ = t_ms;
         change_since_ms_ = -1;
       }
@@ -282,27 +279,31 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
     case OuterPhase::kHolding:
       // Air still moving (a refill, a vent) changes the map by the seat's own doing: that is no
       // passenger moving, so the reference follows until the air-springs are still again.
-      {
-        bool moving = false;
-        for (std::size_t k = 0; k < 2; ++k) {
-          // An air-spring venting to empty carries nothing whatever its valve does.
-          moving =
-              moving || filling_[k] || (venting_[k] && gauge_kpa_[k] > config_.empty_below_kpa);
-        }
-        if (moving) hold_since_ms_ = t_ms;
-      }
+      if (air_moving()) hold_since_ms_ = t_ms;
       if (t_ms - hold_since_ms_ < config_.restart_after_ms) {
         // The map still settles after the last move (foam, creep): the reference for "the
         // passenger moved" is what it settles to, not the moment the set-point was reached.
-        hold_brd_ = m.brd_percent;
-        hold_lumbar_share_ = m.region_share[kA5];
-        hold_force_n_ = m.total_force_n;
-        hold_cop_y_m_ = m.cop_y_m;
+        take_hold_reference(m);
         break;
       }
       detect_change(t_ms, m);
       break;
   }
+}
+
+void LumbarController::take_hold_reference(const Metrics& m) {
+  hold_brd_ = m.brd_percent;
+  hold_lumbar_share_ = m.region_share[kA5];
+  hold_force_n_ = m.total_force_n;
+  hold_cop_y_m_ = m.cop_y_m;
+}
+
+bool LumbarController::air_moving() const {
+  for (std::size_t k = 0; k < 2; ++k) {
+    // An air-spring venting to empty carries nothing whatever its valve does.
+    if (filling_[k] || (venting_[k] && gauge_kpa_[k] > config_.empty_below_kpa)) return true;
+  }
+  return false;
 }
 
 bool LumbarController::at_target() const {

@@ -42,6 +42,8 @@ class HubTest : public ::testing::Test {
     store_.emplace(std::move(*store));
   }
   void TearDown() override {
+    write_lock_.reset();
+    other_db_.reset();
     hub_.reset();
     store_.reset();
     for (const char* suffix : {"", "-wal", "-shm"}) std::remove((path_ + suffix).c_str());
@@ -102,12 +104,29 @@ class HubTest : public ::testing::Test {
     return std::find(events_.begin(), events_.end(), event) != events_.end();
   }
 
+  // Another writer takes the database's write lock and holds it until release_write_lock().
+  void hold_write_lock() {
+    auto other = storage::Database::open(path_);
+    ASSERT_TRUE(other.ok());
+    other_db_.emplace(std::move(*other));
+    auto txn = storage::Transaction::begin(*other_db_);
+    ASSERT_TRUE(txn.ok());
+    write_lock_.emplace(std::move(*txn));
+  }
+  void release_write_lock() {
+    ASSERT_TRUE(write_lock_.has_value());
+    ASSERT_TRUE(write_lock_->commit().ok());
+    write_lock_.reset();
+  }
+
   std::string path_;
   TimeMs clock_ms_ = kT0;
   std::optional<storage::CabinStore> store_;
   std::unique_ptr<Hub> hub_;
   HubOutput first_;
   std::vector<std::string> events_;
+  std::optional<storage::Database> other_db_;
+  std::optional<storage::Transaction> write_lock_;  // declared after other_db_: ends first
 };
 
 TEST_F(HubTest, StartBroadcastsBoardingWithANewLockoutSeq) {
@@ -388,20 +407,12 @@ TEST_F(HubTest, ABusyDatabaseKeepsTheRecordUntilItIsStored) {
   Hub& hub = start();
   (void)hub.on_seat_status(status("7B", 1), kT0);
   (void)hub.tick(kT0);
-  auto other = storage::Database::open(path_);
-  ASSERT_TRUE(other.ok());
-  std::optional<storage::Transaction> lock;
-  {
-    auto txn = storage::Transaction::begin(*other);  // another writer holds the lock
-    ASSERT_TRUE(txn.ok());
-    lock.emplace(std::move(*txn));
-  }
+  ASSERT_NO_FATAL_FAILURE(hold_write_lock());  // another writer holds the lock
   HubOutput out = hub.on_maintenance_record(record("7B", "7B-9-9"), kT0 + 100);
   EXPECT_TRUE(out.acks.empty()) << "not stored, so not acknowledged";
   EXPECT_GT(hub.pending_writes(), 0U);
   EXPECT_GT(hub.counters().write_retries, 0U);
-  ASSERT_TRUE(lock->commit().ok());
-  lock.reset();
+  ASSERT_NO_FATAL_FAILURE(release_write_lock());
   out = hub.tick(kT0 + 10'000);  // past any back-off
   ASSERT_EQ(out.acks.size(), 1U);
   EXPECT_TRUE(out.acks[0].stored());
@@ -506,21 +517,13 @@ TEST_F(HubTest, ABusyDatabaseKeepsTheCalibrationSetUntilItIsStored) {
   Hub& hub = start();
   (void)hub.on_seat_status(status("7B", 1), kT0);
   (void)hub.tick(kT0);
-  auto other = storage::Database::open(path_);
-  ASSERT_TRUE(other.ok());
-  std::optional<storage::Transaction> lock;
-  {
-    auto txn = storage::Transaction::begin(*other);
-    ASSERT_TRUE(txn.ok());
-    lock.emplace(std::move(*txn));
-  }
+  ASSERT_NO_FATAL_FAILURE(hold_write_lock());
   HubOutput out = hub.on_calibration_set(
       proto::make_calibration_set("7B", "7B-9-9", kT0, proto::minimal_calibration_json()),
       kT0 + 100);
   EXPECT_TRUE(out.calibration_acks.empty()) << "not stored, so not acknowledged";
   EXPECT_GT(hub.pending_writes(), 0U);
-  ASSERT_TRUE(lock->commit().ok());
-  lock.reset();
+  ASSERT_NO_FATAL_FAILURE(release_write_lock());
   out = hub.tick(kT0 + 10'000);
   ASSERT_EQ(out.calibration_acks.size(), 1U);
   EXPECT_TRUE(out.calibration_acks[0].stored());

@@ -108,6 +108,13 @@ void print_figures(const char* what, const CabinRun& r) {
               r.report["frames"].dump().c_str());
 }
 
+// A fault scenario on a few seats at 90x: a few minutes of wall time at most.
+CabinRun scenario_at_90x(const std::string& name, int seats, int domain_offset) {
+  return cabin_sim(
+      {"--seats", std::to_string(seats), "--speed", "90", "--scenario", scenario(name.c_str())},
+      domain_offset, std::chrono::seconds(240));
+}
+
 TEST(Cabin, NormalFlightLocksComfortsLearnsAndLosesNothing) {
   // The embedded default scenario, as the README's main job runs it.
   const CabinRun r = cabin_sim({"--seats", "4", "--speed", "60"}, 13, std::chrono::seconds(360));
@@ -126,9 +133,7 @@ TEST(Cabin, NormalFlightLocksComfortsLearnsAndLosesNothing) {
 }
 
 TEST(Cabin, RapidDecompressionVentsEverySeatAndTheHubBroadcastsIt) {
-  const CabinRun r =
-      cabin_sim({"--seats", "4", "--speed", "90", "--scenario", scenario("decompression")}, 14,
-                std::chrono::seconds(240));
+  const CabinRun r = scenario_at_90x("decompression", 4, 14);
   expect_cabin_sound(r);
   expect_check(r, "vented_after_decompression");
   ASSERT_TRUE(r.report["vent_ms"].is_object()) << explain(r);
@@ -143,9 +148,7 @@ TEST(Cabin, RapidDecompressionVentsEverySeatAndTheHubBroadcastsIt) {
 }
 
 TEST(Cabin, ADriftingCabinSensorIsAFindingAndTheCabinPressureStaysRight) {
-  const CabinRun r =
-      cabin_sim({"--seats", "4", "--speed", "90", "--scenario", scenario("cabin-sensor-drift")}, 15,
-                std::chrono::seconds(240));
+  const CabinRun r = scenario_at_90x("cabin-sensor-drift", 4, 15);
   expect_cabin_sound(r);
   expect_check(r, "drift_reported");
   ASSERT_TRUE(r.report.contains("hub_final")) << explain(r);
@@ -154,9 +157,7 @@ TEST(Cabin, ADriftingCabinSensorIsAFindingAndTheCabinPressureStaysRight) {
 }
 
 TEST(Cabin, AnUnpluggedBoardMakesItsSeatSafeAndItRecoversWhenPluggedBack) {
-  const CabinRun r =
-      cabin_sim({"--seats", "3", "--speed", "90", "--scenario", scenario("board-unplug")}, 16,
-                std::chrono::seconds(240));
+  const CabinRun r = scenario_at_90x("board-unplug", 3, 16);
   expect_cabin_sound(r);
   const json& seat = r.report["per_seat"][1];
   ASSERT_EQ(seat["seat"], "1B");
@@ -167,9 +168,7 @@ TEST(Cabin, AnUnpluggedBoardMakesItsSeatSafeAndItRecoversWhenPluggedBack) {
 }
 
 TEST(Cabin, AHubKilledMidFlightGetsTheRecordMadeWhileItWasDownExactlyOnce) {
-  const CabinRun r =
-      cabin_sim({"--seats", "3", "--speed", "90", "--scenario", scenario("hub-restart")}, 17,
-                std::chrono::seconds(240));
+  const CabinRun r = scenario_at_90x("hub-restart", 3, 17);
   expect_cabin_sound(r);
   ASSERT_TRUE(r.report["database"].contains("records")) << explain(r);
   EXPECT_GE(r.report["database"]["records"].value("fault", 0), 1) << explain(r);
@@ -183,9 +182,7 @@ TEST(Cabin, AHubKilledMidFlightGetsTheRecordMadeWhileItWasDownExactlyOnce) {
 }
 
 TEST(Cabin, ASeatAgentKilledAndRestartedGetsTheLockoutAndItsPassengerBack) {
-  const CabinRun r =
-      cabin_sim({"--seats", "3", "--speed", "90", "--scenario", scenario("agent-restart")}, 18,
-                std::chrono::seconds(240));
+  const CabinRun r = scenario_at_90x("agent-restart", 3, 18);
   expect_cabin_sound(r);
   expect_check(r, "profiles_applied");
   EXPECT_EQ(r.report["per_seat"][1].value("agent_starts", 0), 2) << explain(r);

@@ -151,6 +151,8 @@ class LumbarController {
   std::array<double, 2> split(double level_kpa) const;
   void go_to(const std::array<double, 2>& wanted_kpa);
   bool at_target() const;  // set-points reached their targets and the pressures followed
+  void take_hold_reference(const Metrics& metrics);  // what detect_change() compares against
+  bool air_moving() const;  // the inner loop is filling, or venting one that holds air
   double measured_level() const;
   double top_level() const;  // the highest level split() can give without clipping
   safety::ActuatorCommand inner(double dt_s, const PneumaticReading& pneumatics);
