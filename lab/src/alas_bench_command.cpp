@@ -92,13 +92,14 @@ CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mod
       const auto& st = seat.controller().status();
       std::printf(
           "%6.2f %-9s tgt %4.2f/%4.2f sp %4.2f/%4.2f true %4.2f/%4.2f h %4.1f/%4.1f mm "
-          "V %2d valves %02x cost %6.2f best %6.2f@%4.2f brd %5.2f\n",
+          "V %2d valves %02x cost %6.2f best %6.2f@%4.2f brd %5.2f peak %5.2f (true %5.2f)\n",
           s.t_s - start_s, std::string(seat_agent::to_string(st.phase)).c_str(), st.target_kpa[0],
           st.target_kpa[1], st.setpoint_kpa[0], st.setpoint_kpa[1],
           s.truth->air_springs[0].gauge_kpa, s.truth->air_springs[1].gauge_kpa,
           s.truth->air_springs[0].height_m * 1000, s.truth->air_springs[1].height_m * 1000,
           s.command.compressor_volts, s.command.valves, st.cost, st.best_cost,
-          0.5 * (st.best_kpa[0] + st.best_kpa[1]), s.truth->metrics.brd_percent);
+          0.5 * (st.best_kpa[0] + st.best_kpa[1]), s.truth->metrics.brd_percent,
+          s.measured ? s.measured->peak_kpa : 0.0, s.truth->metrics.peak_kpa);
     }
   });
   after.finish();

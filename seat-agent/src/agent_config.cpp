@@ -240,6 +240,10 @@ void read_controller(Section& s, AgentConfig& config) {
   s.number("box_weight", c.box_weight, 0, kBig, "");
   s.number("peak_weight", c.peak_weight, 0, kBig, "");
   s.number("peak_soft_kpa", c.peak_soft_kpa, 0, 1000, "kPa");
+  s.number("peak_guard_kpa", c.peak_guard_kpa, 0, 40, "kPa");
+  s.number("min_gain_cost", c.min_gain_cost, 0, 100, "");
+  s.number("peak_limit_kpa", c.peak_limit_kpa, 0, 40, "kPa");
+  s.number("peak_rise_kpa", c.peak_rise_kpa, 0, 5, "kPa");
   s.number("restart_brd_change", c.restart_brd_change, 0, kBig, "", true);
   s.number("restart_share_change", c.restart_share_change, 0, 1, "", true);
   s.number("restart_load_change", c.restart_load_change, 0, 1, "", true);
@@ -639,6 +643,10 @@ std::string default_agent_config_json() {
                      {"box_weight", c.box_weight},
                      {"peak_weight", c.peak_weight},
                      {"peak_soft_kpa", c.peak_soft_kpa},
+                     {"peak_guard_kpa", c.peak_guard_kpa},
+                     {"min_gain_cost", c.min_gain_cost},
+                     {"peak_limit_kpa", c.peak_limit_kpa},
+                     {"peak_rise_kpa", c.peak_rise_kpa},
                      {"restart_brd_change", c.restart_brd_change},
                      {"restart_share_change", c.restart_share_change},
                      {"restart_load_change", c.restart_load_change},

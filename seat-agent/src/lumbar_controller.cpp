@@ -80,6 +80,11 @@ std::vector<std::string> ControllerConfig::validate() const {
   need(return_undershoot_kpa >= 0 && return_undershoot_kpa <= 6,
        "return_undershoot_kpa must be in [0, 6]");
   need(overshoot_margin > 0, "overshoot_margin must be > 0");
+  need(min_gain_cost >= 0, "min_gain_cost must be >= 0");
+  need(peak_guard_kpa > peak_soft_kpa && peak_guard_kpa <= peak_limit_kpa,
+       "peak_guard_kpa must be in (peak_soft_kpa, peak_limit_kpa]");
+  need(peak_limit_kpa > 0 && peak_limit_kpa <= 40, "peak_limit_kpa must be in (0, 40]");
+  need(peak_rise_kpa > 0 && peak_rise_kpa <= 5, "peak_rise_kpa must be in (0, 5]");
   need(restart_brd_change > 0 && restart_share_change > 0 && restart_load_change > 0 &&
            restart_cop_change_m > 0,
        "restart_* thresholds must be > 0");
@@ -147,6 +152,10 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
                                          0.35, 0.8);
   status_.best_cost = std::numeric_limits<double>::infinity();
   smoothed_cost_ = cost_of(m);
+  smoothed_peak_kpa_ = m.peak_kpa;
+  search_start_peak_kpa_ = m.peak_kpa;
+  search_start_cost_ = smoothed_cost_;
+  search_start_kpa_ = gauge_kpa_;
   const auto& learned = preference_.learned_gauge_kpa;
   if (learned && status_.searches == 1) {
     // Warm start: go straight to what this passenger liked last time, then watch for changes.
@@ -226,12 +235,20 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
   // One frame's BRD% jumps as elements cross the active threshold: judge a short average.
   constexpr double kCostSmoothing = 0.25;
   smoothed_cost_ += kCostSmoothing * (status_.cost - smoothed_cost_);
+  smoothed_peak_kpa_ += kCostSmoothing * (m.peak_kpa - smoothed_peak_kpa_);
+  // The seat must not be what pushes a cell over the limit (see peak_guard_kpa): the sweep stops
+  // on the averaged peak, and no frame's peak over the guard is taken as the best.
+  const bool guarded = search_start_peak_kpa_ < config_.peak_limit_kpa + config_.peak_rise_kpa;
+  const bool peak_high = guarded && smoothed_peak_kpa_ >= config_.peak_guard_kpa;
+  const bool frame_peak_high = guarded && m.peak_kpa >= config_.peak_guard_kpa;
   switch (status_.phase) {
     case OuterPhase::kIdle:
       break;
     case OuterPhase::kSearching: {
       const double level = measured_level();
-      if (smoothed_cost_ < status_.best_cost) {
+      // The first point is always a candidate, so a sweep stopped at once goes back to it.
+      const bool eligible = std::isinf(status_.best_cost) || !(frame_peak_high || peak_high);
+      if (eligible && smoothed_cost_ < status_.best_cost) {
         status_.best_cost = smoothed_cost_;
         best_level_kpa_ = level;
         // What the air-springs really held: during a sweep the shared pump fills both, and
@@ -252,8 +269,13 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
                                   level > best_level_kpa_ + config_.passed_span_kpa;
       // The top: the range's end, or as far as the pump could take it (see inner()).
       const bool at_top = level >= top_level() - kAtSetpointKpa || at_target();
-      if (passed_optimum || at_top) {
-        // Come back to where it was best (thesis §4.1.1 IV), adjusted by the passenger's taste.
+      if (passed_optimum || at_top || peak_high) {
+        // Come back to where it was best (thesis §4.1.1 IV), adjusted by the passenger's taste;
+        // a best no clearer than that over where the search started is noise (an element
+        // crossing the active threshold): go back to the start.
+        if (status_.best_cost > search_start_cost_ - config_.min_gain_cost) {
+          status_.best_kpa = search_start_kpa_;
+        }
         std::array<double, 2> chosen{};
         for (std::size_t k = 0; k < 2; ++k) {
           chosen[k] = std::clamp(status_.best_kpa[k] * (1.0 + 0.3 * preference_.lumbar_preference),

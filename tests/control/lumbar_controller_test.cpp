@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace seat_agent;
@@ -45,6 +46,11 @@ struct Loop {
   double t_ms = 0;
   int volts_changes = 0;
   std::uint8_t last_volts = 0;
+  // The measured peak: base + per_kpa x the mean air-spring pressure; the largest seen.
+  double peak_base_kpa = 12.0;
+  double peak_per_kpa = 0.0;
+  double peak_seen_kpa = 0.0;
+  bool flat_cost = false;
 
   // Runs for `seconds` with the comfort optimum at optimum_kpa; returns the last command.
   safety::ActuatorCommand run(double seconds, double optimum_kpa, double load_n = 180.0) {
@@ -52,7 +58,10 @@ struct Loop {
     for (int k = 0; k < static_cast<int>(seconds * 1000 / kDtMs); ++k) {
       t_ms += kDtMs;
       const double mean = 0.5 * (plant.gauge_kpa[0] + plant.gauge_kpa[1]);
-      const Metrics m = comfort(mean, optimum_kpa, t_ms, load_n);
+      Metrics m = comfort(mean, optimum_kpa, t_ms, load_n);
+      m.peak_kpa = peak_base_kpa + peak_per_kpa * mean;
+      if (flat_cost) m.brd_percent = 14.0;
+      peak_seen_kpa = std::max(peak_seen_kpa, m.peak_kpa);
       c = alas.update(t_ms, &m, plant.reading(t_ms));
       EXPECT_LE(c.compressor_volts, 15);
       volts_changes += c.compressor_volts != last_volts;
@@ -142,6 +151,51 @@ TEST(LumbarController, AutoFindsTheComfortOptimumComesBackToItAndHolds) {
   const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
   EXPECT_NEAR(mean, 2.5, 0.3);  // within a search step of the optimum
   EXPECT_GT(loop.alas.status().best_cost, 0.0);
+}
+
+// The thesis keeps cells under 20 kPa: a sweep that raises the measured peak to the guard
+// (19 kPa) stops there and comes back below it, though the cost would have gone on falling.
+TEST(LumbarController, AutoStopsTheSweepWhenTheMeasuredPeakReachesTheGuard) {
+  Loop loop;
+  loop.peak_base_kpa = 17.0;
+  loop.peak_per_kpa = 1.0;  // 19 kPa at a mean of 2 kPa
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(30.0, 4.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+  EXPECT_LT(mean, 2.0 + 0.15);  // below the guard, within the inner loop's deadband
+  EXPECT_GT(mean, 1.0);         // still the best the guard allowed, not empty
+  EXPECT_LT(loop.peak_seen_kpa, 19.6);
+}
+
+TEST(LumbarController, AutoDoesNotInflateWhenThePeakIsAlreadyAtTheGuard) {
+  Loop loop;
+  loop.peak_base_kpa = 19.5;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(20.0, 2.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
+}
+
+// A peak the passenger had before the seat did anything (far over 20 kPa, elsewhere on the
+// back) is not the actuation's: the search goes on.
+TEST(LumbarController, APeakAlreadyFarOverTheLimitDoesNotStopTheSearch) {
+  Loop loop;
+  loop.peak_base_kpa = 25.0;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(20.0, 2.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_NEAR(0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]), 2.5, 0.3);
+}
+
+// Nothing along the sweep is clearly better than where it started: go back there.
+TEST(LumbarController, ABestNoClearerThanTheStartGoesBackToTheStart) {
+  Loop loop;
+  loop.flat_cost = true;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(30.0, 2.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
 }
 
 // The thesis link: the board fills or vents both air-springs together. Coupled, ALAS never asks

@@ -21,10 +21,12 @@
 // the set-point rate limit allow) while scoring a comfort cost (BRD%, distance of the region
 // shares from the ideal box, peak pressure) at the measured pressure; when the cost has stayed
 // well above its best over a stretch of pressure, the optimum has been passed: come back to the
-// pressures where it was best and hold. With the passenger's learned settings (warm start) it goes
-// straight there. The lower/upper split follows the occupant's size,
-// estimated from the contact's extent along the spine (shorter occupants: more on the lower
-// air-spring). A shift, recline or new passenger (a sustained change of the map) restarts it.
+// pressures where it was best and hold. A measured peak near 20 kPa ends the sweep up (and a
+// point there is never "best"), so the actuation does not push a cell over the thesis's limit. With
+// the passenger's learned settings (warm start) it goes straight there. The lower/upper split
+// follows the occupant's size, estimated from the contact's extent along the spine (shorter
+// occupants: more on the lower air-spring). A shift, recline or new passenger (a sustained change
+// of the map) restarts it.
 //
 // Inner loop: per air-spring fill/hold/vent with a deadband and hysteresis (no valve chatter);
 // the shared compressor's integer volts from a PI on the largest filling error, with anti-windup
@@ -84,11 +86,20 @@ struct ControllerConfig {
   double sweep_down_kpa = 2.0;         // a restarted search first sweeps down this far
   double overshoot_margin = 5.0;       // cost above its best by this (BRD% points)...
   double passed_span_kpa = 2.0;        // ...over this much pressure past the best: passed it
+  double min_gain_cost = 1.0;          // a best must beat the search's start by this to be taken
   double return_undershoot_kpa = 0.5;  // coming back, go this far below the best, then up to it
   double empty_below_kpa = 0.5;        // a best pressure below this is held empty
   double box_weight = 40.0;            // cost per unit of share-distance from the box
   double peak_weight = 1.0;            // cost per kPa of peak above peak_soft_kpa
   double peak_soft_kpa = 16.0;
+  // The thesis keeps every cell under 20 kPa (§5.1, after [20]). Near it the FSRs are close to
+  // saturation and read a rise of the true peak in steps of ~0.3 kPa, too late to stop on, so a
+  // sweep stops going up once the measured peak reaches peak_guard_kpa, unless the passenger's
+  // own peak was already over peak_limit_kpa + peak_rise_kpa when the search started: that peak
+  // is not the seat's doing (a reclined back's shoulders), and the cost's peak term weighs it.
+  double peak_guard_kpa = 19.0;
+  double peak_limit_kpa = 20.0;
+  double peak_rise_kpa = 0.5;
   // A sustained change of any of these restarts the search: a shift, a recline, a new passenger.
   // BRD% alone also moves when an element crosses the active threshold as a held air-spring
   // wanders within its deadband, so its own threshold is wide; the load on the mat and where it
@@ -170,6 +181,10 @@ class LumbarController {
   double sweep_end_kpa_ = 0;
   bool sweeping_up_ = true;
   double smoothed_cost_ = 0;
+  double smoothed_peak_kpa_ = 0;
+  double search_start_peak_kpa_ = 0;
+  double search_start_cost_ = 0;
+  std::array<double, 2> search_start_kpa_{};
   bool search_pending_ = true;
   // Change detection while holding.
   double hold_brd_ = 0;
