@@ -92,14 +92,16 @@ CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mod
       const auto& st = seat.controller().status();
       std::printf(
           "%6.2f %-9s tgt %4.2f/%4.2f sp %4.2f/%4.2f true %4.2f/%4.2f h %4.1f/%4.1f mm "
-          "V %2d valves %02x cost %6.2f best %6.2f@%4.2f brd %5.2f peak %5.2f (true %5.2f)\n",
+          "V %2d valves %02x cost %6.2f best %6.2f@%4.2f brd %5.2f (true %5.2f) peak %5.2f (true "
+          "%5.2f)\n",
           s.t_s - start_s, std::string(seat_agent::to_string(st.phase)).c_str(), st.target_kpa[0],
           st.target_kpa[1], st.setpoint_kpa[0], st.setpoint_kpa[1],
           s.truth->air_springs[0].gauge_kpa, s.truth->air_springs[1].gauge_kpa,
           s.truth->air_springs[0].height_m * 1000, s.truth->air_springs[1].height_m * 1000,
           s.command.compressor_volts, s.command.valves, st.cost, st.best_cost,
-          0.5 * (st.best_kpa[0] + st.best_kpa[1]), s.truth->metrics.brd_percent,
-          s.measured ? s.measured->peak_kpa : 0.0, s.truth->metrics.peak_kpa);
+          0.5 * (st.best_kpa[0] + st.best_kpa[1]), s.measured ? s.measured->brd_percent : 0.0,
+          s.truth->metrics.brd_percent, s.measured ? s.measured->peak_kpa : 0.0,
+          s.truth->metrics.peak_kpa);
     }
   });
   after.finish();
@@ -230,9 +232,10 @@ nlohmann::json to_json(const CaseResult& r) {
 std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
   struct Options {
     bool json = false;
-    int seeds = 3;
+    int seeds = 0;            // 0: 3, or 1 with --wide
     double control_s = 40.0;  // the simulated pump needs ~17 s from empty to 5.5 kPa
     bool quick = false;
+    bool wide = false;
     bool trace = false;
     std::string passenger, posture, controller;
     double recline_deg = 0;
@@ -243,13 +246,21 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
   CLI::App* command =
       app.add_subcommand("alas-bench", "ALAS vs the thesis P controller over a population");
   command->add_flag("--json", options->json, "one JSON object: cases and summary");
-  command->add_option("--seeds", options->seeds, "seeds per passenger/recline/posture")
+  command
+      ->add_option("--seeds", options->seeds,
+                   "seeds per passenger/recline/posture (default 3; 1 with --wide)")
       ->check(CLI::Range(1, 20));
   command->add_option("--control-s", options->control_s, "seconds of closed loop per case")
       ->check(CLI::Range(5.0, 600.0));
   command->add_flag("--quick", options->quick, "m50 at 100 deg upright only (smoke test)");
-  command->add_option("--passenger", options->passenger, "only this passenger (f05, m50, m95)");
-  command->add_option("--recline", options->recline_deg, "only this recline [deg]");
+  command->add_flag("--wide", options->wide,
+                    "a wider population: f/m 05, 25, 50, 75, 95 x recline 90, 100, 105, 110, 115, "
+                    "120 x both postures, 1 seed unless --seeds");
+  command->add_option(
+      "--passenger", options->passenger,
+      "only this passenger: the population's f05, m50, m95 or any preset (f50, m75, ...)");
+  command->add_option("--recline", options->recline_deg, "only this recline [deg], 90..125")
+      ->check(CLI::Range(90.0, 125.0));
   command->add_option("--posture", options->posture, "only this posture")
       ->check(CLI::IsMember({"upright", "slouched"}));
   command->add_option("--seed", options->seed, "only this seed");
@@ -266,13 +277,21 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
             std::vector<std::string> passengers{"f05", "m50", "m95"};
             std::vector<double> reclines{90, 100, 110, 120};
             std::vector<sim::Posture> postures{sim::Posture::kUpright, sim::Posture::kSlouched};
-            int seeds = options->seeds;
+            int seeds = options->seeds > 0 ? options->seeds : (options->wide ? 1 : 3);
+            if (options->wide) {
+              passengers = {"f05", "f25", "f50", "f75", "f95", "m05", "m25", "m50", "m75", "m95"};
+              reclines = {90, 100, 105, 110, 115, 120};
+            }
             if (options->quick) {
               passengers = {"m50"};
               reclines = {100};
               postures = {sim::Posture::kUpright};
               seeds = 1;
             }
+            // One passenger or recline asked for: any preset and angle, not only the population's
+            // (a seat from the main job, say).
+            if (!options->passenger.empty()) passengers = {options->passenger};
+            if (options->recline_deg > 0) reclines = {options->recline_deg};
             std::vector<CaseResult> results;
             for (const auto& passenger : passengers) {
               for (const double recline : reclines) {

@@ -242,6 +242,8 @@ void read_controller(Section& s, AgentConfig& config) {
   s.number("peak_soft_kpa", c.peak_soft_kpa, 0, 1000, "kPa");
   s.number("peak_guard_kpa", c.peak_guard_kpa, 0, 40, "kPa");
   s.number("min_gain_cost", c.min_gain_cost, 0, 100, "");
+  s.number("brd_tolerance", c.brd_tolerance, 0, 100, "BRD% points");
+  s.number("robust_span_kpa", c.robust_span_kpa, 0, 2, "kPa");
   s.number("peak_limit_kpa", c.peak_limit_kpa, 0, 40, "kPa");
   s.number("peak_rise_kpa", c.peak_rise_kpa, 0, 5, "kPa");
   s.number("restart_brd_change", c.restart_brd_change, 0, kBig, "", true);
@@ -645,6 +647,8 @@ std::string default_agent_config_json() {
                      {"peak_soft_kpa", c.peak_soft_kpa},
                      {"peak_guard_kpa", c.peak_guard_kpa},
                      {"min_gain_cost", c.min_gain_cost},
+                     {"brd_tolerance", c.brd_tolerance},
+                     {"robust_span_kpa", c.robust_span_kpa},
                      {"peak_limit_kpa", c.peak_limit_kpa},
                      {"peak_rise_kpa", c.peak_rise_kpa},
                      {"restart_brd_change", c.restart_brd_change},

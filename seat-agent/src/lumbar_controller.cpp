@@ -13,6 +13,8 @@ constexpr std::size_t kA1 = static_cast<std::size_t>(mat::Region::kA1);
 constexpr std::size_t kA5 = static_cast<std::size_t>(mat::Region::kA5);
 // The inner loop is "at" its set-point within this (the outer loop judges only then).
 constexpr double kAtSetpointKpa = 0.15;
+// A sweep up lasts well under a minute at 25 Hz; more samples than this are not kept.
+constexpr std::size_t kMaxSweepSamples = 4096;
 
 double approach(double value, double target, double max_step) {
   return value + std::clamp(target - value, -max_step, max_step);
@@ -81,6 +83,8 @@ std::vector<std::string> ControllerConfig::validate() const {
        "return_undershoot_kpa must be in [0, 6]");
   need(overshoot_margin > 0, "overshoot_margin must be > 0");
   need(min_gain_cost >= 0, "min_gain_cost must be >= 0");
+  need(brd_tolerance >= 0, "brd_tolerance must be >= 0");
+  need(robust_span_kpa >= 0 && robust_span_kpa <= 2, "robust_span_kpa must be in [0, 2]");
   need(peak_guard_kpa > peak_soft_kpa && peak_guard_kpa <= peak_limit_kpa,
        "peak_guard_kpa must be in (peak_soft_kpa, peak_limit_kpa]");
   need(peak_limit_kpa > 0 && peak_limit_kpa <= 40, "peak_limit_kpa must be in (0, 40]");
@@ -155,7 +159,10 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
   smoothed_peak_kpa_ = m.peak_kpa;
   search_start_peak_kpa_ = m.peak_kpa;
   search_start_cost_ = smoothed_cost_;
+  smoothed_brd_ = m.brd_percent;
+  search_start_brd_ = m.brd_percent;
   search_start_kpa_ = gauge_kpa_;
+  sweep_samples_.clear();
   const auto& learned = preference_.learned_gauge_kpa;
   if (learned && status_.searches == 1) {
     // Warm start: go straight to what this passenger liked last time, then watch for changes.
@@ -236,6 +243,7 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
   constexpr double kCostSmoothing = 0.25;
   smoothed_cost_ += kCostSmoothing * (status_.cost - smoothed_cost_);
   smoothed_peak_kpa_ += kCostSmoothing * (m.peak_kpa - smoothed_peak_kpa_);
+  smoothed_brd_ += kCostSmoothing * (m.brd_percent - smoothed_brd_);
   // The seat must not be what pushes a cell over the limit (see peak_guard_kpa): the sweep stops
   // on the averaged peak, and no frame's peak over the guard is taken as the best.
   const bool guarded = search_start_peak_kpa_ < config_.peak_limit_kpa + config_.peak_rise_kpa;
@@ -247,7 +255,14 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
     case OuterPhase::kSearching: {
       const double level = measured_level();
       // The first point is always a candidate, so a sweep stopped at once goes back to it.
-      const bool eligible = std::isinf(status_.best_cost) || !(frame_peak_high || peak_high);
+      // Nor is a point where BRD% is worse than where the search started: the box is sought
+      // while lowering BRD%, not at its expense.
+      const bool brd_worse = smoothed_brd_ > search_start_brd_ + config_.brd_tolerance;
+      const bool eligible =
+          std::isinf(status_.best_cost) || !(frame_peak_high || peak_high || brd_worse);
+      if (sweeping_up_ && sweep_samples_.size() < kMaxSweepSamples) {
+        sweep_samples_.push_back({level, smoothed_cost_, gauge_kpa_, eligible});
+      }
       if (eligible && smoothed_cost_ < status_.best_cost) {
         status_.best_cost = smoothed_cost_;
         best_level_kpa_ = level;
@@ -273,6 +288,7 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
         // Come back to where it was best (thesis §4.1.1 IV), adjusted by the passenger's taste;
         // a best no clearer than that over where the search started is noise (an element
         // crossing the active threshold): go back to the start.
+        choose_robust_best();
         if (status_.best_cost > search_start_cost_ - config_.min_gain_cost) {
           status_.best_kpa = search_start_kpa_;
         }
@@ -311,6 +327,34 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
       detect_change(t_ms, m);
       break;
   }
+}
+
+// The lowest cost of the sweep often sits at the edge of a cliff (an element about to cross the
+// active threshold), and a return lands within a pressure count or two of it: judge each point by
+// the worst cost within robust_span_kpa of it and take the best of those.
+void LumbarController::choose_robust_best() {
+  if (config_.robust_span_kpa <= 0) return;
+  double chosen_cost = std::numeric_limits<double>::infinity();
+  const SweepSample* chosen = nullptr;
+  for (const SweepSample& a : sweep_samples_) {
+    if (!a.eligible) continue;
+    double worst = a.cost;
+    for (const SweepSample& b : sweep_samples_) {
+      if (std::abs(b.level_kpa - a.level_kpa) <= config_.robust_span_kpa) {
+        worst = std::max(worst, b.cost);
+      }
+    }
+    if (worst < chosen_cost) {
+      chosen_cost = worst;
+      chosen = &a;
+    }
+  }
+  if (chosen == nullptr) return;
+  status_.best_cost = chosen_cost;
+  best_level_kpa_ = chosen->level_kpa;
+  status_.best_kpa = config_.coupled_air_springs
+                         ? std::array<double, 2>{chosen->level_kpa, chosen->level_kpa}
+                         : chosen->gauge_kpa;
 }
 
 void LumbarController::take_hold_reference(const Metrics& m) {

@@ -51,6 +51,10 @@ struct Loop {
   double peak_per_kpa = 0.0;
   double peak_seen_kpa = 0.0;
   bool flat_cost = false;
+  // Optional: the region-box part of the cost falls with pressure while BRD% rises (the box
+  // pulls one way, BRD% the other); or BRD% has a narrow notch (a cliff edge) at notch_kpa.
+  bool box_against_brd = false;
+  double notch_kpa = -1;
 
   // Runs for `seconds` with the comfort optimum at optimum_kpa; returns the last command.
   safety::ActuatorCommand run(double seconds, double optimum_kpa, double load_n = 180.0) {
@@ -61,6 +65,15 @@ struct Loop {
       Metrics m = comfort(mean, optimum_kpa, t_ms, load_n);
       m.peak_kpa = peak_base_kpa + peak_per_kpa * mean;
       if (flat_cost) m.brd_percent = 14.0;
+      if (box_against_brd) {
+        m.brd_percent = 14.0 + 2.0 * mean;                   // worse with every kPa
+        m.zenk.distance = std::max(0.0, 0.5 - 0.15 * mean);  // the box nearer with every kPa
+      }
+      if (notch_kpa >= 0) {
+        // Broad valley at 2 kPa (BRD% 16), and a deeper notch 0.2 kPa wide at notch_kpa.
+        m.brd_percent =
+            16.0 + 2.0 * std::pow(mean - 2.0, 2.0) - (std::abs(mean - notch_kpa) < 0.1 ? 6.0 : 0.0);
+      }
       peak_seen_kpa = std::max(peak_seen_kpa, m.peak_kpa);
       c = alas.update(t_ms, &m, plant.reading(t_ms));
       EXPECT_LE(c.compressor_volts, 15);
@@ -196,6 +209,37 @@ TEST(LumbarController, ABestNoClearerThanTheStartGoesBackToTheStart) {
   loop.run(30.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
   EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
+}
+
+// The box is sought while lowering BRD%, not at its expense: a cost that the box term lowers as
+// BRD% rises leaves the air-springs where they were.
+TEST(LumbarController, APointWhereBrdIsWorseThanAtTheStartIsNeverTheBest) {
+  Loop loop;
+  loop.box_against_brd = true;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(30.0, 2.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
+}
+
+// A best at the edge of a cliff cannot be held to within a pressure count: the search takes the
+// point whose neighbourhood is good, the broad valley, over a notch 0.2 kPa wide.
+TEST(LumbarController, TheBestIsJudgedByItsNeighbourhoodNotOneLowPoint) {
+  Loop loop;
+  loop.notch_kpa = 3.2;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(30.0, 2.5);
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_NEAR(0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]), 2.0, 0.3);
+  // With the neighbourhood off, the same search goes for the notch.
+  ControllerConfig config;
+  config.robust_span_kpa = 0;
+  Loop notch;
+  notch.alas = LumbarController(config);
+  notch.notch_kpa = 3.2;
+  notch.alas.set_mode(ControlMode::kAuto);
+  notch.run(30.0, 2.5);
+  EXPECT_NEAR(0.5 * (notch.plant.gauge_kpa[0] + notch.plant.gauge_kpa[1]), 3.2, 0.3);
 }
 
 // The thesis link: the board fills or vents both air-springs together. Coupled, ALAS never asks

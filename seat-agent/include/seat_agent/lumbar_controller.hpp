@@ -22,7 +22,11 @@
 // shares from the ideal box, peak pressure) at the measured pressure; when the cost has stayed
 // well above its best over a stretch of pressure, the optimum has been passed: come back to the
 // pressures where it was best and hold. A measured peak near 20 kPa ends the sweep up (and a
-// point there is never "best"), so the actuation does not push a cell over the thesis's limit. With
+// point there is never "best"), so the actuation does not push a cell over the thesis's limit;
+// nor is a point where BRD% is worse than at the start (the box is sought while lowering BRD%).
+// "Best" is judged by the worst cost within robust_span_kpa of a point: a low point at the edge
+// of a cliff cannot be held to within a pressure count, a good neighbourhood can. A best no
+// clearer than the start sends the air-springs back to where they started. With
 // the passenger's learned settings (warm start) it goes straight there. The lower/upper split
 // follows the occupant's size, estimated from the contact's extent along the spine (shorter
 // occupants: more on the lower air-spring). A shift, recline or new passenger (a sustained change
@@ -87,6 +91,8 @@ struct ControllerConfig {
   double overshoot_margin = 5.0;       // cost above its best by this (BRD% points)...
   double passed_span_kpa = 2.0;        // ...over this much pressure past the best: passed it
   double min_gain_cost = 1.0;          // a best must beat the search's start by this to be taken
+  double brd_tolerance = 0.5;          // ...and its BRD% be no worse than the start's + this
+  double robust_span_kpa = 0.15;       // a point's cost is the worst within this of it (0: off)
   double return_undershoot_kpa = 0.5;  // coming back, go this far below the best, then up to it
   double empty_below_kpa = 0.5;        // a best pressure below this is held empty
   double box_weight = 40.0;            // cost per unit of share-distance from the box
@@ -162,6 +168,7 @@ class LumbarController {
   std::array<double, 2> split(double level_kpa) const;
   void go_to(const std::array<double, 2>& wanted_kpa);
   bool at_target() const;  // set-points reached their targets and the pressures followed
+  void choose_robust_best();
   void take_hold_reference(const Metrics& metrics);  // what detect_change() compares against
   bool air_moving() const;  // the inner loop is filling, or venting one that holds air
   double measured_level() const;
@@ -184,6 +191,15 @@ class LumbarController {
   double smoothed_peak_kpa_ = 0;
   double search_start_peak_kpa_ = 0;
   double search_start_cost_ = 0;
+  double smoothed_brd_ = 0;
+  struct SweepSample {
+    double level_kpa;
+    double cost;
+    std::array<double, 2> gauge_kpa;
+    bool eligible;
+  };
+  std::vector<SweepSample> sweep_samples_;  // this search's sweep up
+  double search_start_brd_ = 0;
   std::array<double, 2> search_start_kpa_{};
   bool search_pending_ = true;
   // Change detection while holding.
