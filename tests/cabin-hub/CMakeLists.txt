@@ -45,3 +45,11 @@ target_compile_definitions(hub_process_test PRIVATE
   DDS_PROBE="$<TARGET_FILE:dds-probe>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
 add_dependencies(hub_process_test cabin-hub cabin-ctl cabin-fake-seat dds-probe)
+
+# cabin-ctl calibration as a process on a real SQLite file made with the storage layer (no hub).
+seat_add_test(cabin_ctl_calibration_test
+  SOURCES cabin_ctl_calibration_test.cpp
+  DEPS seat_storage nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(cabin_ctl_calibration_test PRIVATE CABIN_CTL="$<TARGET_FILE:cabin-ctl>")
+add_dependencies(cabin_ctl_calibration_test cabin-ctl)
