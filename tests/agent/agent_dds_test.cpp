@@ -181,24 +181,11 @@ class AgentDds : public ::testing::Test {
     EXPECT_TRUE(test_support::wait_for_path(s.socket, kStartLimit)) << s.agent->output();
   }
 
-  struct Run {
-    int code = -1;
-    std::string output;
-  };
+  using Run = test_support::RunResult;
   Run ctl(std::vector<std::string> args) const {
     std::vector<std::string> argv = {CABIN_CTL, "--control-socket", hub_socket_};
     argv.insert(argv.end(), args.begin(), args.end());
-    ChildProcess child(std::move(argv));
-    Run r;
-    if (!wait_until([&] { return !child.running(); }, 15s)) {
-      child.stop();
-      r.output = "(timed out) " + child.output();
-      return r;
-    }
-    const int status = child.stop();
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.output = child.output();
-    return r;
+    return test_support::run_to_end(std::move(argv), 15s);
   }
   json ctl_json(std::vector<std::string> args) const {
     args.push_back("--json");

@@ -17,28 +17,13 @@
 namespace {
 
 using nlohmann::json;
-using test_support::ChildProcess;
 
-struct CtlRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
+using CtlRun = test_support::RunResult;
 
 CtlRun ctl(std::vector<std::string> args) {
   std::vector<std::string> argv = {CABIN_CTL};
   argv.insert(argv.end(), args.begin(), args.end());
-  ChildProcess child(std::move(argv));
-  CtlRun r;
-  if (!test_support::wait_until([&] { return !child.running(); }, std::chrono::seconds(15),
-                                std::chrono::milliseconds(20))) {
-    child.stop();
-    r.output = "(timed out) " + child.output();
-    return r;
-  }
-  const int status = child.stop();
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.output = child.output();
-  return r;
+  return test_support::run_to_end(std::move(argv), std::chrono::seconds(15));
 }
 
 class CabinCtlCalibration : public ::testing::Test {

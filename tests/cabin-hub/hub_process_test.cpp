@@ -31,10 +31,7 @@ constexpr milliseconds kStartLimit{15'000};
 constexpr milliseconds kDiscoveryLimit{20'000};
 constexpr milliseconds kCtlLimit{15'000};
 
-struct CtlRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
+using CtlRun = test_support::RunResult;
 
 // Polls every 100 ms: a check often runs cabin-ctl.
 template <typename Pred>
@@ -96,17 +93,7 @@ class HubProcess : public ::testing::Test {
 
   // Runs a process to its end (bounded) and returns its exit code and output.
   static CtlRun run(std::vector<std::string> argv) {
-    ChildProcess child(std::move(argv));
-    CtlRun r;
-    if (!wait_until([&] { return !child.running(); }, kCtlLimit)) {
-      child.stop();
-      r.output = "(timed out) " + child.output();
-      return r;
-    }
-    const int status = child.stop();
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.output = child.output();
-    return r;
+    return test_support::run_to_end(std::move(argv), kCtlLimit, std::chrono::milliseconds(100));
   }
   CtlRun ctl(std::vector<std::string> args) const {
     std::vector<std::string> argv = {CABIN_CTL, "--control-socket", socket_};

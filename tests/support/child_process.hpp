@@ -128,6 +128,27 @@ inline bool wait_for_path(const std::string& path, std::chrono::milliseconds lim
   return false;
 }
 
+// A command run to its end (bounded by limit): its exit code (-1 if killed or timed out) and
+// its stdout and stderr together.
+struct RunResult {
+  int code = -1;
+  std::string output;
+};
+inline RunResult run_to_end(std::vector<std::string> argv, std::chrono::milliseconds limit,
+                            std::chrono::milliseconds poll = std::chrono::milliseconds(20)) {
+  ChildProcess child(std::move(argv));
+  RunResult r;
+  if (!wait_until([&] { return !child.running(); }, limit, poll)) {
+    child.stop();
+    r.output = "(timed out) " + child.output();
+    return r;
+  }
+  const int status = child.stop();
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = child.output();
+  return r;
+}
+
 inline std::string unique_tmp_path(const std::string& stem) {
   static int n = 0;
   return "/tmp/" + stem + "-" + std::to_string(::getpid()) + "-" + std::to_string(n++);
