@@ -103,6 +103,7 @@ LumbarController::LumbarController(ControllerConfig config) : config_(config) {
     for (const auto& p : problems) text += " " + p + ";";
     throw std::invalid_argument(text);
   }
+  sweep_samples_.reserve(kMaxSweepSamples);  // no allocation in the control loop
 }
 
 void LumbarController::set_mode(ControlMode mode) {

@@ -65,3 +65,25 @@ TEST(ClosedLoop, AlasComesBackFromPastTheOptimumForA5thPercentileFemale) {
   EXPECT_LT(final_level, highest - 0.5)
       << "went up to " << highest << ", stayed at " << final_level;
 }
+
+// m50 at 110 deg upright: the spine's peak is 19.6 kPa before the seat does anything, and the
+// lumbar push raises it (the thesis loop takes it to 20.6 kPa). ALAS's peak guard keeps every cell
+// under the thesis's 20 kPa for every seed (the mats' sensor spread differs by seed).
+TEST(ClosedLoop, AlasDoesNotPushACellOverTwentyKpaWhereThePeakIsJustUnderIt) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    double alas_max = 0;
+    double thesis_max = 0;
+    for (const ControlMode mode : {ControlMode::kAuto, ControlMode::kThesisP}) {
+      lab::ClosedLoopSeat seat({.passenger = "m50", .recline_deg = 110.0}, seed);
+      seat.run_s(3.0);
+      ASSERT_LT(seat.model().truth().metrics.peak_kpa, 20.0) << "seed " << seed;
+      seat.controller().set_mode(mode);
+      double& highest = mode == ControlMode::kAuto ? alas_max : thesis_max;
+      seat.run_s(40.0, [&](const lab::LoopSample& s) {
+        highest = std::max(highest, s.truth->metrics.peak_kpa);
+      });
+    }
+    EXPECT_LE(alas_max, 20.0) << "seed " << seed;
+    EXPECT_GT(thesis_max, 20.0) << "seed " << seed << ": the case must be a real hazard";
+  }
+}
