@@ -53,6 +53,9 @@ struct Options {
   int gap_ms = 10;
   std::string role = "writer";
   std::string seat;
+  // Who answers: the DDS callback itself, or a second thread the callback hands the sample to
+  // (as a seat agent hands it to its loop thread): the cost of that one thread wake-up.
+  std::string reply_from = "callback";
 };
 
 proto::ParticipantOptions participant_options(const Options& o, const std::string& name) {
@@ -68,15 +71,55 @@ int run_reader(const Options& o) {
   std::mutex mutex;
   std::uint64_t sample_seq = 0;
   cabin::SeatStatus reply = proto::make_seat_status(o.seat, 0);
+  auto answer = [&](std::uint32_t lockout_seq) {
+    std::lock_guard<std::mutex> lock(mutex);
+    reply.sample_seq(++sample_seq);
+    reply.acked_lockout_seq(lockout_seq);
+    reply.agent_time_ms(proto::wall_clock_ms());
+    status.write(reply);
+  };
+  // --reply-from thread: a one-slot hand-off to a second thread.
+  std::mutex handoff_mutex;
+  std::condition_variable handoff;
+  std::vector<std::uint32_t> pending;
+  bool done = false;
+  std::thread worker;
+  const bool via_thread = o.reply_from == "thread";
+  if (via_thread) {
+    worker = std::thread([&] {
+      std::unique_lock<std::mutex> lock(handoff_mutex);
+      while (true) {
+        handoff.wait(lock, [&] { return done || !pending.empty(); });
+        if (done) return;
+        std::vector<std::uint32_t> seqs;
+        seqs.swap(pending);
+        lock.unlock();
+        for (std::uint32_t seq : seqs) answer(seq);
+        lock.lock();
+      }
+    });
+  }
   proto::Subscriber<cabin::CabinState> state(
       participant, [&](const cabin::CabinState& s, const proto::SampleMeta&) {
-        std::lock_guard<std::mutex> lock(mutex);
-        reply.sample_seq(++sample_seq);
-        reply.acked_lockout_seq(s.lockout_seq());
-        reply.agent_time_ms(proto::wall_clock_ms());
-        status.write(reply);
+        if (!via_thread) {
+          answer(s.lockout_seq());
+          return;
+        }
+        {
+          std::lock_guard<std::mutex> lock(handoff_mutex);
+          pending.push_back(s.lockout_seq());
+        }
+        handoff.notify_one();
       });
   while (!g_stop) std::this_thread::sleep_for(milliseconds(20));
+  if (via_thread) {
+    {
+      std::lock_guard<std::mutex> lock(handoff_mutex);
+      done = true;
+    }
+    handoff.notify_one();
+    worker.join();
+  }
   return 0;
 }
 
@@ -94,7 +137,9 @@ class Readers {
                                        "--profiles",
                                        o.profiles,
                                        "--network",
-                                       o.network};
+                                       o.network,
+                                       "--reply-from",
+                                       o.reply_from};
       std::vector<char*> args;
       for (auto& a : argv) args.push_back(a.data());
       args.push_back(nullptr);
@@ -224,6 +269,7 @@ int run_writer(const Options& o, const std::string& self) {
                       o.network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback))},
       {"qos_from_xml", participant.qos_from_xml()},
       {"domain", o.domain},
+      {"reply_from", o.reply_from},
       {"discovery_ms", discovery_ms},
       {"latency_ms",
        {{"min", sorted.empty() ? 0.0 : sorted.front()},
@@ -253,6 +299,9 @@ int main(int argc, char** argv) {
   app.add_option("--discovery-timeout-ms", o.discovery_timeout_ms)->check(CLI::Range(100, 600'000));
   app.add_option("--round-timeout-ms", o.round_timeout_ms)->check(CLI::Range(1, 60'000));
   app.add_option("--gap-ms", o.gap_ms, "pause between rounds")->check(CLI::Range(0, 10'000));
+  app.add_option("--reply-from", o.reply_from,
+                 "readers answer from the DDS callback, or from a second thread it hands to")
+      ->check(CLI::IsMember({"callback", "thread"}));
   app.add_option("--role", o.role)->check(CLI::IsMember({"writer", "reader"}))->group("");
   app.add_option("--seat", o.seat)->group("");
   CLI11_PARSE(app, argc, argv);
