@@ -43,3 +43,7 @@ add_dependencies(dds_loopback_test dds-probe)
 add_test(NAME dds_fanout_bench.smoke
          COMMAND dds-fanout-bench --readers 3 --rounds 10 --discovery-timeout-ms 20000)
 set_tests_properties(dds_fanout_bench.smoke PROPERTIES LABELS dds TIMEOUT 60)
+add_test(NAME dds_fanout_bench.smoke_reply_from_thread
+         COMMAND dds-fanout-bench --readers 3 --rounds 10 --discovery-timeout-ms 20000
+                 --reply-from thread)
+set_tests_properties(dds_fanout_bench.smoke_reply_from_thread PROPERTIES LABELS dds TIMEOUT 60)
