@@ -52,6 +52,7 @@ std::pair<CLI::App*, Run> add_simulate_command(CLI::App& app) {
     std::string sweep;
     std::uint64_t seed = 1;
     double settle_s = 0.5;
+    double air_spring_height_mm = 0;  // 0: the thesis's 30 mm
     bool json = false;
     bool matrix = false;
   };
@@ -67,6 +68,9 @@ std::pair<CLI::App*, Run> add_simulate_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "noise seed");
   cmd->add_option("--settle-s", o->settle_s, "simulated seconds before the readings")
       ->check(CLI::Range(0.0, 600.0));
+  cmd->add_option("--air-spring-height-mm", o->air_spring_height_mm,
+                  "what-if: the air-springs' greatest height (default: the thesis's 30 mm)")
+      ->check(CLI::Range(5.0, 100.0));
   cmd->add_flag("--json", o->json, "print JSON");
   cmd->add_flag("--matrix", o->matrix, "print only the true map (kPa), top row first");
   auto run = [o]() -> int {
@@ -74,6 +78,9 @@ std::pair<CLI::App*, Run> add_simulate_command(CLI::App& app) {
     config.passenger = sim::Passenger::preset(o->passenger);
     config.recline_deg = o->recline_deg;
     config.posture = o->posture == "slouched" ? sim::Posture::kSlouched : sim::Posture::kUpright;
+    if (o->air_spring_height_mm > 0) {
+      config.pneumatics.max_height_m = o->air_spring_height_mm / 1000.0;
+    }
     if (!o->sweep.empty()) {
       const auto s = parse_list(o->sweep, ':', 3, "--sweep-kpa");
       if (!(s[2] > 0) || s[1] < s[0])

@@ -249,7 +249,8 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
   // on the averaged peak, and no frame's peak over the guard is taken as the best.
   const bool guarded = search_start_peak_kpa_ < config_.peak_limit_kpa + config_.peak_rise_kpa;
   const bool peak_high = guarded && smoothed_peak_kpa_ >= config_.peak_guard_kpa;
-  const bool frame_peak_high = guarded && m.peak_kpa >= config_.peak_guard_kpa;
+  const bool any_peak_high =
+      guarded && std::max(m.peak_kpa, smoothed_peak_kpa_) >= config_.peak_guard_kpa;
   switch (status_.phase) {
     case OuterPhase::kIdle:
       break;
@@ -259,18 +260,14 @@ void LumbarController::outer_auto(double t_ms, const Metrics& m) {
       // Nor is a point where BRD% is worse than where the search started: the box is sought
       // while lowering BRD%, not at its expense.
       const bool brd_worse = smoothed_brd_ > search_start_brd_ + config_.brd_tolerance;
-      const bool eligible =
-          std::isinf(status_.best_cost) || !(frame_peak_high || peak_high || brd_worse);
+      const bool eligible = std::isinf(status_.best_cost) || !(any_peak_high || brd_worse);
       if (sweeping_up_ && sweep_samples_.size() < kMaxSweepSamples) {
         sweep_samples_.push_back({level, smoothed_cost_, gauge_kpa_, eligible});
       }
       if (eligible && smoothed_cost_ < status_.best_cost) {
         status_.best_cost = smoothed_cost_;
         best_level_kpa_ = level;
-        // What the air-springs really held: during a sweep the shared pump fills both, and
-        // their pressures need not follow the split of the set-points they are ramping toward.
-        status_.best_kpa =
-            config_.coupled_air_springs ? std::array<double, 2>{level, level} : gauge_kpa_;
+        status_.best_kpa = held_kpa(level, gauge_kpa_);
       }
       if (!sweeping_up_) {
         if (at_target()) {
@@ -353,9 +350,14 @@ void LumbarController::choose_robust_best() {
   if (chosen == nullptr) return;
   status_.best_cost = chosen_cost;
   best_level_kpa_ = chosen->level_kpa;
-  status_.best_kpa = config_.coupled_air_springs
-                         ? std::array<double, 2>{chosen->level_kpa, chosen->level_kpa}
-                         : chosen->gauge_kpa;
+  status_.best_kpa = held_kpa(chosen->level_kpa, chosen->gauge_kpa);
+}
+
+// What the air-springs really held at a point of the sweep: the shared pump fills both, and
+// their pressures need not follow the split of the set-points they are ramping toward.
+std::array<double, 2> LumbarController::held_kpa(double level_kpa,
+                                                 const std::array<double, 2>& gauge_kpa) const {
+  return config_.coupled_air_springs ? std::array<double, 2>{level_kpa, level_kpa} : gauge_kpa;
 }
 
 void LumbarController::take_hold_reference(const Metrics& m) {

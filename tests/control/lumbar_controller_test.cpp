@@ -25,6 +25,8 @@ struct AirSpringPlant {
     }
   }
   PneumaticReading reading(double t_ms) const { return {t_ms, 101.325, gauge_kpa}; }
+  double mean_kpa() const { return 0.5 * (gauge_kpa[0] + gauge_kpa[1]); }
+  double max_kpa() const { return std::max(gauge_kpa[0], gauge_kpa[1]); }
 };
 
 // A seated passenger whose BRD% is lowest when the mean air-spring pressure is optimum_kpa.
@@ -61,7 +63,7 @@ struct Loop {
     safety::ActuatorCommand c;
     for (int k = 0; k < static_cast<int>(seconds * 1000 / kDtMs); ++k) {
       t_ms += kDtMs;
-      const double mean = 0.5 * (plant.gauge_kpa[0] + plant.gauge_kpa[1]);
+      const double mean = plant.mean_kpa();
       Metrics m = comfort(mean, optimum_kpa, t_ms, load_n);
       m.peak_kpa = peak_base_kpa + peak_per_kpa * mean;
       if (flat_cost) m.brd_percent = 14.0;
@@ -161,7 +163,7 @@ TEST(LumbarController, AutoFindsTheComfortOptimumComesBackToItAndHolds) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(20.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+  const double mean = loop.plant.mean_kpa();
   EXPECT_NEAR(mean, 2.5, 0.3);  // within a search step of the optimum
   EXPECT_GT(loop.alas.status().best_cost, 0.0);
 }
@@ -175,7 +177,7 @@ TEST(LumbarController, AutoStopsTheSweepWhenTheMeasuredPeakReachesTheGuard) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(30.0, 4.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+  const double mean = loop.plant.mean_kpa();
   EXPECT_LT(mean, 2.0 + 0.15);  // below the guard, within the inner loop's deadband
   EXPECT_GT(mean, 1.0);         // still the best the guard allowed, not empty
   EXPECT_LT(loop.peak_seen_kpa, 19.6);
@@ -187,7 +189,7 @@ TEST(LumbarController, AutoDoesNotInflateWhenThePeakIsAlreadyAtTheGuard) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(20.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
+  EXPECT_LT(loop.plant.max_kpa(), 0.3);
 }
 
 // A peak the passenger had before the seat did anything (far over 20 kPa, elsewhere on the
@@ -198,7 +200,7 @@ TEST(LumbarController, APeakAlreadyFarOverTheLimitDoesNotStopTheSearch) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(20.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  EXPECT_NEAR(0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]), 2.5, 0.3);
+  EXPECT_NEAR(loop.plant.mean_kpa(), 2.5, 0.3);
 }
 
 // Nothing along the sweep is clearly better than where it started: go back there.
@@ -208,7 +210,7 @@ TEST(LumbarController, ABestNoClearerThanTheStartGoesBackToTheStart) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(30.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
+  EXPECT_LT(loop.plant.max_kpa(), 0.3);
 }
 
 // The box is sought while lowering BRD%, not at its expense: a cost that the box term lowers as
@@ -219,7 +221,7 @@ TEST(LumbarController, APointWhereBrdIsWorseThanAtTheStartIsNeverTheBest) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(30.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  EXPECT_LT(std::max(loop.plant.gauge_kpa[0], loop.plant.gauge_kpa[1]), 0.3);
+  EXPECT_LT(loop.plant.max_kpa(), 0.3);
 }
 
 // A best at the edge of a cliff cannot be held to within a pressure count: the search takes the
@@ -230,7 +232,7 @@ TEST(LumbarController, TheBestIsJudgedByItsNeighbourhoodNotOneLowPoint) {
   loop.alas.set_mode(ControlMode::kAuto);
   loop.run(30.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  EXPECT_NEAR(0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]), 2.0, 0.3);
+  EXPECT_NEAR(loop.plant.mean_kpa(), 2.0, 0.3);
   // With the neighbourhood off, the same search goes for the notch.
   ControllerConfig config;
   config.robust_span_kpa = 0;
@@ -239,7 +241,7 @@ TEST(LumbarController, TheBestIsJudgedByItsNeighbourhoodNotOneLowPoint) {
   notch.notch_kpa = 3.2;
   notch.alas.set_mode(ControlMode::kAuto);
   notch.run(30.0, 2.5);
-  EXPECT_NEAR(0.5 * (notch.plant.gauge_kpa[0] + notch.plant.gauge_kpa[1]), 3.2, 0.3);
+  EXPECT_NEAR(notch.plant.mean_kpa(), 3.2, 0.3);
 }
 
 // The thesis link: the board fills or vents both air-springs together. Coupled, ALAS never asks
@@ -255,7 +257,7 @@ TEST(LumbarController, CoupledAirSpringsSearchOnePressureAndMoveBothTogether) {
   int commands = 0;
   for (int k = 0; k < static_cast<int>(25'000 / kDtMs); ++k) {
     loop.t_ms += kDtMs;
-    const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+    const double mean = loop.plant.mean_kpa();
     Metrics m = comfort(mean, 2.0, loop.t_ms);
     m.cop_y_m = 0.12;  // low on the mat: a short passenger
     m.region_share[0] = 0.02;
@@ -279,7 +281,7 @@ TEST(LumbarController, CoupledAirSpringsSearchOnePressureAndMoveBothTogether) {
   EXPECT_DOUBLE_EQ(loop.alas.status().lower_share, 0.5);
   EXPECT_DOUBLE_EQ(loop.alas.status().setpoint_kpa[0], loop.alas.status().setpoint_kpa[1]);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
-  EXPECT_NEAR(0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]), 2.0, 0.35);
+  EXPECT_NEAR(loop.plant.mean_kpa(), 2.0, 0.35);
 }
 
 TEST(LumbarController, AutoRestartsTheSearchWhenThePassengerChanges) {
@@ -290,7 +292,7 @@ TEST(LumbarController, AutoRestartsTheSearchWhenThePassengerChanges) {
   // A recline puts more load on the backrest and moves the optimum to 1.0 kPa.
   loop.run(25.0, 1.0, 220.0);
   EXPECT_EQ(loop.alas.status().searches, 2);
-  const double mean = 0.5 * (loop.plant.gauge_kpa[0] + loop.plant.gauge_kpa[1]);
+  const double mean = loop.plant.mean_kpa();
   EXPECT_NEAR(mean, 1.0, 0.35);
 }
 

@@ -169,6 +169,7 @@ class LumbarController {
   void go_to(const std::array<double, 2>& wanted_kpa);
   bool at_target() const;  // set-points reached their targets and the pressures followed
   void choose_robust_best();
+  std::array<double, 2> held_kpa(double level_kpa, const std::array<double, 2>& gauge_kpa) const;
   void take_hold_reference(const Metrics& metrics);  // what detect_change() compares against
   bool air_moving() const;  // the inner loop is filling, or venting one that holds air
   double measured_level() const;
