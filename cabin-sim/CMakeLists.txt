@@ -1,11 +1,12 @@
 # cabin-sim: the simulated cabin, end to end (issue 7, docs/cabin-sim.md).
 #   cabin_sim_core  pure: cabin scenarios, the seated population, board event timelines and the
-#                   checks on them, order statistics
+#                   checks on them, order statistics, the parts of a lockout acknowledgement
 #   cabin_sim_run   the director: processes (hub, agents, board simulators), the hub's control
 #                   socket, the report; the executable below is its command line
 
 seat_add_library(cabin_sim_core
   SOURCES
+    src/ack_path.cpp
     src/board_events.cpp
     src/population.cpp
     src/scenario.cpp

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "cabin_hub/control_socket.hpp"
+#include "cabin_sim/ack_path.hpp"
 #include "cabin_sim/board_events.hpp"
 #include "cabin_sim/population.hpp"
 #include "cabin_sim/process.hpp"
@@ -865,8 +866,12 @@ class Cabin {
     int judged_lockouts = 0;
     std::vector<double> bench_all, bench_on, bench_off;
     int bench_unacked = 0;
+    const auto timings = ack_timings();
+    AckParts path_all, path_bench, path_bench_slowest;
     for (const LockoutWatch& w : watches_) {
       if (w.initial) continue;
+      add_ack_parts(w, timings, path_all, w.bench ? &path_bench : nullptr,
+                    w.bench ? &path_bench_slowest : nullptr);
       if (w.bench) {
         if (w.all_acked_ms) {
           bench_all.push_back(*w.all_acked_ms);
@@ -1078,6 +1083,7 @@ class Cabin {
         ack ? ojson{{"p50", ack->p50}, {"p99", ack->p99}, {"max", ack->max}, {"count", ack->count}}
             : ojson(nullptr);
     report["lockout_ack_ms_per_seat"] = summary_json(ack_seat);
+    report["lockout_ack_path_ms"] = path_all.json();
     report["lockout_compliance_ms"] = summary_json(compliance_all);
     if (!bench_all.empty() || bench_unacked > 0) {
       report["benchmark"] = {
@@ -1086,6 +1092,8 @@ class Cabin {
           {"all_seats_ack_ms", summary_json(bench_all)},
           {"lockout_on_ack_ms", summary_json(bench_on)},
           {"lockout_off_ack_ms", summary_json(bench_off)},
+          {"ack_path_ms",
+           {{"per_seat", path_bench.json()}, {"slowest_seat", path_bench_slowest.json()}}},
           {"what",
            "from the hub's lockout change until every seat's status "
            "acknowledged it (seq held, compressor off), as the hub "
@@ -1130,6 +1138,63 @@ class Cabin {
     report["per_seat"] = std::move(per_seat);
     report["checks"] = std::move(checks);
     return report;
+  }
+
+  // Each seat's "lockout_ack" lines (docs/cabin-sim.md, "Where an acknowledgement's time goes"),
+  // by seat and lockout seq; a restarted agent's repeat of a seq already acknowledged is not kept.
+  std::map<std::pair<std::string, std::uint32_t>, AckTiming> ack_timings() const {
+    std::map<std::pair<std::string, std::uint32_t>, AckTiming> out;
+    for (const auto& s : seats_) {
+      for (int start = 1; start <= s->agent_starts; ++start) {
+        std::istringstream lines(read_file(dir_ + "/seat-" + s->plan.seat_id + ".agent-" +
+                                           std::to_string(start) + ".log"));
+        for (std::string line; std::getline(lines, line);) {
+          if (line.find("\"event\":\"lockout_ack\"") == std::string::npos) continue;
+          const json e = json::parse(line, nullptr, false);
+          if (!e.is_object()) continue;
+          if (auto t = parse_ack_timing(e.value("message", ""))) {
+            out.emplace(std::pair{s->plan.seat_id, t->seq}, *t);
+          }
+        }
+      }
+    }
+    return out;
+  }
+
+  // The three parts of every acknowledgement of a lockout change that a seat's log explains;
+  // `slowest` gets the parts of the seat the change's all-seats figure waited for.
+  struct AckParts {
+    std::vector<double> hub_to_seat, in_seat, seat_to_hub;
+    void add(const AckSplit& a) {
+      hub_to_seat.push_back(a.hub_to_seat_ms);
+      in_seat.push_back(a.in_seat_ms);
+      seat_to_hub.push_back(a.seat_to_hub_ms);
+    }
+    ojson json() const {
+      return {{"hub_to_seat", summary_json(hub_to_seat)},
+              {"in_seat", summary_json(in_seat)},
+              {"seat_to_hub", summary_json(seat_to_hub)}};
+    }
+  };
+  static void add_ack_parts(const LockoutWatch& w,
+                            const std::map<std::pair<std::string, std::uint32_t>, AckTiming>& t,
+                            AckParts& all, AckParts* bench, AckParts* slowest) {
+    const std::string* slowest_id = nullptr;
+    double slowest_ms = -1;
+    for (const auto& [id, ms] : w.seat_ack_ms) {
+      if (ms > slowest_ms) {
+        slowest_ms = ms;
+        slowest_id = &id;
+      }
+      const auto it = t.find({id, w.seq});
+      if (it == t.end()) continue;
+      all.add(split_ack(ms, it->second));
+      if (bench) bench->add(split_ack(ms, it->second));
+    }
+    if (slowest == nullptr || slowest_id == nullptr || !w.all_acked_ms) return;
+    if (const auto it = t.find({*slowest_id, w.seq}); it != t.end()) {
+      slowest->add(split_ack(slowest_ms, it->second));
+    }
   }
 
   // The supervisor's transitions from the seat's agent logs (every start), with their causes.

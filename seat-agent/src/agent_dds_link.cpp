@@ -324,8 +324,9 @@ struct DdsCabinLink::Impl {
     };
     state_sub = std::make_unique<proto::Subscriber<cabin::CabinState>>(
         *participant,
-        [this](const cabin::CabinState& s, const proto::SampleMeta&) {
-          post([this, s] { on_state(s); });
+        [this](const cabin::CabinState& s, const proto::SampleMeta& meta) {
+          const Arrival arrival{meta.source_time_ns, wall_clock_ns()};
+          post([this, s, arrival] { on_state(s, arrival); });
         },
         rejected);
     command_sub = std::make_unique<proto::Subscriber<cabin::SeatCommand>>(
@@ -617,7 +618,19 @@ struct DdsCabinLink::Impl {
     map_pub->write(m);
   }
 
-  void on_state(const cabin::CabinState& s) {
+  // When a hub sample was written (the hub's clock) and reached this process (ours): on one
+  // host, or clocks kept in step, their difference is the network's part of an acknowledgement.
+  struct Arrival {
+    std::int64_t written_ns = 0;
+    std::int64_t arrived_ns = 0;
+  };
+  static std::int64_t wall_clock_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+
+  void on_state(const cabin::CabinState& s, const Arrival& arrival) {
     if (!agent) return;
     const bool was_silent = last_state_at.has_value() && !applied;
     last_state_at = Clock::now();
@@ -644,6 +657,14 @@ struct DdsCabinLink::Impl {
     if (was_silent) log(EventLevel::kInfo, "cabin", "the hub is heard again");
     // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
     write_status_if_changed(agent->current_status(), Clock::now());
+    // Where a slow acknowledgement's time went: on the way here, or in this seat (the hand-off
+    // to this loop, the supervisor's step, the status written). cabin-sim reads these lines.
+    char timing[160];
+    std::snprintf(
+        timing, sizeof timing, "lockout seq %u acknowledged: hub_to_seat_ms=%.3f in_seat_ms=%.3f",
+        s.lockout_seq(), static_cast<double>(arrival.arrived_ns - arrival.written_ns) / 1e6,
+        static_cast<double>(wall_clock_ns() - arrival.arrived_ns) / 1e6);
+    log(EventLevel::kInfo, "lockout_ack", timing);
   }
 
   void answer(const cabin::SeatCommand& c, bool ok, const std::string& message) {

@@ -126,6 +126,15 @@ TEST(Cabin, NormalFlightLocksComfortsLearnsAndLosesNothing) {
   // Not vacuous: lockouts were long enough for every seat to reach its take-off state.
   EXPECT_GE(r.report["checks"]["lockouts_compliant"].value("judged_lockouts", 0), 2) << explain(r);
   EXPECT_GE(r.report["lockout_ack_ms"].value("count", 0), 7) << explain(r);
+  // Every seat's acknowledgement of every change is explained by that seat's log: the way there,
+  // the seat's own part, the way back.
+  const json& path = r.report["lockout_ack_path_ms"];
+  ASSERT_TRUE(path["in_seat"].is_object()) << explain(r);
+  EXPECT_EQ(path["hub_to_seat"].value("count", 0),
+            r.report["lockout_ack_ms_per_seat"].value("count", -1))
+      << path.dump();
+  EXPECT_GE(path["hub_to_seat"].value("min", -1.0), 0.0) << path.dump();
+  EXPECT_GT(path["in_seat"].value("min", -1.0), 0.0) << path.dump();
   EXPECT_GT(r.report["frames"].value("processed", 0), 10000) << explain(r);
   ASSERT_TRUE(r.report["brd_reduction_pct"].is_object()) << explain(r);
   EXPECT_EQ(r.report["database"].value("profiles_learned", 0), 4) << explain(r);

@@ -1,0 +1,48 @@
+#include "cabin_sim/ack_path.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <string>
+
+namespace cabin_sim {
+namespace {
+
+std::optional<double> number_after(std::string_view text, std::string_view key) {
+  const std::size_t at = text.find(key);
+  if (at == std::string_view::npos) return std::nullopt;
+  const std::string rest(text.substr(at + key.size()));
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(rest, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || !std::isfinite(value) || value < 0) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+std::optional<AckTiming> parse_ack_timing(std::string_view message) {
+  constexpr std::string_view kSeq = "lockout seq ";
+  if (!message.starts_with(kSeq)) return std::nullopt;
+  AckTiming t;
+  const std::string_view digits = message.substr(kSeq.size());
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), t.seq);
+  if (error != std::errc() || end == digits.data()) return std::nullopt;
+  const auto hub_to_seat = number_after(message, "hub_to_seat_ms=");
+  const auto in_seat = number_after(message, "in_seat_ms=");
+  if (!hub_to_seat || !in_seat) return std::nullopt;
+  t.hub_to_seat_ms = *hub_to_seat;
+  t.in_seat_ms = *in_seat;
+  return t;
+}
+
+AckSplit split_ack(double hub_measured_ms, const AckTiming& seat) {
+  return {seat.hub_to_seat_ms, seat.in_seat_ms,
+          std::max(0.0, hub_measured_ms - seat.hub_to_seat_ms - seat.in_seat_ms)};
+}
+
+}  // namespace cabin_sim
