@@ -34,14 +34,16 @@ std::optional<AckTiming> parse_ack_timing(std::string_view message) {
   if (error != std::errc() || end == digits.data()) return std::nullopt;
   const auto hub_to_seat = number_after(message, "hub_to_seat_ms=");
   const auto in_seat = number_after(message, "in_seat_ms=");
-  if (!hub_to_seat || !in_seat) return std::nullopt;
+  const auto handoff = number_after(message, "handoff_ms=");
+  if (!hub_to_seat || !in_seat || !handoff || *handoff > *in_seat) return std::nullopt;
   t.hub_to_seat_ms = *hub_to_seat;
   t.in_seat_ms = *in_seat;
+  t.handoff_ms = *handoff;
   return t;
 }
 
 AckSplit split_ack(double hub_measured_ms, const AckTiming& seat) {
-  return {seat.hub_to_seat_ms, seat.in_seat_ms,
+  return {seat.hub_to_seat_ms, seat.in_seat_ms, seat.handoff_ms,
           std::max(0.0, hub_measured_ms - seat.hub_to_seat_ms - seat.in_seat_ms)};
 }
 

@@ -1164,15 +1164,17 @@ class Cabin {
   // The three parts of every acknowledgement of a lockout change that a seat's log explains;
   // `slowest` gets the parts of the seat the change's all-seats figure waited for.
   struct AckParts {
-    std::vector<double> hub_to_seat, in_seat, seat_to_hub;
+    std::vector<double> hub_to_seat, in_seat, handoff, seat_to_hub;
     void add(const AckSplit& a) {
       hub_to_seat.push_back(a.hub_to_seat_ms);
       in_seat.push_back(a.in_seat_ms);
+      handoff.push_back(a.handoff_ms);
       seat_to_hub.push_back(a.seat_to_hub_ms);
     }
     ojson json() const {
       return {{"hub_to_seat", summary_json(hub_to_seat)},
               {"in_seat", summary_json(in_seat)},
+              {"in_seat_handoff", summary_json(handoff)},
               {"seat_to_hub", summary_json(seat_to_hub)}};
     }
   };

@@ -631,6 +631,7 @@ struct DdsCabinLink::Impl {
   }
 
   void on_state(const cabin::CabinState& s, const Arrival& arrival) {
+    const std::int64_t picked_ns = wall_clock_ns();  // this loop got to it
     if (!agent) return;
     const bool was_silent = last_state_at.has_value() && !applied;
     last_state_at = Clock::now();
@@ -657,13 +658,16 @@ struct DdsCabinLink::Impl {
     if (was_silent) log(EventLevel::kInfo, "cabin", "the hub is heard again");
     // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
     write_status_if_changed(agent->current_status(), Clock::now());
-    // Where a slow acknowledgement's time went: on the way here, or in this seat (the hand-off
-    // to this loop, the supervisor's step, the status written). cabin-sim reads these lines.
-    char timing[160];
+    // Where a slow acknowledgement's time went: on the way here, or in this seat (waiting for
+    // this loop to get to it, then the supervisor's step, the board command and the status
+    // written). cabin-sim reads these lines.
+    char timing[192];
     std::snprintf(
-        timing, sizeof timing, "lockout seq %u acknowledged: hub_to_seat_ms=%.3f in_seat_ms=%.3f",
+        timing, sizeof timing,
+        "lockout seq %u acknowledged: hub_to_seat_ms=%.3f in_seat_ms=%.3f handoff_ms=%.3f",
         s.lockout_seq(), static_cast<double>(arrival.arrived_ns - arrival.written_ns) / 1e6,
-        static_cast<double>(wall_clock_ns() - arrival.arrived_ns) / 1e6);
+        static_cast<double>(wall_clock_ns() - arrival.arrived_ns) / 1e6,
+        static_cast<double>(picked_ns - arrival.arrived_ns) / 1e6);
     log(EventLevel::kInfo, "lockout_ack", timing);
   }
 

@@ -193,28 +193,37 @@ TEST(Stats, nearest_rank_percentiles) {
 
 TEST(AckPath, reads_an_agents_lockout_ack_line) {
   const auto t = cabin_sim::parse_ack_timing(
-      "lockout seq 12 acknowledged: hub_to_seat_ms=2.310 in_seat_ms=0.420");
+      "lockout seq 12 acknowledged: hub_to_seat_ms=2.310 in_seat_ms=0.420 handoff_ms=0.300");
   ASSERT_TRUE(t.has_value());
   EXPECT_EQ(t->seq, 12U);
   EXPECT_DOUBLE_EQ(t->hub_to_seat_ms, 2.31);
   EXPECT_DOUBLE_EQ(t->in_seat_ms, 0.42);
+  EXPECT_DOUBLE_EQ(t->handoff_ms, 0.3);
 }
 
 TEST(AckPath, other_text_and_bad_numbers_are_not_timings) {
   using cabin_sim::parse_ack_timing;
   EXPECT_FALSE(parse_ack_timing("hub lockout not applied: stopping"));
-  EXPECT_FALSE(parse_ack_timing("lockout seq x acknowledged: hub_to_seat_ms=1 in_seat_ms=1"));
+  EXPECT_FALSE(
+      parse_ack_timing("lockout seq x acknowledged: hub_to_seat_ms=1 in_seat_ms=1 handoff_ms=0"));
   EXPECT_FALSE(parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=1"));
-  EXPECT_FALSE(parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=nan in_seat_ms=1"));
+  EXPECT_FALSE(parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=1 in_seat_ms=1"));
+  EXPECT_FALSE(
+      parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=nan in_seat_ms=1 handoff_ms=0"));
   // A negative delivery means the clocks are not in step: not a timing to average.
-  EXPECT_FALSE(parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=-4 in_seat_ms=1"));
+  EXPECT_FALSE(
+      parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=-4 in_seat_ms=1 handoff_ms=0"));
+  // The hand-off is a part of the seat's time, never more than all of it.
+  EXPECT_FALSE(
+      parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=1 in_seat_ms=1 handoff_ms=2"));
 }
 
 TEST(AckPath, the_way_back_is_what_the_hub_measured_less_the_seats_parts) {
-  const cabin_sim::AckTiming seat{7, 3.5, 1.25};
+  const cabin_sim::AckTiming seat{7, 3.5, 1.25, 0.5};
   const auto a = cabin_sim::split_ack(9.0, seat);
   EXPECT_DOUBLE_EQ(a.hub_to_seat_ms, 3.5);
   EXPECT_DOUBLE_EQ(a.in_seat_ms, 1.25);
+  EXPECT_DOUBLE_EQ(a.handoff_ms, 0.5);
   EXPECT_DOUBLE_EQ(a.seat_to_hub_ms, 4.25);
   // The hub stamps in whole ms: a remainder below zero is rounding, not time travel.
   EXPECT_DOUBLE_EQ(cabin_sim::split_ack(4.0, seat).seat_to_hub_ms, 0.0);

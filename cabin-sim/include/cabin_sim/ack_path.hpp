@@ -14,15 +14,18 @@ struct AckTiming {
   std::uint32_t seq = 0;
   double hub_to_seat_ms = 0;
   double in_seat_ms = 0;
+  double handoff_ms = 0;  // of in_seat_ms: until the agent's loop thread got to the sample
 };
 
 // From an agent's "lockout_ack" message ("lockout seq 12 acknowledged: hub_to_seat_ms=2.310
-// in_seat_ms=0.420"); nullopt for any other text or a value that is not a finite number >= 0.
+// in_seat_ms=0.420 handoff_ms=0.300"); nullopt for any other text or a value that is not a finite
+// number >= 0, or a hand-off longer than the seat's whole part.
 std::optional<AckTiming> parse_ack_timing(std::string_view message);
 
 struct AckSplit {
   double hub_to_seat_ms = 0;
   double in_seat_ms = 0;
+  double handoff_ms = 0;
   double seat_to_hub_ms = 0;
 };
 
