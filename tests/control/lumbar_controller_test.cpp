@@ -57,6 +57,8 @@ struct Loop {
   // pulls one way, BRD% the other); or BRD% has a narrow notch (a cliff edge) at notch_kpa.
   bool box_against_brd = false;
   double notch_kpa = -1;
+  // Optional: a flat BRD% of 16 with a broad valley this deep at 2 kPa (2 kPa wide either side).
+  double valley_depth = -1;
 
   // Runs for `seconds` with the comfort optimum at optimum_kpa; returns the last command.
   safety::ActuatorCommand run(double seconds, double optimum_kpa, double load_n = 180.0) {
@@ -75,6 +77,9 @@ struct Loop {
         // Broad valley at 2 kPa (BRD% 16), and a deeper notch 0.2 kPa wide at notch_kpa.
         m.brd_percent =
             16.0 + 2.0 * std::pow(mean - 2.0, 2.0) - (std::abs(mean - notch_kpa) < 0.1 ? 6.0 : 0.0);
+      }
+      if (valley_depth >= 0) {
+        m.brd_percent = 16.0 - valley_depth * std::max(0.0, 1.0 - std::abs(mean - 2.0) / 2.0);
       }
       peak_seen_kpa = std::max(peak_seen_kpa, m.peak_kpa);
       c = alas.update(t_ms, &m, plant.reading(t_ms));
@@ -211,6 +216,35 @@ TEST(LumbarController, ABestNoClearerThanTheStartGoesBackToTheStart) {
   loop.run(30.0, 2.5);
   EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
   EXPECT_LT(loop.plant.max_kpa(), 0.3);
+}
+
+// Going back to a best's pressures may not hold what the sweep saw there (a slack membrane holds
+// a different amount of air at the same pressure), so a gain of a couple of BRD% points is not
+// worth the actuation: it must beat the start by min_gain_cost (2.5); a clear one is taken.
+TEST(LumbarController, AGainBelowMinGainCostIsNotWorthTheActuation) {
+  Loop shallow;
+  shallow.valley_depth = 2.0;
+  shallow.alas.set_mode(ControlMode::kAuto);
+  shallow.run(30.0, 2.5);
+  EXPECT_EQ(shallow.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_LT(shallow.plant.max_kpa(), 0.3);
+
+  // With a threshold of 1 the same shallow valley is taken: the threshold is what decides.
+  Loop eager;
+  eager.valley_depth = 2.0;
+  ControllerConfig eager_config;
+  eager_config.min_gain_cost = 1.0;
+  eager.alas = LumbarController{eager_config};
+  eager.alas.set_mode(ControlMode::kAuto);
+  eager.run(30.0, 2.5);
+  EXPECT_GT(eager.plant.max_kpa(), 1.0);
+
+  Loop clear;
+  clear.valley_depth = 5.0;
+  clear.alas.set_mode(ControlMode::kAuto);
+  clear.run(30.0, 2.5);
+  EXPECT_EQ(clear.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_NEAR(clear.plant.mean_kpa(), 2.0, 0.6);
 }
 
 // The box is sought while lowering BRD%, not at its expense: a cost that the box term lowers as

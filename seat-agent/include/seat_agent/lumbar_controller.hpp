@@ -90,7 +90,7 @@ struct ControllerConfig {
   double sweep_down_kpa = 2.0;         // a restarted search first sweeps down this far
   double overshoot_margin = 5.0;       // cost above its best by this (BRD% points)...
   double passed_span_kpa = 2.0;        // ...over this much pressure past the best: passed it
-  double min_gain_cost = 1.0;          // a best must beat the search's start by this to be taken
+  double min_gain_cost = 2.5;          // a best must beat the search's start by this to be taken
   double brd_tolerance = 0.5;          // ...and its BRD% be no worse than the start's + this
   double robust_span_kpa = 0.15;       // a point's cost is the worst within this of it (0: off)
   double return_undershoot_kpa = 0.5;  // coming back, go this far below the best, then up to it
