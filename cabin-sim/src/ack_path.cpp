@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <string>
 
 namespace cabin_sim {
 namespace {
@@ -11,15 +10,12 @@ namespace {
 std::optional<double> number_after(std::string_view text, std::string_view key) {
   const std::size_t at = text.find(key);
   if (at == std::string_view::npos) return std::nullopt;
-  const std::string rest(text.substr(at + key.size()));
-  std::size_t used = 0;
+  const std::string_view rest = text.substr(at + key.size());
   double value = 0;
-  try {
-    value = std::stod(rest, &used);
-  } catch (const std::exception&) {
+  const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), value);
+  if (error != std::errc() || end == rest.data() || !std::isfinite(value) || value < 0) {
     return std::nullopt;
   }
-  if (used == 0 || !std::isfinite(value) || value < 0) return std::nullopt;
   return value;
 }
 

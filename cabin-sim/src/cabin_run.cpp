@@ -1190,8 +1190,9 @@ class Cabin {
       }
       const auto it = t.find({id, w.seq});
       if (it == t.end()) continue;
-      all.add(split_ack(ms, it->second));
-      if (bench) bench->add(split_ack(ms, it->second));
+      const AckSplit split = split_ack(ms, it->second);
+      all.add(split);
+      if (bench) bench->add(split);
     }
     if (slowest == nullptr || slowest_id == nullptr || !w.all_acked_ms) return;
     if (const auto it = t.find({*slowest_id, w.seq}); it != t.end()) {

@@ -60,6 +60,13 @@ struct Loop {
   // Optional: a flat BRD% of 16 with a broad valley this deep at 2 kPa (2 kPa wide either side).
   double valley_depth = -1;
 
+  // ALAS in auto from empty for `seconds` (optimum at 2.5 kPa); its search must end holding.
+  void search(double seconds) {
+    alas.set_mode(ControlMode::kAuto);
+    run(seconds, 2.5);
+    EXPECT_EQ(alas.status().phase, OuterPhase::kHolding);
+  }
+
   // Runs for `seconds` with the comfort optimum at optimum_kpa; returns the last command.
   safety::ActuatorCommand run(double seconds, double optimum_kpa, double load_n = 180.0) {
     safety::ActuatorCommand c;
@@ -165,9 +172,7 @@ TEST(LumbarController, CompressorVoltsRiseNoFasterThanTheSlewLimit) {
 
 TEST(LumbarController, AutoFindsTheComfortOptimumComesBackToItAndHolds) {
   Loop loop;
-  loop.alas.set_mode(ControlMode::kAuto);
-  loop.run(20.0, 2.5);
-  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.search(20.0);
   const double mean = loop.plant.mean_kpa();
   EXPECT_NEAR(mean, 2.5, 0.3);  // within a search step of the optimum
   EXPECT_GT(loop.alas.status().best_cost, 0.0);
@@ -191,9 +196,7 @@ TEST(LumbarController, AutoStopsTheSweepWhenTheMeasuredPeakReachesTheGuard) {
 TEST(LumbarController, AutoDoesNotInflateWhenThePeakIsAlreadyAtTheGuard) {
   Loop loop;
   loop.peak_base_kpa = 19.5;
-  loop.alas.set_mode(ControlMode::kAuto);
-  loop.run(20.0, 2.5);
-  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.search(20.0);
   EXPECT_LT(loop.plant.max_kpa(), 0.3);
 }
 
@@ -202,9 +205,7 @@ TEST(LumbarController, AutoDoesNotInflateWhenThePeakIsAlreadyAtTheGuard) {
 TEST(LumbarController, APeakAlreadyFarOverTheLimitDoesNotStopTheSearch) {
   Loop loop;
   loop.peak_base_kpa = 25.0;
-  loop.alas.set_mode(ControlMode::kAuto);
-  loop.run(20.0, 2.5);
-  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.search(20.0);
   EXPECT_NEAR(loop.plant.mean_kpa(), 2.5, 0.3);
 }
 
@@ -212,9 +213,7 @@ TEST(LumbarController, APeakAlreadyFarOverTheLimitDoesNotStopTheSearch) {
 TEST(LumbarController, ABestNoClearerThanTheStartGoesBackToTheStart) {
   Loop loop;
   loop.flat_cost = true;
-  loop.alas.set_mode(ControlMode::kAuto);
-  loop.run(30.0, 2.5);
-  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.search(30.0);
   EXPECT_LT(loop.plant.max_kpa(), 0.3);
 }
 
@@ -224,9 +223,7 @@ TEST(LumbarController, ABestNoClearerThanTheStartGoesBackToTheStart) {
 TEST(LumbarController, AGainBelowMinGainCostIsNotWorthTheActuation) {
   Loop shallow;
   shallow.valley_depth = 2.0;
-  shallow.alas.set_mode(ControlMode::kAuto);
-  shallow.run(30.0, 2.5);
-  EXPECT_EQ(shallow.alas.status().phase, OuterPhase::kHolding);
+  shallow.search(30.0);
   EXPECT_LT(shallow.plant.max_kpa(), 0.3);
 
   // With a threshold of 1 the same shallow valley is taken: the threshold is what decides.
@@ -241,9 +238,7 @@ TEST(LumbarController, AGainBelowMinGainCostIsNotWorthTheActuation) {
 
   Loop clear;
   clear.valley_depth = 5.0;
-  clear.alas.set_mode(ControlMode::kAuto);
-  clear.run(30.0, 2.5);
-  EXPECT_EQ(clear.alas.status().phase, OuterPhase::kHolding);
+  clear.search(30.0);
   EXPECT_NEAR(clear.plant.mean_kpa(), 2.0, 0.6);
 }
 
@@ -252,9 +247,7 @@ TEST(LumbarController, AGainBelowMinGainCostIsNotWorthTheActuation) {
 TEST(LumbarController, APointWhereBrdIsWorseThanAtTheStartIsNeverTheBest) {
   Loop loop;
   loop.box_against_brd = true;
-  loop.alas.set_mode(ControlMode::kAuto);
-  loop.run(30.0, 2.5);
-  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.search(30.0);
   EXPECT_LT(loop.plant.max_kpa(), 0.3);
 }
 
@@ -263,9 +256,7 @@ TEST(LumbarController, APointWhereBrdIsWorseThanAtTheStartIsNeverTheBest) {
 TEST(LumbarController, TheBestIsJudgedByItsNeighbourhoodNotOneLowPoint) {
   Loop loop;
   loop.notch_kpa = 3.2;
-  loop.alas.set_mode(ControlMode::kAuto);
-  loop.run(30.0, 2.5);
-  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  loop.search(30.0);
   EXPECT_NEAR(loop.plant.mean_kpa(), 2.0, 0.3);
   // With the neighbourhood off, the same search goes for the notch.
   ControllerConfig config;
