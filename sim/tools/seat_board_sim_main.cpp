@@ -269,9 +269,14 @@ int main(int argc, char** argv) {
     const auto frame_period = std::chrono::duration<double>(1.0 / rate_hz);
     auto next_frame = clock::now();
     bool warned_line_limit = false;
+    // A master with no slave open polls as hung up at once, every time: left in the poll set it
+    // spins the loop until the next frame. So after a hang-up it sits out until then.
+    bool peer_hung_up = false;
+    std::uint64_t loop_wakeups = 0;  // in the stop event: a spinning loop shows here
     std::array<std::uint8_t, 512> rx{};
 
     while (!g_stop && (max_frames == 0 || board.counters().frames < max_frames)) {
+      ++loop_wakeups;
       if (g_unplug) {
         g_unplug = 0;
         port.unplug();
@@ -285,14 +290,16 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "seat-board-sim: plugged back in on %s\n", port.slave_path().c_str());
         events.write("plugged", format("\"pty\":\"%s\"", port.slave_path().c_str()));
       }
-      const auto wait =
-          std::chrono::duration_cast<std::chrono::milliseconds>(next_frame - clock::now());
+      // Rounded up: poll's whole milliseconds rounded down would spin the last one away.
+      const auto wait = std::chrono::ceil<std::chrono::milliseconds>(next_frame - clock::now());
       std::array<pollfd, 2> fds{};
       nfds_t nfds = 0;
-      if (port.plugged()) fds[nfds++] = {port.master_fd(), POLLIN, 0};
+      const bool poll_port = port.plugged() && !peer_hung_up;
+      if (poll_port) fds[nfds++] = {port.master_fd(), POLLIN, 0};
       const bool read_stdin = events_stdin && stdin_open && seat_source != nullptr;
       if (read_stdin) fds[nfds++] = {STDIN_FILENO, POLLIN, 0};
       ::poll(fds.data(), nfds, static_cast<int>(std::clamp<long>(wait.count(), 0, 50)));
+      if (poll_port) peer_hung_up = (fds[0].revents & (POLLHUP | POLLERR)) != 0;
       if (read_stdin && (fds[nfds - 1].revents & (POLLIN | POLLHUP)) != 0) {
         char buffer[1024];
         const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
@@ -340,6 +347,7 @@ int main(int argc, char** argv) {
                      "%.2f Hz\n",
                      wire.size(), line_time.count() * 1000.0, baud, 1.0 / line_time.count());
       }
+      peer_hung_up = false;  // look again at the next frame
       next_frame += std::chrono::duration_cast<clock::duration>(std::max(frame_period, line_time));
       if (next_frame < clock::now()) next_frame = clock::now();  // never burst to catch up
     }
@@ -347,13 +355,14 @@ int main(int argc, char** argv) {
     events.write("stop",
                  format("\"frames\":%llu,\"frames_sent\":%llu,\"frames_sent_commanded\":%llu,"
                         "\"commands_applied\":%llu,\"commands_rejected\":%llu,"
-                        "\"watchdog_trips\":%llu",
+                        "\"watchdog_trips\":%llu,\"loop_wakeups\":%llu",
                         static_cast<unsigned long long>(c.frames),
                         static_cast<unsigned long long>(frames_sent),
                         static_cast<unsigned long long>(frames_sent_commanded),
                         static_cast<unsigned long long>(c.commands_applied),
                         static_cast<unsigned long long>(c.commands_rejected),
-                        static_cast<unsigned long long>(c.watchdog_trips)));
+                        static_cast<unsigned long long>(c.watchdog_trips),
+                        static_cast<unsigned long long>(loop_wakeups)));
     std::fprintf(stderr,
                  "seat-board-sim: stopped after %llu frames; commands applied %llu, rejected %llu, "
                  "watchdog trips %llu\n",

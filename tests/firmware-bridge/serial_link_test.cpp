@@ -221,3 +221,26 @@ TEST(CheckSerialDevice, ExplainsAMissingPathARegularFileAndANonTerminal) {
   ASSERT_TRUE(null_device.has_value());
   EXPECT_NE(null_device->find("not a terminal"), std::string::npos) << *null_device;
 }
+
+// A pty master with no slave open polls as hung up at once: the board must wait for its next
+// frame rather than spin on it (at a real-time priority a spinning board takes the machine).
+TEST(SeatBoardSim, WaitsForItsNextFrameWhileNobodyIsOnItsPort) {
+  const std::string link = test_support::unique_tmp_path("seat-idle-board");
+  const std::string events = link + ".events.jsonl";
+  constexpr int kFrames = 20;
+  const test_support::RunResult run =
+      test_support::run_to_end({SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link", link, "--rate",
+                                "40", "--frames", std::to_string(kFrames), "--events", events},
+                               10s);
+  ASSERT_EQ(run.code, 0) << run.output;
+  const std::string log = test_support::read_file(events);
+  std::remove(events.c_str());
+  std::remove(link.c_str());
+  const std::size_t at = log.find("\"loop_wakeups\":");
+  ASSERT_NE(at, std::string::npos) << log;
+  const long wakeups = std::stol(log.substr(at + 15));
+  // One wake-up per frame, one more where a hang-up is seen, a few for start and stop; a spin
+  // is thousands.
+  EXPECT_LE(wakeups, 3 * kFrames + 10) << log;
+  EXPECT_GE(wakeups, kFrames);
+}
