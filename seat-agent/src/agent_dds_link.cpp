@@ -986,7 +986,13 @@ void DdsCabinLink::publish(const AgentStatus& status, const RecordingInfo& /*rec
 
 void DdsCabinLink::stop() { impl_->stop(); }
 
-void DdsCabinLink::on_agent_event(const AgentEvent& event) { impl_->on_event(event); }
+void DdsCabinLink::on_agent_event(const AgentEvent& event) {
+  if (event.name != "safety") return;
+  // Called from inside the supervisor's step, before its command has gone to the board: the
+  // fault record (the outbox file rewritten, a sample published) waits until it has. It cost a
+  // decompressing seat's vent up to 20 ms, 30 seats writing their records at once.
+  impl_->post([impl = impl_.get(), event] { impl->on_event(event); });
+}
 
 void DdsCabinLink::on_maintenance_outcome(const MaintenanceOutcome& outcome) {
   impl_->on_outcome(outcome);

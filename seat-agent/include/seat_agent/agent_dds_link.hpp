@@ -71,7 +71,8 @@ class DdsCabinLink final : public CabinLink {
   void publish(const AgentStatus& status, const RecordingInfo& recording) override;
   void stop() override;
 
-  // Every event of the agent (called on the io_context's thread).
+  // Every event of the agent (called on the io_context's thread). A latched fault's record is
+  // made once the current handler has returned: the step's command reaches the board first.
   void on_agent_event(const AgentEvent& event);
   // A maintenance procedure ended (finished or aborted): its record goes out via the outbox.
   void on_maintenance_outcome(const MaintenanceOutcome& outcome);
