@@ -5,37 +5,54 @@
 # then a rapid decompression), then the fan-out again, and once more while a second cabin cruises
 # beside it (config/cabin-scenarios/cabin-load.scn: the floor under the cabin's own load on this
 # machine); a table of medians and tails side by side.
+# The hub and the seat agents run SCHED_FIFO at priority 10, as on board (docs/cabin-sim.md,
+# "Scheduling"), and so do the fan-out's processes; the same cabin at normal priority runs too,
+# for comparison. Where SCHED_FIFO is refused (no CAP_SYS_NICE) everything runs at normal
+# priority and the table says so.
 # Usage: scripts/cabin-bench.sh [SEATS]   (default 30). Release build.
+#        CABIN_BENCH_RT_PRIORITY=0 scripts/cabin-bench.sh   (all at normal priority)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seats=${1:-30}
 out=${CABIN_BENCH_OUT:-/tmp/cabin-bench-$$}
+rt=${CABIN_BENCH_RT_PRIORITY:-10}
 mkdir -p "$out"
 scripts/build.sh release cabin-sim cabin-hub seat-agent seat-board-sim dds-fanout-bench >/dev/null
 bin=build/release
+if [ "$rt" -gt 0 ] && ! chrt -f "$rt" true 2>/dev/null; then
+  echo "SCHED_FIFO refused here (needs CAP_SYS_NICE): everything runs at normal priority"
+  rt=0
+fi
 fanout() {
   local report=$1
   shift
-  "$bin/proto/dds-fanout-bench" --readers "$seats" --rounds 100 --warmup 10 --gap-ms 20 \
-    --profiles proto/config/cabin-dds.xml "$@" >"$report"
+  local run=()
+  [ "$rt" -gt 0 ] && run=(chrt -f "$rt")
+  "${run[@]}" "$bin/proto/dds-fanout-bench" --readers "$seats" --rounds 100 --warmup 10 \
+    --gap-ms 20 --profiles proto/config/cabin-dds.xml "$@" >"$report"
 }
-echo "== raw Fast DDS fan-out, 1 writer -> $seats reader processes (before)"
+echo "== raw Fast DDS fan-out, 1 writer -> $seats reader processes (before; SCHED_FIFO $rt)"
 fanout "$out/fanout-before.json"
-echo "== cabin-sim, $seats seats, lockout-bench.scn"
+echo "== cabin-sim, $seats seats, lockout-bench.scn, --realtime-priority $rt"
 "$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/lockout-bench.scn \
-  --quiet --report "$out/cabin.json" >"$out/cabin.txt" || true
+  --realtime-priority "$rt" --quiet --report "$out/cabin.json" >"$out/cabin.txt" || true
 echo "== raw Fast DDS fan-out (after)"
 fanout "$out/fanout-after.json"
+echo "== the same cabin at normal priority (for comparison)"
+"$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/lockout-bench.scn \
+  --quiet --report "$out/cabin-normal.json" >"$out/cabin-normal.txt" || true
 echo "== raw Fast DDS fan-out beside a cruising $seats-seat cabin (cabin-load.scn)"
 "$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/cabin-load.scn \
-  --quiet --domain 170 --report "$out/cabin-load.json" >"$out/cabin-load.txt" 2>&1 &
+  --realtime-priority "$rt" --quiet --domain 170 --report "$out/cabin-load.json" \
+  >"$out/cabin-load.txt" 2>&1 &
 load_pid=$!
 sleep 35  # start-up and climb; the cruise lasts about 30 s
 fanout "$out/fanout-loaded.json" --domain 171
 wait "$load_pid" || true
 
 jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json" \
-  --slurpfile a "$out/fanout-after.json" --slurpfile l "$out/fanout-loaded.json" '
+  --slurpfile a "$out/fanout-after.json" --slurpfile l "$out/fanout-loaded.json" \
+  --slurpfile n "$out/cabin-normal.json" '
   def f: if . == null then "-" else (. * 10 | round / 10 | tostring) end;
   ($c[0].benchmark.all_seats_ack_ms) as $ack |
   ([$b[0].latency_ms.p99, $a[0].latency_ms.p99] | max) as $floor99 |
@@ -46,6 +63,8 @@ jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json"
   "| cabin: every seat acknowledged | \($ack.p50|f) | \($ack.p99|f) | \($ack.max|f) | \($ack.count) |",
   "| ... lockout on | \($c[0].benchmark.lockout_on_ack_ms.p50|f) | \($c[0].benchmark.lockout_on_ack_ms.p99|f) | \($c[0].benchmark.lockout_on_ack_ms.max|f) | \($c[0].benchmark.lockout_on_ack_ms.count) |",
   "| ... lockout off | \($c[0].benchmark.lockout_off_ack_ms.p50|f) | \($c[0].benchmark.lockout_off_ack_ms.p99|f) | \($c[0].benchmark.lockout_off_ack_ms.max|f) | \($c[0].benchmark.lockout_off_ack_ms.count) |",
+  ($n[0].benchmark.all_seats_ack_ms) as $nack |
+  "| the same cabin at normal priority | \($nack.p50|f) | \($nack.p99|f) | \($nack.max|f) | \($nack.count) |",
   "| raw Fast DDS fan-out (after) | \($a[0].latency_ms.p50|f) | \($a[0].latency_ms.p99|f) | \($a[0].latency_ms.max|f) | \($a[0].completed) |",
   "| raw Fast DDS fan-out beside a cruising cabin | \($l[0].latency_ms.p50|f) | \($l[0].latency_ms.p99|f) | \($l[0].latency_ms.max|f) | \($l[0].completed) |",
   "",
@@ -61,15 +80,19 @@ jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json"
   "| every seat: ... of which waiting for its loop | \($path.per_seat.in_seat_handoff.p50|f) | \($path.per_seat.in_seat_handoff.p99|f) | \($path.per_seat.in_seat_handoff.max|f) | \($path.per_seat.in_seat_handoff.count) |",
   "| every seat: seat to hub | \($path.per_seat.seat_to_hub.p50|f) | \($path.per_seat.seat_to_hub.p99|f) | \($path.per_seat.seat_to_hub.max|f) | \($path.per_seat.seat_to_hub.count) |",
   "",
+  ($c[0].resources.scheduling) as $sch |
+  "scheduling: hub SCHED_FIFO \($sch.hub_fifo_priority // 0), \($sch.agents_fifo) of \($sch.agents) agents SCHED_FIFO \($sch.realtime_priority_requested), \($sch.board_simulators_fifo) of \($sch.board_simulators) board simulators SCHED_FIFO (one above); the fan-out at the same priority",
   "cabin p99 / raw fan-out p99 (the larger of before and after): \(($ack.p99 / $floor99)|f)x",
+  "cabin p99 / raw fan-out p99 (the smaller of before and after): \(($ack.p99 / ([$b[0].latency_ms.p99, $a[0].latency_ms.p99] | min))|f)x",
+  "the same cabin at normal priority, p99 / raw fan-out p99 (the larger): \(($nack.p99 / $floor99)|f)x",
   "cabin p99 / raw fan-out p99 beside a cruising cabin: \(($ack.p99 / $l[0].latency_ms.p99)|f)x",
-  "decompression: every seat vented \($c[0].vent_ms.p50|f) ms (p50), \($c[0].vent_ms.max|f) ms (max) after its cabin pressure crossed 55.2 kPa (\($c[0].vent_ms.seats) seats)",
+  "decompression: every seat vented \($c[0].vent_ms.p50|f) ms (p50), \($c[0].vent_ms.max|f) ms (max) after its cabin pressure crossed 55.2 kPa (\($c[0].vent_ms.seats) seats); at normal priority \($n[0].vent_ms.p50|f) / \($n[0].vent_ms.max|f) ms",
   "frames: \($c[0].frames.sent) sent, \($c[0].frames.sent_since_agents_answered) since the agents answered, \($c[0].frames.processed) processed, \($c[0].frames.dropped) dropped, \($c[0].frames.sequence_gaps) sequence gaps",
   "per agent (median of \($c[0].resources.agent.pss_mb.count)): CPU \($c[0].resources.agent.cpu_pct.p50|f) % of one core, RSS \($c[0].resources.agent.rss_mb.p50|f) MB, PSS \($c[0].resources.agent.pss_mb.p50|f) MB (max \($c[0].resources.agent.pss_mb.max|f))",
   "hub: CPU \($c[0].resources.hub.cpu_pct|f) %, RSS \($c[0].resources.hub.rss_mb|f) MB, PSS \($c[0].resources.hub.pss_mb|f) MB",
   "cabin (hub + agents) at \($c[0].seats) seats, 25 Hz: \($c[0].resources.cabin.cpu_pct_of_one_core|f) % of one core, PSS \($c[0].resources.cabin.pss_mb|f) MB, RSS \($c[0].resources.cabin.rss_mb|f) MB",
   "board simulators (not part of the cabin): \($c[0].resources.board_simulators.cpu_pct_total|f) % of one core",
-  "checks: \([$c[0].checks | to_entries[] | select(.value.passed | not) | .key] | if length == 0 then "all passed" else "FAILED: " + join(", ") end)"
+  "checks: \([$c[0].checks | to_entries[] | select(.value.passed | not) | .key] | if length == 0 then "all passed" else "FAILED: " + join(", ") end); at normal priority: \([$n[0].checks | to_entries[] | select(.value.passed | not) | .key] | if length == 0 then "all passed" else "FAILED: " + join(", ") end)"
 '
 echo
 echo "reports: $out"

@@ -36,8 +36,10 @@ using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
 constexpr int kControlTimeoutMs = 5000;
-// The board simulators stand in for hardware that has its own processors; on one machine they
-// must not take the CPU from the processes under test (hub, agents), so they run niced.
+// The board simulators stand in for hardware that has its own processors. At normal priority
+// they run niced, so they do not take the CPU from the processes under test (hub, agents). With
+// the cabin at a real-time priority they run one above it instead: hardware answers in parallel,
+// and a board queued behind 30 agents' reactions would delay the very vent it is to measure.
 constexpr int kBoardNiceness = 10;
 constexpr double kHubPollMs = 100;   // hub status while nothing is pending
 constexpr double kWatchPollMs = 10;  // while a lockout change awaits acknowledgement (the hub
@@ -267,7 +269,8 @@ class Cabin {
         std::vector<std::string>{o_.binaries.cabin_hub, "--db", db_, "--domain",
                                  std::to_string(domain_), "--config", hub_config_, "--profiles",
                                  o_.binaries.dds_profiles, "--control-socket", hub_socket_},
-        dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log");
+        dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log", /*stdin_pipe=*/false,
+        Scheduling{.fifo_priority = o_.realtime_priority});
     pids_.push_back(hub_->pid());
     const auto deadline = Clock::now() + std::chrono::seconds(20);
     while (Clock::now() < deadline) {
@@ -279,6 +282,13 @@ class Cabin {
                              hub_->log_tail(600));
   }
 
+  Scheduling board_scheduling() const {
+    if (o_.realtime_priority > 0) {
+      return {.fifo_priority = o_.realtime_priority + 1};
+    }
+    return {.niceness = kBoardNiceness};
+  }
+
   void start_board(SeatRun& s) {
     char recline[16];
     std::snprintf(recline, sizeof recline, "%.0f", s.plan.recline_deg);
@@ -287,7 +297,7 @@ class Cabin {
                                  s.pty, "--rate", std::to_string(o_.rate_hz), "--seed",
                                  std::to_string(s.plan.seed), "--empty", "--recline", recline,
                                  "--events", s.events, "--events-stdin", "--rig-pty", s.rig},
-        dir_ + "/seat-" + s.plan.seat_id + ".board.log", /*stdin_pipe=*/true, kBoardNiceness);
+        dir_ + "/seat-" + s.plan.seat_id + ".board.log", /*stdin_pipe=*/true, board_scheduling());
     pids_.push_back(s.board->pid());
   }
 
@@ -295,7 +305,8 @@ class Cabin {
     s.agent = std::make_unique<Process>(
         std::vector<std::string>{o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",
                                  s.pty, "--protocol", "v1", "--config", s.agent_config},
-        dir_ + "/seat-" + s.plan.seat_id + ".agent-" + std::to_string(++s.agent_starts) + ".log");
+        dir_ + "/seat-" + s.plan.seat_id + ".agent-" + std::to_string(++s.agent_starts) + ".log",
+        /*stdin_pipe=*/false, Scheduling{.fifo_priority = o_.realtime_priority});
     pids_.push_back(s.agent->pid());
   }
 
@@ -852,7 +863,40 @@ class Cabin {
             {"board_simulators",
              {{"cpu_pct_total", round2(boards_cpu)},
               {"cpu_pct", summary_json(board_cpu)},
-              {"pss_mb", summary_json(board_pss)}}}};
+              {"pss_mb", summary_json(board_pss)}}},
+            {"scheduling", scheduling_json()}};
+  }
+
+  // What the kernel says the processes run at, read while they still run: a refused real-time
+  // priority is said, not assumed.
+  ojson scheduling_json() {
+    const auto count_fifo = [](const std::vector<pid_t>& pids) {
+      int n = 0;
+      for (pid_t pid : pids) {
+        if (auto p = fifo_priority_of(pid); p && *p > 0) ++n;
+      }
+      return n;
+    };
+    std::vector<pid_t> agents, boards;
+    for (auto& s : seats_) {
+      if (s->agent->running()) agents.push_back(s->agent->pid());
+      boards.push_back(s->board->pid());
+    }
+    const int hub_fifo = hub_down_ ? -1 : fifo_priority_of(hub_->pid()).value_or(-1);
+    const int agents_fifo = count_fifo(agents);
+    if (o_.realtime_priority > 0 &&
+        (agents_fifo < static_cast<int>(agents.size()) || hub_fifo != o_.realtime_priority)) {
+      event("real-time priority " + std::to_string(o_.realtime_priority) + " not in effect (" +
+            std::to_string(agents_fifo) + " of " + std::to_string(agents.size()) +
+            " agents; SCHED_FIFO needs CAP_SYS_NICE): the figures are at normal priority");
+    }
+    return {{"realtime_priority_requested", o_.realtime_priority},
+            {"hub_fifo_priority", hub_fifo >= 0 ? ojson(hub_fifo) : ojson(nullptr)},
+            {"agents", agents.size()},
+            {"agents_fifo", agents_fifo},
+            {"board_simulators", boards.size()},
+            {"board_simulators_fifo", count_fifo(boards)},
+            {"board_simulators_niceness", board_scheduling().niceness}};
   }
 
   ojson build_report(ojson resources) {

@@ -1,6 +1,7 @@
 #include "cabin_sim/process.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -16,7 +17,8 @@
 
 namespace cabin_sim {
 
-Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe, int niceness)
+Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe,
+                 Scheduling scheduling)
     : argv_(std::move(argv)), log_path_(std::move(log_path)) {
   if (argv_.empty()) throw std::runtime_error("Process: empty command line");
   const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -42,11 +44,22 @@ Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
     ::setpgid(0, 0);  // Ctrl-C in the terminal reaches cabin-sim only; it stops the cabin
-    if (niceness > 0) (void)::setpriority(PRIO_PROCESS, 0, niceness);
+    if (scheduling.niceness > 0) (void)::setpriority(PRIO_PROCESS, 0, scheduling.niceness);
     const int in = stdin_pipe ? pipe_fds[0] : ::open("/dev/null", O_RDONLY);
     ::dup2(in, STDIN_FILENO);
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
+    if (scheduling.fifo_priority > 0) {
+      const rlimit rt_limit{kRtLimitSoftUs, kRtLimitHardUs};
+      (void)::setrlimit(RLIMIT_RTTIME, &rt_limit);
+      sched_param param{};
+      param.sched_priority = scheduling.fifo_priority;
+      if (::sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+        const char refused[] =
+            "cabin-sim: SCHED_FIFO refused (needs CAP_SYS_NICE): normal priority\n";
+        (void)!::write(STDERR_FILENO, refused, sizeof refused - 1);
+      }
+    }
     ::execv(args[0], args.data());
     const char message[] = "cabin-sim: exec failed\n";
     (void)!::write(STDERR_FILENO, message, sizeof message - 1);
@@ -141,6 +154,15 @@ std::optional<Usage> read_usage(pid_t pid) {
     if (key == "Pss:") u.pss_mb = kb / 1024.0;
   }
   return u;
+}
+
+std::optional<int> fifo_priority_of(pid_t pid) {
+  const int policy = ::sched_getscheduler(pid);
+  if (policy < 0) return std::nullopt;
+  if ((policy & ~SCHED_RESET_ON_FORK) != SCHED_FIFO) return 0;
+  sched_param param{};
+  if (::sched_getparam(pid, &param) != 0) return std::nullopt;
+  return param.sched_priority;
 }
 
 bool process_alive(pid_t pid) {

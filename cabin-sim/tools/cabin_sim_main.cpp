@@ -140,6 +140,10 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id (default: from the PID, 100..199)")
       ->check(CLI::Range(0, 232));
   app.add_option("--rate", o.rate_hz, "board frame rate, Hz")->check(CLI::Range(1.0, 112.0));
+  app.add_option("--realtime-priority", o.realtime_priority,
+                 "run the hub and the seat agents SCHED_FIFO at this priority, as on board "
+                 "(0: normal priority; needs CAP_SYS_NICE)")
+      ->check(CLI::Range(0, 90));
   app.add_option("--ack-bound-ms", o.ack_bound_ms,
                  "a lockout change must be acknowledged by "
                  "every seat within this");

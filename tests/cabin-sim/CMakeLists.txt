@@ -16,3 +16,9 @@ target_compile_definitions(cabin_test PRIVATE
 add_dependencies(cabin_test cabin-sim)
 target_compile_definitions(cabin_sim_core_test PRIVATE
   CABIN_SCENARIOS="${PROJECT_SOURCE_DIR}/config/cabin-scenarios")
+
+# Real child processes and what the kernel says of their scheduling.
+seat_add_test(cabin_process_test
+  SOURCES process_test.cpp
+  DEPS cabin_sim_run
+  LABELS integration)

@@ -43,6 +43,9 @@ struct RunOptions {
   bool keep_work_dir = false;
   bool progress = true;  // a progress line on the progress stream
   double rate_hz = 25;   // board frame rate
+  // > 0: the hub and the seat agents run SCHED_FIFO at this priority (docs/cabin-sim.md,
+  // "Scheduling"); 0: normal priority.
+  int realtime_priority = 0;
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state

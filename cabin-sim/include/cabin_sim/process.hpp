@@ -18,11 +18,22 @@
 
 namespace cabin_sim {
 
+// How a child is scheduled, set in the child before exec so every thread it starts inherits it:
+// what a service manager's Nice= and CPUSchedulingPolicy=fifo do for a unit on board.
+struct Scheduling {
+  int niceness = 0;       // > 0: a lower CPU priority (setpriority)
+  int fifo_priority = 0;  // 1..99: SCHED_FIFO, with RLIMIT_RTTIME as a watchdog (kRtLimit*);
+                          // refused (no CAP_SYS_NICE): normal priority, said in its log
+};
+// A real-time child that runs this long without blocking is stopped: SIGXCPU at the soft limit,
+// SIGKILL at the hard one. A spinning process must not take a 2-core machine with it.
+inline constexpr long kRtLimitSoftUs = 1'000'000;
+inline constexpr long kRtLimitHardUs = 2'000'000;
+
 class Process {
  public:
-  // niceness > 0 runs it at a lower CPU priority (setpriority in the child).
   Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe = false,
-          int niceness = 0);
+          Scheduling scheduling = {});
   ~Process();  // stops it (SIGTERM, 3 s grace, SIGKILL)
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
@@ -57,5 +68,8 @@ std::optional<Usage> read_usage(pid_t pid);
 
 // True if a process with this PID exists (and is not a zombie of ours).
 bool process_alive(pid_t pid);
+
+// Its SCHED_FIFO priority, 0 when it runs at normal priority; nullopt when it is gone.
+std::optional<int> fifo_priority_of(pid_t pid);
 
 }  // namespace cabin_sim
