@@ -270,7 +270,7 @@ class Cabin {
                                  std::to_string(domain_), "--config", hub_config_, "--profiles",
                                  o_.binaries.dds_profiles, "--control-socket", hub_socket_},
         dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log", /*stdin_pipe=*/false,
-        Scheduling{.fifo_priority = o_.realtime_priority});
+        cabin_scheduling());
     pids_.push_back(hub_->pid());
     const auto deadline = Clock::now() + std::chrono::seconds(20);
     while (Clock::now() < deadline) {
@@ -281,6 +281,9 @@ class Cabin {
     throw std::runtime_error("the cabin hub did not answer on " + hub_socket_ + ": " +
                              hub_->log_tail(600));
   }
+
+  // The hub and the agents: what runs on board.
+  Scheduling cabin_scheduling() const { return {.fifo_priority = o_.realtime_priority}; }
 
   Scheduling board_scheduling() const {
     if (o_.realtime_priority > 0) {
@@ -306,7 +309,7 @@ class Cabin {
         std::vector<std::string>{o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",
                                  s.pty, "--protocol", "v1", "--config", s.agent_config},
         dir_ + "/seat-" + s.plan.seat_id + ".agent-" + std::to_string(++s.agent_starts) + ".log",
-        /*stdin_pipe=*/false, Scheduling{.fifo_priority = o_.realtime_priority});
+        /*stdin_pipe=*/false, cabin_scheduling());
     pids_.push_back(s.agent->pid());
   }
 
@@ -884,8 +887,8 @@ class Cabin {
     }
     const int hub_fifo = hub_down_ ? -1 : fifo_priority_of(hub_->pid()).value_or(-1);
     const int agents_fifo = count_fifo(agents);
-    if (o_.realtime_priority > 0 &&
-        (agents_fifo < static_cast<int>(agents.size()) || hub_fifo != o_.realtime_priority)) {
+    const bool hub_short = !hub_down_ && hub_fifo != o_.realtime_priority;
+    if (o_.realtime_priority > 0 && (agents_fifo < static_cast<int>(agents.size()) || hub_short)) {
       event("real-time priority " + std::to_string(o_.realtime_priority) + " not in effect (" +
             std::to_string(agents_fifo) + " of " + std::to_string(agents.size()) +
             " agents; SCHED_FIFO needs CAP_SYS_NICE): the figures are at normal priority");

@@ -798,7 +798,7 @@ struct DdsCabinLink::Impl {
   }
 
   void on_event(const AgentEvent& e) {
-    if (!participant || e.name != "safety") return;
+    if (!participant) return;  // (only "safety" events are posted here)
     const std::vector<std::string> set = split_names(field_text(e, "set"));
     if (set.empty()) return;
     const std::vector<std::string> latched =

@@ -11,10 +11,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 #include <string>
-#include <thread>
+
+#include "../support/child_process.hpp"
 
 using namespace std::chrono_literals;
 
@@ -33,20 +32,13 @@ bool realtime_permitted() {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // Bounded: until the child has exec'd (its name is the program's), at most 5 s.
 bool wait_for_exec(pid_t pid, const std::string& name) {
-  for (int i = 0; i < 500; ++i) {
-    if (read_text("/proc/" + std::to_string(pid) + "/comm") == name + "\n") return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return false;
+  return test_support::wait_until(
+      [&] {
+        return test_support::read_file("/proc/" + std::to_string(pid) + "/comm") == name + "\n";
+      },
+      5s, 10ms);
 }
 
 std::string log_path(const std::string& stem) {
@@ -64,7 +56,8 @@ TEST(Process, RunsAChildAtTheFifoPriorityAskedOrSaysWhyNot) {
     if (realtime_permitted()) {
       EXPECT_EQ(cabin_sim::fifo_priority_of(child.pid()), 3);
       // The watchdog: 1 s of real-time CPU without blocking, then SIGXCPU; 2 s, SIGKILL.
-      const std::string limits = read_text("/proc/" + std::to_string(child.pid()) + "/limits");
+      const std::string limits =
+          test_support::read_file("/proc/" + std::to_string(child.pid()) + "/limits");
       EXPECT_NE(limits.find("Max realtime timeout      1000000              2000000"),
                 std::string::npos)
           << limits;
@@ -102,11 +95,7 @@ TEST(Process, ARealTimeChildThatSpinsIsStoppedByItsWatchdog) {
     cabin_sim::Process child({"/bin/sh", "-c", "while :; do :; done"}, log, false,
                              cabin_sim::Scheduling{.fifo_priority = 1});
     const bool permitted = realtime_permitted();
-    bool exited = false;
-    for (int i = 0; i < 100 && !exited; ++i) {  // at most 10 s
-      exited = !child.running();
-      if (!exited) std::this_thread::sleep_for(100ms);
-    }
+    const bool exited = test_support::wait_until([&] { return !child.running(); }, 10s, 100ms);
     if (permitted) {
       ASSERT_TRUE(exited) << "a spinning SCHED_FIFO child outlived its RLIMIT_RTTIME";
       ASSERT_TRUE(child.exit_status().has_value());
