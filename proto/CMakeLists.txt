@@ -39,7 +39,7 @@ seat_add_library(cabin_proto
 target_include_directories(cabin_proto SYSTEM PUBLIC ${CABIN_GENERATED_DIR})
 
 seat_add_library(cabin_dds
-  SOURCES src/dds.cpp src/shm_cleanup.cpp
+  SOURCES src/dds.cpp src/seat_filter.cpp src/shm_cleanup.cpp
   DEPS cabin_proto fastrtps)
 
 # The tools default to the profiles in this source tree; deployments set

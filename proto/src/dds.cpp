@@ -11,13 +11,16 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
 
 #include "proto/qos_defaults.hpp"
+#include "proto/seat_filter.hpp"
 
 namespace proto {
 
@@ -200,6 +203,29 @@ struct Participant::Impl {
     topics.emplace(std::string(spec.name), t);
     return t;
   }
+
+  // The topic's readers of one seat's samples, through a content filter on `seat_id`.
+  dds::ContentFilteredTopic* seat_topic(const detail::TopicSpec& spec, std::string_view seat_id) {
+    if (!is_valid_seat_id(seat_id)) {
+      throw std::runtime_error("cannot filter DDS topic " + std::string(spec.name) +
+                               " on seat id '" + std::string(seat_id) +
+                               "': not a seat id (12C: a row 1..999 and a letter A..K)");
+    }
+    dds::Topic* related = topic(spec);
+    const std::string name = std::string(spec.name) + "/seat/" + std::string(seat_id);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = filtered_topics.find(name); it != filtered_topics.end()) return it->second;
+    dds::ContentFilteredTopic* t = participant->create_contentfilteredtopic(
+        name, related, std::string(kSeatFilterExpression), {seat_filter_parameter(seat_id)},
+        kSeatFilterClass);
+    if (t == nullptr) {
+      throw std::runtime_error("cannot create DDS content filter " + name + " on domain " +
+                               std::to_string(domain_id));
+    }
+    filtered_topics.emplace(name, t);
+    return t;
+  }
+  std::map<std::string, dds::ContentFilteredTopic*, std::less<>> filtered_topics;
 };
 
 Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -236,6 +262,13 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   if (impl_->participant == nullptr) {
     throw std::runtime_error(where + "Fast DDS refused it (its log says why: ports in use, " +
                              "a bad transport, ...)");
+  }
+  // Every participant knows the seat filter: a seat's readers use it, the hub's writers apply it.
+  static SeatFilterFactory seat_filter_factory;
+  if (impl_->participant->register_content_filter_factory(kSeatFilterClass, &seat_filter_factory) !=
+      ReturnCode_t::RETCODE_OK) {
+    impl_->factory->delete_participant(impl_->participant);
+    throw std::runtime_error(where + "cannot register the seat filter");
   }
   impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -278,6 +311,10 @@ WriterCore::WriterCore(Participant& participant, const TopicSpec& spec)
   } else {
     qos = default_writer_qos(spec.qos, spec.memory);
   }
+  // Filter for every seat's reader, not Fast DDS's default 32: past it, a seat would get every
+  // other seat's samples again. Entries are made as readers match.
+  qos.writer_resource_limits().reader_filters_allocation.maximum =
+      std::numeric_limits<std::size_t>::max();
   impl_->publisher = p.publisher;
   impl_->writer = p.publisher->create_datawriter(topic, qos, nullptr, dds::StatusMask::none());
   if (impl_->writer == nullptr) {
@@ -316,10 +353,12 @@ struct ReaderCore::Impl : public dds::DataReaderListener {
 };
 
 ReaderCore::ReaderCore(Participant& participant, const TopicSpec& spec,
-                       std::function<void()> on_data)
+                       std::function<void()> on_data, std::string_view only_seat_id)
     : impl_(std::make_unique<Impl>()) {
   Participant::Impl& p = *participant.impl_;
-  dds::Topic* topic = p.topic(spec);
+  dds::TopicDescription* topic = only_seat_id.empty()
+                                     ? static_cast<dds::TopicDescription*>(p.topic(spec))
+                                     : p.seat_topic(spec, only_seat_id);
   dds::DataReaderQos qos;
   if (p.profiles && p.subscriber->get_datareader_qos_from_profile(
                         std::string(spec.reader_profile), qos) == ReturnCode_t::RETCODE_OK) {

@@ -6,6 +6,9 @@
 // listen: waits (bounded by --timeout-ms) for a CabinState whose lockout_seq is at least
 // --lockout-seq, writes it as one JSON object to --out (written to a temporary name, then
 // renamed, so a reader never sees half a file) and exits 0; exit 3 on timeout.
+// acks: a seat's reader of MaintenanceAck through the seat filter (proto::OnlySeat); writes the
+// record ids it received, as a JSON object to --out, once one named --last arrives; exit 3 on
+// timeout.
 // seat: answers every CabinState with a SeatStatus acknowledging its lockout_seq, until SIGTERM;
 // touches --ready once its reader and writer are matched.
 #include <CLI/CLI.hpp>
@@ -19,6 +22,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
@@ -120,6 +124,47 @@ int run_seat(const Common& common, const std::string& seat_id, const std::string
   return 0;
 }
 
+int run_acks(const Common& common, const std::string& seat_id, const std::string& last,
+             const std::string& ready_path, const std::string& out_path, int timeout_ms) {
+  proto::Participant participant(common.options("dds-probe-acks-" + seat_id));
+  std::mutex mutex;
+  std::vector<std::string> records;
+  bool done = false;
+  proto::Subscriber<cabin::MaintenanceAck> acks(
+      participant, proto::OnlySeat{seat_id},
+      [&](const cabin::MaintenanceAck& a, const proto::SampleMeta&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        records.push_back(a.seat_id().to_string() + ":" + a.record_id().to_string());
+        if (a.record_id().to_string() == last) done = true;
+      });
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  bool ready = false;
+  while (!g_stop && Clock::now() < deadline) {
+    if (!ready && acks.matched() > 0) ready = write_atomically(ready_path, "ready");
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (done) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  std::string json = "{\"records\": [";
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    json += (i == 0 ? "\"" : ", \"") + records[i] + "\"";
+  }
+  json += "]}";
+  if (!write_atomically(out_path, json)) {
+    std::cerr << "dds-probe: cannot write " << out_path << "\n";
+    return 1;
+  }
+  if (!done) {
+    std::cerr << "dds-probe: no MaintenanceAck for record " << last << " within " << timeout_ms
+              << " ms\n";
+    return 3;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,6 +190,14 @@ int main(int argc, char** argv) {
   seat->add_option("--seat", seat_id, "seat id, e.g. 12C")->required();
   seat->add_option("--ready", ready_path, "touched once matched");
 
+  CLI::App* acks = app.add_subcommand("acks", "read one seat's MaintenanceAcks, write them, exit");
+  std::string last_record;
+  acks->add_option("--seat", seat_id, "seat id, e.g. 12C")->required();
+  acks->add_option("--last", last_record, "the record id that ends the wait")->required();
+  acks->add_option("--ready", ready_path, "touched once matched")->required();
+  acks->add_option("--out", out_path, "where to write the record ids as JSON")->required();
+  acks->add_option("--timeout-ms", timeout_ms, "give up after")->check(CLI::Range(1, 600'000));
+
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
@@ -153,6 +206,9 @@ int main(int argc, char** argv) {
     if (!proto::is_valid_seat_id(seat_id)) {
       std::cerr << "dds-probe: '" << seat_id << "' is not a seat id\n";
       return 1;
+    }
+    if (acks->parsed()) {
+      return run_acks(common, seat_id, last_record, ready_path, out_path, timeout_ms);
     }
     return run_seat(common, seat_id, ready_path);
   } catch (const std::exception& e) {

@@ -322,6 +322,9 @@ struct DdsCabinLink::Impl {
     const auto rejected = [this](const std::string& why) {
       post([this, why] { log(EventLevel::kWarn, "cabin", "message rejected: " + why); });
     };
+    // What the hub addresses to a seat is read through a filter on this seat's id, applied by
+    // the hub's writers (proto::OnlySeat): other seats' samples never reach this process.
+    const proto::OnlySeat own{options.seat_id};
     state_sub = std::make_unique<proto::Subscriber<cabin::CabinState>>(
         *participant,
         [this](const cabin::CabinState& s, const proto::SampleMeta& meta) {
@@ -330,30 +333,26 @@ struct DdsCabinLink::Impl {
         },
         rejected);
     command_sub = std::make_unique<proto::Subscriber<cabin::SeatCommand>>(
-        *participant,
+        *participant, own,
         [this](const cabin::SeatCommand& c, const proto::SampleMeta&) {
-          if (c.seat_id().to_string() != options.seat_id) return;  // not ours
           post([this, c] { on_command(c); });
         },
         rejected);
     ack_sub = std::make_unique<proto::Subscriber<cabin::MaintenanceAck>>(
-        *participant,
+        *participant, own,
         [this](const cabin::MaintenanceAck& a, const proto::SampleMeta&) {
-          if (a.seat_id().to_string() != options.seat_id) return;
           post([this, a] { on_ack(a); });
         },
         rejected);
     calibration_ack_sub = std::make_unique<proto::Subscriber<cabin::CalibrationAck>>(
-        *participant,
+        *participant, own,
         [this](const cabin::CalibrationAck& a, const proto::SampleMeta&) {
-          if (a.seat_id().to_string() != options.seat_id) return;
           post([this, a] { on_calibration_ack(a); });
         },
         rejected);
     restore_sub = std::make_unique<proto::Subscriber<cabin::CalibrationRestore>>(
-        *participant,
+        *participant, own,
         [this](const cabin::CalibrationRestore& r, const proto::SampleMeta&) {
-          if (r.seat_id().to_string() != options.seat_id) return;
           // 32 KiB inline: moved to the io_context's thread in a box.
           auto boxed = std::make_shared<const cabin::CalibrationRestore>(r);
           post([this, boxed] { on_restore(*boxed); });

@@ -23,6 +23,11 @@ seat_add_test(shm_cleanup_test
   DEPS cabin_dds
   LABELS unit)
 
+seat_add_test(seat_filter_test
+  SOURCES seat_filter_test.cpp
+  DEPS cabin_dds
+  LABELS unit)
+
 seat_add_test(dds_adapter_test
   SOURCES dds_adapter_test.cpp
   DEPS cabin_dds

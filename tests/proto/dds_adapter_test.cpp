@@ -242,6 +242,16 @@ TEST(DdsAdapter, ConstructionErrorsSayWhatFailed) {
         std::string::npos)
         << e.what();
   }
+  proto::Participant p(options(4));
+  try {
+    proto::Subscriber<cabin::MaintenanceAck> acks(p, proto::OnlySeat{"1A' OR '1'='1"},
+                                                  [](const auto&, const auto&) {});
+    FAIL() << "a seat filter on a malformed seat id accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(),
+                 "cannot filter DDS topic cabin/v1/maintenance_ack on seat id '1A' OR '1'='1': "
+                 "not a seat id (12C: a row 1..999 and a letter A..K)");
+  }
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "../support/child_process.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
+#include "proto/seat_filter.hpp"
 #include "test_domain.hpp"
 
 namespace {
@@ -174,6 +175,51 @@ TEST_F(DdsLoopback, SeatProcessesAcknowledgeTheLockoutAndARestartedSeatCatchesUp
 
   for (auto& s : seats) s->stop();
   for (const auto& r : ready) std::remove(r.c_str());
+}
+
+// The hub's answer to one seat reaches that seat only, and the hub's writer is what filters
+// (proto::OnlySeat): at a decompression 30 fault records once made 900 deliveries of
+// acknowledgements, and the seats' work on them delayed their vents.
+TEST_F(DdsLoopback, TheHubsAnswerToOneSeatGoesToThatSeatOnlyFilteredByTheWriter) {
+  proto::Participant hub(hub_options(13));
+  proto::Publisher<cabin::MaintenanceAck> acks(hub);
+  const std::vector<std::string> ids = {"1A", "1B"};
+  std::vector<std::unique_ptr<ChildProcess>> seats;
+  std::vector<std::string> ready, out;
+  for (const auto& id : ids) {
+    ready.push_back(test_support::unique_tmp_path("dds-acks-ready-" + id));
+    out.push_back(test_support::unique_tmp_path("dds-acks-" + id));
+    seats.push_back(std::make_unique<ChildProcess>(
+        probe({"acks", "--seat", id, "--last", id + "-last", "--ready", ready.back(), "--out",
+               out.back(), "--timeout-ms", "20000"})));
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_TRUE(test_support::wait_for_path(ready[i], kDiscoveryLimit)) << seats[i]->output();
+  }
+  ASSERT_TRUE(wait_until([&] { return acks.matched() == 2; }, kDiscoveryLimit));
+
+  const std::uint64_t evaluations_before = proto::seat_filter_evaluations();
+  for (const std::string record : {"1B-r1", "1A-r1", "1B-last", "1A-last"}) {
+    cabin::MaintenanceAck a;
+    a.seat_id(record.substr(0, 2));
+    a.record_id(record);
+    a.stored(true);
+    a.message("stored");
+    a.hub_time_ms(proto::wall_clock_ms());
+    ASSERT_TRUE(acks.write(a));
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_TRUE(wait_until([&] { return !seats[i]->running(); }, milliseconds(20'000)))
+        << seats[i]->output();
+  }
+  EXPECT_EQ(read_file(out[0]), "{\"records\": [\"1A:1A-r1\", \"1A:1A-last\"]}\n");
+  EXPECT_EQ(read_file(out[1]), "{\"records\": [\"1B:1B-r1\", \"1B:1B-last\"]}\n");
+  // The seats' filters ran in this process, the writer's: each sample for each seat's reader.
+  EXPECT_GE(proto::seat_filter_evaluations() - evaluations_before, 8u);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    std::remove(ready[i].c_str());
+    std::remove(out[i].c_str());
+  }
 }
 
 }  // namespace

@@ -130,7 +130,9 @@ class WriterCore {
 class ReaderCore {
  public:
   // on_data runs on a Fast DDS thread whenever samples arrive (may be empty: poll with take).
-  ReaderCore(Participant& participant, const TopicSpec& spec, std::function<void()> on_data);
+  // only_seat_id, when not empty, reads the topic through a content filter `seat_id = '<id>'`.
+  ReaderCore(Participant& participant, const TopicSpec& spec, std::function<void()> on_data,
+             std::string_view only_seat_id = {});
   ~ReaderCore();
   ReaderCore(const ReaderCore&) = delete;
   ReaderCore& operator=(const ReaderCore&) = delete;
@@ -159,6 +161,15 @@ class Publisher {
   detail::WriterCore core_;
 };
 
+// A seat's reader of a per-seat topic (one with a `seat_id` field the hub addresses: commands,
+// acknowledgements, restored sets). The filter travels to the writer in discovery and the
+// writer applies it, so the hub's answer to one seat goes to that seat only, not to all 30:
+// 30 seats' fault records at a decompression made 900 deliveries of acknowledgements, and the
+// seats' work on them delayed their vents (docs/cabin-network.md "Per-seat topics").
+struct OnlySeat {
+  std::string seat_id;  // must pass is_valid_seat_id(), or the constructor throws
+};
+
 template <typename T>
 class Subscriber {
  public:
@@ -173,6 +184,13 @@ class Subscriber {
       : on_sample_(std::move(on_sample)),
         on_reject_(std::move(on_reject)),
         core_(participant, detail::spec_of<T>(), [this] { drain(); }) {}
+  // Listener mode, this seat's samples only (OnlySeat).
+  Subscriber(Participant& participant, const OnlySeat& seat, Callback on_sample,
+             RejectCallback on_reject = nullptr)
+      : on_sample_(std::move(on_sample)),
+        on_reject_(std::move(on_reject)),
+        core_(
+            participant, detail::spec_of<T>(), [this] { drain(); }, seat.seat_id) {}
   ~Subscriber() = default;
 
   // Poll mode: the valid samples waiting (at most max); invalid ones are dropped and counted.
