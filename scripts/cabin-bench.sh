@@ -80,6 +80,16 @@ jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json"
   "| every seat: ... of which waiting for its loop | \($path.per_seat.in_seat_handoff.p50|f) | \($path.per_seat.in_seat_handoff.p99|f) | \($path.per_seat.in_seat_handoff.max|f) | \($path.per_seat.in_seat_handoff.count) |",
   "| every seat: seat to hub | \($path.per_seat.seat_to_hub.p50|f) | \($path.per_seat.seat_to_hub.p99|f) | \($path.per_seat.seat_to_hub.max|f) | \($path.per_seat.seat_to_hub.count) |",
   "",
+  "| where a vent goes (seats that vented after their crossing) | p50 ms | p99 ms | max ms | n |",
+  "| --- | --- | --- | --- | --- |",
+  ($c[0].vent_path_ms) as $v | ($n[0].vent_path_ms) as $nv |
+  "| crossing to the frame read by the agent | \($v.crossing_to_frame.p50|f) | \($v.crossing_to_frame.p99|f) | \($v.crossing_to_frame.max|f) | \($v.crossing_to_frame.count) |",
+  "| in the agent (decided, handed to the port) | \($v.in_agent.p50|f) | \($v.in_agent.p99|f) | \($v.in_agent.max|f) | \($v.in_agent.count) |",
+  "| command to the board (line, board applies) | \($v.command_to_board.p50|f) | \($v.command_to_board.p99|f) | \($v.command_to_board.max|f) | \($v.command_to_board.count) |",
+  "| normal priority: crossing to the frame | \($nv.crossing_to_frame.p50|f) | \($nv.crossing_to_frame.p99|f) | \($nv.crossing_to_frame.max|f) | \($nv.crossing_to_frame.count) |",
+  "| normal priority: in the agent | \($nv.in_agent.p50|f) | \($nv.in_agent.p99|f) | \($nv.in_agent.max|f) | \($nv.in_agent.count) |",
+  "| normal priority: command to the board | \($nv.command_to_board.p50|f) | \($nv.command_to_board.p99|f) | \($nv.command_to_board.max|f) | \($nv.command_to_board.count) |",
+  "",
   ($c[0].resources.scheduling) as $sch |
   "scheduling: hub SCHED_FIFO \($sch.hub_fifo_priority // 0), \($sch.agents_fifo) of \($sch.agents) agents SCHED_FIFO \($sch.realtime_priority_requested), \($sch.board_simulators_fifo) of \($sch.board_simulators) board simulators SCHED_FIFO (one above); the fan-out at the same priority",
   "cabin p99 / raw fan-out p99 (the larger of before and after): \(($ack.p99 / $floor99)|f)x",

@@ -43,4 +43,21 @@ AckSplit split_ack(double hub_measured_ms, const AckTiming& seat) {
           std::max(0.0, hub_measured_ms - seat.hub_to_seat_ms - seat.in_seat_ms)};
 }
 
+std::optional<VentTiming> parse_vent_timing(std::string_view message) {
+  constexpr std::string_view kWhat = ": command to the board: ";
+  const std::size_t at = message.find(kWhat);
+  if (at == std::string_view::npos || at == 0) return std::nullopt;
+  const auto read = number_after(message, "frame_read_wall_ms=");
+  const auto decide = number_after(message, "decide_ms=");
+  const auto write = number_after(message, "write_ms=");
+  if (!read || !decide || !write) return std::nullopt;
+  return VentTiming{std::string(message.substr(0, at)), *read, *decide, *write};
+}
+
+VentSplit split_vent(double crossing_wall_ms, double applied_wall_ms, const VentTiming& agent) {
+  const double handed_on = agent.frame_read_wall_ms + agent.decide_ms + agent.write_ms;
+  return {std::max(0.0, agent.frame_read_wall_ms - crossing_wall_ms),
+          agent.decide_ms + agent.write_ms, std::max(0.0, applied_wall_ms - handed_on)};
+}
+
 }  // namespace cabin_sim

@@ -979,6 +979,7 @@ class Cabin {
     // Per seat: board truth, compressor in lockouts, venting, frames, comfort.
     ojson per_seat = ojson::array();
     std::vector<double> vent, reductions, measured_reductions;
+    VentParts vent_parts;
     std::vector<std::string> compressor_violations, not_vented, lost_frames, wrong_passenger;
     std::uint64_t sent = 0, sent_to_agent = 0, processed = 0, dropped = 0, seq_gaps = 0;
     double max_gauge_rise = 0;
@@ -1020,12 +1021,23 @@ class Cabin {
       if (runs > 0) compressor_violations.push_back(p.seat_id);
       // Venting after the true cabin pressure crossed 55.2 kPa.
       if (!t.crossings.empty()) {
-        const std::optional<double> v = t.vent_latency_ms(t.crossings.front());
+        const double crossing = t.crossings.front();
+        const std::optional<double> v = t.vent_latency_ms(crossing);
         seat["vent_ms"] = v ? ojson(round1(*v)) : ojson(nullptr);
         if (v) {
           vent.push_back(*v);
         } else {
           not_vented.push_back(p.seat_id);
+        }
+        // Where it went, for a vent that came after the crossing (docs/cabin-sim.md).
+        if (v && *v > 0) {
+          if (const std::optional<VentTiming> a = vent_timing(*s, crossing)) {
+            const VentSplit split = split_vent(crossing, crossing + *v, *a);
+            vent_parts.add(split);
+            seat["vent_path_ms"] = {{"crossing_to_frame", round2(split.crossing_to_frame_ms)},
+                                    {"in_agent", round2(split.in_agent_ms)},
+                                    {"command_to_board", round2(split.command_to_board_ms)}};
+          }
         }
       }
       // Frames: what the board sent since the agent first answered, against what it processed.
@@ -1152,6 +1164,7 @@ class Cabin {
                                   {"max", round1(v->max)},
                                   {"seats", v->count}}
                           : ojson(nullptr);
+    report["vent_path_ms"] = vent_parts.json();
     report["frames"] = {{"sent", sent},
                         {"sent_since_agents_answered", sent_to_agent},
                         {"processed", processed},
@@ -1246,6 +1259,39 @@ class Cabin {
       slowest->add(split_ack(slowest_ms, it->second));
     }
   }
+
+  // The agent's "safe_state_command" line for its first depressurized frame after the seat's
+  // crossing (or just before it, when its own sensor crossed first), from its latest start.
+  std::optional<VentTiming> vent_timing(const SeatRun& s, double crossing_wall_ms) const {
+    constexpr double kSensorAheadMs = 1000;  // noise: the seat's reading can cross first
+    std::istringstream lines(read_file(dir_ + "/seat-" + s.plan.seat_id + ".agent-" +
+                                       std::to_string(s.agent_starts) + ".log"));
+    for (std::string line; std::getline(lines, line);) {
+      if (line.find("\"event\":\"safe_state_command\"") == std::string::npos) continue;
+      const json e = json::parse(line, nullptr, false);
+      if (!e.is_object()) continue;
+      const std::optional<VentTiming> t = parse_vent_timing(e.value("message", ""));
+      if (t && t->state == "depressurized" &&
+          t->frame_read_wall_ms >= crossing_wall_ms - kSensorAheadMs) {
+        return t;
+      }
+    }
+    return std::nullopt;
+  }
+
+  struct VentParts {
+    std::vector<double> crossing_to_frame, in_agent, command_to_board;
+    void add(const VentSplit& v) {
+      crossing_to_frame.push_back(v.crossing_to_frame_ms);
+      in_agent.push_back(v.in_agent_ms);
+      command_to_board.push_back(v.command_to_board_ms);
+    }
+    ojson json() const {
+      return {{"crossing_to_frame", summary_json(crossing_to_frame)},
+              {"in_agent", summary_json(in_agent)},
+              {"command_to_board", summary_json(command_to_board)}};
+    }
+  };
 
   // The supervisor's transitions from the seat's agent logs (every start), with their causes.
   ojson safety_transitions(const SeatRun& s) const {

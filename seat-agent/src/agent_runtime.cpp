@@ -23,6 +23,11 @@ namespace {
 constexpr double kStopWaitPeriods = 2.5;
 constexpr double kMinStopWaitMs = 1000.0;
 
+// The states whose command stops the seat's own work: off, or vented (SafetySupervisor).
+bool is_safe_state(safety::SafetyState state) {
+  return state != safety::SafetyState::kNormal && state != safety::SafetyState::kLockout;
+}
+
 AgentLinkState agent_state(fb::LinkState state) {
   switch (state) {
     case fb::LinkState::kDisconnected:
@@ -168,11 +173,41 @@ void AgentRuntime::send(std::vector<std::uint8_t> bytes) {
 }
 
 void AgentRuntime::on_frame(const fb::BoardFrame& frame) {
+  const auto read_at = std::chrono::system_clock::now();
   const std::int64_t t = now_ms();
-  send(agent_.on_frame(frame, t));
+  const safety::SafetyState before = agent_.decision().state;
+  std::vector<std::uint8_t> command = agent_.on_frame(frame, t);
+  const auto decided_at = std::chrono::system_clock::now();
+  send(std::move(command));
+  const safety::SafetyState after = agent_.decision().state;
+  if (after != before && is_safe_state(after)) {
+    log_safe_state_command(after, read_at, decided_at, std::chrono::system_clock::now());
+  }
   service_maintenance();
   if (recorder_) recorder_->write(frame, static_cast<double>(t), &agent_.pressure_map());
   if (stopping_ && agent_.stop_confirmed()) finish("the board applied the safe command");
+}
+
+// How fast the seat reacted to the frame that put it in a safe state: the frame read, the
+// supervisor's decision, the command handed to the port (written at once unless queued_writes
+// says another is ahead of it). cabin-sim splits a vent's time with it (docs/cabin-sim.md,
+// "Where a vent's time goes"); a technician reads it as the seat's own part of a reaction.
+void AgentRuntime::log_safe_state_command(safety::SafetyState state,
+                                          std::chrono::system_clock::time_point read_at,
+                                          std::chrono::system_clock::time_point decided_at,
+                                          std::chrono::system_clock::time_point written_at) {
+  using Ms = std::chrono::duration<double, std::milli>;
+  const double read_wall_ms = Ms(read_at.time_since_epoch()).count();
+  const double decide_ms = Ms(decided_at - read_at).count();
+  const double write_ms = Ms(written_at - decided_at).count();
+  char text[192];
+  std::snprintf(text, sizeof text,
+                "%s: command to the board: frame_read_wall_ms=%.3f decide_ms=%.3f write_ms=%.3f "
+                "queued_writes=%zu",
+                std::string(safety::to_string(state)).c_str(), read_wall_ms, decide_ms, write_ms,
+                link_.queued_writes());
+  log_.write(EventLevel::kInfo, "safe_state_command",
+             {{"state", std::string(safety::to_string(state))}, {"message", std::string(text)}});
 }
 
 void AgentRuntime::on_link_state(fb::LinkState state, std::string_view why) {

@@ -218,6 +218,40 @@ TEST(AckPath, other_text_and_bad_numbers_are_not_timings) {
       parse_ack_timing("lockout seq 3 acknowledged: hub_to_seat_ms=1 in_seat_ms=1 handoff_ms=2"));
 }
 
+TEST(VentPath, reads_an_agents_safe_state_command_line) {
+  const auto t = cabin_sim::parse_vent_timing(
+      "depressurized: command to the board: frame_read_wall_ms=1797211266355.342 decide_ms=0.098 "
+      "write_ms=0.006 queued_writes=1");
+  ASSERT_TRUE(t.has_value());
+  EXPECT_EQ(t->state, "depressurized");
+  EXPECT_DOUBLE_EQ(t->frame_read_wall_ms, 1797211266355.342);
+  EXPECT_DOUBLE_EQ(t->decide_ms, 0.098);
+  EXPECT_DOUBLE_EQ(t->write_ms, 0.006);
+  using cabin_sim::parse_vent_timing;
+  EXPECT_FALSE(parse_vent_timing("safety: normal -> depressurized"));
+  EXPECT_FALSE(
+      parse_vent_timing(": command to the board: frame_read_wall_ms=1 decide_ms=0 "
+                        "write_ms=0"));  // no state
+  EXPECT_FALSE(parse_vent_timing("stale_data: command to the board: frame_read_wall_ms=1"));
+  EXPECT_FALSE(parse_vent_timing(
+      "depressurized: command to the board: frame_read_wall_ms=1 decide_ms=-1 write_ms=0"));
+  EXPECT_FALSE(parse_vent_timing(
+      "depressurized: command to the board: frame_read_wall_ms=inf decide_ms=0 write_ms=0"));
+}
+
+TEST(VentPath, the_vent_splits_into_the_frame_the_agent_and_the_way_to_the_board) {
+  const cabin_sim::VentTiming agent{"depressurized", 1030.0, 0.25, 0.75};
+  const auto v = cabin_sim::split_vent(1000.0, 1045.0, agent);
+  EXPECT_DOUBLE_EQ(v.crossing_to_frame_ms, 30.0);
+  EXPECT_DOUBLE_EQ(v.in_agent_ms, 1.0);
+  EXPECT_DOUBLE_EQ(v.command_to_board_ms, 14.0);
+  // The seat's own sensor crossed first: its frame came before the true crossing.
+  const auto early = cabin_sim::split_vent(1040.0, 1045.0, agent);
+  EXPECT_DOUBLE_EQ(early.crossing_to_frame_ms, 0.0);
+  EXPECT_DOUBLE_EQ(early.command_to_board_ms, 14.0);
+  EXPECT_DOUBLE_EQ(cabin_sim::split_vent(1000.0, 1030.5, agent).command_to_board_ms, 0.0);
+}
+
 TEST(AckPath, the_way_back_is_what_the_hub_measured_less_the_seats_parts) {
   const cabin_sim::AckTiming seat{7, 3.5, 1.25, 0.5};
   const auto a = cabin_sim::split_ack(9.0, seat);

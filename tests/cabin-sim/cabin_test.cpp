@@ -150,9 +150,17 @@ TEST(Cabin, RapidDecompressionVentsEverySeatAndTheHubBroadcastsIt) {
   bool emergency = false;
   for (const json& l : r.report["lockouts"]) emergency = emergency || l["reason"] == "emergency";
   EXPECT_TRUE(emergency) << "the hub orders an emergency lockout\n" << explain(r);
+  // Every seat that vented after its crossing has its agent's part of it in the report.
+  int vented_after = 0;
   for (const json& seat : r.report["per_seat"]) {
     EXPECT_TRUE(any_transition(seat, "depressurized", "")) << seat.dump();
+    if (seat.value("vent_ms", 0.0) > 0) {
+      ++vented_after;
+      EXPECT_TRUE(seat.contains("vent_path_ms")) << seat.dump();
+    }
   }
+  const json& in_agent = r.report["vent_path_ms"]["in_agent"];
+  EXPECT_EQ(in_agent.is_object() ? in_agent.value("count", -1) : 0, vented_after) << explain(r);
   print_figures("decompression", r);
 }
 

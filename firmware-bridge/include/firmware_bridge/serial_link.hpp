@@ -84,6 +84,8 @@ class SerialLink {
   bool send(std::vector<std::uint8_t> bytes);
 
   LinkState state() const { return state_; }
+  // Writes not yet completed, the one being written included.
+  std::size_t queued_writes() const { return write_queue_.size(); }
   const DecoderStats& decoder_stats() const { return decoder_->stats(); }
   const LinkCounters& counters() const { return counters_; }
   const SerialLinkConfig& config() const { return config_; }

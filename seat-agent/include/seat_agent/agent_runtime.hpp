@@ -49,6 +49,10 @@ class AgentRuntime final : public AgentPort {
  private:
   std::int64_t now_ms() const;
   void on_frame(const firmware_bridge::BoardFrame& frame);
+  void log_safe_state_command(safety::SafetyState state,
+                              std::chrono::system_clock::time_point read_at,
+                              std::chrono::system_clock::time_point decided_at,
+                              std::chrono::system_clock::time_point written_at);
   void on_link_state(firmware_bridge::LinkState state, std::string_view why);
   void send(std::vector<std::uint8_t> bytes);
   void arm_tick();
