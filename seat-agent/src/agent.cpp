@@ -63,8 +63,7 @@ CalibrationSet calibration_of(const AgentConfig& config) {
 }
 
 EventLevel level_of(const safety::SafetyEvent& event) {
-  const bool calm =
-      event.to == safety::SafetyState::kNormal || event.to == safety::SafetyState::kLockout;
+  const bool calm = !safety::is_safe_state(event.to);
   if (event.to == safety::SafetyState::kOvervoltage ||
       event.to == safety::SafetyState::kEmergencyStop ||
       event.to == safety::SafetyState::kDepressurized) {

@@ -23,11 +23,6 @@ namespace {
 constexpr double kStopWaitPeriods = 2.5;
 constexpr double kMinStopWaitMs = 1000.0;
 
-// The states whose command stops the seat's own work: off, or vented (SafetySupervisor).
-bool is_safe_state(safety::SafetyState state) {
-  return state != safety::SafetyState::kNormal && state != safety::SafetyState::kLockout;
-}
-
 AgentLinkState agent_state(fb::LinkState state) {
   switch (state) {
     case fb::LinkState::kDisconnected:
@@ -177,10 +172,12 @@ void AgentRuntime::on_frame(const fb::BoardFrame& frame) {
   const std::int64_t t = now_ms();
   const safety::SafetyState before = agent_.decision().state;
   std::vector<std::uint8_t> command = agent_.on_frame(frame, t);
-  const auto decided_at = std::chrono::system_clock::now();
-  send(std::move(command));
   const safety::SafetyState after = agent_.decision().state;
-  if (after != before && is_safe_state(after)) {
+  // Timed only when the frame put the seat in a safe state: one clock read per frame otherwise.
+  const bool entered_safe_state = after != before && safety::is_safe_state(after);
+  const auto decided_at = entered_safe_state ? std::chrono::system_clock::now() : read_at;
+  send(std::move(command));
+  if (entered_safe_state) {
     log_safe_state_command(after, read_at, decided_at, std::chrono::system_clock::now());
   }
   service_maintenance();

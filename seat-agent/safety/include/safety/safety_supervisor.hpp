@@ -97,6 +97,11 @@ enum class SafetyState : std::uint8_t {
   kOvervoltage,    // everything off, latched
 };
 std::string_view to_string(SafetyState state);
+// The states whose command stops the seat's own work (everything off, or vented), not the
+// controller's or the lockout's.
+constexpr bool is_safe_state(SafetyState state) {
+  return state != SafetyState::kNormal && state != SafetyState::kLockout;
+}
 
 // Bit flags of what is wrong right now (latched ones stay set until reset).
 enum Fault : std::uint32_t {
