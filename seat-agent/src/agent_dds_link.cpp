@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <boost/asio/post.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -238,14 +237,12 @@ struct DdsCabinLink::Impl {
         options(std::move(o)),
         log(std::move(l)),
         map(std::move(m)),
-        timer(io_context),
         alive(std::make_shared<bool>(true)) {}
 
   asio::io_context& io;
   DdsLinkOptions options;
   Log log;
   MapSource map;
-  asio::steady_timer timer;
   std::shared_ptr<bool> alive;  // false once stopped: posted handlers do nothing
   AgentPort* agent = nullptr;
 
@@ -381,13 +378,11 @@ struct DdsCabinLink::Impl {
           "no calibration of its own (mat factory default): asking the hub for seat " +
               options.seat_id + "'s stored set");
     }
-    arm();
   }
 
   void stop() {
     if (!participant) return;
     *alive = false;
-    timer.cancel();
     // Readers first: no callback outlives what it uses.
     restore_sub.reset();
     calibration_ack_sub.reset();
@@ -401,17 +396,6 @@ struct DdsCabinLink::Impl {
     map_pub.reset();
     status_pub.reset();
     participant.reset();
-  }
-
-  void arm() {
-    timer.expires_after(std::chrono::milliseconds(options.poll_period_ms));
-    std::weak_ptr<bool> token = alive;
-    timer.async_wait([this, token](const boost::system::error_code& ec) {
-      auto a = token.lock();
-      if (ec || !a || !*a) return;
-      poll();
-      arm();
-    });
   }
 
   void poll() {
@@ -981,6 +965,10 @@ void DdsCabinLink::start(AgentPort& agent) { impl_->start(agent); }
 
 void DdsCabinLink::publish(const AgentStatus& status, const RecordingInfo& /*recording*/) {
   if (impl_->participant && status.stopping) impl_->write_status(status);  // the last word
+}
+
+void DdsCabinLink::on_tick() {
+  if (impl_->participant) impl_->poll();
 }
 
 void DdsCabinLink::stop() { impl_->stop(); }

@@ -222,6 +222,7 @@ void AgentRuntime::arm_tick() {
     if (ec || finished_) return;
     agent_.update_link_stats(current_status().link_stats);
     send(agent_.on_tick(now_ms()));
+    for (auto& link : links_) link->on_tick();
     service_maintenance();
     if (Clock::now() > next_tick_ + tick_period_) next_tick_ = Clock::now();  // never burst
     arm_tick();

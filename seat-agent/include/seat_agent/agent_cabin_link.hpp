@@ -82,6 +82,10 @@ class CabinLink {
   virtual void start(AgentPort& agent) = 0;
   // Every status period, and once more when stopping.
   virtual void publish(const AgentStatus& status, const RecordingInfo& recording) = 0;
+  // Every control tick (rate_hz), after the tick's command has gone to the board. A link that
+  // watches for changes does it here rather than on a timer of its own: 30 seats' timers waking
+  // apart cost the cabin's two cores more than the work they did.
+  virtual void on_tick() {}
   virtual void stop() = 0;
 };
 

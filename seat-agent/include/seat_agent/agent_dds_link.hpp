@@ -53,8 +53,7 @@ struct DdsLinkOptions {
   std::int64_t status_period_ms = 500;
   std::int64_t map_period_ms = 1000;
   std::int64_t resend_period_ms = 1000;
-  std::int64_t poll_period_ms = 20;  // change detection, hub silence
-  int manual_levels = 10;            // to turn a manual kPa into the agent's level
+  int manual_levels = 10;  // to turn a manual kPa into the agent's level
   double max_setpoint_kpa = 5.5;
   std::int64_t watchdog_ms = 250;  // the v1 board's: it stops itself this long after a command
 };
@@ -69,6 +68,7 @@ class DdsCabinLink final : public CabinLink {
   std::string_view name() const override { return "hub"; }
   void start(AgentPort& agent) override;
   void publish(const AgentStatus& status, const RecordingInfo& recording) override;
+  void on_tick() override;  // status change detection, hub silence, resends
   void stop() override;
 
   // Every event of the agent (called on the io_context's thread). A latched fault's record is
