@@ -80,6 +80,18 @@ jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json"
   "| every seat: ... of which waiting for its loop | \($path.per_seat.in_seat_handoff.p50|f) | \($path.per_seat.in_seat_handoff.p99|f) | \($path.per_seat.in_seat_handoff.max|f) | \($path.per_seat.in_seat_handoff.count) |",
   "| every seat: seat to hub | \($path.per_seat.seat_to_hub.p50|f) | \($path.per_seat.seat_to_hub.p99|f) | \($path.per_seat.seat_to_hub.max|f) | \($path.per_seat.seat_to_hub.count) |",
   "",
+  "| CPU while a toggle is acknowledged (median ms per toggle) | SCHED_FIFO | normal priority |",
+  "| --- | --- | --- |",
+  ($c[0].benchmark.cpu_per_toggle_ms) as $u | ($n[0].benchmark.cpu_per_toggle_ms) as $nu |
+  "| the window: request until cabin-sim saw every seat acknowledge | \($u.window.p50|f) | \($nu.window.p50|f) |",
+  "| seat agents, control loops | \($u.agents_loop.p50|f) | \($nu.agents_loop.p50|f) |",
+  "| seat agents, Fast DDS threads | \($u.agents_dds.p50|f) | \($nu.agents_dds.p50|f) |",
+  "| hub, loop | \($u.hub_loop.p50|f) | \($nu.hub_loop.p50|f) |",
+  "| hub, Fast DDS threads | \($u.hub_dds.p50|f) | \($nu.hub_dds.p50|f) |",
+  "| board simulators | \($u.boards.p50|f) | \($nu.boards.p50|f) |",
+  "| cabin-sim | \($u.cabin_sim.p50|f) | \($nu.cabin_sim.p50|f) |",
+  "| all of it, share of the machine\u0027s \($u.cores) cores over the window (p50 / p99 %) | \($u.busy_pct_of_all_cores.p50|f) / \($u.busy_pct_of_all_cores.p99|f) | \($nu.busy_pct_of_all_cores.p50|f) / \($nu.busy_pct_of_all_cores.p99|f) |",
+  "",
   "| where a vent goes (seats that vented after their crossing) | p50 ms | p99 ms | max ms | n |",
   "| --- | --- | --- | --- | --- |",
   ($c[0].vent_path_ms) as $v | ($n[0].vent_path_ms) as $nv |

@@ -625,10 +625,94 @@ class Cabin {
           std::to_string(measured) + " seats measured");
   }
 
+  // Where the machine's CPU goes while a toggle is acknowledged: each cabin process's threads by
+  // kind, read just before the request and again once cabin-sim has seen every seat acknowledge.
+  struct ToggleCpu {
+    double window_ms = 0;
+    double agents_loop_ms = 0, agents_dds_ms = 0, hub_loop_ms = 0, hub_dds_ms = 0;
+    double boards_ms = 0, cabin_sim_ms = 0;
+    double total_ms() const {
+      return agents_loop_ms + agents_dds_ms + hub_loop_ms + hub_dds_ms + boards_ms + cabin_sim_ms;
+    }
+    ToggleCpu operator-(const ToggleCpu& o) const {
+      return {0,
+              agents_loop_ms - o.agents_loop_ms,
+              agents_dds_ms - o.agents_dds_ms,
+              hub_loop_ms - o.hub_loop_ms,
+              hub_dds_ms - o.hub_dds_ms,
+              boards_ms - o.boards_ms,
+              cabin_sim_ms - o.cabin_sim_ms};
+    }
+  };
+  struct CabinClocks {
+    std::vector<std::unique_ptr<ThreadCpuClock>> agents, boards;
+    std::unique_ptr<ThreadCpuClock> hub, self;
+    ToggleCpu read() const {
+      constexpr double kMs = 1e-6;
+      ToggleCpu c;
+      for (const auto& a : agents) {
+        const ThreadCpuClock::Reading r = a->read();
+        c.agents_loop_ms += static_cast<double>(r.main_ns) * kMs;
+        c.agents_dds_ms += static_cast<double>(r.others_ns) * kMs;
+      }
+      for (const auto& b : boards) {
+        const ThreadCpuClock::Reading r = b->read();
+        c.boards_ms += static_cast<double>(r.main_ns + r.others_ns) * kMs;
+      }
+      if (hub) {
+        const ThreadCpuClock::Reading r = hub->read();
+        c.hub_loop_ms = static_cast<double>(r.main_ns) * kMs;
+        c.hub_dds_ms = static_cast<double>(r.others_ns) * kMs;
+      }
+      const ThreadCpuClock::Reading r = self->read();
+      c.cabin_sim_ms = static_cast<double>(r.main_ns + r.others_ns) * kMs;
+      return c;
+    }
+  };
+  CabinClocks open_clocks() {
+    CabinClocks c;
+    for (const auto& s : seats_) {
+      if (s->agent && s->agent->running())
+        c.agents.push_back(std::make_unique<ThreadCpuClock>(s->agent->pid()));
+      if (s->board && s->board->running())
+        c.boards.push_back(std::make_unique<ThreadCpuClock>(s->board->pid()));
+    }
+    if (hub_ && !hub_down_) c.hub = std::make_unique<ThreadCpuClock>(hub_->pid());
+    c.self = std::make_unique<ThreadCpuClock>(::getpid());
+    return c;
+  }
+
+  ojson toggle_cpu_json() const {
+    if (toggle_cpu_.empty()) return nullptr;
+    const auto each = [&](double ToggleCpu::*member) {
+      std::vector<double> v;
+      for (const ToggleCpu& t : toggle_cpu_) v.push_back(t.*member);
+      return summary_json(v);
+    };
+    const double cores = static_cast<double>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
+    std::vector<double> busy;
+    for (const ToggleCpu& t : toggle_cpu_)
+      busy.push_back(100.0 * t.total_ms() / (t.window_ms * cores));
+    return {{"what",
+             "CPU ms each kind of thread had from the toggle's request until cabin-sim saw every "
+             "seat acknowledge (the window; cabin-sim looks every 10 ms), and that CPU as a share "
+             "of all the machine's cores over the window"},
+            {"cores", cores},
+            {"window", each(&ToggleCpu::window_ms)},
+            {"agents_loop", each(&ToggleCpu::agents_loop_ms)},
+            {"agents_dds", each(&ToggleCpu::agents_dds_ms)},
+            {"hub_loop", each(&ToggleCpu::hub_loop_ms)},
+            {"hub_dds", each(&ToggleCpu::hub_dds_ms)},
+            {"boards", each(&ToggleCpu::boards_ms)},
+            {"cabin_sim", each(&ToggleCpu::cabin_sim_ms)},
+            {"busy_pct_of_all_cores", summary_json(busy)}};
+  }
+
   // The system benchmark: lockout on, off, on, ... each waited for until every seat has
   // acknowledged it, then a short gap.
   void toggle_lockouts(int count, double gap_ms) {
     event("lockout benchmark: " + std::to_string(count) + " toggles");
+    CabinClocks clocks = open_clocks();
     int done = 0;
     for (int i = 0; i < count && !stop_; ++i) {
       const bool on = i % 2 == 0;
@@ -636,6 +720,8 @@ class Cabin {
       if (on) request["reason"] = "crew";
       pending_cause_ = "benchmark";
       pending_bench_ = true;
+      const ToggleCpu before = clocks.read();
+      const auto sent = Clock::now();
       if (!control(request.dump())) continue;
       const auto deadline =
           Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -644,6 +730,11 @@ class Cabin {
         poll(/*force=*/true);
         if (!watches_.empty() && watches_.back().bench && watches_.back().all_acked_ms) break;
         std::this_thread::sleep_for(milliseconds(static_cast<int>(kWatchPollMs)));
+      }
+      if (!watches_.empty() && watches_.back().bench && watches_.back().all_acked_ms) {
+        ToggleCpu used = clocks.read() - before;
+        used.window_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
+        toggle_cpu_.push_back(used);
       }
       ++done;
       wait_until(Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -1153,6 +1244,7 @@ class Cabin {
           {"lockout_off_ack_ms", summary_json(bench_off)},
           {"ack_path_ms",
            {{"per_seat", path_bench.json()}, {"slowest_seat", path_bench_slowest.json()}}},
+          {"cpu_per_toggle_ms", toggle_cpu_json()},
           {"what",
            "from the hub's lockout change until every seat's status "
            "acknowledged it (seq held, compressor off), as the hub "
@@ -1432,6 +1524,7 @@ class Cabin {
   std::vector<SeatPlan> plan_;
   std::vector<std::unique_ptr<SeatRun>> seats_;
   std::unique_ptr<Process> hub_;
+  std::vector<ToggleCpu> toggle_cpu_;
   int hub_starts_ = 0;
   bool hub_down_ = false;
   std::vector<pid_t> pids_;

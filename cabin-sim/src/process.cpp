@@ -1,5 +1,6 @@
 #include "cabin_sim/process.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
@@ -9,6 +10,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -154,6 +156,47 @@ std::optional<Usage> read_usage(pid_t pid) {
     if (key == "Pss:") u.pss_mb = kb / 1024.0;
   }
   return u;
+}
+
+std::optional<std::int64_t> schedstat_run_ns(std::string_view text) {
+  std::int64_t ns = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), ns);
+  if (ec != std::errc() || end == text.data() || ns < 0) return std::nullopt;
+  if (end != text.data() + text.size() && *end != ' ' && *end != '\n') return std::nullopt;
+  return ns;
+}
+
+ThreadCpuClock::ThreadCpuClock(pid_t pid) {
+  const std::string tasks = "/proc/" + std::to_string(pid) + "/task";
+  DIR* dir = ::opendir(tasks.c_str());
+  if (dir == nullptr) return;
+  while (const dirent* entry = ::readdir(dir)) {
+    if (entry->d_name[0] == '.') continue;
+    const std::string path = tasks + "/" + entry->d_name + "/schedstat";
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    threads_.push_back({fd, std::string_view(entry->d_name) == std::to_string(pid), 0});
+  }
+  ::closedir(dir);
+  (void)read();
+}
+
+ThreadCpuClock::~ThreadCpuClock() {
+  for (const Thread& t : threads_) ::close(t.fd);
+}
+
+ThreadCpuClock::Reading ThreadCpuClock::read() {
+  Reading r;
+  char text[96];
+  for (Thread& t : threads_) {
+    const ssize_t n = ::pread(t.fd, text, sizeof text - 1, 0);
+    if (n > 0) {
+      if (auto ns = schedstat_run_ns(std::string_view(text, static_cast<std::size_t>(n))))
+        t.last_ns = *ns;
+    }
+    (t.main ? r.main_ns : r.others_ns) += t.last_ns;
+  }
+  return r;
 }
 
 std::optional<int> fifo_priority_of(pid_t pid) {

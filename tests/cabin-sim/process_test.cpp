@@ -10,8 +10,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cstdint>
+#include <ctime>
 #include <string>
+#include <thread>
 
 #include "../support/child_process.hpp"
 
@@ -108,4 +112,67 @@ TEST(Process, ARealTimeChildThatSpinsIsStoppedByItsWatchdog) {
     }
   }
   std::remove(log.c_str());
+}
+
+// The CPU split the lockout benchmark reports (cpu_per_toggle_ms): a process's main thread apart
+// from its other threads, from the kernel's per-thread schedstat.
+TEST(ThreadCpuClock, SplitsAProcessesCpuIntoItsMainThreadAndTheOthers) {
+  const auto thread_cpu_ns = [] {
+    timespec t{};
+    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+  };
+  // Bounded: this thread's CPU clock up by spin_ns, or 5 s of wall time.
+  const auto spin = [&](std::int64_t spin_ns) {
+    const std::int64_t start = thread_cpu_ns();
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (thread_cpu_ns() - start < spin_ns && std::chrono::steady_clock::now() < deadline) {
+    }
+    return thread_cpu_ns() - start;
+  };
+  constexpr std::int64_t kSpinNs = 30'000'000;
+  std::atomic<int> step{0};
+  std::int64_t helper_spun_ns = 0;
+  std::thread helper([&] {
+    for (int i = 0; i < 5000 && step.load() == 0; ++i) std::this_thread::sleep_for(1ms);
+    helper_spun_ns = spin(kSpinNs);
+    step.store(2);
+    // Alive until read: an ended thread's schedstat cannot be read any more.
+    for (int i = 0; i < 5000 && step.load() != 3; ++i) std::this_thread::sleep_for(1ms);
+  });
+  cabin_sim::ThreadCpuClock clock(::getpid());  // the helper exists: it is counted
+  EXPECT_GE(clock.threads(), 2U);
+  const cabin_sim::ThreadCpuClock::Reading before = clock.read();
+  const std::int64_t main_spun_ns = spin(kSpinNs);
+  step.store(1);
+  for (int i = 0; i < 5000 && step.load() != 2; ++i) std::this_thread::sleep_for(1ms);
+  const cabin_sim::ThreadCpuClock::Reading after = clock.read();
+  step.store(3);
+  helper.join();
+  ASSERT_GE(main_spun_ns, kSpinNs);
+  ASSERT_GE(helper_spun_ns, kSpinNs);
+  EXPECT_GE(after.main_ns - before.main_ns, main_spun_ns);
+  EXPECT_GE(after.others_ns - before.others_ns, helper_spun_ns);
+  // The helper's spin is not the main thread's: the main thread slept through it.
+  EXPECT_LT(after.main_ns - before.main_ns, main_spun_ns + helper_spun_ns);
+}
+
+TEST(ThreadCpuClock, AProcessThatIsGoneReadsZero) {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  cabin_sim::ThreadCpuClock clock(pid);
+  EXPECT_EQ(clock.threads(), 0U);
+  EXPECT_EQ(clock.read().main_ns, 0);
+  EXPECT_EQ(clock.read().others_ns, 0);
+}
+
+TEST(ThreadCpuClock, ReadsTheFirstFieldOfASchedstatLineOnly) {
+  EXPECT_EQ(cabin_sim::schedstat_run_ns("4504978 6562 2\n"), 4504978);
+  EXPECT_EQ(cabin_sim::schedstat_run_ns("0 0 0"), 0);
+  EXPECT_FALSE(cabin_sim::schedstat_run_ns(""));
+  EXPECT_FALSE(cabin_sim::schedstat_run_ns("abc 1 2"));
+  EXPECT_FALSE(cabin_sim::schedstat_run_ns("-5 1 2"));
+  EXPECT_FALSE(cabin_sim::schedstat_run_ns("12x 1 2"));
 }

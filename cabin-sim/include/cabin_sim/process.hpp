@@ -12,8 +12,10 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cabin_sim {
@@ -65,6 +67,37 @@ struct Usage {
 };
 // nullopt when the process is gone or /proc is not readable.
 std::optional<Usage> read_usage(pid_t pid);
+
+// The CPU time a process's threads have had, in nanoseconds, its main thread (a seat agent's
+// control loop, the hub's loop) apart from the others (Fast DDS's). From
+// /proc/PID/task/TID/schedstat: /proc/PID/stat counts 10 ms ticks, and a lockout takes a few ms.
+// Each thread's file is opened once, so a reading costs one pread per thread and can be taken
+// just before and after a lockout toggle. A thread started afterwards is not counted; one that
+// has ended keeps its last figure.
+class ThreadCpuClock {
+ public:
+  struct Reading {
+    std::int64_t main_ns = 0;
+    std::int64_t others_ns = 0;
+  };
+  explicit ThreadCpuClock(pid_t pid);  // no threads (the process is gone): reads 0
+  ~ThreadCpuClock();
+  ThreadCpuClock(const ThreadCpuClock&) = delete;
+  ThreadCpuClock& operator=(const ThreadCpuClock&) = delete;
+
+  Reading read();
+  std::size_t threads() const { return threads_.size(); }
+
+ private:
+  struct Thread {
+    int fd = -1;
+    bool main = false;
+    std::int64_t last_ns = 0;
+  };
+  std::vector<Thread> threads_;
+};
+// The first field of a schedstat line: time on a CPU, ns. nullopt if the text is not one.
+std::optional<std::int64_t> schedstat_run_ns(std::string_view text);
 
 // True if a process with this PID exists (and is not a zombie of ours).
 bool process_alive(pid_t pid);
