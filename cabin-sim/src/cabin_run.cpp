@@ -66,6 +66,13 @@ void write_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
+Clock::duration ms_duration(double ms) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(ms));
+}
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
 double round1(double v) { return std::round(v * 10.0) / 10.0; }
 double round2(double v) { return std::round(v * 100.0) / 100.0; }
 
@@ -684,28 +691,37 @@ class Cabin {
 
   ojson toggle_cpu_json() const {
     if (toggle_cpu_.empty()) return nullptr;
-    const auto each = [&](double ToggleCpu::*member) {
-      std::vector<double> v;
-      for (const ToggleCpu& t : toggle_cpu_) v.push_back(t.*member);
-      return summary_json(v);
-    };
     const double cores = static_cast<double>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
-    std::vector<double> busy;
-    for (const ToggleCpu& t : toggle_cpu_)
-      busy.push_back(100.0 * t.total_ms() / (t.window_ms * cores));
+    // A kind's CPU in the toggle's window, and in the quiet window scaled to the same length.
+    const auto kind = [&](auto of) {
+      std::vector<double> toggle, quiet;
+      for (const auto& [t, q] : toggle_cpu_) {
+        toggle.push_back(of(t));
+        quiet.push_back(q.window_ms > 0 ? of(q) * t.window_ms / q.window_ms : 0.0);
+      }
+      return ojson{{"toggle", summary_json(toggle)}, {"quiet", summary_json(quiet)}};
+    };
+    std::vector<double> window, busy_toggle, busy_quiet;
+    for (const auto& [t, q] : toggle_cpu_) {
+      window.push_back(t.window_ms);
+      busy_toggle.push_back(100.0 * t.total_ms() / (t.window_ms * cores));
+      if (q.window_ms > 0) busy_quiet.push_back(100.0 * q.total_ms() / (q.window_ms * cores));
+    }
     return {{"what",
-             "CPU ms each kind of thread had from the toggle's request until cabin-sim saw every "
-             "seat acknowledge (the window; cabin-sim looks every 10 ms), and that CPU as a share "
-             "of all the machine's cores over the window"},
+             "CPU ms each kind of thread had from a toggle's request until cabin-sim saw every "
+             "seat acknowledge (the window; it looks every 10 ms), and in as long a quiet spell "
+             "in the gap before the next toggle; the toggle's cost is the difference"},
             {"cores", cores},
-            {"window", each(&ToggleCpu::window_ms)},
-            {"agents_loop", each(&ToggleCpu::agents_loop_ms)},
-            {"agents_dds", each(&ToggleCpu::agents_dds_ms)},
-            {"hub_loop", each(&ToggleCpu::hub_loop_ms)},
-            {"hub_dds", each(&ToggleCpu::hub_dds_ms)},
-            {"boards", each(&ToggleCpu::boards_ms)},
-            {"cabin_sim", each(&ToggleCpu::cabin_sim_ms)},
-            {"busy_pct_of_all_cores", summary_json(busy)}};
+            {"window", summary_json(window)},
+            {"agents_loop", kind([](const ToggleCpu& c) { return c.agents_loop_ms; })},
+            {"agents_dds", kind([](const ToggleCpu& c) { return c.agents_dds_ms; })},
+            {"hub_loop", kind([](const ToggleCpu& c) { return c.hub_loop_ms; })},
+            {"hub_dds", kind([](const ToggleCpu& c) { return c.hub_dds_ms; })},
+            {"boards", kind([](const ToggleCpu& c) { return c.boards_ms; })},
+            {"cabin_sim", kind([](const ToggleCpu& c) { return c.cabin_sim_ms; })},
+            {"all", kind([](const ToggleCpu& c) { return c.total_ms(); })},
+            {"busy_pct_of_all_cores",
+             {{"toggle", summary_json(busy_toggle)}, {"quiet", summary_json(busy_quiet)}}}};
   }
 
   // The system benchmark: lockout on, off, on, ... each waited for until every seat has
@@ -723,22 +739,27 @@ class Cabin {
       const ToggleCpu before = clocks.read();
       const auto sent = Clock::now();
       if (!control(request.dump())) continue;
-      const auto deadline =
-          Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                             std::chrono::duration<double, std::milli>(o_.ack_bound_ms * 3));
+      const auto deadline = sent + ms_duration(o_.ack_bound_ms * 3);
       while (Clock::now() < deadline && !stop_) {
         poll(/*force=*/true);
         if (!watches_.empty() && watches_.back().bench && watches_.back().all_acked_ms) break;
         std::this_thread::sleep_for(milliseconds(static_cast<int>(kWatchPollMs)));
       }
-      if (!watches_.empty() && watches_.back().bench && watches_.back().all_acked_ms) {
-        ToggleCpu used = clocks.read() - before;
-        used.window_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
-        toggle_cpu_.push_back(used);
-      }
       ++done;
-      wait_until(Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                    std::chrono::duration<double, std::milli>(gap_ms)));
+      const auto gap_end = Clock::now() + ms_duration(gap_ms);
+      if (!watches_.empty() && watches_.back().bench && watches_.back().all_acked_ms) {
+        ToggleCpu toggle = clocks.read() - before;
+        toggle.window_ms = ms_since(sent);
+        // The same length of quiet in the middle of the gap: what the cabin uses anyway.
+        std::this_thread::sleep_for(ms_duration(std::max(0.0, (gap_ms - toggle.window_ms) / 2)));
+        const ToggleCpu quiet_start = clocks.read();
+        const auto quiet_from = Clock::now();
+        std::this_thread::sleep_until(quiet_from + ms_duration(toggle.window_ms));
+        ToggleCpu quiet = clocks.read() - quiet_start;
+        quiet.window_ms = ms_since(quiet_from);
+        toggle_cpu_.push_back({toggle, quiet});
+      }
+      wait_until(gap_end);
     }
     pending_bench_ = false;
     event("lockout benchmark: " + std::to_string(done) + " toggles done");
@@ -1524,7 +1545,10 @@ class Cabin {
   std::vector<SeatPlan> plan_;
   std::vector<std::unique_ptr<SeatRun>> seats_;
   std::unique_ptr<Process> hub_;
-  std::vector<ToggleCpu> toggle_cpu_;
+  struct ToggleAndQuiet {
+    ToggleCpu toggle, quiet;
+  };
+  std::vector<ToggleAndQuiet> toggle_cpu_;
   int hub_starts_ = 0;
   bool hub_down_ = false;
   std::vector<pid_t> pids_;

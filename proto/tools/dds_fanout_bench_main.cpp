@@ -20,6 +20,10 @@
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
+#include <cstdint>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -154,6 +158,7 @@ class Readers {
     }
   }
   ~Readers() { stop(); }
+  const std::vector<pid_t>& pids() const { return pids_; }
   Readers(const Readers&) = delete;
   Readers& operator=(const Readers&) = delete;
 
@@ -182,6 +187,39 @@ double percentile(const std::vector<double>& sorted, double q) {
   if (sorted.empty()) return 0.0;
   const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
   return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+// The CPU every thread of these processes has had, ns (the first field of
+// /proc/PID/task/TID/schedstat): what a round costs the machine, to set beside what a lockout
+// toggle costs the simulated cabin (cabin-sim's benchmark.cpu_per_toggle_ms).
+std::int64_t cpu_ns(const std::vector<pid_t>& pids) {
+  std::int64_t total = 0;
+  for (pid_t pid : pids) {
+    std::error_code ec;
+    for (const auto& task :
+         std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec)) {
+      std::ifstream in(task.path() / "schedstat");
+      std::int64_t ns = 0;
+      if (in >> ns) total += ns;
+    }
+  }
+  return total;
+}
+
+std::int64_t this_thread_cpu_ns() {
+  timespec t{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+nlohmann::json cpu_summary(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return {{"what",
+           "CPU ms the writer's and every reader's threads had in a round, from just before the "
+           "write until after every reader had answered"},
+          {"p50", percentile(v, 0.50)},
+          {"p99", percentile(v, 0.99)},
+          {"count", v.size()}};
 }
 
 int run_writer(const Options& o, const std::string& self) {
@@ -221,6 +259,9 @@ int run_writer(const Options& o, const std::string& self) {
       std::chrono::duration_cast<milliseconds>(Clock::now() - started).count();
 
   std::vector<double> latencies_ms;
+  std::vector<double> cpu_ms;  // per measured round: the writer's and every reader's threads
+  std::vector<pid_t> everyone = readers.pids();
+  everyone.push_back(::getpid());
   int timeouts = 0;
   cabin::CabinState sample = proto::make_cabin_state(0);
   sample.phase(cabin::PHASE_CRUISE);
@@ -234,6 +275,10 @@ int run_writer(const Options& o, const std::string& self) {
     sample.lockout_reason(current % 2 == 1 ? cabin::LOCKOUT_TURBULENCE : cabin::LOCKOUT_NONE);
     sample.hub_time_ms(proto::wall_clock_ms());
     lock.unlock();
+    // Reading /proc costs this thread some CPU: that part is taken off again.
+    std::int64_t reading_ns = this_thread_cpu_ns();
+    const std::int64_t cpu_before_ns = cpu_ns(everyone);
+    reading_ns = this_thread_cpu_ns() - reading_ns;
     const auto t0 = Clock::now();
     if (!state.write(sample)) {
       ++timeouts;
@@ -246,6 +291,10 @@ int run_writer(const Options& o, const std::string& self) {
       if (done) {
         latencies_ms.push_back(
             std::chrono::duration<double, std::milli>(all_acked_at - t0).count());
+        const std::int64_t read_from_ns = this_thread_cpu_ns();
+        const std::int64_t cpu_after_ns = cpu_ns(everyone);
+        reading_ns += this_thread_cpu_ns() - read_from_ns;
+        cpu_ms.push_back(static_cast<double>(cpu_after_ns - cpu_before_ns - reading_ns) / 1e6);
       } else {
         ++timeouts;
       }
@@ -271,6 +320,7 @@ int run_writer(const Options& o, const std::string& self) {
       {"domain", o.domain},
       {"reply_from", o.reply_from},
       {"discovery_ms", discovery_ms},
+      {"cpu_per_round_ms", cpu_summary(cpu_ms)},
       {"latency_ms",
        {{"min", sorted.empty() ? 0.0 : sorted.front()},
         {"p50", percentile(sorted, 0.50)},
