@@ -83,8 +83,8 @@ jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json"
   "| CPU around a toggle (median ms in the window) | SCHED_FIFO: toggle | quiet | normal priority: toggle | quiet |",
   "| --- | --- | --- | --- | --- |",
   ($c[0].benchmark.cpu_per_toggle_ms) as $u | ($n[0].benchmark.cpu_per_toggle_ms) as $nu |
-  def row($k; $label): "| \($label) | \($u[$k].toggle.p50|f) | \($u[$k].quiet.p50|f) | \($nu[$k].toggle.p50|f) | \($nu[$k].quiet.p50|f) |";
-  "| the window: request until cabin-sim first looks at the hub | \($u.window.p50|f) | | \($nu.window.p50|f) | |",
+  def row($k; $name): "| \($name) | \($u[$k].toggle.p50|f) | \($u[$k].quiet.p50|f) | \($nu[$k].toggle.p50|f) | \($nu[$k].quiet.p50|f) |";
+  "| the window: request until cabin-sim saw every seat acknowledge | \($u.window.p50|f) | | \($nu.window.p50|f) | |",
   row("agents_loop"; "seat agents, control loops"),
   row("agents_dds"; "seat agents, Fast DDS threads"),
   row("hub_loop"; "hub, loop"),
