@@ -422,9 +422,7 @@ class Cabin {
       const auto now = Clock::now();
       if (now >= deadline) return;
       const double poll_ms = watch_pending() ? kWatchPollMs : 20.0;
-      std::this_thread::sleep_for(std::min<Clock::duration>(
-          deadline - now, std::chrono::duration_cast<Clock::duration>(
-                              std::chrono::duration<double, std::milli>(poll_ms))));
+      std::this_thread::sleep_for(std::min<Clock::duration>(deadline - now, ms_duration(poll_ms)));
     }
   }
 

@@ -191,7 +191,8 @@ double percentile(const std::vector<double>& sorted, double q) {
 
 // The CPU every thread of these processes has had, ns (the first field of
 // /proc/PID/task/TID/schedstat): what a round costs the machine, to set beside what a lockout
-// toggle costs the simulated cabin (cabin-sim's benchmark.cpu_per_toggle_ms).
+// toggle costs the simulated cabin (cabin-sim's benchmark.cpu_per_toggle_ms, which reads the
+// same files through cabin_sim::ThreadCpuClock; proto's tools do not depend on cabin-sim).
 std::int64_t cpu_ns(const std::vector<pid_t>& pids) {
   std::int64_t total = 0;
   for (pid_t pid : pids) {
