@@ -1,9 +1,10 @@
 cmake_minimum_required(VERSION 3.25)
 project(smart_seat VERSION 0.1.0 LANGUAGES CXX)
 
-# Data flow, in build order: board bytes (firmware-bridge) -> simulated boards (sim)
-# -> pressure map, metrics, set-point, command, safety (seat-agent) -> cabin (proto, storage,
-# cabin-hub).
+# Data flow, in build order: shared helpers (common) -> board bytes (firmware-bridge) -> the mat
+# and the simulated boards (mat, sim) -> pressure map, metrics, set-point, command, safety
+# (seat-agent) -> the engineer's bench (lab) -> cabin (proto, storage, cabin-hub, cabin-sim).
+# Each part's tests sit beside it; tests/ holds the suites that cross parts.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,12 +28,15 @@ find_package(nlohmann_json 3.11 REQUIRED)
 if(SEAT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
+endif()
+if(SEAT_BUILD_TESTS OR SEAT_BUILD_FUZZERS)
   enable_testing()
 endif()
 if(SEAT_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+add_subdirectory(common)
 add_subdirectory(firmware-bridge)
 add_subdirectory(mat)
 add_subdirectory(sim)
@@ -43,7 +47,7 @@ add_subdirectory(storage)
 add_subdirectory(cabin-hub)
 add_subdirectory(cabin-sim)
 
-if(SEAT_BUILD_TESTS)
+if(SEAT_BUILD_TESTS OR SEAT_BUILD_FUZZERS)
   add_subdirectory(tests)
 endif()
 if(SEAT_BUILD_BENCHMARKS)

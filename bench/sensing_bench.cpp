@@ -9,8 +9,8 @@
 #include "firmware_bridge/board_frame.hpp"
 #include "firmware_bridge/electrical.hpp"
 #include "mat/mat_spec.hpp"
-#include "seat_agent/metrics.hpp"
-#include "seat_agent/pressure_pipeline.hpp"
+#include "sensing/metrics.hpp"
+#include "sensing/pressure_pipeline.hpp"
 
 namespace {
 

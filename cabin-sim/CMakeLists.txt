@@ -40,3 +40,5 @@ target_compile_definitions(cabin-sim PRIVATE
   CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml"
   CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
 add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim)
+
+seat_add_tests()

@@ -32,14 +32,23 @@ function(seat_add_executable name)
   seat_apply_warnings(${name})
 endfunction()
 
+# seat_add_tests(): a part's tests sit beside it in tests/; built when SEAT_BUILD_TESTS is on.
+macro(seat_add_tests)
+  if(SEAT_BUILD_TESTS)
+    add_subdirectory(tests)
+  endif()
+endmacro()
+
 # seat_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT S]) (default 120 s per test case)
+# Every test links the shared test support (tests/support/test_support/*.hpp).
 function(seat_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} seat_test_support GTest::gtest GTest::gmock
+                                        GTest::gtest_main)
   seat_apply_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()

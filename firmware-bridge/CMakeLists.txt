@@ -18,3 +18,5 @@ seat_add_library(firmware_bridge_serial
 seat_add_executable(seat-link
   SOURCES tools/seat_link_main.cpp
   DEPS firmware_bridge_serial CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+seat_add_tests()

@@ -2,4 +2,6 @@
 # simulator (the physical mat) and the sensing pipeline (what the agent believes about it).
 seat_add_library(mat
   SOURCES src/mat_spec.cpp
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json)
+
+seat_add_tests()

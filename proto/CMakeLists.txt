@@ -56,3 +56,5 @@ seat_add_executable(dds-fanout-bench
   DEPS cabin_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(dds-fanout-bench PRIVATE
   CABIN_DDS_PROFILES="${CABIN_DDS_SOURCE_PROFILES}")
+
+seat_add_tests()

@@ -32,3 +32,5 @@ seat_add_library(seat_physics
 seat_add_executable(seat-board-sim
   SOURCES tools/seat_board_sim_main.cpp
   DEPS board_sim seat_physics CLI11::CLI11)
+
+seat_add_tests()

@@ -11,3 +11,5 @@ seat_add_library(seat_storage
     src/cabin_store.cpp
   DEPS SQLite::SQLite3
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+seat_add_tests()

@@ -1,18 +1,15 @@
-# GoogleTest suites, one folder per component; fuzz targets in fuzz/.
-# The fuzz preset builds only the fuzz targets (with clang and sanitizers).
+# The suites that cross parts: the seat-agent's and the hub's processes, the cabin as a whole,
+# and the fuzzers. Each part's own tests sit beside it (<part>/tests/).
+
+# Shared by every test (seat_add_test links it): child processes, DDS domain ids.
+add_library(seat_test_support INTERFACE)
+target_include_directories(seat_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+if(SEAT_BUILD_TESTS)
+  add_subdirectory(seat-agent)
+  add_subdirectory(cabin-hub)
+  add_subdirectory(cabin-sim)
+endif()
 if(SEAT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
-  return()
 endif()
-
-add_subdirectory(firmware-bridge)
-add_subdirectory(mat)
-add_subdirectory(sim)
-add_subdirectory(safety)
-add_subdirectory(control)
-add_subdirectory(seat-agent)
-add_subdirectory(agent)
-add_subdirectory(proto)
-add_subdirectory(storage)
-add_subdirectory(cabin-hub)
-add_subdirectory(cabin-sim)

@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include "cabin_hub/control_socket.hpp"
+#include "hub_runtime/control_socket.hpp"
 #include "storage/cabin_store.hpp"
 #include "storage/time_text.hpp"
 

@@ -33,9 +33,9 @@
 #include <string>
 #include <variant>
 
-#include "cabin_hub/control_socket.hpp"
-#include "cabin_hub/hub_config.hpp"
-#include "cabin_hub/hub_service.hpp"
+#include "hub_runtime/control_socket.hpp"
+#include "hub_service/hub_config.hpp"
+#include "hub_service/hub_service.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "proto/shm_cleanup.hpp"

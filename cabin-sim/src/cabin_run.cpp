@@ -19,7 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "cabin_hub/control_socket.hpp"
+#include "hub_runtime/control_socket.hpp"
 #include "cabin_sim/ack_path.hpp"
 #include "cabin_sim/board_events.hpp"
 #include "cabin_sim/population.hpp"

@@ -16,9 +16,9 @@
 
 #include "commands.hpp"
 #include "rig_driver.hpp"
-#include "seat_agent/maintenance.hpp"
-#include "seat_agent/metrics.hpp"
-#include "seat_agent/pressure_pipeline.hpp"
+#include "maintenance/maintenance.hpp"
+#include "sensing/metrics.hpp"
+#include "sensing/pressure_pipeline.hpp"
 #include "sim/seat_model.hpp"
 
 namespace lab {

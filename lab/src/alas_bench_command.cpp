@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "closed_loop.hpp"
+#include "lab/closed_loop.hpp"
 #include "commands.hpp"
 
 namespace lab {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "seat_agent/metrics.hpp"
+#include "sensing/metrics.hpp"
 #include "sensing_input.hpp"
 
 namespace lab {

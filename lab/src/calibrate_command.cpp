@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "seat_agent/files.hpp"
-#include "seat_agent/maintenance.hpp"
-#include "seat_agent/recording.hpp"
+#include "recording/files.hpp"
+#include "maintenance/maintenance.hpp"
+#include "recording/recording.hpp"
 
 namespace lab {
 

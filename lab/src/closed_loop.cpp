@@ -1,4 +1,4 @@
-#include "closed_loop.hpp"
+#include "lab/closed_loop.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "heatmap.hpp"
+#include "lab/heatmap.hpp"
 
 #include <png.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "seat_agent/pressure_surface.hpp"
+#include "sensing/pressure_surface.hpp"
 
 namespace lab {
 namespace {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "heatmap.hpp"
+#include "lab/heatmap.hpp"
 #include "sensing_input.hpp"
 
 namespace lab {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "seat_agent/recording.hpp"
+#include "recording/recording.hpp"
 #include "sim/rig.hpp"
 
 namespace lab {

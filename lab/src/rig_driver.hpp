@@ -6,7 +6,7 @@
 //   lab::run_on_rig(proc, rig);
 #pragma once
 
-#include "seat_agent/maintenance.hpp"
+#include "maintenance/maintenance.hpp"
 #include "sim/rig.hpp"
 
 namespace lab {

@@ -3,11 +3,11 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "seat_agent/csv_grid.hpp"
-#include "seat_agent/files.hpp"
-#include "seat_agent/grid_mat.hpp"
-#include "seat_agent/pressure_pipeline.hpp"
-#include "seat_agent/recording.hpp"
+#include "recording/csv_grid.hpp"
+#include "recording/files.hpp"
+#include "sensing/grid_mat.hpp"
+#include "sensing/pressure_pipeline.hpp"
+#include "recording/recording.hpp"
 
 namespace lab {
 namespace {

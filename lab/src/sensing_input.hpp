@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "mat/mat_spec.hpp"
-#include "seat_agent/pressure_map.hpp"
-#include "seat_agent/sensing_config.hpp"
+#include "sensing/pressure_map.hpp"
+#include "sensing/sensing_config.hpp"
 
 namespace lab {
 

@@ -1,12 +1,14 @@
 #include "mat/mat_spec.hpp"
 
+#include "common/files.hpp"
+#include "common/json_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
-#include <sstream>
 
 namespace mat {
 namespace {
@@ -63,18 +65,12 @@ Region thesis_region(int row, int col) {
 }
 
 [[noreturn]] void fail(const std::string& origin, const std::string& what) {
-  throw MatSpecError(origin + ": " + what);
+  common::json_fail<MatSpecError>(origin, what);
 }
 
 template <typename T>
 T field(const nlohmann::json& object, const char* key, const std::string& where) {
-  if (!object.contains(key)) fail(where, std::string("missing field '") + key + "'");
-  try {
-    return object.at(key).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    fail(where, std::string("field '") + key + "' has the wrong type (" +
-                    object.at(key).type_name() + ")");
-  }
+  return common::json_field<T, MatSpecError>(object, key, where);
 }
 
 double positive(double value, const char* key, const std::string& where) {
@@ -180,11 +176,9 @@ void MatSpec::validate(const std::string& origin) const {
 }
 
 MatSpec MatSpec::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw MatSpecError(path + ": cannot open mat file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return from_json_text(text.str(), path);
+  const std::optional<std::string> text = common::read_file(path);
+  if (!text) throw MatSpecError(path + ": cannot open mat file");
+  return from_json_text(*text, path);
 }
 
 MatSpec MatSpec::from_json_text(std::string_view text, const std::string& origin) {

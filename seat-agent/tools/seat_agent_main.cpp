@@ -15,9 +15,9 @@
 #include <cstdio>
 #include <iostream>
 
-#include "seat_agent/agent_config.hpp"
-#include "seat_agent/agent_log.hpp"
-#include "seat_agent/agent_runtime.hpp"
+#include "agent/agent_config.hpp"
+#include "agent_runtime/agent_log.hpp"
+#include "agent_runtime/agent_runtime.hpp"
 
 int main(int argc, char** argv) {
   namespace fb = firmware_bridge;

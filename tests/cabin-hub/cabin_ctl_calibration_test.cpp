@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../support/child_process.hpp"
+#include "test_support/child_process.hpp"
 #include "storage/cabin_store.hpp"
 
 namespace {

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "../proto/test_domain.hpp"
-#include "../support/child_process.hpp"
+#include "test_support/test_domain.hpp"
+#include "test_support/child_process.hpp"
 
 namespace {
 

@@ -1,32 +1,48 @@
-# seat-agent tests
-seat_add_test(seat_sensing_test
-  SOURCES
-    sensing_steps_test.cpp
-    faults_test.cpp
-    metrics_test.cpp
-    surface_test.cpp
-  DEPS seat_sensing
-  LABELS unit)
+# The seat-agent and seat-agent-ctl processes against seat-board-sim on a pty, and with the
+# real cabin-hub on loopback DDS: the suites that cross the seat's parts.
+seat_add_test(seat_agent_process_test
+  SOURCES agent_process_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(seat_agent_process_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  SEAT_AGENT_CTL="$<TARGET_FILE:seat-agent-ctl>"
+  SEAT_LINK="$<TARGET_FILE:seat-link>")
+add_dependencies(seat_agent_process_test seat-board-sim seat-agent seat-agent-ctl seat-link)
 
-seat_add_test(seat_recording_test
-  SOURCES recording_test.cpp
-  DEPS seat_recording
-  LABELS unit)
-target_compile_definitions(seat_recording_test PRIVATE
-  SEAT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+# seat-agent against the physics-backed seat-board-sim over a pty, through a wire tap that
+# time-stamps frames and commands: closed loop in both protocols and each safety rule.
+seat_add_test(agent_sim_test
+  SOURCES agent_sim_test.cpp
+  DEPS firmware_bridge_codec nlohmann_json::nlohmann_json Threads::Threads
+  LABELS integration)
+target_compile_definitions(agent_sim_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>")
+add_dependencies(agent_sim_test seat-board-sim seat-agent)
 
-seat_add_test(seat_heatmap_test
-  SOURCES heatmap_test.cpp
-  DEPS seat_heatmap
-  LABELS unit)
+# Real seat-agents (each on its own seat-board-sim) and the real cabin-hub on loopback DDS,
+# cabin-ctl as the crew. Each test on its own domain id.
+seat_add_test(seat_agent_dds_test
+  SOURCES agent_dds_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS dds)
+target_compile_definitions(seat_agent_dds_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(seat_agent_dds_test seat-board-sim seat-agent cabin-hub cabin-ctl)
 
-# Separate binary: it replaces the global operator new to count allocations.
-seat_add_test(seat_sensing_alloc_test
-  SOURCES no_allocation_test.cpp
-  DEPS seat_sensing
-  LABELS unit)
-
-seat_add_test(seat_maintenance_test
-  SOURCES maintenance_test.cpp
-  DEPS seat_maintenance seat_recording seat_physics nlohmann_json::nlohmann_json
-  LABELS unit)
+# Maintenance through the processes: seat-board-sim --rig-pty + seat-agent + seat-agent-ctl.
+seat_add_test(seat_agent_maintenance_process_test
+  SOURCES agent_maintenance_process_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(seat_agent_maintenance_process_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  SEAT_AGENT_CTL="$<TARGET_FILE:seat-agent-ctl>")
+add_dependencies(seat_agent_maintenance_process_test seat-board-sim seat-agent seat-agent-ctl)

@@ -1,5 +1,5 @@
 // The QoS the adapter uses when no XML profile is loaded. They equal config/cabin-dds.xml
-// (tests/proto/dds_profiles_test.cpp checks that), so a node without the file behaves the same.
+// (proto/tests/dds_adapter_test.cpp checks that), so a node without the file behaves the same.
 //
 //   eprosima::fastdds::dds::DataWriterQos q = proto::default_writer_qos(proto::QosClass::kState);
 #pragma once

@@ -1,0 +1,55 @@
+// The cabin hub's configuration: the thresholds and timings of cabin_hub_core, the lockout
+// phases, and the process's DDS and control-socket settings, read from a JSON file
+// (config/cabin-hub.example.json). Every key is optional (defaults below); an unknown key, a
+// value of the wrong type or out of range is an error naming the key path
+// ("depressurization.level_limit_ft: expected a number in [1000, 40000], got \"high\"").
+//
+//   cabin_hub::HubConfig config = cabin_hub::load_hub_config("/etc/cabin/hub.json");  // throws
+//   cabin_hub::HubConfig same = cabin_hub::parse_hub_config(text, "hub.json");         // throws
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "hub_core/cabin_pressure.hpp"
+#include "hub_core/compliance.hpp"
+#include "hub_core/flight_phase.hpp"
+#include "hub_core/profile_book.hpp"
+#include "hub_core/types.hpp"
+
+namespace cabin_hub {
+
+struct HubConfig {
+  AggregatorConfig pressure{};
+  DepressurizationConfig depressurization{};
+  // On a latched depressurization the hub also orders an emergency lockout (reason emergency).
+  bool depressurization_lockout = true;
+  FlightPhaseConfig phases{};
+  ComplianceConfig compliance{};  // silent_after_ms: the seat silence timeout
+  ProfileLimits profiles{};
+  TimeMs state_period_ms = 1000;       // CabinState refresh (and pressure aggregation) period
+  TimeMs command_valid_ms = 10'000;    // SeatCommand.valid_until_ms - issued_ms
+  TimeMs seat_seen_write_ms = 60'000;  // how often a seat's last_seen_ms is written to the DB
+  int db_busy_timeout_ms = 200;        // a busy write waits this long, then is retried later
+  TimeMs retry_min_ms = 100;           // back-off of retried writes: doubles up to retry_max_ms
+  TimeMs retry_max_ms = 5000;
+  // Process settings (cabin_hub_main); command-line options override them.
+  std::string dds_profile = "loopback";  // "loopback" or "cabin"
+  std::string dds_profiles_file{};       // Fast DDS XML profiles; empty: the built-in default
+  std::string control_socket{};          // empty: /tmp/cabin-hub-<domain>.sock
+  // The process writes the database after publishing (Hub::write_queued), not inside each call.
+  // Set by cabin_hub_main, not read from the file; off, each call writes before it returns.
+  bool write_behind = false;
+};
+
+class HubConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// source names the text in messages ("hub.json: ..."). Throws HubConfigError.
+HubConfig parse_hub_config(std::string_view json_text, std::string_view source = "config");
+HubConfig load_hub_config(const std::string& path);
+
+}  // namespace cabin_hub

@@ -1,0 +1,252 @@
+// The cabin hub's application layer: cabin_hub_core (pressure, phases, compliance, profiles)
+// wired to the cabin's messages (proto's IDL types) and its database (storage::CabinStore), fed
+// by values and the hub's clock (UTC ms). No DDS and no sockets here: cabin_hub_main moves
+// samples and control requests in and publishes what comes out, so every rule is testable with
+// plain calls (tests/cabin-hub/hub_service_test.cpp).
+//
+//   storage::CabinStore store = ...;
+//   cabin_hub::Hub hub(config, store, now_ms);
+//   publish(hub.start(now_ms));                       // the first CabinState (restored phase)
+//   publish(hub.on_seat_status(status, now_ms));      // validated; registers the seat
+//   publish(hub.on_maintenance_record(rec, now_ms));  // stored once, then acknowledged
+//   publish(hub.on_calibration_set(set, now_ms));     // the same for a seat's calibration set
+//   publish(hub.on_calibration_request(req, now_ms)); // answered with the seat's latest set
+//   cabin_hub::Reply r = hub.request_lockout(true, "turbulence", "crew", now_ms);
+//   if (!r.ok()) print(r.message); else publish(r.output);
+//   publish(hub.tick(now_ms));                        // call often (>= 10 Hz); 1 Hz work inside
+//
+// Incoming messages are checked with proto::validate() and storage's seat-id rule (row 1..999,
+// letter A..K); a bad one is dropped, counted (counters()) and logged, never used. A seat exists
+// for commands once it has sent a valid status, record or calibration set (now or on an earlier
+// flight: the seats table); a command for any other seat is refused with
+// RequestError::kUnknownSeat.
+//
+// Database writes go through an ordered in-memory queue: a busy database (kBusy, another
+// writer) leaves the write queued and retried with back-off, so nothing is lost, and a seat's
+// maintenance record is acknowledged only after it is stored (kInserted or kDuplicate).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "cabinPubSubTypes.h"
+#include "hub_core/cabin_pressure.hpp"
+#include "hub_core/compliance.hpp"
+#include "hub_core/flight_phase.hpp"
+#include "hub_service/hub_config.hpp"
+#include "hub_core/profile_book.hpp"
+#include "storage/cabin_store.hpp"
+
+namespace cabin_hub {
+
+// What the hub wants sent, in this order.
+struct HubOutput {
+  std::vector<cabin::CabinState> states;  // to broadcast on cabin_state (at most one)
+  std::vector<cabin::SeatCommand> commands;
+  std::vector<cabin::MaintenanceAck> acks;
+  std::vector<cabin::CalibrationAck> calibration_acks;
+  std::vector<cabin::CalibrationRestore> calibration_restores;
+  void append(HubOutput&& other);
+  bool empty() const {
+    return states.empty() && commands.empty() && acks.empty() && calibration_acks.empty() &&
+           calibration_restores.empty();
+  }
+};
+
+enum class RequestError : std::uint8_t {
+  kNone,
+  kBadRequest,   // malformed request, unknown phase/reason/kind name, bad passenger id
+  kUnknownSeat,  // never seen (no status or record, now or before)
+  kRefused,      // a valid request the hub will not do now (illegal transition, lockout active)
+  kStorage,      // the database failed (not busy: busy writes are queued)
+};
+std::string_view to_string(RequestError error);  // "bad_request", "unknown_seat", ...
+
+struct Reply {
+  RequestError error = RequestError::kNone;
+  std::string message{};  // why not, when not ok
+  nlohmann::json result = nlohmann::json::object();
+  HubOutput output{};
+  bool ok() const { return error == RequestError::kNone; }
+};
+
+struct HubCounters {
+  std::uint64_t statuses = 0;
+  std::uint64_t records = 0;
+  std::uint64_t results = 0;
+  std::uint64_t rejected = 0;             // invalid messages dropped
+  std::uint64_t unknown_results = 0;      // CommandResults for commands the hub did not send
+  std::uint64_t records_stored = 0;       // kInserted
+  std::uint64_t records_duplicate = 0;    // kDuplicate (acknowledged again)
+  std::uint64_t records_refused = 0;      // conflict or invalid: acknowledged with stored = false
+  std::uint64_t calibrations = 0;         // CalibrationSetMsgs received (resends included)
+  std::uint64_t calibrations_stored = 0;  // new versions
+  std::uint64_t calibrations_duplicate = 0;  // resends of a stored set (acknowledged again)
+  std::uint64_t calibrations_refused = 0;    // conflict or invalid: acked with stored = false
+  std::uint64_t calibration_requests = 0;    // CalibrationRequests answered
+  std::uint64_t calibrations_restored = 0;   // ... with a stored set (found = true)
+  std::uint64_t write_retries = 0;           // busy writes retried
+  std::uint64_t write_failures = 0;          // writes dropped on a non-busy error (logged)
+  std::string last_rejection{};
+};
+
+struct LogEvent {
+  enum class Level : std::uint8_t { kDebug, kInfo, kWarn, kError };
+  Level level = Level::kInfo;
+  std::string event{};  // "seat_registered", "record_stored", ...
+  nlohmann::json fields = nlohmann::json::object();
+};
+using LogSink = std::function<void(const LogEvent&)>;
+
+class Hub {
+ public:
+  // The store must outlive the hub. now_ms: the hub's boot time (UTC ms), part of command ids.
+  Hub(HubConfig config, storage::CabinStore& store, TimeMs now_ms, LogSink log = {});
+
+  // Restores the flight phase, the crew lockout and the lockout seq from the audit trail (a
+  // restarted hub goes on where it was, with a new seq every seat must acknowledge) and the
+  // known seats from the seats table. Returns the first CabinState.
+  HubOutput start(TimeMs now_ms);
+
+  HubOutput on_seat_status(const cabin::SeatStatus& status, TimeMs now_ms);
+  HubOutput on_maintenance_record(const cabin::MaintenanceRecord& record, TimeMs now_ms);
+  HubOutput on_command_result(const cabin::CommandResult& result, TimeMs now_ms);
+  // A seat's calibration set: stored once (a new version of that seat's sets), then acknowledged
+  // with its version; a resend is acknowledged again. Registers the seat like a record.
+  HubOutput on_calibration_set(const cabin::CalibrationSetMsg& set, TimeMs now_ms);
+  // A seat asks for its latest stored calibration set: one CalibrationRestore at once (found,
+  // or not with the reason). A set still queued for writing is not in the answer yet.
+  HubOutput on_calibration_request(const cabin::CalibrationRequest& request, TimeMs now_ms);
+  // Periodic work: CabinState every state_period_ms, pressure aggregation and depressurization,
+  // drift findings, silence, retried writes.
+  HubOutput tick(TimeMs now_ms);
+
+  // Crew and technician requests (cabin-ctl). actor: "crew", "crew:FA2", "tech:..." (audit).
+  Reply request_phase(std::string_view phase, std::string_view actor, TimeMs now_ms);
+  Reply request_lockout(bool on, std::string_view reason, std::string_view actor, TimeMs now_ms);
+  Reply assign_passenger(std::string_view seat_id, std::string_view passenger_id,
+                         std::optional<std::string> ideal_model,
+                         std::optional<double> lumbar_preference, std::string_view actor,
+                         TimeMs now_ms);
+  Reply clear_passenger(std::string_view seat_id, std::string_view actor, TimeMs now_ms);
+  Reply start_maintenance(std::string_view seat_id, std::string_view kind, std::string_view actor,
+                          TimeMs now_ms);
+  Reply reset_faults(std::string_view seat_id, std::string_view actor, TimeMs now_ms);
+  Reply reset_depressurization(std::string_view actor, TimeMs now_ms);
+
+  // The control protocol (docs/cabin-hub.md): {"cmd": "status" | "phase" | "lockout" | ...}.
+  Reply handle_request(const nlohmann::json& request, TimeMs now_ms);
+
+  // The cabin for cabin-ctl status: phase, lockout, pressure, one entry per seat in cabin order.
+  nlohmann::json status(TimeMs now_ms) const;
+
+  // Tries the queued writes now, ignoring the back-off (at shutdown). True when none is left.
+  bool flush_now(TimeMs now_ms, HubOutput& out);
+  // With HubConfig::write_behind: the database writes the calls since the last one queued (audit,
+  // records, profiles), and the MaintenanceAcks of the records stored. The process calls it
+  // after publishing what those calls produced, so a lockout goes out before its audit row is
+  // written and a seat's acknowledgement is not stamped late by the writes of the seats before it.
+  HubOutput write_queued(TimeMs now_ms);
+  std::size_t pending_writes() const { return writes_.size(); }
+  const HubCounters& counters() const { return counters_; }
+  FlightPhase phase() const { return fsm_.phase(); }
+  const LockoutState& lockout() const { return fsm_.lockout(); }
+  const DepressurizationState& depressurization() const { return depressurization_.state(); }
+  const CabinPressureEstimate& pressure() const { return estimate_; }
+
+ private:
+  struct CommandInfo {
+    std::string command_id;
+    cabin::CommandKind kind = cabin::CMD_RESET_FAULT;
+    TimeMs issued_ms = 0;
+    std::optional<bool> ok;  // unset until the seat answers
+    std::string message;
+  };
+  struct SeatEntry {
+    std::optional<cabin::SeatStatus> last;
+    TimeMs last_ms = 0;
+    TimeMs stored_seen_ms = 0;  // last seats-table write
+    bool silent_logged = false;
+    std::uint32_t audited_ack_seq = 0;
+    std::string assigned_passenger;
+    std::optional<CommandInfo> last_command;
+  };
+  struct RecordWrite {
+    storage::MaintenanceRecord record;
+    bool from_seat = true;  // acknowledge once stored
+  };
+  struct SeatWrite {
+    std::string seat_id;
+    TimeMs seen_ms = 0;
+  };
+  struct CalibrationWrite {
+    storage::CalibrationSet set;
+    std::string record_id;  // the procedure's record, for the audit entry
+  };
+  using Write =
+      std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry, CalibrationWrite>;
+  struct SeatOrder {
+    using is_transparent = void;
+    bool operator()(std::string_view a, std::string_view b) const;
+  };
+
+  void log(LogEvent::Level level, std::string event, nlohmann::json fields = {}) const;
+  bool reject(std::string why, TimeMs now_ms);
+  SeatEntry& register_seat(const std::string& seat_id, TimeMs now_ms);
+  bool known_seat(std::string_view seat_id) const;
+  std::optional<Reply> check_seat(std::string_view seat_id) const;
+  void audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
+             std::optional<std::string> seat_id, nlohmann::json detail);
+  void lockout_changed(std::string_view actor, TimeMs now_ms);
+  void deboard(std::string_view actor, TimeMs now_ms);
+  cabin::SeatCommand new_command(const std::string& seat_id, cabin::CommandKind kind,
+                                 TimeMs now_ms);
+  void send(cabin::SeatCommand command, std::string_view actor, TimeMs now_ms, Reply& reply);
+  storage::Result<std::optional<storage::Profile>> find_profile(const std::string& passenger_id);
+  cabin::CabinState build_state(TimeMs now_ms) const;
+  cabin::CabinState make_state(TimeMs now_ms);
+  void maybe_publish(TimeMs now_ms, HubOutput& out);
+  void aggregate(TimeMs now_ms);
+  void check_silence(TimeMs now_ms);
+  void flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
+  void write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
+  // One write: true when done (stored, or failed for good), false when busy (retry later).
+  bool apply(Write& write, TimeMs now_ms, HubOutput& out);
+  bool apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
+
+  HubConfig config_;
+  storage::CabinStore& store_;
+  LogSink log_;
+  TimeMs boot_ms_;
+  FlightPhaseMachine fsm_;
+  ComplianceTracker compliance_;
+  CabinPressureAggregator aggregator_;
+  DepressurizationDetector depressurization_;
+  CabinPressureEstimate estimate_{};
+  std::map<std::string, SeatEntry, SeatOrder> seats_;
+  std::set<std::string, std::less<>> seats_in_db_;
+  std::map<std::string, std::pair<std::string, cabin::CommandKind>, std::less<>> open_commands_;
+  std::map<std::string, storage::Profile, std::less<>> profiles_;  // cache of stored + queued
+  std::deque<Write> writes_;
+  TimeMs retry_at_ms_ = 0;
+  TimeMs backoff_ms_ = 0;
+  std::uint64_t command_counter_ = 0;
+  std::uint64_t state_seq_ = 0;
+  std::optional<TimeMs> last_state_ms_;
+  std::optional<TimeMs> last_aggregate_ms_;
+  std::string published_signature_;
+  std::string published_urgent_signature_;  // phase, lockout, depressurization
+  bool lockout_complete_logged_ = false;
+  HubCounters counters_;
+};
+
+}  // namespace cabin_hub

@@ -1,0 +1,72 @@
+// The hub's JSON configuration: defaults, the example file, and errors that name the key.
+#include "hub_service/hub_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace {
+
+using cabin_hub::HubConfigError;
+using cabin_hub::parse_hub_config;
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_hub_config(text, "hub.json");
+  } catch (const HubConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(HubConfig, AnEmptyObjectGivesTheDefaults) {
+  const cabin_hub::HubConfig c = parse_hub_config("{}");
+  EXPECT_DOUBLE_EQ(c.depressurization.level_limit_ft, 10'000.0);
+  EXPECT_EQ(c.compliance.silent_after_ms, 3000);
+  EXPECT_TRUE(c.phases.phase_lockout[1]);  // taxi_out
+  EXPECT_EQ(c.dds_profile, "loopback");
+}
+
+TEST(HubConfig, TheExampleFileLoads) {
+  const cabin_hub::HubConfig c = cabin_hub::load_hub_config(CABIN_HUB_EXAMPLE_CONFIG);
+  EXPECT_EQ(c.dds_profile, "cabin");
+  EXPECT_EQ(c.control_socket, "/run/cabin/cabin-hub.sock");
+  EXPECT_EQ(c.pressure.drift_duration_ms, 30'000);
+}
+
+TEST(HubConfig, TheLevelLimitMayBeGivenInKpa) {
+  const cabin_hub::HubConfig c =
+      parse_hub_config(R"({"depressurization": {"level_limit_kpa": 69.68}})");
+  EXPECT_NEAR(c.depressurization.level_limit_ft, 10'000.0, 10.0);
+  EXPECT_NE(error_of(R"({"depressurization": {"level_limit_kpa": 69.7, "level_limit_ft": 9000}})"),
+            "");
+}
+
+TEST(HubConfig, AnUnknownKeyIsAnErrorNamingIt) {
+  const std::string e = error_of(R"({"depressurization": {"level_limt_ft": 9000}})");
+  EXPECT_NE(e.find("hub.json: depressurization.level_limt_ft: unknown key"), std::string::npos)
+      << e;
+  EXPECT_NE(error_of(R"({"silence": 3})").find("silence: unknown key"), std::string::npos);
+}
+
+TEST(HubConfig, WrongTypesAndRangesAreErrorsNamingTheKey) {
+  EXPECT_NE(error_of(R"({"silence_timeout_ms": "3s"})")
+                .find("silence_timeout_ms: expected an "
+                      "integer"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"pressure": {"min_seats": 0}})").find("pressure.min_seats"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"lockout_phases": ["taxi_out", "hover"]})").find("lockout_phases[1]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"dds": {"profile": "wifi"}})").find("dds.profile: expected one of"),
+            std::string::npos);
+  EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
+}
+
+TEST(HubConfig, LockoutPhasesReplaceTheDefaultSet) {
+  const cabin_hub::HubConfig c = parse_hub_config(R"({"lockout_phases": ["takeoff"]})");
+  EXPECT_FALSE(c.phases.phase_lockout[1]);  // taxi_out no longer locks
+  EXPECT_TRUE(c.phases.phase_lockout[2]);
+}
+
+}  // namespace

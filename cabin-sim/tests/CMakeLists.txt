@@ -1,0 +1,14 @@
+# cabin-sim's own parts: the pure core as units (flight scenarios, population, board event
+# timelines, statistics) and its process handling against real child processes.
+seat_add_test(cabin_sim_core_test
+  SOURCES cabin_sim_core_test.cpp
+  DEPS cabin_sim_core
+  LABELS unit)
+target_compile_definitions(cabin_sim_core_test PRIVATE
+  CABIN_SCENARIOS="${PROJECT_SOURCE_DIR}/config/cabin-scenarios")
+
+# Real child processes and what the kernel says of their scheduling.
+seat_add_test(cabin_process_test
+  SOURCES process_test.cpp
+  DEPS cabin_sim_run
+  LABELS integration)

@@ -1,0 +1,9 @@
+# seat_common: the few helpers every part needs, in one place: whole files read and written
+# atomically, numbers parsed from text, and the JSON field checks of the project's file formats.
+seat_add_library(seat_common
+  SOURCES
+    src/files.cpp
+    src/numbers.cpp
+  DEPS nlohmann_json::nlohmann_json)
+
+seat_add_tests()

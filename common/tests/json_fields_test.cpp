@@ -1,0 +1,35 @@
+#include "common/json_fields.hpp"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+namespace {
+
+struct FormatError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string message_of(const nlohmann::json& object, const char* key) {
+  try {
+    (void)common::json_field<int, FormatError>(object, key, "mat.json");
+  } catch (const FormatError& error) {
+    return error.what();
+  }
+  return "no error";
+}
+
+TEST(JsonField, GivesTheFieldAsTheAskedType) {
+  const auto object = nlohmann::json::parse(R"({"rows": 12, "name": "thesis"})");
+  EXPECT_EQ((common::json_field<int, FormatError>(object, "rows", "mat.json")), 12);
+  EXPECT_EQ((common::json_field<std::string, FormatError>(object, "name", "mat.json")), "thesis");
+}
+
+TEST(JsonField, SaysWhereAndWhatIsWrongInTheCallersErrorType) {
+  const auto object = nlohmann::json::parse(R"({"rows": "twelve"})");
+  EXPECT_EQ(message_of(object, "cols"), "mat.json: missing field 'cols'");
+  EXPECT_EQ(message_of(object, "rows"), "mat.json: field 'rows' has the wrong type (string)");
+  EXPECT_EQ(message_of(nlohmann::json::array(), "rows"), "mat.json: missing field 'rows'");
+}
+
+}  // namespace

@@ -1,0 +1,14 @@
+# SeatAgent as a pure unit (hand-made frames, fake clock) and its configuration.
+seat_add_test(seat_agent_test
+  SOURCES
+    agent_test.cpp
+    agent_config_test.cpp
+  DEPS seat_agent_core nlohmann_json::nlohmann_json
+  LABELS unit)
+target_compile_definitions(seat_agent_test PRIVATE SEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# SeatAgent running the maintenance procedures (pure, simulated time, sim::CalibrationRig frames).
+seat_add_test(seat_agent_maintenance_test
+  SOURCES agent_maintenance_test.cpp
+  DEPS seat_agent_core seat_physics nlohmann_json::nlohmann_json
+  LABELS unit)

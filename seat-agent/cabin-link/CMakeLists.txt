@@ -1,0 +1,11 @@
+# seat_cabin_link: the seat's side of the cabin. The CabinLink interface (agent_cabin_link.hpp),
+# the DDS link to the cabin hub (cabin_dds), the local control socket and status file, and the
+# control protocol as JSON. Adapters: they turn messages into calls on SeatAgent and back.
+find_package(spdlog REQUIRED)
+seat_add_library(seat_cabin_link
+  SOURCES
+    src/agent_dds_link.cpp
+    src/agent_json.cpp
+    src/agent_local_link.cpp
+  DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads
+  PRIVATE_DEPS spdlog::spdlog cabin_dds)

@@ -1,0 +1,990 @@
+#include "cabin_link/agent_dds_link.hpp"
+
+#include <algorithm>
+#include <boost/asio/post.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <tuple>
+#include <vector>
+
+#include "proto/dds.hpp"
+#include "proto/samples.hpp"
+#include "proto/shm_cleanup.hpp"
+
+namespace seat_agent {
+namespace asio = boost::asio;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr std::size_t kRememberedCommands = 64;
+// Beyond the v1 watchdog period: the board has certainly acted on it.
+constexpr std::int64_t kWatchdogMarginMs = 50;
+// An unanswered calibration request is repeated, the period doubling from resend_period_ms up to
+// this: a hub that is down for long is asked twice a minute.
+constexpr std::chrono::milliseconds kMaxRequestPeriod{30'000};
+
+AgentRequest request_of(AgentRequest::Kind kind) {
+  AgentRequest r;
+  r.kind = kind;
+  return r;
+}
+
+float clamped(double value, double lo, double hi) {
+  if (!std::isfinite(value)) return static_cast<float>(lo);
+  return static_cast<float>(std::clamp(value, lo, hi));
+}
+
+std::string bounded(std::string text, std::size_t max) {
+  if (text.size() > max) text.resize(max);
+  for (char& c : text) {
+    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+  }
+  return text;
+}
+
+safety::LockoutReason from_idl(cabin::LockoutReason reason) {
+  switch (reason) {
+    case cabin::LOCKOUT_NONE:
+      return safety::LockoutReason::kNone;
+    case cabin::LOCKOUT_TAXI:
+      return safety::LockoutReason::kTaxi;
+    case cabin::LOCKOUT_TAKEOFF:
+      return safety::LockoutReason::kTakeoff;
+    case cabin::LOCKOUT_LANDING:
+      return safety::LockoutReason::kLanding;
+    case cabin::LOCKOUT_TURBULENCE:
+      return safety::LockoutReason::kTurbulence;
+    case cabin::LOCKOUT_EMERGENCY:
+      return safety::LockoutReason::kEmergency;
+    case cabin::LOCKOUT_CREW:
+      return safety::LockoutReason::kCrew;
+  }
+  return safety::LockoutReason::kUnknown;
+}
+
+// Supervisor faults -> the cabin's FAULT_* bits.
+std::uint32_t to_idl_faults(std::uint32_t f) {
+  std::uint32_t out = 0;
+  const auto map = [&](std::uint32_t mask, std::uint32_t bit) {
+    if ((f & mask) != 0) out |= bit;
+  };
+  map(safety::kFaultDepressurization, cabin::FAULT_DEPRESSURIZATION);
+  map(safety::kFaultOvervoltage, cabin::FAULT_SUPPLY_OVERVOLTAGE);
+  map(safety::kFaultEmergencyStop, cabin::FAULT_EMERGENCY_STOP);
+  map(safety::kFaultStaleMat | safety::kFaultStalePneumatics | safety::kFaultBoardNotAnswering,
+      cabin::FAULT_BOARD_LINK);
+  map(safety::kFaultBoardWatchdog, cabin::FAULT_BOARD_WATCHDOG);
+  map(safety::kFaultOverpressure1 | safety::kFaultOverpressure2,
+      cabin::FAULT_AIR_SPRING_OVERPRESSURE);
+  map(safety::kFaultVentNoFall1 | safety::kFaultVentNoFall2, cabin::FAULT_PNEUMATIC_SENSOR);
+  map(safety::kFaultLeak1 | safety::kFaultLeak2 | safety::kFaultFillNoRise1 |
+          safety::kFaultFillNoRise2,
+      cabin::FAULT_LEAK);
+  return out;
+}
+
+// The seat's mode as the cabin sees it: a latched fault or the supervisor's state first.
+cabin::SeatMode seat_mode(const AgentStatus& s) {
+  if ((s.faults & safety::kLatchedFaults) != 0) return cabin::MODE_SAFE;
+  switch (s.safety_state) {
+    case safety::SafetyState::kLockout:
+      return cabin::MODE_LOCKED;
+    case safety::SafetyState::kNormal:
+      break;
+    default:
+      return cabin::MODE_SAFE;
+  }
+  if (s.maintenance.running) return cabin::MODE_MAINTENANCE;
+  switch (s.mode) {
+    case ControlMode::kOff:
+      return cabin::MODE_OFF;
+    case ControlMode::kManual:
+      return cabin::MODE_MANUAL;
+    case ControlMode::kAuto:
+    case ControlMode::kThesisP:
+      return cabin::MODE_AUTO;
+  }
+  return cabin::MODE_OFF;
+}
+
+std::string maintenance_name(cabin::MaintenanceKind kind) {
+  switch (kind) {
+    case cabin::MAINT_PRECONDITION:
+      return "precondition";
+    case cabin::MAINT_NORMALIZE:
+      return "normalize";
+    case cabin::MAINT_RECALIBRATE:
+      return "recalibrate";
+    case cabin::MAINT_ZERO_CHECK:
+      return "zero check";
+    case cabin::MAINT_FAULT:
+      return "fault";
+    case cabin::MAINT_FINDING:
+      return "finding";
+  }
+  return "unknown";
+}
+
+std::optional<MaintenanceKind> from_idl(cabin::MaintenanceKind kind) {
+  switch (kind) {
+    case cabin::MAINT_PRECONDITION:
+      return MaintenanceKind::kPreconditioning;
+    case cabin::MAINT_NORMALIZE:
+      return MaintenanceKind::kNormalization;
+    case cabin::MAINT_RECALIBRATE:
+      return MaintenanceKind::kRecalibration;
+    case cabin::MAINT_ZERO_CHECK:
+      return MaintenanceKind::kZeroCheck;
+    case cabin::MAINT_FAULT:
+    case cabin::MAINT_FINDING:
+      break;
+  }
+  return std::nullopt;
+}
+
+cabin::MaintenanceKind to_idl(MaintenanceKind kind) {
+  switch (kind) {
+    case MaintenanceKind::kPreconditioning:
+      return cabin::MAINT_PRECONDITION;
+    case MaintenanceKind::kNormalization:
+      return cabin::MAINT_NORMALIZE;
+    case MaintenanceKind::kRecalibration:
+      return cabin::MAINT_RECALIBRATE;
+    case MaintenanceKind::kZeroCheck:
+      return cabin::MAINT_ZERO_CHECK;
+  }
+  return cabin::MAINT_ZERO_CHECK;
+}
+
+std::vector<std::string> split_names(const std::string& names) {
+  std::vector<std::string> out;
+  std::stringstream in(names);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    if (!name.empty()) out.push_back(name);
+  }
+  return out;
+}
+
+std::string field_text(const AgentEvent& e, std::string_view key) {
+  const FieldValue* v = e.field(key);
+  if (v == nullptr) return {};
+  if (const auto* s = std::get_if<std::string>(v)) return *s;
+  return {};
+}
+
+json record_to_json(const cabin::MaintenanceRecord& r) {
+  return {{"seat_id", r.seat_id().to_string()},
+          {"record_id", r.record_id().to_string()},
+          {"kind", static_cast<int>(r.kind())},
+          {"started_ms", r.started_ms()},
+          {"finished_ms", r.finished_ms()},
+          {"duration_ms", r.duration_ms()},
+          {"passed", r.passed()},
+          {"summary", r.summary().to_string()},
+          {"details_json", r.details_json().to_string()}};
+}
+
+cabin::MaintenanceRecord record_from_json(const json& j) {
+  cabin::MaintenanceRecord r;
+  r.seat_id(j.at("seat_id").get<std::string>());
+  r.record_id(j.at("record_id").get<std::string>());
+  r.kind(static_cast<cabin::MaintenanceKind>(j.at("kind").get<int>()));
+  r.started_ms(j.at("started_ms").get<std::int64_t>());
+  r.finished_ms(j.at("finished_ms").get<std::int64_t>());
+  r.duration_ms(j.at("duration_ms").get<std::uint32_t>());
+  r.passed(j.at("passed").get<bool>());
+  r.summary(j.at("summary").get<std::string>());
+  r.details_json(j.at("details_json").get<std::string>());
+  return r;
+}
+
+json set_to_json(const cabin::CalibrationSetMsg& m) {
+  return {{"seat_id", m.seat_id().to_string()},
+          {"set_id", m.set_id().to_string()},
+          {"record_id", m.record_id().to_string()},
+          {"format_version", m.format_version()},
+          {"mat_name", m.mat_name().to_string()},
+          {"created_ms", m.created_ms()},
+          {"calibration_json", m.calibration_json().to_string()}};
+}
+
+cabin::CalibrationSetMsg set_from_json(const json& j) {
+  cabin::CalibrationSetMsg m;
+  m.seat_id(j.at("seat_id").get<std::string>());
+  m.set_id(j.at("set_id").get<std::string>());
+  m.record_id(j.at("record_id").get<std::string>());
+  m.format_version(j.at("format_version").get<std::uint16_t>());
+  m.mat_name(j.at("mat_name").get<std::string>());
+  m.created_ms(j.at("created_ms").get<std::int64_t>());
+  m.calibration_json(j.at("calibration_json").get<std::string>());
+  return m;
+}
+
+}  // namespace
+
+struct DdsCabinLink::Impl {
+  Impl(asio::io_context& io_context, DdsLinkOptions o, Log l, MapSource m)
+      : io(io_context),
+        options(std::move(o)),
+        log(std::move(l)),
+        map(std::move(m)),
+        alive(std::make_shared<bool>(true)) {}
+
+  asio::io_context& io;
+  DdsLinkOptions options;
+  Log log;
+  MapSource map;
+  std::shared_ptr<bool> alive;  // false once stopped: posted handlers do nothing
+  AgentPort* agent = nullptr;
+
+  std::unique_ptr<proto::Participant> participant;
+  std::unique_ptr<proto::Publisher<cabin::SeatStatus>> status_pub;
+  std::unique_ptr<proto::Publisher<cabin::SeatPressureMap>> map_pub;
+  std::unique_ptr<proto::Publisher<cabin::CommandResult>> result_pub;
+  std::unique_ptr<proto::Publisher<cabin::MaintenanceRecord>> record_pub;
+  std::unique_ptr<proto::Publisher<cabin::CalibrationSetMsg>> calibration_pub;
+  std::unique_ptr<proto::Publisher<cabin::CalibrationRequest>> request_pub;
+  std::unique_ptr<proto::Subscriber<cabin::CabinState>> state_sub;
+  std::unique_ptr<proto::Subscriber<cabin::SeatCommand>> command_sub;
+  std::unique_ptr<proto::Subscriber<cabin::MaintenanceAck>> ack_sub;
+  std::unique_ptr<proto::Subscriber<cabin::CalibrationAck>> calibration_ack_sub;
+  std::unique_ptr<proto::Subscriber<cabin::CalibrationRestore>> restore_sub;
+
+  // Lockout from the hub.
+  std::optional<Clock::time_point> last_state_at;
+  bool applied = false;  // the agent holds the hub's lockout (not unknown)
+  bool hub_active = false;
+  cabin::LockoutReason hub_reason = cabin::LOCKOUT_NONE;
+  std::uint32_t hub_seq = 0;
+
+  // Status.
+  std::uint64_t status_seq = 0;
+  std::uint64_t map_seq = 0;
+  Clock::time_point next_status{};
+  Clock::time_point next_map{};
+  Clock::time_point next_resend{};
+  Clock::time_point last_poll{};
+  using Key = std::tuple<int, std::uint32_t, bool, bool, std::uint32_t, std::string, bool>;
+  std::optional<Key> last_key;
+
+  // Passenger.
+  std::string passenger_id;
+  std::optional<std::array<float, 2>> profile_learned;
+  double auto_mode_ms = 0;
+  std::deque<std::string> seen_commands;
+
+  // Outbox: records and calibration sets, until the hub acknowledges them.
+  std::vector<cabin::MaintenanceRecord> outbox;
+  std::vector<cabin::CalibrationSetMsg> calibration_outbox;
+  // The start-up request for the hub's stored calibration set (while on the factory default).
+  std::optional<std::string> open_request;
+  Clock::time_point next_request{};
+  std::chrono::milliseconds request_backoff{0};
+  std::size_t request_readers = 0;  // hub readers the request writer had matched at the last poll
+  std::int64_t boot_ms = proto::wall_clock_ms();
+  std::uint64_t next_record = 1;
+  bool outbox_error_logged = false;
+
+  template <typename F>
+  void post(F f) {
+    std::weak_ptr<bool> token = alive;
+    asio::post(io, [token, f = std::move(f)]() mutable {
+      if (auto a = token.lock(); a && *a) f();
+    });
+  }
+
+  void start(AgentPort& port) {
+    agent = &port;
+    load_outbox();
+    const proto::Network network =
+        options.profile == DdsProfile::kCabin ? proto::Network::kCabin : proto::Network::kLoopback;
+    if (network == proto::Network::kCabin) (void)proto::remove_stale_fastdds_shm();
+    participant = std::make_unique<proto::Participant>(proto::ParticipantOptions{
+        options.domain_id, network, "seat-agent-" + options.seat_id, options.profiles_file});
+    status_pub = std::make_unique<proto::Publisher<cabin::SeatStatus>>(*participant);
+    map_pub = std::make_unique<proto::Publisher<cabin::SeatPressureMap>>(*participant);
+    result_pub = std::make_unique<proto::Publisher<cabin::CommandResult>>(*participant);
+    record_pub = std::make_unique<proto::Publisher<cabin::MaintenanceRecord>>(*participant);
+    calibration_pub = std::make_unique<proto::Publisher<cabin::CalibrationSetMsg>>(*participant);
+    request_pub = std::make_unique<proto::Publisher<cabin::CalibrationRequest>>(*participant);
+    const auto rejected = [this](const std::string& why) {
+      post([this, why] { log(EventLevel::kWarn, "cabin", "message rejected: " + why); });
+    };
+    // What the hub addresses to a seat is read through a filter on this seat's id, applied by
+    // the hub's writers (proto::OnlySeat): other seats' samples never reach this process.
+    const proto::OnlySeat own{options.seat_id};
+    state_sub = std::make_unique<proto::Subscriber<cabin::CabinState>>(
+        *participant,
+        [this](const cabin::CabinState& s, const proto::SampleMeta& meta) {
+          const Arrival arrival{meta.source_time_ns, wall_clock_ns()};
+          post([this, s, arrival] { on_state(s, arrival); });
+        },
+        rejected);
+    command_sub = std::make_unique<proto::Subscriber<cabin::SeatCommand>>(
+        *participant, own,
+        [this](const cabin::SeatCommand& c, const proto::SampleMeta&) {
+          post([this, c] { on_command(c); });
+        },
+        rejected);
+    ack_sub = std::make_unique<proto::Subscriber<cabin::MaintenanceAck>>(
+        *participant, own,
+        [this](const cabin::MaintenanceAck& a, const proto::SampleMeta&) {
+          post([this, a] { on_ack(a); });
+        },
+        rejected);
+    calibration_ack_sub = std::make_unique<proto::Subscriber<cabin::CalibrationAck>>(
+        *participant, own,
+        [this](const cabin::CalibrationAck& a, const proto::SampleMeta&) {
+          post([this, a] { on_calibration_ack(a); });
+        },
+        rejected);
+    restore_sub = std::make_unique<proto::Subscriber<cabin::CalibrationRestore>>(
+        *participant, own,
+        [this](const cabin::CalibrationRestore& r, const proto::SampleMeta&) {
+          // 32 KiB inline: moved to the io_context's thread in a box.
+          auto boxed = std::make_shared<const cabin::CalibrationRestore>(r);
+          post([this, boxed] { on_restore(*boxed); });
+        },
+        rejected);
+    log(EventLevel::kInfo, "cabin",
+        "DDS on domain " + std::to_string(options.domain_id) + " (" +
+            std::string(to_string(options.profile)) + ", QoS from " +
+            (participant->qos_from_xml() ? "XML" : "code defaults") + "), outbox " +
+            options.outbox_path + " with " + std::to_string(outbox.size()) + " record(s) and " +
+            std::to_string(calibration_outbox.size()) + " calibration set(s)");
+    const auto now = Clock::now();
+    next_status = now;
+    next_map = now;
+    next_resend = now;
+    last_poll = now;
+    for (const auto& r : outbox) record_pub->write(r);
+    for (const auto& c : calibration_outbox) calibration_pub->write(c);
+    next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
+    if (agent->current_status().calibration.source == CalibrationSource::kFactory) {
+      open_request = options.seat_id + "-" + std::to_string(boot_ms) + "-req";
+      request_backoff = std::chrono::milliseconds(options.resend_period_ms);
+      write_request();
+      next_request = now + request_backoff;
+      log(EventLevel::kInfo, "cabin",
+          "no calibration of its own (mat factory default): asking the hub for seat " +
+              options.seat_id + "'s stored set");
+    }
+  }
+
+  void stop() {
+    if (!participant) return;
+    *alive = false;
+    // Readers first: no callback outlives what it uses.
+    restore_sub.reset();
+    calibration_ack_sub.reset();
+    ack_sub.reset();
+    command_sub.reset();
+    state_sub.reset();
+    request_pub.reset();
+    calibration_pub.reset();
+    record_pub.reset();
+    result_pub.reset();
+    map_pub.reset();
+    status_pub.reset();
+    participant.reset();
+  }
+
+  void poll() {
+    const auto now = Clock::now();
+    const double dt_ms = std::chrono::duration<double, std::milli>(now - last_poll).count();
+    last_poll = now;
+    // Hub silence: locked.
+    if (applied && last_state_at &&
+        now - *last_state_at > std::chrono::milliseconds(options.hub_silence_ms)) {
+      applied = false;
+      agent->handle(request_of(AgentRequest::Kind::kLockoutUnknown), "hub");
+      log(EventLevel::kWarn, "cabin",
+          "no CabinState from the hub for " + std::to_string(options.hub_silence_ms) +
+              " ms: lockout unknown, the seat is held locked");
+    }
+    const AgentStatus s = agent->current_status();
+    if (s.mode == ControlMode::kAuto && !passenger_id.empty() &&
+        s.safety_state == safety::SafetyState::kNormal) {
+      auto_mode_ms += dt_ms;
+    }
+    write_status_if_changed(s, now);
+    if (now >= next_map) {
+      write_map();
+      next_map = now + std::chrono::milliseconds(options.map_period_ms);
+    }
+    if (now >= next_resend) {
+      for (const auto& r : outbox) record_pub->write(r);
+      for (const auto& c : calibration_outbox) calibration_pub->write(c);
+      next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
+    }
+    // A hub (re)appearing: ask at once rather than at the next back-off step.
+    const std::size_t readers = request_pub->matched();
+    if (open_request && readers > request_readers) {
+      request_backoff = std::chrono::milliseconds(options.resend_period_ms);
+      next_request = now;
+    }
+    request_readers = readers;
+    if (open_request && now >= next_request) {
+      if (s.calibration.source != CalibrationSource::kFactory) {
+        log(EventLevel::kInfo, "cabin",
+            "calibration request " + *open_request + " withdrawn: the seat has its own now (" +
+                std::string(to_string(s.calibration.source)) + ")");
+        open_request.reset();
+      } else {
+        // Unanswered: the hub is down, not matched yet, or its answer was refused. Ask again,
+        // less often each time.
+        write_request();
+        next_request = now + request_backoff;
+        request_backoff = std::min(2 * request_backoff, kMaxRequestPeriod);
+      }
+    }
+  }
+
+  void write_request() {
+    cabin::CalibrationRequest q;
+    q.seat_id(options.seat_id);
+    q.request_id(*open_request);
+    q.mat_name(bounded(options.mat_name, cabin::MAT_NAME_MAX));
+    q.agent_time_ms(proto::wall_clock_ms());
+    if (std::string why = proto::validate(q); !why.empty()) {
+      log(EventLevel::kError, "cabin", "calibration request not sent: " + why);
+      open_request.reset();
+      return;
+    }
+    request_pub->write(q);
+  }
+
+  void on_restore(const cabin::CalibrationRestore& m) {
+    if (!agent || !open_request || m.request_id().to_string() != *open_request) return;
+    open_request.reset();
+    if (!m.found()) {
+      log(EventLevel::kInfo, "cabin",
+          "the hub has no calibration set to restore (" + m.message().to_string() +
+              "): the mat's factory default stays");
+      return;
+    }
+    AgentRequest r = request_of(AgentRequest::Kind::kRestoreCalibration);
+    r.calibration.set_id = m.set_id().to_string();
+    r.calibration.version = m.version();
+    r.calibration.created_ms = m.created_ms();
+    r.calibration.json_text = m.calibration_json().to_string();
+    const AgentReply reply = agent->handle(r, "hub");
+    if (reply.result.ok) {
+      log(EventLevel::kInfo, "cabin", "restored from the hub: " + reply.result.note);
+    } else {
+      log(EventLevel::kWarn, "cabin", reply.result.error);
+    }
+  }
+
+  void on_calibration_ack(const cabin::CalibrationAck& a) {
+    const std::string id = a.set_id().to_string();
+    const auto it = std::find_if(calibration_outbox.begin(), calibration_outbox.end(),
+                                 [&](const auto& c) { return c.set_id().to_string() == id; });
+    if (it == calibration_outbox.end()) return;  // a repeated ack
+    calibration_outbox.erase(it);
+    save_outbox();
+    if (a.stored()) {
+      log(EventLevel::kInfo, "cabin",
+          "calibration set " + id + " stored by the hub as version " + std::to_string(a.version()));
+    } else {
+      log(EventLevel::kWarn, "cabin",
+          "calibration set " + id + " refused by the hub: " + a.message().to_string());
+    }
+  }
+
+  // On a change of what the hub tracks (mode, lockout ack, compressor, compliance, faults,
+  // passenger), or when the status period is up.
+  void write_status_if_changed(const AgentStatus& s, Clock::time_point now) {
+    const Key key{static_cast<int>(seat_mode(s)),
+                  s.acked_lockout_seq.value_or(0),
+                  compressor_off(s),
+                  s.lockout_compliant,
+                  to_idl_faults(s.faults),
+                  passenger_id,
+                  s.lockout.known};
+    if (!last_key || *last_key != key || now >= next_status) {
+      last_key = key;
+      write_status(s);
+      next_status = now + std::chrono::milliseconds(options.status_period_ms);
+    }
+  }
+
+  // The compressor is off when the last command sent says so, or, on v1, when the board has
+  // had no command for longer than its watchdog (a board unplugged from the seat computer stops
+  // itself). The thesis boards have no watchdog: there an unplugged board's state is unknown,
+  // and the seat does not claim it is off.
+  bool compressor_off(const AgentStatus& s) const {
+    if (s.command.compressor_volts == 0) return true;
+    return s.protocol == firmware_bridge::Protocol::kV1 &&
+           s.link == AgentLinkState::kDisconnected && s.last_frame_age_ms &&
+           *s.last_frame_age_ms > options.watchdog_ms + kWatchdogMarginMs;
+  }
+
+  void write_status(const AgentStatus& s) {
+    cabin::SeatStatus m = proto::make_seat_status(options.seat_id, proto::wall_clock_ms());
+    m.sample_seq(++status_seq);
+    m.mode(seat_mode(s));
+    m.acked_lockout_seq(s.acked_lockout_seq.value_or(0));
+    m.compressor_off(compressor_off(s));
+    m.lockout_compliant(s.lockout_compliant);
+    const std::uint32_t idl_faults = to_idl_faults(s.faults);
+    m.faults(idl_faults);
+    m.latched_faults(to_idl_faults(s.faults & safety::kLatchedFaults));
+    m.air_spring_kpa({clamped(s.gauge_kpa[0], proto::kAirSpringMinKpa, proto::kAirSpringMaxKpa),
+                      clamped(s.gauge_kpa[1], proto::kAirSpringMinKpa, proto::kAirSpringMaxKpa)});
+    const bool cabin_valid = s.pneumatics_valid && std::isfinite(s.cabin_kpa) &&
+                             s.cabin_kpa >= proto::kCabinPressureMinKpa &&
+                             s.cabin_kpa <= proto::kCabinPressureMaxKpa;
+    m.seat_cabin_pressure_valid(cabin_valid);
+    if (cabin_valid) m.seat_cabin_pressure_kpa(static_cast<float>(s.cabin_kpa));
+    m.occupied(s.has_contact);
+    m.passenger_id(passenger_id);
+    m.brd_pct(clamped(s.brd_percent, 0.0, 1e4));
+    m.peak_kpa(clamped(s.peak_kpa, 0.0, proto::kContactPressureMaxKpa));
+    m.contact_area_m2(clamped(s.contact_area_m2, 0.0, 10.0));
+    std::array<float, 5> shares{};
+    for (std::size_t i = 0; i < shares.size() && i < s.region_share.size(); ++i) {
+      shares[i] = clamped(s.region_share[i], 0.0, 1.0);
+    }
+    m.region_share(shares);
+    // What the controller settled on with this passenger (its best set-points once it has
+    // searched), else what the passenger's profile brought.
+    std::array<float, 2> learned{};
+    if (s.controller.searches > 0 && s.controller.best_cost != 0) {
+      learned = {clamped(s.controller.best_kpa[0], 0.0, proto::kAirSpringSettableMaxKpa),
+                 clamped(s.controller.best_kpa[1], 0.0, proto::kAirSpringSettableMaxKpa)};
+    } else if (profile_learned) {
+      learned = *profile_learned;
+    }
+    m.learned_air_spring_kpa(learned);
+    m.auto_mode_s(static_cast<std::uint32_t>(auto_mode_ms / 1000.0));
+    m.frames_ok(s.frames);
+    m.frames_dropped(s.link_stats.decoder.dropped_total());
+    if (std::string why = proto::validate(m); !why.empty()) {
+      log(EventLevel::kError, "cabin", "status not sent: " + why);
+      return;
+    }
+    status_pub->write(m);
+  }
+
+  void write_map() {
+    if (!map) return;
+    const PressureMap& p = map();
+    if (p.rows <= 0 || p.cols <= 0 ||
+        static_cast<std::size_t>(p.rows * p.cols) > cabin::MAP_CELLS_MAX ||
+        p.grid_sensor.size() != static_cast<std::size_t>(p.rows * p.cols)) {
+      return;
+    }
+    cabin::SeatPressureMap m;
+    m.seat_id(options.seat_id);
+    m.sample_seq(++map_seq);
+    m.rows(static_cast<std::uint16_t>(p.rows));
+    m.cols(static_cast<std::uint16_t>(p.cols));
+    std::vector<float> cells;
+    cells.reserve(static_cast<std::size_t>(p.rows * p.cols));
+    for (int r = 0; r < p.rows; ++r) {
+      for (int c = 0; c < p.cols; ++c) {
+        cells.push_back(clamped(p.grid_kpa(r, c), 0.0, proto::kContactPressureMaxKpa));
+      }
+    }
+    m.pressure_kpa(cells);
+    m.agent_time_ms(proto::wall_clock_ms());
+    map_pub->write(m);
+  }
+
+  // When a hub sample was written (the hub's clock) and reached this process (ours): on one
+  // host, or clocks kept in step, their difference is the network's part of an acknowledgement.
+  struct Arrival {
+    std::int64_t written_ns = 0;
+    std::int64_t arrived_ns = 0;
+  };
+  static std::int64_t wall_clock_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+
+  void on_state(const cabin::CabinState& s, const Arrival& arrival) {
+    const std::int64_t picked_ns = wall_clock_ns();  // this loop got to it
+    if (!agent) return;
+    const bool was_silent = last_state_at.has_value() && !applied;
+    last_state_at = Clock::now();
+    if (applied && s.lockout_seq() == hub_seq && s.lockout_active() == hub_active &&
+        s.lockout_reason() == hub_reason) {
+      return;
+    }
+    AgentRequest r;
+    r.kind = AgentRequest::Kind::kLockout;
+    r.active = s.lockout_active();
+    r.reason = s.lockout_active() ? from_idl(s.lockout_reason()) : safety::LockoutReason::kNone;
+    if (r.active && r.reason == safety::LockoutReason::kNone)
+      r.reason = safety::LockoutReason::kCrew;
+    r.seq = s.lockout_seq();
+    const AgentReply reply = agent->handle(r, "hub");
+    if (!reply.result.ok) {
+      log(EventLevel::kWarn, "cabin", "hub lockout not applied: " + reply.result.error);
+      return;
+    }
+    applied = true;
+    hub_seq = s.lockout_seq();
+    hub_active = s.lockout_active();
+    hub_reason = s.lockout_reason();
+    if (was_silent) log(EventLevel::kInfo, "cabin", "the hub is heard again");
+    // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
+    write_status_if_changed(agent->current_status(), Clock::now());
+    // Where a slow acknowledgement's time went: on the way here, or in this seat (waiting for
+    // this loop to get to it, then the supervisor's step, the board command and the status
+    // written). cabin-sim reads these lines.
+    char timing[192];
+    std::snprintf(
+        timing, sizeof timing,
+        "lockout seq %u acknowledged: hub_to_seat_ms=%.3f in_seat_ms=%.3f handoff_ms=%.3f",
+        s.lockout_seq(), static_cast<double>(arrival.arrived_ns - arrival.written_ns) / 1e6,
+        static_cast<double>(wall_clock_ns() - arrival.arrived_ns) / 1e6,
+        static_cast<double>(picked_ns - arrival.arrived_ns) / 1e6);
+    log(EventLevel::kInfo, "lockout_ack", timing);
+  }
+
+  void answer(const cabin::SeatCommand& c, bool ok, const std::string& message) {
+    cabin::CommandResult r;
+    r.seat_id(options.seat_id);
+    r.command_id(c.command_id());
+    r.kind(c.kind());
+    r.ok(ok);
+    r.message(bounded(message, cabin::MESSAGE_MAX));
+    r.agent_time_ms(proto::wall_clock_ms());
+    result_pub->write(r);
+    log(ok ? EventLevel::kInfo : EventLevel::kWarn, "cabin",
+        "command " + c.command_id().to_string() + (ok ? " done" : " refused") +
+            (message.empty() ? std::string() : ": " + message));
+  }
+
+  void on_command(const cabin::SeatCommand& c) {
+    if (!agent) return;
+    const std::string id = c.command_id().to_string();
+    if (std::find(seen_commands.begin(), seen_commands.end(), id) != seen_commands.end()) return;
+    seen_commands.push_back(id);
+    if (seen_commands.size() > kRememberedCommands) seen_commands.pop_front();
+    if (c.valid_until_ms() > 0 && proto::wall_clock_ms() > c.valid_until_ms()) {
+      answer(c, false, "expired: valid until " + std::to_string(c.valid_until_ms()) + " ms");
+      return;
+    }
+    switch (c.kind()) {
+      case cabin::CMD_ASSIGN_PASSENGER: {
+        const cabin::PassengerProfile& p = c.profile();
+        AgentRequest r;
+        r.kind = AgentRequest::Kind::kPreference;
+        r.preference.ideal =
+            p.ideal_model() == cabin::IDEAL_MERGL ? IdealModel::kMergl : IdealModel::kZenk;
+        r.preference.lumbar_preference = p.lumbar_preference();
+        if (p.has_learned()) {
+          r.preference.learned_gauge_kpa =
+              std::array<double, 2>{p.learned_air_spring_kpa()[0], p.learned_air_spring_kpa()[1]};
+        }
+        const AgentReply reply = agent->handle(r, "hub");
+        if (reply.result.ok) {
+          passenger_id = p.passenger_id().to_string();
+          auto_mode_ms = 0;
+          profile_learned.reset();
+          if (p.has_learned()) {
+            profile_learned =
+                std::array<float, 2>{p.learned_air_spring_kpa()[0], p.learned_air_spring_kpa()[1]};
+          }
+        }
+        answer(c, reply.result.ok,
+               reply.result.ok
+                   ? "passenger " + passenger_id + (p.has_learned() ? " (learned settings)" : "")
+                   : reply.result.error);
+        break;
+      }
+      case cabin::CMD_CLEAR_PASSENGER: {
+        AgentRequest r;
+        r.kind = AgentRequest::Kind::kPreference;  // the defaults: no learned start
+        const AgentReply reply = agent->handle(r, "hub");
+        if (reply.result.ok) {
+          passenger_id.clear();
+          profile_learned.reset();
+          auto_mode_ms = 0;
+        }
+        answer(c, reply.result.ok, reply.result.ok ? "" : reply.result.error);
+        break;
+      }
+      case cabin::CMD_SET_MODE: {
+        AgentRequest r;
+        r.kind = AgentRequest::Kind::kMode;
+        if (c.mode() == cabin::MODE_OFF) {
+          r.mode = ControlMode::kOff;
+        } else if (c.mode() == cabin::MODE_AUTO) {
+          r.mode = ControlMode::kAuto;
+        } else if (c.mode() == cabin::MODE_MANUAL) {
+          r.mode = ControlMode::kManual;
+          const double kpa = std::max(c.manual_air_spring_kpa()[0], c.manual_air_spring_kpa()[1]);
+          r.level = static_cast<int>(std::lround(
+              std::clamp(kpa / options.max_setpoint_kpa, 0.0, 1.0) * options.manual_levels));
+        } else {
+          answer(c, false, "mode must be off, auto or manual");
+          return;
+        }
+        const AgentReply reply = agent->handle(r, "hub");
+        std::string message = reply.result.ok ? reply.result.note : reply.result.error;
+        if (reply.result.ok && r.level) {
+          message = "manual level " + std::to_string(*r.level) + " of " +
+                    std::to_string(options.manual_levels) + " (both air-springs together)" +
+                    (message.empty() ? "" : "; " + message);
+        }
+        answer(c, reply.result.ok, message);
+        break;
+      }
+      case cabin::CMD_RESET_FAULT: {
+        const AgentReply reply = agent->handle(request_of(AgentRequest::Kind::kReset), "hub");
+        answer(c, reply.result.ok, reply.result.ok ? reply.result.note : reply.result.error);
+        break;
+      }
+      case cabin::CMD_START_MAINTENANCE: {
+        const std::optional<MaintenanceKind> kind = from_idl(c.maintenance());
+        if (!kind) {
+          answer(c, false,
+                 "'" + maintenance_name(c.maintenance()) + "' is a record kind, not a procedure");
+          break;
+        }
+        AgentRequest r = request_of(AgentRequest::Kind::kMaintain);
+        r.maintenance = *kind;
+        const AgentReply reply = agent->handle(r, "hub");
+        answer(c, reply.result.ok, reply.result.ok ? reply.result.note : reply.result.error);
+        break;
+      }
+    }
+  }
+
+  void on_ack(const cabin::MaintenanceAck& a) {
+    const std::string id = a.record_id().to_string();
+    const auto it = std::find_if(outbox.begin(), outbox.end(),
+                                 [&](const auto& r) { return r.record_id().to_string() == id; });
+    if (it == outbox.end()) return;  // a repeated ack
+    outbox.erase(it);
+    save_outbox();
+    if (a.stored()) {
+      log(EventLevel::kInfo, "cabin", "record " + id + " stored by the hub");
+    } else {
+      log(EventLevel::kWarn, "cabin",
+          "record " + id + " refused by the hub: " + a.message().to_string());
+    }
+  }
+
+  void on_event(const AgentEvent& e) {
+    if (!participant) return;  // (only "safety" events are posted here)
+    const std::vector<std::string> set = split_names(field_text(e, "set"));
+    if (set.empty()) return;
+    const std::vector<std::string> latched =
+        split_names(safety::fault_names(safety::kLatchedFaults));
+    std::vector<std::string> new_latched;
+    for (const auto& name : set) {
+      if (std::find(latched.begin(), latched.end(), name) != latched.end()) {
+        new_latched.push_back(name);
+      }
+    }
+    if (new_latched.empty()) return;
+    std::string names;
+    for (const auto& n : new_latched) names += (names.empty() ? "" : ",") + n;
+    const std::string cause = field_text(e, "cause");
+    const std::int64_t now = proto::wall_clock_ms();
+    cabin::MaintenanceRecord r;
+    r.seat_id(options.seat_id);
+    r.record_id(options.seat_id + "-" + std::to_string(boot_ms) + "-" +
+                std::to_string(next_record++));
+    r.kind(cabin::MAINT_FAULT);
+    r.started_ms(now);
+    r.finished_ms(now);
+    r.duration_ms(0);
+    r.passed(false);
+    r.summary(bounded("fault latched: " + names + (cause.empty() ? "" : ": " + cause),
+                      cabin::SUMMARY_MAX));
+    const json details = {{"faults", names},
+                          {"all_faults", field_text(e, "faults")},
+                          {"from", field_text(e, "from")},
+                          {"to", field_text(e, "to")},
+                          {"cause", cause},
+                          {"agent_t_ms", e.t_ms}};
+    r.details_json(bounded(details.dump(-1, ' ', false, json::error_handler_t::replace),
+                           cabin::DETAILS_JSON_MAX));
+    if (std::string why = proto::validate(r); !why.empty()) {
+      log(EventLevel::kError, "cabin", "fault record not made: " + why);
+      return;
+    }
+    outbox.push_back(r);
+    save_outbox();
+    record_pub->write(r);
+    log(EventLevel::kInfo, "cabin",
+        "fault record " + r.record_id().to_string() + " queued: " + r.summary().to_string());
+  }
+
+  void on_outcome(const MaintenanceOutcome& outcome) {
+    if (!participant) return;
+    const MaintenanceRecord& rec = outcome.record;
+    // The record's times are the agent's monotonic clock; it ended just now.
+    const std::int64_t now = proto::wall_clock_ms();
+    const double duration = std::max(0.0, rec.duration_ms());
+    cabin::MaintenanceRecord r;
+    r.seat_id(options.seat_id);
+    r.record_id(options.seat_id + "-" + std::to_string(boot_ms) + "-" +
+                std::to_string(next_record++));
+    r.kind(to_idl(rec.kind));
+    r.finished_ms(now);
+    r.started_ms(now - static_cast<std::int64_t>(std::llround(duration)));
+    r.duration_ms(static_cast<std::uint32_t>(std::min(duration, 4.0e9)));
+    r.passed(rec.passed);
+    r.summary(bounded(rec.summary, cabin::SUMMARY_MAX));
+    r.details_json(rec.to_json_text_within(cabin::DETAILS_JSON_MAX));
+    if (std::string why = proto::validate(r); !why.empty()) {
+      log(EventLevel::kError, "cabin", "maintenance record not made: " + why);
+      return;
+    }
+    outbox.push_back(r);
+    save_outbox();
+    record_pub->write(r);
+    log(EventLevel::kInfo, "cabin",
+        std::string(to_string(rec.kind)) + " record " + r.record_id().to_string() +
+            " queued: " + r.summary().to_string());
+    if (outcome.calibration)
+      queue_calibration(*outcome.calibration, r.record_id().to_string(), now);
+  }
+
+  // A passed normalization / recalibration's new set: to the hub through the outbox, as compact
+  // JSON (the file on the seat keeps the readable form).
+  void queue_calibration(const CalibrationSet& cal, const std::string& record_id,
+                         std::int64_t now_ms) {
+    const std::string set_id = record_id + "-cal";
+    const std::string text = json::parse(cal.to_json_text()).dump();
+    const auto refuse = [&](const std::string& why) {
+      log(EventLevel::kError, "cabin", "calibration set " + set_id + " not sent: " + why);
+    };
+    if (set_id.size() > cabin::RECORD_ID_MAX) {
+      return refuse("the id is longer than RECORD_ID_MAX");
+    }
+    if (text.size() >= cabin::CALIBRATION_JSON_MAX) {
+      return refuse(std::to_string(text.size()) + " bytes of JSON, CALIBRATION_JSON_MAX is " +
+                    std::to_string(cabin::CALIBRATION_JSON_MAX));
+    }
+    cabin::CalibrationSetMsg m;
+    m.seat_id(options.seat_id);
+    m.set_id(set_id);
+    m.record_id(record_id);
+    m.format_version(static_cast<std::uint16_t>(CalibrationSet::kFormatVersion));
+    m.mat_name(bounded(cal.mat_name, cabin::MAT_NAME_MAX));
+    m.created_ms(now_ms);
+    m.calibration_json(text);
+    if (std::string why = proto::validate(m); !why.empty()) return refuse(why);
+    calibration_outbox.push_back(m);
+    save_outbox();
+    calibration_pub->write(m);
+    log(EventLevel::kInfo, "cabin",
+        "calibration set " + set_id + " ('" + cal.id + "', " + std::to_string(text.size()) +
+            " bytes) queued for the hub");
+  }
+
+  void load_outbox() {
+    std::ifstream in(options.outbox_path);
+    if (!in) return;  // none yet
+    std::stringstream text;
+    text << in.rdbuf();
+    const json doc = json::parse(text.str(), nullptr, false);
+    try {
+      if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
+        throw std::runtime_error("not an outbox document");
+      }
+      for (const json& j : doc.at("records")) {
+        cabin::MaintenanceRecord r = record_from_json(j);
+        if (r.seat_id().to_string() != options.seat_id) continue;
+        if (std::string why = proto::validate(r); !why.empty()) {
+          log(EventLevel::kWarn, "cabin", "outbox record dropped: " + why);
+          continue;
+        }
+        outbox.push_back(r);
+      }
+      for (const json& j : doc.value("calibration_sets", json::array())) {
+        cabin::CalibrationSetMsg c = set_from_json(j);
+        if (c.seat_id().to_string() != options.seat_id) continue;
+        if (std::string why = proto::validate(c); !why.empty()) {
+          log(EventLevel::kWarn, "cabin", "outbox calibration set dropped: " + why);
+          continue;
+        }
+        calibration_outbox.push_back(c);
+      }
+    } catch (const std::exception& error) {
+      const std::string aside = options.outbox_path + ".bad";
+      std::rename(options.outbox_path.c_str(), aside.c_str());
+      log(EventLevel::kError, "cabin",
+          options.outbox_path + ": unreadable outbox (" + error.what() + "), moved to " + aside);
+      outbox.clear();
+      calibration_outbox.clear();
+    }
+  }
+
+  void save_outbox() {
+    json records = json::array();
+    for (const auto& r : outbox) records.push_back(record_to_json(r));
+    json sets = json::array();
+    for (const auto& c : calibration_outbox) sets.push_back(set_to_json(c));
+    const json doc = {
+        {"seat_id", options.seat_id}, {"records", records}, {"calibration_sets", sets}};
+    const std::string tmp = options.outbox_path + ".tmp";
+    bool ok = false;
+    {
+      std::ofstream out(tmp, std::ios::trunc);
+      if (out) {
+        out << doc.dump(2, ' ', false, json::error_handler_t::replace) << '\n';
+        out.flush();
+        ok = static_cast<bool>(out);
+      }
+    }
+    ok = ok && std::rename(tmp.c_str(), options.outbox_path.c_str()) == 0;
+    if (!ok && !outbox_error_logged) {
+      outbox_error_logged = true;
+      log(EventLevel::kError, "cabin",
+          options.outbox_path + ": cannot write the outbox; records are kept in memory only");
+    }
+    if (ok) outbox_error_logged = false;
+  }
+};
+
+DdsCabinLink::DdsCabinLink(asio::io_context& io, DdsLinkOptions options, Log log, MapSource map)
+    : impl_(std::make_unique<Impl>(io, std::move(options), std::move(log), std::move(map))) {}
+
+DdsCabinLink::~DdsCabinLink() { impl_->stop(); }
+
+void DdsCabinLink::start(AgentPort& agent) { impl_->start(agent); }
+
+void DdsCabinLink::publish(const AgentStatus& status, const RecordingInfo& /*recording*/) {
+  if (impl_->participant && status.stopping) impl_->write_status(status);  // the last word
+}
+
+void DdsCabinLink::on_tick() {
+  if (impl_->participant) impl_->poll();
+}
+
+void DdsCabinLink::stop() { impl_->stop(); }
+
+void DdsCabinLink::on_agent_event(const AgentEvent& event) {
+  if (event.name != "safety") return;
+  // Called from inside the supervisor's step, before its command has gone to the board: the
+  // fault record (the outbox file rewritten, a sample published) waits until it has. It cost a
+  // decompressing seat's vent up to 20 ms, 30 seats writing their records at once.
+  impl_->post([impl = impl_.get(), event] { impl->on_event(event); });
+}
+
+void DdsCabinLink::on_maintenance_outcome(const MaintenanceOutcome& outcome) {
+  impl_->on_outcome(outcome);
+}
+
+std::size_t DdsCabinLink::outbox_size() const { return impl_->outbox.size(); }
+
+}  // namespace seat_agent

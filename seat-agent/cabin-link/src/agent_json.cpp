@@ -1,0 +1,312 @@
+#include "cabin_link/agent_json.hpp"
+
+#include <cmath>
+
+namespace seat_agent {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+// Two decimals are more than the sensors resolve (one ADC count is ~0.13 kPa).
+double round2(double value) { return std::round(value * 100.0) / 100.0; }
+double round4(double value) { return std::round(value * 1e4) / 1e4; }
+
+ojson number_or_null(const std::optional<double>& value) {
+  return value ? ojson(round2(*value)) : ojson(nullptr);
+}
+
+std::optional<safety::LockoutReason> parse_reason(std::string_view text) {
+  for (int i = 0; i <= static_cast<int>(safety::LockoutReason::kUnknown); ++i) {
+    const auto reason = static_cast<safety::LockoutReason>(i);
+    if (safety::to_string(reason) == text) return reason;
+  }
+  return std::nullopt;
+}
+
+std::optional<MaintenanceKind> parse_maintenance_kind(std::string_view text) {
+  if (text == "zero" || text == "zero-check" || text == "zero_check") {
+    return MaintenanceKind::kZeroCheck;
+  }
+  if (text == "precondition" || text == "preconditioning") {
+    return MaintenanceKind::kPreconditioning;
+  }
+  if (text == "normalize" || text == "normalization") return MaintenanceKind::kNormalization;
+  if (text == "recalibrate" || text == "recalibration") return MaintenanceKind::kRecalibration;
+  return std::nullopt;
+}
+
+const char* rig_mode_name(RigRequest::Mode mode) {
+  switch (mode) {
+    case RigRequest::Mode::kNone:
+      return "none";
+    case RigRequest::Mode::kUniform:
+      return "uniform";
+    case RigRequest::Mode::kSensor:
+      return "sensor";
+  }
+  return "none";
+}
+
+ojson maintenance_json(const MaintenanceStatus& m) {
+  ojson out{{"running", m.running}};
+  if (m.running) {
+    out["kind"] = to_string(m.kind);
+    out["origin"] = m.origin;
+    out["started_ms"] = m.started_ms;
+    out["planned_ms"] = m.planned_ms;
+    out["rig_request"] = {{"mode", rig_mode_name(m.request.mode)},
+                          {"sensor_id", m.request.sensor_id},
+                          {"load_n", m.request.load_n}};
+    out["waiting_for_rig"] = m.waiting_for_rig;
+  }
+  out["records"] = m.records;
+  out["last"] = m.last_kind ? ojson{{"kind", to_string(*m.last_kind)},
+                                    {"passed", m.last_passed},
+                                    {"summary", m.last_summary}}
+                            : ojson(nullptr);
+  return out;
+}
+
+ojson calibration_json(const CalibrationStatus& c) {
+  return {{"source", to_string(c.source)},
+          {"id", c.id},
+          {"set_id", c.set_id.empty() ? ojson(nullptr) : ojson(c.set_id)},
+          {"hub_version", c.hub_version ? ojson(*c.hub_version) : ojson(nullptr)},
+          {"created_ms", c.created_ms ? ojson(*c.created_ms) : ojson(nullptr)}};
+}
+
+ojson recording_json(const RecordingInfo& r) {
+  return {{"active", r.active}, {"path", r.path}, {"frames", r.frames}};
+}
+
+}  // namespace
+
+std::string_view to_string(AgentRequest::Kind kind) {
+  using K = AgentRequest::Kind;
+  switch (kind) {
+    case K::kStatus:
+      return "status";
+    case K::kLockout:
+      return "lockout";
+    case K::kLockoutUnknown:
+      return "lockout-unknown";
+    case K::kMode:
+      return "mode";
+    case K::kLevel:
+      return "level";
+    case K::kPreference:
+      return "preference";
+    case K::kEmergencyStop:
+      return "estop";
+    case K::kReset:
+      return "reset";
+    case K::kRecord:
+      return "record";
+    case K::kRecordStop:
+      return "record-stop";
+    case K::kMaintain:
+      return "maintain";
+    case K::kRestoreCalibration:
+      return "restore-calibration";
+  }
+  return "unknown";
+}
+
+ojson status_to_json(const AgentStatus& s, const RecordingInfo& recording) {
+  namespace fb = firmware_bridge;
+  ojson dropped = ojson::object();
+  for (std::size_t i = 0; i < static_cast<std::size_t>(fb::DropReason::kCount); ++i) {
+    if (s.link_stats.decoder.dropped[i] != 0) {
+      dropped[std::string(fb::to_string(static_cast<fb::DropReason>(i)))] =
+          s.link_stats.decoder.dropped[i];
+    }
+  }
+  ojson shares = ojson::object();
+  for (std::size_t r = 0; r < mat::kRegionCount; ++r) {
+    shares[std::string(mat::to_string(static_cast<mat::Region>(r)))] = round4(s.region_share[r]);
+  }
+  ojson board = nullptr;
+  if (s.board) {
+    board = {{"applied_command_seq", s.board->applied_command_seq},
+             {"valves", s.board->valves},
+             {"compressor_volts", s.board->compressor_volts},
+             {"watchdog_tripped", s.board->watchdog_tripped},
+             {"never_commanded", s.board->never_commanded}};
+  }
+  const ControllerStatus& c = s.controller;
+  return {
+      {"seat", s.seat_id},
+      {"protocol", fb::to_string(s.protocol)},
+      {"t_ms", s.t_ms},
+      {"stopping", s.stopping},
+      {"link",
+       {{"state", to_string(s.link)},
+        {"reason", s.link_reason},
+        {"opens", s.link_stats.opens},
+        {"open_failures", s.link_stats.open_failures},
+        {"read_errors", s.link_stats.read_errors},
+        {"writes", s.link_stats.writes},
+        {"writes_dropped", s.link_stats.writes_dropped}}},
+      {"frames",
+       {{"processed", s.frames},
+        {"steps", s.steps},
+        {"commands", s.commands},
+        {"last_frame_age_ms", s.last_frame_age_ms ? ojson(*s.last_frame_age_ms) : ojson(nullptr)}}},
+      {"decoder",
+       {{"bytes", s.link_stats.decoder.bytes},
+        {"frames", s.link_stats.decoder.frames},
+        {"dropped_total", s.link_stats.decoder.dropped_total()},
+        {"dropped", dropped},
+        {"lost_frames", s.link_stats.decoder.lost_frames},
+        {"sequence_restarts", s.link_stats.decoder.sequence_restarts}}},
+      {"safety",
+       {{"state", safety::to_string(s.safety_state)},
+        {"faults", safety::fault_names(s.faults)},
+        {"adjustments_allowed", s.adjustments_allowed}}},
+      {"lockout",
+       {{"known", s.lockout.known},
+        {"active", s.lockout.active},
+        {"reason", safety::to_string(s.lockout.reason)},
+        {"seq", s.lockout.seq},
+        {"acked_seq", s.acked_lockout_seq ? ojson(*s.acked_lockout_seq) : ojson(nullptr)},
+        {"compliant", s.lockout_compliant}}},
+      {"command",
+       {{"valves", s.command.valves},
+        {"compressor_volts", s.command.compressor_volts},
+        {"seq", s.command_seq ? ojson(*s.command_seq) : ojson(nullptr)},
+        {"requested_valves", s.controller_request.valves},
+        {"requested_volts", s.controller_request.compressor_volts}}},
+      {"board", board},
+      {"pneumatics",
+       {{"valid", s.pneumatics_valid},
+        {"cabin_kpa", round2(s.cabin_kpa)},
+        {"gauge_kpa", {round2(s.gauge_kpa[0]), round2(s.gauge_kpa[1])}},
+        {"inlet_gauge_kpa", number_or_null(s.inlet_gauge_kpa)},
+        {"supply_v", number_or_null(s.supply_volts)}}},
+      {"control",
+       {{"mode", to_string(s.mode)},
+        {"manual_level", s.manual_level},
+        {"phase", to_string(c.phase)},
+        {"setpoint_kpa", {round2(c.setpoint_kpa[0]), round2(c.setpoint_kpa[1])}},
+        {"target_kpa", {round2(c.target_kpa[0]), round2(c.target_kpa[1])}},
+        {"best_kpa", {round2(c.best_kpa[0]), round2(c.best_kpa[1])}},
+        {"cost", round2(c.cost)},
+        {"searches", c.searches}}},
+      {"metrics",
+       {{"has_contact", s.has_contact},
+        {"brd_percent", round2(s.brd_percent)},
+        {"peak_kpa", round2(s.peak_kpa)},
+        {"peak_sensor_id", s.peak_sensor_id},
+        {"contact_area_m2", round4(s.contact_area_m2)},
+        {"total_force_n", round2(s.total_force_n)},
+        {"region_share", shares},
+        {"excluded_sensors", s.excluded_count},
+        {"saturated_sensors", s.saturated_count}}},
+      {"recording", recording_json(recording)},
+      {"maintenance", maintenance_json(s.maintenance)},
+      {"calibration", calibration_json(s.calibration)},
+  };
+}
+
+std::variant<AgentRequest, std::string> parse_request(const nlohmann::json& j) {
+  using K = AgentRequest::Kind;
+  if (!j.is_object()) return std::string("a request is a JSON object with \"cmd\"");
+  const auto cmd_it = j.find("cmd");
+  if (cmd_it == j.end() || !cmd_it->is_string()) {
+    return std::string(
+        "missing \"cmd\" (status, lockout, lockout-unknown, mode, level, estop, "
+        "reset, record, record-stop, maintain)");
+  }
+  const std::string cmd = cmd_it->get<std::string>();
+  AgentRequest r;
+  const auto get = [&](const char* key) -> const nlohmann::json* {
+    const auto it = j.find(key);
+    return it == j.end() ? nullptr : &*it;
+  };
+  const auto integer = [&](const char* key, auto& out) -> std::optional<std::string> {
+    const nlohmann::json* v = get(key);
+    if (v == nullptr) return std::nullopt;
+    if (!v->is_number_integer() || v->get<std::int64_t>() < 0) {
+      return cmd + ": \"" + key + "\" must be a whole number >= 0, got " + v->dump();
+    }
+    out = static_cast<std::remove_reference_t<decltype(*out)>>(v->get<std::int64_t>());
+    return std::nullopt;
+  };
+  if (cmd == "status") {
+    r.kind = K::kStatus;
+  } else if (cmd == "lockout") {
+    r.kind = K::kLockout;
+    const nlohmann::json* active = get("active");
+    if (active == nullptr || !active->is_boolean()) {
+      return std::string("lockout: \"active\" must be true or false");
+    }
+    r.active = active->get<bool>();
+    if (const nlohmann::json* reason = get("reason")) {
+      const auto parsed =
+          reason->is_string() ? parse_reason(reason->get<std::string>()) : std::nullopt;
+      if (!parsed) {
+        return "lockout: \"reason\" " + reason->dump() +
+               " is not one of taxi, takeoff, landing, turbulence, emergency, crew";
+      }
+      r.reason = *parsed;
+    }
+    if (auto error = integer("seq", r.seq)) return *error;
+  } else if (cmd == "lockout-unknown") {
+    r.kind = K::kLockoutUnknown;
+  } else if (cmd == "mode" || cmd == "level") {
+    r.kind = cmd == "mode" ? K::kMode : K::kLevel;
+    if (r.kind == K::kMode) {
+      const nlohmann::json* mode = get("mode");
+      const auto parsed = mode != nullptr && mode->is_string()
+                              ? parse_control_mode(mode->get<std::string>())
+                              : std::nullopt;
+      if (!parsed) return std::string("mode: \"mode\" must be off, auto, manual or thesis-p");
+      r.mode = *parsed;
+    }
+    if (auto error = integer("level", r.level)) return *error;
+    if (r.kind == K::kLevel && !r.level) return std::string("level: \"level\" is missing");
+  } else if (cmd == "estop") {
+    r.kind = K::kEmergencyStop;
+  } else if (cmd == "reset") {
+    r.kind = K::kReset;
+  } else if (cmd == "record") {
+    r.kind = K::kRecord;
+    const nlohmann::json* path = get("path");
+    if (path == nullptr || !path->is_string() || path->get<std::string>().empty()) {
+      return std::string("record: \"path\" must be a file path");
+    }
+    r.path = path->get<std::string>();
+  } else if (cmd == "record-stop") {
+    r.kind = K::kRecordStop;
+  } else if (cmd == "maintain") {
+    r.kind = K::kMaintain;
+    const nlohmann::json* kind = get("kind");
+    const auto parsed = kind != nullptr && kind->is_string()
+                            ? parse_maintenance_kind(kind->get<std::string>())
+                            : std::nullopt;
+    if (!parsed) {
+      return std::string("maintain: \"kind\" must be zero, precondition, normalize or recalibrate");
+    }
+    r.maintenance = *parsed;
+  } else {
+    return "unknown cmd \"" + cmd +
+           "\" (status, lockout, lockout-unknown, mode, level, estop, reset, record, "
+           "record-stop, maintain)";
+  }
+  return r;
+}
+
+ojson reply_to_json(const AgentReply& reply) {
+  ojson out;
+  out["ok"] = reply.result.ok;
+  if (!reply.result.ok) out["error"] = reply.result.error;
+  if (!reply.result.note.empty()) out["note"] = reply.result.note;
+  if (reply.status) {
+    out["status"] = status_to_json(*reply.status, reply.recording.value_or(RecordingInfo{}));
+  } else if (reply.recording) {
+    out["recording"] = recording_json(*reply.recording);
+  }
+  return out;
+}
+
+}  // namespace seat_agent

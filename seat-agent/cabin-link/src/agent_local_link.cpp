@@ -1,0 +1,215 @@
+#include "cabin_link/agent_local_link.hpp"
+
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <boost/asio/read_until.hpp>
+#include <boost/asio/streambuf.hpp>
+#include <boost/asio/write.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "cabin_link/agent_json.hpp"
+
+namespace seat_agent {
+namespace asio = boost::asio;
+using stream = asio::local::stream_protocol;
+
+namespace {
+// A request line longer than this is not one of ours.
+constexpr std::size_t kMaxRequestBytes = 64 * 1024;
+// Clients served at once (a technician, a test, a monitoring script).
+constexpr std::size_t kMaxSessions = 16;
+
+// True if something accepts connections on path (another agent for the same seat).
+bool someone_listens(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  if (fd < 0) return false;
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::snprintf(address.sun_path, sizeof address.sun_path, "%s", path.c_str());
+  const bool listening =
+      ::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) == 0;
+  ::close(fd);
+  return listening;
+}
+}  // namespace
+
+class LocalCabinLink::Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(stream::socket socket, LocalCabinLink& owner)
+      : socket_(std::move(socket)), owner_(owner), buffer_(kMaxRequestBytes) {}
+
+  void start() { read(); }
+  void close() {
+    boost::system::error_code ignored;
+    socket_.close(ignored);
+  }
+
+ private:
+  void read() {
+    asio::async_read_until(
+        socket_, buffer_, '\n',
+        [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+          if (ec == asio::error::not_found) {
+            self->reply(R"({"ok":false,"error":"request line too long"})", true);
+            return;
+          }
+          if (ec) return;  // client gone (or we closed it)
+          std::string line(
+              asio::buffers_begin(self->buffer_.data()),
+              asio::buffers_begin(self->buffer_.data()) + static_cast<std::ptrdiff_t>(n));
+          self->buffer_.consume(n);
+          while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+          if (line.empty()) {
+            self->read();
+            return;
+          }
+          self->reply(self->owner_.handle_line(line), false);
+        });
+  }
+
+  void reply(std::string text, bool then_close) {
+    out_ = std::move(text) + "\n";
+    asio::async_write(
+        socket_, asio::buffer(out_),
+        [self = shared_from_this(), then_close](const boost::system::error_code& ec, std::size_t) {
+          if (ec || then_close) {
+            self->close();
+            return;
+          }
+          self->read();
+        });
+  }
+
+  stream::socket socket_;
+  LocalCabinLink& owner_;
+  asio::streambuf buffer_;
+  std::string out_;
+};
+
+LocalCabinLink::LocalCabinLink(asio::io_context& io, std::string socket_path,
+                               std::string status_file, Log log)
+    : io_(io),
+      socket_path_(std::move(socket_path)),
+      status_file_(std::move(status_file)),
+      log_(std::move(log)) {}
+
+LocalCabinLink::~LocalCabinLink() { stop(); }
+
+void LocalCabinLink::start(AgentPort& agent) {
+  agent_ = &agent;
+  struct stat info {};
+  if (::lstat(socket_path_.c_str(), &info) == 0) {
+    if (!S_ISSOCK(info.st_mode)) {
+      throw std::runtime_error(socket_path_ + ": exists and is not a socket; not replacing it");
+    }
+    if (someone_listens(socket_path_)) {
+      throw std::runtime_error(socket_path_ +
+                               ": another process (a seat-agent for this seat?) listens there");
+    }
+    ::unlink(socket_path_.c_str());  // left behind by an agent that did not stop cleanly
+  }
+  acceptor_ = std::make_unique<stream::acceptor>(io_);
+  boost::system::error_code ec;
+  acceptor_->open(stream(), ec);
+  if (!ec) acceptor_->bind(stream::endpoint(socket_path_), ec);
+  if (!ec) acceptor_->listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    throw std::runtime_error(socket_path_ + ": cannot listen for control: " + ec.message());
+  }
+  bound_ = true;
+  accept();
+}
+
+void LocalCabinLink::accept() {
+  acceptor_->async_accept([this](const boost::system::error_code& ec, stream::socket socket) {
+    if (ec) return;  // closed by stop()
+    sessions_.remove_if([](const std::weak_ptr<Session>& s) { return s.expired(); });
+    if (sessions_.size() >= kMaxSessions) {
+      static const std::string busy = "{\"ok\":false,\"error\":\"too many control clients\"}\n";
+      boost::system::error_code ignored;
+      asio::write(socket, asio::buffer(busy), ignored);
+      socket.close(ignored);
+    } else {
+      auto session = std::make_shared<Session>(std::move(socket), *this);
+      sessions_.push_back(session);
+      session->start();
+    }
+    accept();
+  });
+}
+
+std::string LocalCabinLink::handle_line(const std::string& line) {
+  nlohmann::json request;
+  try {
+    request = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::parse_error&) {
+    return R"({"ok":false,"error":"not a JSON object: send one request per line, e.g. {\"cmd\":\"status\"}"})";
+  }
+  auto parsed = parse_request(request);
+  if (const auto* error = std::get_if<std::string>(&parsed)) {
+    nlohmann::ordered_json out{{"ok", false}, {"error", *error}};
+    return out.dump();
+  }
+  const AgentRequest& r = std::get<AgentRequest>(parsed);
+  const AgentReply reply = agent_ != nullptr
+                               ? agent_->handle(r, "local")
+                               : AgentReply{CommandResult::failure("agent not started"), {}, {}};
+  if (r.kind != AgentRequest::Kind::kStatus && log_) {
+    log_(reply.result.ok ? EventLevel::kInfo : EventLevel::kWarn, "control",
+         std::string(to_string(r.kind)) + (reply.result.ok ? ": ok" : ": " + reply.result.error));
+  }
+  nlohmann::ordered_json out = reply_to_json(reply);
+  if (request.contains("id")) out["id"] = request["id"];
+  return out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+void LocalCabinLink::publish(const AgentStatus& status, const RecordingInfo& recording) {
+  if (status_file_.empty()) return;
+  const std::string tmp = status_file_ + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << status_to_json(status, recording).dump(2) << '\n';
+    out.close();
+    if (!out) {
+      if (!status_error_logged_ && log_) {
+        log_(EventLevel::kWarn, "status_file", tmp + ": cannot write: " + std::strerror(errno));
+      }
+      status_error_logged_ = true;
+      return;
+    }
+  }
+  if (std::rename(tmp.c_str(), status_file_.c_str()) != 0) {
+    if (!status_error_logged_ && log_) {
+      log_(EventLevel::kWarn, "status_file",
+           status_file_ + ": cannot replace: " + std::strerror(errno));
+    }
+    status_error_logged_ = true;
+    return;
+  }
+  status_error_logged_ = false;
+}
+
+void LocalCabinLink::stop() {
+  if (acceptor_) {
+    boost::system::error_code ignored;
+    acceptor_->close(ignored);
+  }
+  for (auto& weak : sessions_) {
+    if (auto session = weak.lock()) session->close();
+  }
+  sessions_.clear();
+  if (bound_) {
+    ::unlink(socket_path_.c_str());
+    bound_ = false;
+  }
+  agent_ = nullptr;
+}
+
+}  // namespace seat_agent

@@ -1,0 +1,11 @@
+# seat_recording: file adapters for sensing values (recordings as JSON Lines, CSV grids,
+# calibration files), so seat_sensing stays free of I/O.
+seat_add_library(seat_recording
+  SOURCES
+    src/csv_grid.cpp
+    src/files.cpp
+    src/recording.cpp
+  DEPS seat_sensing
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+seat_add_tests()

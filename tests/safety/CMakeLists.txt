@@ -1,4 +1,0 @@
-seat_add_test(safety_supervisor_test
-  SOURCES safety_supervisor_test.cpp
-  DEPS seat_safety
-  LABELS unit)

@@ -1,0 +1,646 @@
+// Real seat-agents and the real cabin-hub on loopback DDS (issue 6, item 6): each seat-agent with
+// its own seat-board-sim (v1, 25 Hz) on a pty, cabin-ctl as the crew. Each test on its own
+// domain id (tests/support/test_support/test_domain.hpp, offsets 28..32; the maintenance test 40 + pid % 190,
+// inside 0..232); every wait is bounded; every child is stopped by its PID; temporary files are
+// removed.
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "test_support/test_domain.hpp"
+#include "test_support/child_process.hpp"
+#include "control_socket_client.hpp"
+
+namespace {
+
+using test_support::read_file;
+
+using namespace std::chrono_literals;
+using agent_test::ask;
+using agent_test::status_of;
+using nlohmann::json;
+using std::chrono::milliseconds;
+using test_support::ChildProcess;
+using Clock = std::chrono::steady_clock;
+
+constexpr milliseconds kStartLimit{15'000};
+constexpr milliseconds kDiscoveryLimit{20'000};
+
+// Polls every 100 ms: a check often runs cabin-ctl.
+template <typename Pred>
+bool wait_until(Pred pred, std::chrono::milliseconds limit) {
+  return test_support::wait_until(pred, limit, std::chrono::milliseconds(100));
+}
+
+struct Seat {
+  std::string id;
+  std::string link, socket, status_file, config, outbox;
+  ChildProcess* sim = nullptr;
+  ChildProcess* agent = nullptr;
+};
+
+class AgentDds : public ::testing::Test {
+ protected:
+  void SetUp() override { proto_test::ignore_profiles_from_environment(); }
+  void TearDown() override {
+    // Agents before their boards, then the hub.
+    for (auto it = children_.rbegin(); it != children_.rend(); ++it) (*it)->stop();
+    children_.clear();
+    for (const std::string& p : files_) {
+      std::remove(p.c_str());
+      std::remove((p + ".tmp").c_str());
+    }
+  }
+
+  void use_domain(int offset) { use_domain_id(proto_test::test_domain(offset)); }
+  void use_domain_id(int id) {
+    domain_ = id;
+    db_ = tmp("agent-dds-hub", ".db");
+    hub_socket_ = tmp("agent-dds-hub", ".sock");
+    for (const char* suffix : {"-wal", "-shm"}) files_.push_back(db_ + suffix);
+  }
+  std::string tmp(const std::string& stem, const std::string& suffix = "") {
+    files_.push_back(test_support::unique_tmp_path(stem) + suffix);
+    return files_.back();
+  }
+  ChildProcess* spawn(std::vector<std::string> argv) {
+    children_.push_back(std::make_unique<ChildProcess>(std::move(argv)));
+    return children_.back().get();
+  }
+
+  // Starts the hub and waits until cabin-ctl reaches it (a killed hub leaves its socket file).
+  void start_hub() {
+    hub_ = spawn({CABIN_HUB, "--db", db_, "--domain", std::to_string(domain_), "--profiles",
+                  CABIN_DDS_PROFILES, "--control-socket", hub_socket_});
+    ASSERT_TRUE(wait_until([&] { return ctl({"status"}).code == 0; }, kStartLimit))
+        << hub_->output();
+  }
+
+  // A board simulator on a pty and a seat-agent on it with lockout.source "hub". config_patch is
+  // merged into the agent's configuration (RFC 7386).
+  Seat& add_seat(const std::string& id, std::vector<std::string> sim_extra = {},
+                 const json& maintenance = nullptr, const json& config_patch = nullptr) {
+    Seat& s = new_agent_files(id, maintenance, config_patch);
+    s.link = tmp("agent-dds-pty-" + id);
+    std::vector<std::string> sim_argv{SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link",
+                                      s.link,         "--rate",     "25"};
+    sim_argv.insert(sim_argv.end(), sim_extra.begin(), sim_extra.end());
+    s.sim = spawn(sim_argv);
+    EXPECT_TRUE(test_support::wait_for_path(s.link, 5s)) << s.sim->output();
+    start_agent(s);
+    return s;
+  }
+  // Another seat computer for the same seat: a new agent (its own files, nothing carried over) on
+  // the boards of `board`, whose agent must be stopped first.
+  Seat& replace_agent(const Seat& board, const json& maintenance, const json& config_patch) {
+    Seat& s = new_agent_files(board.id, maintenance, config_patch);
+    s.link = board.link;
+    s.sim = board.sim;
+    start_agent(s);
+    return s;
+  }
+  Seat& new_agent_files(const std::string& id, const json& maintenance, const json& config_patch) {
+    seats_.push_back(std::make_unique<Seat>());
+    Seat& s = *seats_.back();
+    s.id = id;
+    s.socket = tmp("agent-dds-" + id, ".sock");
+    s.status_file = tmp("agent-dds-" + id, ".status.json");
+    s.config = tmp("agent-dds-" + id, ".json");
+    s.outbox = tmp("agent-dds-" + id, ".outbox.json");
+    files_.push_back(s.outbox + ".bad");
+    json config{{"lockout", {{"source", "hub"}}},
+                {"cabin",
+                 {{"dds_profile", "loopback"},
+                  {"profiles_file", CABIN_DDS_PROFILES},
+                  {"hub_silence_ms", 3000},
+                  {"outbox", s.outbox}}}};
+    if (!maintenance.is_null()) config["maintenance"] = maintenance;
+    if (!config_patch.is_null()) config.merge_patch(config_patch);
+    std::ofstream(s.config) << config.dump();
+    return s;
+  }
+  // Maintenance on the simulated rig (seat-board-sim --rig-pty rig) with short timings; a new
+  // calibration is saved to calibration_out.
+  static json rig_maintenance(const std::string& rig, const std::string& calibration_out) {
+    return {{"rig_device", rig},
+            {"rig_timeout_ms", 1500},
+            {"calibration_out", calibration_out},
+            {"normalization", {{"settle_ms", 400}, {"measure_ms", 400}}}};
+  }
+  // The seat's stored calibration-set versions (cabin-ctl calibration SEAT --json).
+  json calibration_versions(const std::string& seat_id) const {
+    return ctl_json({"calibration", seat_id, "--db", db_});
+  }
+  // The hub heard the seat in auto, and the seat's own status shows an empty mat and a normal
+  // supervisor: a procedure can start.
+  void wait_ready_for_maintenance(const Seat& seat) {
+    json s;
+    ASSERT_TRUE(wait_until(
+        [&] {
+          s = hub_status();
+          const json* one = seat_in(s, seat.id);
+          return one != nullptr && one->value("heard", false) && one->value("mode", "") == "auto";
+        },
+        kDiscoveryLimit))
+        << s.dump(2) << agent_logs();
+    ASSERT_TRUE(wait_until(
+        [&] {
+          const json a = status_of(seat.socket);
+          return a.contains("metrics") && a["metrics"]["has_contact"] == false &&
+                 a["safety"]["state"] == "normal";
+        },
+        10s))
+        << agent_logs();
+  }
+  // Waits (bounded) until the seat's outbox holds no record and no calibration set.
+  bool outbox_empty(const Seat& seat, std::chrono::milliseconds limit) {
+    return wait_until(
+        [&] {
+          const json box = json::parse(read_file(seat.outbox), nullptr, false);
+          return box.is_object() && box["records"].empty() && box["calibration_sets"].empty();
+        },
+        limit);
+  }
+  void start_agent(Seat& s) {
+    s.agent = spawn({SEAT_AGENT, "--seat-id", s.id, "--device", s.link, "--protocol", "v1",
+                     "--config", s.config, "--control-socket", s.socket, "--status-file",
+                     s.status_file, "--domain", std::to_string(domain_)});
+    EXPECT_TRUE(test_support::wait_for_path(s.socket, kStartLimit)) << s.agent->output();
+  }
+
+  using Run = test_support::RunResult;
+  Run ctl(std::vector<std::string> args) const {
+    std::vector<std::string> argv = {CABIN_CTL, "--control-socket", hub_socket_};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return test_support::run_to_end(std::move(argv), 15s);
+  }
+  json ctl_json(std::vector<std::string> args) const {
+    args.push_back("--json");
+    const Run r = ctl(std::move(args));
+    if (r.code != 0) return json();
+    return json::parse(r.output, nullptr, false);
+  }
+  json hub_status() const { return ctl_json({"status"}); }
+
+  // Waits (bounded) until the hub's ack has emptied the seat's outbox, then checks, 2 s later,
+  // that record_id is stored exactly once. Returns the seat's history.
+  json expect_delivered_once(const Seat& seat, const std::string& seat_id,
+                             const std::string& record_id) {
+    json box;
+    EXPECT_TRUE(wait_until(
+        [&] {
+          box = json::parse(read_file(seat.outbox), nullptr, false);
+          return box.is_object() && box["records"].empty();
+        },
+        10s))
+        << read_file(seat.outbox) << agent_logs();
+    std::this_thread::sleep_for(2000ms);
+    const json history = ctl_json({"history", seat_id, "--db", db_});
+    EXPECT_TRUE(history.is_array()) << history.dump();
+    std::size_t ours = 0;
+    for (const json& r : history) ours += r["record_id"] == record_id ? 1 : 0;
+    EXPECT_EQ(ours, 1U) << history.dump(2);
+    return history;
+  }
+
+  static const json* seat_in(const json& status, const std::string& id) {
+    if (!status.is_object() || !status.contains("seats")) return nullptr;
+    for (const json& s : status["seats"]) {
+      if (s.value("seat", "") == id) return &s;
+    }
+    return nullptr;
+  }
+  // Every seat heard and acknowledging seq with the given mode.
+  bool all_seats(const json& status, std::uint32_t seq, const std::string& mode) const {
+    for (const auto& seat : seats_) {
+      const json* s = seat_in(status, seat->id);
+      if (s == nullptr || !s->value("heard", false)) return false;
+      if (s->value("acked_lockout_seq", -1) != static_cast<int>(seq)) return false;
+      if (s->value("mode", "") != mode) return false;
+    }
+    return true;
+  }
+  std::string agent_logs() const {
+    std::string out;
+    for (const auto& s : seats_) out += "--- " + s->id + "\n" + s->agent->output();
+    return out;
+  }
+
+  int domain_ = 0;
+  std::string db_, hub_socket_;
+  ChildProcess* hub_ = nullptr;
+  std::vector<std::unique_ptr<Seat>> seats_;
+  std::vector<std::unique_ptr<ChildProcess>> children_;
+  std::vector<std::string> files_;
+};
+
+TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
+  use_domain(28);
+  start_hub();
+  for (const char* id : {"12A", "12B", "12C"}) add_seat(id);
+  json s;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        return s.is_object() && all_seats(s, s["lockout"]["seq"].get<std::uint32_t>(), "auto");
+      },
+      kDiscoveryLimit))
+      << s.dump(2) << agent_logs();
+
+  const Run on = ctl({"lockout", "on", "--reason", "turbulence", "--json"});
+  ASSERT_EQ(on.code, 0) << on.output;
+  const std::uint32_t seq = json::parse(on.output)["seq"].get<std::uint32_t>();
+  const auto ordered = Clock::now();
+  // Acknowledged (the seq applied, compressor off) at once; compliant (air-springs vented to
+  // the take-off/landing state) once the sim's air-springs have emptied.
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        if (!s.is_object() || !all_seats(s, seq, "locked")) return false;
+        for (const json& seat : s["seats"]) {
+          if (seat["acknowledged"] != true) return false;
+        }
+        return true;
+      },
+      3s))
+      << s.dump(2) << agent_logs();
+  const auto acked_ms = std::chrono::duration_cast<milliseconds>(Clock::now() - ordered).count();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        return s.is_object() && all_seats(s, seq, "locked") &&
+               s["lockout"]["all_compliant"] == true && s["lockout"]["compliant"] == 3;
+      },
+      20s))
+      << s.dump(2) << agent_logs();
+  std::printf(
+      "lockout on: 3 seats acknowledged (seq, compressor off) within %lld ms, compliant "
+      "within %lld ms (cabin-ctl polling included)\n",
+      static_cast<long long>(acked_ms),
+      static_cast<long long>(
+          std::chrono::duration_cast<milliseconds>(Clock::now() - ordered).count()));
+  for (const auto& seat : seats_) {
+    const json a = status_of(seat->socket);
+    EXPECT_EQ(a["lockout"]["known"], true) << a.dump();
+    EXPECT_EQ(a["lockout"]["reason"], "turbulence") << a.dump();
+    EXPECT_EQ(a["lockout"]["acked_seq"], seq) << a.dump();
+    EXPECT_EQ(a["command"]["compressor_volts"], 0) << a.dump();
+    // Only the hub may set the lockout now.
+    EXPECT_EQ(ask(seat->socket, {{"cmd", "lockout"}, {"active", false}})["ok"], false);
+  }
+
+  const Run off = ctl({"lockout", "off", "--json"});
+  ASSERT_EQ(off.code, 0) << off.output;
+  const std::uint32_t seq_off = json::parse(off.output)["seq"].get<std::uint32_t>();
+  EXPECT_GT(seq_off, seq);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        return s.is_object() && all_seats(s, seq_off, "auto");
+      },
+      10s))
+      << s.dump(2) << agent_logs();
+  for (const auto& seat : seats_) {
+    const json a = status_of(seat->socket);
+    EXPECT_EQ(a["lockout"]["active"], false) << a.dump();
+    EXPECT_EQ(a["safety"]["state"], "normal") << a.dump();
+  }
+
+  // Commands: an assignment reaches the seat and shows in its status; a maintenance procedure
+  // the seat cannot run (no rig) is refused with a clear message, never pretended.
+  const Run assign = ctl({"assign", "12B", "--passenger", "p-7f3a"});
+  ASSERT_EQ(assign.code, 0) << assign.output;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        const json* seat = seat_in(s, "12B");
+        return seat != nullptr && seat->value("passenger", "") == "p-7f3a" &&
+               (*seat)["last_command"].value("ok", false);
+      },
+      10s))
+      << s.dump(2) << agent_logs();
+  const Run maintain = ctl({"maintain", "12A", "recalibrate"});
+  ASSERT_EQ(maintain.code, 0) << maintain.output;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        const json* seat = seat_in(s, "12A");
+        return seat != nullptr && (*seat)["last_command"].contains("ok");
+      },
+      10s))
+      << s.dump(2) << agent_logs();
+  const json& refused = (*seat_in(s, "12A"))["last_command"];
+  EXPECT_EQ(refused["ok"], false) << refused.dump();
+  EXPECT_NE(refused["message"].get<std::string>().find("no rig configured"), std::string::npos)
+      << refused.dump();
+}
+
+TEST_F(AgentDds, AFaultLatchedWhileTheHubIsDownIsStoredExactlyOnce) {
+  use_domain(29);
+  start_hub();
+  Seat& seat = add_seat("14A");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        const json status = hub_status();
+        const json* s = seat_in(status, "14A");
+        return s != nullptr && s->value("heard", false);
+      },
+      kDiscoveryLimit))
+      << agent_logs();
+
+  hub_->signal(SIGKILL);
+  ASSERT_TRUE(wait_until([&] { return !hub_->running(); }, 5s));
+  const json estop = ask(seat.socket, {{"cmd", "estop"}});
+  ASSERT_EQ(estop["ok"], true) << estop.dump();
+  json box;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        box = json::parse(read_file(seat.outbox), nullptr, false);
+        return box.is_object() && box["records"].size() == 1;
+      },
+      5s))
+      << read_file(seat.outbox) << agent_logs();
+  const std::string record_id = box["records"][0]["record_id"];
+  EXPECT_NE(box["records"][0]["summary"].get<std::string>().find("emergency_stop"),
+            std::string::npos)
+      << box.dump(2);
+
+  // The agent restarts while the hub is still down: the record survives in the outbox.
+  const int stopped = seat.agent->stop(5000ms);
+  ASSERT_TRUE(WIFEXITED(stopped)) << seat.agent->output();
+  start_agent(seat);
+  std::this_thread::sleep_for(1500ms);  // it re-publishes to nobody
+
+  start_hub();  // same database
+  json history;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        history = ctl_json({"history", "14A", "--db", db_});
+        return history.is_array() && !history.empty();
+      },
+      kDiscoveryLimit))
+      << history.dump() << hub_->output() << agent_logs();
+  // The hub's ack empties the outbox; later resends (none) or duplicates are not stored again.
+  history = expect_delivered_once(seat, "14A", record_id);
+  ASSERT_FALSE(history.empty());
+  EXPECT_EQ(history[0]["kind"], "fault") << history.dump(2);
+  EXPECT_EQ(history.size(), 1U) << history.dump(2);
+}
+
+TEST_F(AgentDds, ASeatStartedAfterTheLockoutGetsItAtOnce) {
+  use_domain(30);
+  start_hub();
+  const Run on = ctl({"lockout", "on", "--reason", "turbulence", "--json"});
+  ASSERT_EQ(on.code, 0) << on.output;
+  const std::uint32_t seq = json::parse(on.output)["seq"].get<std::uint32_t>();
+
+  Seat& seat = add_seat("3C");
+  const auto started = Clock::now();
+  json a;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        a = status_of(seat.socket);
+        return a.contains("lockout") && a["lockout"]["known"] == true &&
+               a["lockout"]["seq"] == seq && a["lockout"]["active"] == true;
+      },
+      10s))
+      << a.dump(2) << agent_logs();
+  const auto known_ms = std::chrono::duration_cast<milliseconds>(Clock::now() - started).count();
+  std::printf("late joiner knew lockout seq %u %lld ms after its control socket appeared\n", seq,
+              static_cast<long long>(known_ms));
+  EXPECT_LT(known_ms, 3000) << "well before the hub-silence timeout";
+  EXPECT_EQ(a["lockout"]["reason"], "turbulence");
+  json s;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        return s.is_object() && all_seats(s, seq, "locked") &&
+               s["lockout"]["all_compliant"] == true;
+      },
+      10s))
+      << s.dump(2) << agent_logs();
+}
+
+TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
+  use_domain_id(40 + static_cast<int>(::getpid() % 190));
+  start_hub();
+  Seat& seat =
+      add_seat("15A", {"--empty"}, {{"zero_check", {{"settle_ms", 200}, {"measure_ms", 600}}}});
+  ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(seat));
+  json s;
+
+  const Run maintain = ctl({"maintain", "15A", "zero"});
+  ASSERT_EQ(maintain.code, 0) << maintain.output;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = hub_status();
+        const json* one = seat_in(s, "15A");
+        return one != nullptr && (*one)["last_command"].contains("ok");
+      },
+      10s))
+      << s.dump(2) << agent_logs();
+  const json& started = (*seat_in(s, "15A"))["last_command"];
+  EXPECT_EQ(started["ok"], true) << started.dump();
+
+  json history;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        history = ctl_json({"history", "15A", "--db", db_});
+        return history.is_array() && !history.empty();
+      },
+      20s))
+      << history.dump() << hub_->output() << agent_logs();
+  ASSERT_EQ(history.size(), 1U) << history.dump(2);
+  const json& record = history[0];
+  EXPECT_EQ(record["kind"], "zero_check") << record.dump(2);
+  EXPECT_EQ(record["passed"], true) << record.dump(2);
+  const std::string record_id = record["record_id"];
+  // The hub's ack empties the outbox; the record is not stored twice by the resends before it.
+  history = expect_delivered_once(seat, "15A", record_id);
+  EXPECT_EQ(history.size(), 1U) << history.dump(2);
+  EXPECT_NE(agent_logs().find("zero-check record " + record_id + " queued"), std::string::npos)
+      << agent_logs();
+}
+
+// Issue 6, item 4: a passed normalization's calibration set reaches the hub exactly once, and a
+// replaced seat computer (a new agent for the same seat, no calibration file of its own) gets it
+// back and measures with it; a seat with its own file keeps it.
+TEST_F(AgentDds, ANormalizedSetIsStoredOnceAndAReplacedSeatComputerGetsItBack) {
+  use_domain(31);
+  start_hub();
+  const std::string rig = tmp("agent-dds-rig-12C");
+  const std::string cal_a = tmp("agent-dds-12C-a", ".calibration.json");
+  files_.push_back(cal_a + ".tmp");
+  // The deployed configuration: load what maintenance saves. The file is not there yet.
+  Seat& first = add_seat("12C", {"--empty", "--rig-pty", rig}, rig_maintenance(rig, cal_a),
+                         {{"calibration", cal_a}});
+  ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(first));
+  EXPECT_EQ(status_of(first.socket)["calibration"]["source"], "factory");
+
+  const Run maintain = ctl({"maintain", "12C", "normalize"});
+  ASSERT_EQ(maintain.code, 0) << maintain.output;
+  json versions;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        versions = calibration_versions("12C");
+        return versions.is_array() && !versions.empty();
+      },
+      40s))
+      << versions.dump() << hub_->output() << agent_logs();
+  ASSERT_EQ(versions.size(), 1U) << versions.dump(2);
+  const std::string set_id = versions[0]["set_id"];
+  EXPECT_EQ(versions[0]["version"], 1);
+  EXPECT_EQ(versions[0]["mat"], "thesis-g5000-backrest");
+  ASSERT_GT(set_id.size(), 4U);
+  EXPECT_EQ(set_id.substr(set_id.size() - 4), "-cal");
+  const std::string record_id = set_id.substr(0, set_id.size() - 4);
+  // Acknowledged (the outbox empties), and the resends before the ack stored nothing twice.
+  ASSERT_TRUE(outbox_empty(first, 10s)) << read_file(first.outbox) << agent_logs();
+  const json history = expect_delivered_once(first, "12C", record_id);
+  EXPECT_EQ(calibration_versions("12C").size(), 1U);
+  for (const json& r : history) {
+    if (r["record_id"] == record_id) {
+      EXPECT_EQ(r["kind"], "normalize") << r.dump(2);
+    }
+  }
+  const json own = status_of(first.socket)["calibration"];
+  EXPECT_EQ(own["source"], "maintenance") << own.dump();
+  EXPECT_EQ(own["id"], "normalized seat 12C") << own.dump();
+  const json saved_a = json::parse(read_file(cal_a), nullptr, false);
+  ASSERT_TRUE(saved_a.is_object()) << agent_logs();
+  const Run stored = ctl({"calibration", "12C", "--version", "1", "--db", db_});
+  ASSERT_EQ(stored.code, 0) << stored.output;
+  const json stored_set = json::parse(stored.output, nullptr, false);
+  EXPECT_EQ(stored_set, saved_a) << "the hub stores what the seat saved";
+
+  // The seat computer is replaced: a new agent, nothing of the old one's files, on the same seat.
+  ASSERT_TRUE(WIFEXITED(first.agent->stop(5000ms))) << first.agent->output();
+  const std::string cal_b = tmp("agent-dds-12C-b", ".calibration.json");
+  files_.push_back(cal_b + ".tmp");
+  Seat& second = replace_agent(first, {{"calibration_out", cal_b}}, {{"calibration", cal_b}});
+  const auto started = Clock::now();
+  json c;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        c = status_of(second.socket)["calibration"];
+        return c.is_object() && c["source"] == "hub";
+      },
+      15s))
+      << c.dump() << hub_->output() << second.agent->output();
+  std::printf("replaced seat computer on the hub's calibration set %lld ms after its socket\n",
+              static_cast<long long>(
+                  std::chrono::duration_cast<milliseconds>(Clock::now() - started).count()));
+  EXPECT_EQ(c["set_id"], set_id) << c.dump();
+  EXPECT_EQ(c["hub_version"], 1) << c.dump();
+  EXPECT_EQ(c["id"], "normalized seat 12C") << c.dump();
+  ASSERT_TRUE(
+      wait_until([&] { return json::parse(read_file(cal_b), nullptr, false).is_object(); }, 5s))
+      << second.agent->output();
+  EXPECT_EQ(json::parse(read_file(cal_b)), stored_set)
+      << "saved as the stored set, value for value";
+  EXPECT_NE(second.agent->output().find("restored from the hub: calibration set " + set_id),
+            std::string::npos)
+      << second.agent->output();
+  const json counters = hub_status()["counters"];
+  EXPECT_GE(counters.value("calibrations_restored", 0), 1) << counters.dump();
+  EXPECT_EQ(calibration_versions("12C").size(), 1U) << "a restored set is not sent back";
+
+  // A seat computer with a calibration file of its own keeps it: the hub's copy never replaces
+  // it (and it does not even ask).
+  ASSERT_TRUE(WIFEXITED(second.agent->stop(5000ms))) << second.agent->output();
+  const std::string cal_c = tmp("agent-dds-12C-c", ".calibration.json");
+  json bench = saved_a;
+  bench["id"] = "bench set 12C";
+  std::ofstream(cal_c) << bench.dump(2);
+  Seat& third = replace_agent(first, {{"calibration_out", cal_c}}, {{"calibration", cal_c}});
+  ASSERT_TRUE(wait_until(
+      [&] {
+        c = status_of(third.socket)["calibration"];
+        return c.is_object() && c["source"] == "file";
+      },
+      10s))
+      << c.dump() << third.agent->output();
+  std::this_thread::sleep_for(2000ms);
+  c = status_of(third.socket)["calibration"];
+  EXPECT_EQ(c["source"], "file") << c.dump();
+  EXPECT_EQ(c["id"], "bench set 12C") << c.dump();
+  EXPECT_EQ(third.agent->output().find("asking the hub"), std::string::npos)
+      << third.agent->output();
+}
+
+TEST_F(AgentDds, ASetMadeWhileTheHubIsDownIsStoredOnceWhenItReturns) {
+  use_domain(32);
+  start_hub();
+  const std::string rig = tmp("agent-dds-rig-14C");
+  const std::string cal = tmp("agent-dds-14C", ".calibration.json");
+  files_.push_back(cal + ".tmp");
+  // A long hub silence: the seat stays unlocked (the hub's last word) while the hub is down, so
+  // the technician can still run the procedure.
+  Seat& seat = add_seat("14C", {"--empty", "--rig-pty", rig}, rig_maintenance(rig, cal),
+                        {{"calibration", cal}, {"cabin", {{"hub_silence_ms", 60000}}}});
+  ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(seat));
+
+  hub_->signal(SIGKILL);
+  ASSERT_TRUE(wait_until([&] { return !hub_->running(); }, 5s));
+  const json started = ask(seat.socket, {{"cmd", "maintain"}, {"kind", "normalize"}});
+  ASSERT_EQ(started["ok"], true) << started.dump() << agent_logs();
+  json box;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        box = json::parse(read_file(seat.outbox), nullptr, false);
+        return box.is_object() && box["calibration_sets"].size() == 1;
+      },
+      30s))
+      << read_file(seat.outbox) << agent_logs();
+  const std::string set_id = box["calibration_sets"][0]["set_id"];
+  const std::string record_id = box["calibration_sets"][0]["record_id"];
+  EXPECT_EQ(set_id, record_id + "-cal");
+
+  // The agent restarts while the hub is still down: the set survives in the outbox, and the
+  // agent now loads its own calibration file (so it asks the hub for nothing).
+  ASSERT_TRUE(WIFEXITED(seat.agent->stop(5000ms))) << seat.agent->output();
+  start_agent(seat);
+  ASSERT_TRUE(wait_until(
+      [&] { return seat.agent->output().find("1 calibration set(s)") != std::string::npos; }, 10s))
+      << seat.agent->output();
+  std::this_thread::sleep_for(1500ms);  // it re-publishes to nobody
+
+  start_hub();  // same database
+  json versions;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        versions = calibration_versions("14C");
+        return versions.is_array() && !versions.empty();
+      },
+      kDiscoveryLimit))
+      << versions.dump() << hub_->output() << agent_logs();
+  ASSERT_TRUE(outbox_empty(seat, 10s)) << read_file(seat.outbox) << agent_logs();
+  (void)expect_delivered_once(seat, "14C", record_id);
+  versions = calibration_versions("14C");
+  ASSERT_EQ(versions.size(), 1U) << versions.dump(2);
+  EXPECT_EQ(versions[0]["set_id"], set_id);
+  EXPECT_EQ(json::parse(ctl({"calibration", "14C", "--version", "1", "--db", db_}).output),
+            json::parse(read_file(cal)))
+      << "the set the seat saved while the hub was down";
+  const json a = status_of(seat.socket)["calibration"];
+  EXPECT_EQ(a["source"], "file") << a.dump();
+  const json counters = hub_status()["counters"];
+  EXPECT_EQ(counters.value("calibrations_stored", -1), 1) << counters.dump();
+  EXPECT_EQ(counters.value("calibration_requests", -1), 0)
+      << "a seat with its own calibration does not ask";
+}
+
+}  // namespace
