@@ -7,3 +7,12 @@ seat_add_test(closed_loop_test
   SOURCES closed_loop_test.cpp
   DEPS seat_closed_loop
   LABELS unit)
+
+# The benchmarks' figures are a behaviour lock: a change to sensing, ALAS or the physics that moves
+# any figure fails here until golden/ is updated on purpose (with the reason in the commit).
+foreach(bench alas-bench accuracy-bench)
+  add_test(NAME seat_lab.${bench}_matches_golden
+           COMMAND sh -c "\"$1\" ${bench} --json | cmp - \"$2\""
+                   sh $<TARGET_FILE:seat-lab> ${CMAKE_CURRENT_SOURCE_DIR}/golden/${bench}.json)
+  set_tests_properties(seat_lab.${bench}_matches_golden PROPERTIES LABELS integration TIMEOUT 120)
+endforeach()
