@@ -1,8 +1,10 @@
 # seat_common: the few helpers every part needs, in one place: whole files read and written
-# atomically, numbers parsed from text, and the JSON field checks of the project's file formats.
+# atomically, numbers parsed from text, the JSON field checks of the project's file formats, and
+# a child process's end in words.
 seat_add_library(seat_common
   SOURCES
     src/files.cpp
+    src/exit_status.cpp
     src/numbers.cpp
   DEPS nlohmann_json::nlohmann_json)
 

@@ -3,3 +3,5 @@
 seat_add_library(cabin_hub_control
   SOURCES src/control_socket.cpp
   DEPS Threads::Threads)
+
+seat_add_tests()

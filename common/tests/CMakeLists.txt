@@ -1,4 +1,4 @@
 seat_add_test(seat_common_test
-  SOURCES files_test.cpp numbers_test.cpp json_fields_test.cpp
+  SOURCES exit_status_test.cpp files_test.cpp numbers_test.cpp json_fields_test.cpp
   DEPS seat_common
   LABELS unit)

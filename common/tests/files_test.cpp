@@ -32,8 +32,7 @@ TEST_F(Files, AWrittenFileReadsBackByteForByte) {
 
 TEST_F(Files, ASyncedWriteReplacesTheOldContentWhole) {
   ASSERT_EQ(common::write_file_atomically(path("b.json"), "old"), std::nullopt);
-  EXPECT_EQ(common::write_file_atomically(path("b.json"), "new", common::Sync::kYes),
-            std::nullopt);
+  EXPECT_EQ(common::write_file_atomically(path("b.json"), "new", common::Sync::kYes), std::nullopt);
   EXPECT_EQ(common::read_file(path("b.json")), "new");
 }
 

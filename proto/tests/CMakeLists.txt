@@ -52,3 +52,4 @@ add_test(NAME dds_fanout_bench.smoke_reply_from_thread
          COMMAND dds-fanout-bench --readers 3 --rounds 10 --discovery-timeout-ms 20000
                  --reply-from thread)
 set_tests_properties(dds_fanout_bench.smoke_reply_from_thread PROPERTIES LABELS dds TIMEOUT 60)
+seat_test_needs(dds dds-fanout-bench)

@@ -32,6 +32,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/exit_status.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 
@@ -155,6 +156,7 @@ class Readers {
       posix_spawn_file_actions_destroy(&actions);
       if (rc != 0) throw std::runtime_error("cannot start reader " + std::to_string(i));
       pids_.push_back(pid);
+      names_.push_back(seat_name(i));
     }
   }
   ~Readers() { stop(); }
@@ -162,7 +164,23 @@ class Readers {
   Readers(const Readers&) = delete;
   Readers& operator=(const Readers&) = delete;
 
+  // The readers that have ended, each with how ("reader seat-3 (pid 812) killed by signal 9
+  // (SIGKILL)"); a reader's own log lines went to this process's stderr before it.
+  std::vector<std::string> ended() {
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < pids_.size(); ++i) {
+      int status = 0;
+      if (pids_[i] > 0 && ::waitpid(pids_[i], &status, WNOHANG) == pids_[i]) {
+        out.push_back("reader " + names_[i] + " (pid " + std::to_string(pids_[i]) + ") " +
+                      common::describe_wait_status(status));
+        pids_[i] = -1;  // reaped: stop() must not signal a pid the kernel may reuse
+      }
+    }
+    return out;
+  }
+
   void stop() {
+    std::erase(pids_, pid_t{-1});
     for (pid_t pid : pids_) ::kill(pid, SIGTERM);
     const auto deadline = Clock::now() + milliseconds(5000);
     for (pid_t pid : pids_) {
@@ -177,10 +195,12 @@ class Readers {
       }
     }
     pids_.clear();
+    names_.clear();
   }
 
  private:
   std::vector<pid_t> pids_;
+  std::vector<std::string> names_;
 };
 
 double percentile(const std::vector<double>& sorted, double q) {
@@ -252,6 +272,7 @@ int run_writer(const Options& o, const std::string& self) {
       std::cerr << "dds-fanout-bench: discovery incomplete after " << o.discovery_timeout_ms
                 << " ms: state matched " << state.matched() << ", status matched "
                 << statuses.matched() << " of " << expected << "\n";
+      for (const std::string& end : readers.ended()) std::cerr << "  " << end << "\n";
       return 3;
     }
     std::this_thread::sleep_for(milliseconds(10));
@@ -301,6 +322,11 @@ int run_writer(const Options& o, const std::string& self) {
       }
     }
     lock.unlock();
+    if (!done) {  // a reader that died is the usual reason: say which and how, and stop there
+      const std::vector<std::string> ended = readers.ended();
+      for (const std::string& end : ended) std::cerr << "dds-fanout-bench: " << end << "\n";
+      if (!ended.empty()) break;
+    }
     std::this_thread::sleep_for(milliseconds(o.gap_ms));
   }
   readers.stop();
