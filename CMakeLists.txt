@@ -49,6 +49,7 @@ add_subdirectory(cabin-sim)
 
 if(SEAT_BUILD_TESTS OR SEAT_BUILD_FUZZERS)
   add_subdirectory(tests)
+  seat_add_label_targets()
 endif()
 if(SEAT_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -40,7 +40,14 @@ macro(seat_add_tests)
 endmacro()
 
 # seat_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT S]) (default 120 s per test case)
-# Every test links the shared test support (tests/support/test_support/*.hpp).
+# Every test links the shared test support (tests/support/test_support/*.hpp). Labels:
+#   unit         pure, no processes or sockets; seconds
+#   integration  real child processes, pseudo-terminals, files, sockets; no DDS
+#   dds          DDS participants on loopback
+#   cabin        the whole simulated cabin as processes; minutes
+#   threaded     code under test runs several threads (also run under TSan)
+# Each label L has a build target tests-L that builds its tests and the processes they start,
+# so CI and scripts/test.sh build only what they run.
 function(seat_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
@@ -51,6 +58,26 @@ function(seat_add_test name)
                                         GTest::gtest_main)
   seat_apply_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+  seat_test_needs("${ARG_LABELS}" ${name})
+endfunction()
+
+# seat_test_needs(LABELS TARGET...): the tests of these labels need these targets built (a test
+# added with add_test that runs a tool, or the processes a test starts).
+function(seat_test_needs labels)
+  foreach(label IN LISTS labels)
+    set_property(GLOBAL APPEND PROPERTY SEAT_TESTS_NEED_${label} ${ARGN})
+  endforeach()
+endfunction()
+
+# seat_add_label_targets(): one target tests-<label> per label; called once, after every test.
+function(seat_add_label_targets)
+  foreach(label unit integration dds cabin threaded fuzz)
+    get_property(targets GLOBAL PROPERTY SEAT_TESTS_NEED_${label})
+    add_custom_target(tests-${label})
+    if(targets)
+      add_dependencies(tests-${label} ${targets})
+    endif()
+  endforeach()
 endfunction()
 
 # seat_add_benchmark(NAME SOURCES ... [DEPS ...])
@@ -78,4 +105,5 @@ function(seat_add_fuzzer name)
   add_test(NAME ${name}.budget
            COMMAND ${name} -seed=1 -runs=200000 -max_len=4096 ${scratch} ${ARG_CORPUS})
   set_tests_properties(${name}.budget PROPERTIES LABELS fuzz TIMEOUT 300)
+  seat_test_needs(fuzz ${name})
 endfunction()

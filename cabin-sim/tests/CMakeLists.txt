@@ -11,4 +11,4 @@ target_compile_definitions(cabin_sim_core_test PRIVATE
 seat_add_test(cabin_process_test
   SOURCES process_test.cpp
   DEPS cabin_sim_run
-  LABELS integration)
+  LABELS integration threaded)

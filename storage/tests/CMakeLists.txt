@@ -12,7 +12,7 @@ seat_add_test(storage_test
     concurrency_test.cpp
     time_text_test.cpp
   DEPS seat_storage nlohmann_json::nlohmann_json
-  LABELS unit)
+  LABELS unit threaded)
 target_compile_definitions(storage_test PRIVATE
   STORAGE_READER_PROBE="$<TARGET_FILE:storage_reader_probe>")
 add_dependencies(storage_test storage_reader_probe)
