@@ -1,4 +1,4 @@
-// Raw board frame -> pressure map -> metrics, per frame (issue 4 target: <= 10 us on one core).
+// Raw board frame -> pressure map -> metrics, per frame (target: <= 10 us on one core).
 // Inputs: a back-shaped load (peak in the lumbar, lighter upper back) that moves a little from
 // frame to frame, so the creep gate, the fault detectors and the metrics all do real work.
 #include <benchmark/benchmark.h>

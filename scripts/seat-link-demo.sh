@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The serial link demo (session 1's main job): a simulated seat board pair streams over a
+# The serial link demo: a simulated seat board pair streams over a
 # pseudo-terminal to `seat-link dump`, first in the framed binary protocol v1 at 25 Hz, then in
 # the thesis's text protocol at the sketch's 2400 baud (where one frame takes about 2 s).
 set -euo pipefail

@@ -1,6 +1,6 @@
 // seat-lab accuracy-bench: the pipeline's per-sensor pressure against the simulator's TRUE
 // pressure over a population sweep (passengers f05/m50/m95 x recline x seeds, plus uniform rig
-// loads), with each compensation step off and on side by side, in one run (issue 4 item 6).
+// loads), with each compensation step off and on side by side, in one run.
 // Maintenance (preconditioning, recalibration, normalization, zero check) runs first on each
 // seat's own sensors with the simulated rig, then the passenger sits down.
 //

@@ -64,7 +64,7 @@ void install_handlers() {
   std::signal(SIGPIPE, SIG_IGN);
 }
 
-// The seat's own depressurization rule (safety supervisor, issue 5): below this the seat vents.
+// The seat's own depressurization rule (the safety supervisor's): below this the seat vents.
 constexpr double kDepressurizationKpa = 55.2;
 
 double wall_ms() {

@@ -1,4 +1,4 @@
-// Real seat-agents and the real cabin-hub on loopback DDS (issue 6, item 6): each seat-agent with
+// Real seat-agents and the real cabin-hub on loopback DDS: each seat-agent with
 // its own seat-board-sim (v1, 25 Hz) on a pty, cabin-ctl as the crew. Each test on its own
 // domain id (tests/support/test_support/test_domain.hpp, offsets 28..32; the maintenance test 40 + pid % 190,
 // inside 0..232); every wait is bounded; every child is stopped by its PID; temporary files are
@@ -475,7 +475,7 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
       << agent_logs();
 }
 
-// Issue 6, item 4: a passed normalization's calibration set reaches the hub exactly once, and a
+// A passed normalization's calibration set reaches the hub exactly once, and a
 // replaced seat computer (a new agent for the same seat, no calibration file of its own) gets it
 // back and measures with it; a seat with its own file keeps it.
 TEST_F(AgentDds, ANormalizedSetIsStoredOnceAndAReplacedSeatComputerGetsItBack) {

@@ -1,4 +1,4 @@
-// Maintenance procedures of the pressure mat (issue 4 item 5; docs/sensing.md "Maintenance
+// Maintenance procedures of the pressure mat (docs/sensing.md "Maintenance
 // procedures"), as seat-side routines the hub triggers: preconditioning, r-point normalization
 // (Eq. 4-3/4-4), recalibration of the reference sensors with curve re-assignment (Eq. 4-10) and an
 // empty-seat zero check. Pure: no I/O, no clock of its own. Each procedure is a small state

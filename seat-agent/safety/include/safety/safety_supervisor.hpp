@@ -9,7 +9,8 @@
 //   board.send(d.command);              // never the request itself
 //   for (const auto& e : d.events) log(e);  // every transition, with its cause
 //
-// Rules, from the highest priority down (thesis §6.3.1 and the project's issue 5):
+// Rules, from the highest priority down (thesis §6.3.1, and the seat's own
+// safety requirements in docs/seat-agent.md):
 //   supply above 23 V ............ everything off, latched until reset
 //   emergency stop ................ compressor off, vent, latched until reset
 //   cabin below 55.2 kPa .......... compressor off, vent, latched until reset
