@@ -1,9 +1,22 @@
 # cabin_hub_service: hub-core + the cabin's messages + the database, driven by values and a
-# clock; no DDS, no sockets. Also the hub's JSON configuration.
+# clock; no DDS, no sockets. Also the hub's JSON configuration. The Hub's member functions are
+# split by job, one source file each; src/internal/ holds what those files share.
 seat_add_library(cabin_hub_service
   SOURCES
+    src/hub_cabin_state.cpp
+    src/hub_commands.cpp
     src/hub_config.cpp
+    src/hub_control.cpp
+    src/hub_names.cpp
+    src/hub_phases.cpp
+    src/hub_pressure.cpp
+    src/hub_profiles.cpp
+    src/hub_records.cpp
+    src/hub_seats.cpp
     src/hub_service.cpp
-  DEPS cabin_hub_core cabin_proto seat_storage nlohmann_json::nlohmann_json)
+    src/hub_status.cpp
+    src/hub_write_queue.cpp
+  DEPS cabin_hub_core cabin_proto seat_storage nlohmann_json::nlohmann_json
+  PRIVATE_DEPS seat_common)
 
 seat_add_tests()

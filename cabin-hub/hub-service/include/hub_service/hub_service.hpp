@@ -1,8 +1,8 @@
 // The cabin hub's application layer: cabin_hub_core (pressure, phases, compliance, profiles)
 // wired to the cabin's messages (proto's IDL types) and its database (storage::CabinStore), fed
-// by values and the hub's clock (UTC ms). No DDS and no sockets here: cabin_hub_main moves
-// samples and control requests in and publishes what comes out, so every rule is testable with
-// plain calls (tests/cabin-hub/hub_service_test.cpp).
+// by values and the hub's clock (UTC ms). No DDS and no sockets here: cabin_hub::HubRuntime
+// (cabin_hub_runtime) moves samples and control requests in and publishes what comes out, so
+// every rule is testable with plain calls (hub-service/tests/hub_service_test.cpp).
 //
 //   storage::CabinStore store = ...;
 //   cabin_hub::Hub hub(config, store, now_ms);
@@ -42,8 +42,8 @@
 #include "hub_core/cabin_pressure.hpp"
 #include "hub_core/compliance.hpp"
 #include "hub_core/flight_phase.hpp"
-#include "hub_service/hub_config.hpp"
 #include "hub_core/profile_book.hpp"
+#include "hub_service/hub_config.hpp"
 #include "storage/cabin_store.hpp"
 
 namespace cabin_hub {
@@ -199,29 +199,68 @@ class Hub {
     bool operator()(std::string_view a, std::string_view b) const;
   };
 
+  // The member functions are defined across hub-service/src/, one file per job; the private ones
+  // below are grouped by that file.
+
+  // hub_service.cpp
   void log(LogEvent::Level level, std::string event, nlohmann::json fields = {}) const;
   bool reject(std::string why, TimeMs now_ms);
+
+  // hub_seats.cpp: the seat registry
   SeatEntry& register_seat(const std::string& seat_id, TimeMs now_ms);
   bool known_seat(std::string_view seat_id) const;
   std::optional<Reply> check_seat(std::string_view seat_id) const;
-  void audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
-             std::optional<std::string> seat_id, nlohmann::json detail);
+  void check_silence(TimeMs now_ms);
+
+  // hub_phases.cpp: phases and lockouts
   void lockout_changed(std::string_view actor, TimeMs now_ms);
-  void deboard(std::string_view actor, TimeMs now_ms);
+  void note_lockout_ack(SeatEntry& seat, const std::string& seat_id,
+                        const cabin::SeatStatus& status, TimeMs now_ms);
+  void check_lockout_complied(TimeMs now_ms);
+  void clear_all_passengers(std::string_view actor, TimeMs now_ms, Reply& reply);
+
+  // hub_pressure.cpp: the cabin's pressure, depressurization, drifting sensors
+  void aggregate(TimeMs now_ms);
+  void detect_depressurization(TimeMs now_ms);
+  void queue_drift_findings();
+
+  // hub_commands.cpp: commands to seats
   cabin::SeatCommand new_command(const std::string& seat_id, cabin::CommandKind kind,
                                  TimeMs now_ms);
   void send(cabin::SeatCommand command, std::string_view actor, TimeMs now_ms, Reply& reply);
+
+  // hub_profiles.cpp: passenger profiles
   storage::Result<std::optional<storage::Profile>> find_profile(const std::string& passenger_id);
-  cabin::CabinState build_state(TimeMs now_ms) const;
-  cabin::CabinState make_state(TimeMs now_ms);
-  void maybe_publish(TimeMs now_ms, HubOutput& out);
-  void aggregate(TimeMs now_ms);
-  void check_silence(TimeMs now_ms);
+  void resend_profile_if_restarted(const SeatEntry& seat, const std::string& seat_id,
+                                   const cabin::SeatStatus& status, TimeMs now_ms, HubOutput& out);
+  void deboard(std::string_view actor, TimeMs now_ms);
+  void deboard_seat(const std::string& seat_id, SeatEntry& seat, std::string_view actor,
+                    TimeMs now_ms);
+
+  // hub_records.cpp: maintenance records and calibration sets, stored then acknowledged
+  bool apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out);
+  bool apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
+
+  // hub_write_queue.cpp: the ordered queue of database writes
+  void audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
+             std::optional<std::string> seat_id, nlohmann::json detail);
   void flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
   void write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
   // One write: true when done (stored, or failed for good), false when busy (retry later).
-  bool apply(Write& write, TimeMs now_ms, HubOutput& out);
-  bool apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
+  bool apply(const Write& write, TimeMs now_ms, HubOutput& out);
+  bool apply_seat(const SeatWrite& write);
+  bool apply_profile(const storage::Profile& profile);
+  bool apply_audit(const storage::AuditEntry& entry);
+  void write_failed(const std::string& what, const storage::Error& error);
+
+  // hub_cabin_state.cpp: the CabinState broadcast
+  cabin::CabinState build_state(TimeMs now_ms) const;
+  cabin::CabinState make_state(TimeMs now_ms);
+  void maybe_publish(TimeMs now_ms, HubOutput& out);
+
+  // hub_status.cpp: the status document
+  nlohmann::json seat_json(const std::string& seat_id, const SeatCompliance* compliance,
+                           bool drifting, TimeMs now_ms) const;
 
   HubConfig config_;
   storage::CabinStore& store_;
