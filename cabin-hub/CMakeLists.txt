@@ -6,21 +6,22 @@
 #                database (storage), driven by values and a clock; no DDS, no sockets; the
 #                hub's JSON configuration
 #   hub-runtime  the local control socket (Unix domain, JSON Lines) between cabin-ctl and the
-#                hub, and the hub's event loop wiring the service to DDS and that socket
+#                hub (cabin_hub_control), and the hub process's runtime (cabin_hub_runtime): the
+#                event loop wiring the service to DDS, the database and that socket
 #   tools        cabin-hub (one per cabin server), cabin-ctl (the crew's and technicians'
 #                command line), cabin-fake-seat (a seat for the hub's process tests)
 add_subdirectory(hub-core)
 add_subdirectory(hub-service)
 add_subdirectory(hub-runtime)
 
-find_package(spdlog REQUIRED)
-
 # The tools default to the DDS profiles in this source tree, like proto's tools.
 set(CABIN_HUB_DDS_PROFILES ${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml)
 
+# The default profiles path is fixed when the executable is built; the runtime library takes it
+# as an option.
 seat_add_executable(cabin-hub
   SOURCES tools/cabin_hub_main.cpp
-  DEPS cabin_hub_service cabin_hub_control cabin_dds CLI11::CLI11 spdlog::spdlog)
+  DEPS cabin_hub_runtime seat_common CLI11::CLI11)
 target_compile_definitions(cabin-hub PRIVATE CABIN_DDS_PROFILES="${CABIN_HUB_DDS_PROFILES}")
 
 seat_add_executable(cabin-ctl
