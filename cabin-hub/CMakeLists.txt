@@ -26,12 +26,12 @@ target_compile_definitions(cabin-hub PRIVATE CABIN_DDS_PROFILES="${CABIN_HUB_DDS
 
 seat_add_executable(cabin-ctl
   SOURCES tools/cabin_ctl_main.cpp
-  DEPS cabin_hub_control seat_storage CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS cabin_hub_control seat_common seat_storage CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # A seat for the hub's process tests: status, pressure, command results, a maintenance record
 # resent until acknowledged.
 seat_add_executable(cabin-fake-seat
   SOURCES tools/fake_seat_main.cpp
-  DEPS cabin_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS cabin_dds seat_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(cabin-fake-seat PRIVATE
   CABIN_DDS_PROFILES="${CABIN_HUB_DDS_PROFILES}")

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "common/numbers.hpp"
 #include "hub_runtime/control_socket.hpp"
 #include "storage/cabin_store.hpp"
 #include "storage/time_text.hpp"
@@ -233,7 +234,7 @@ std::string mark(const json& seat) {
 std::pair<int, std::string> split_seat(const std::string& id) {
   std::size_t digits = 0;
   while (digits < id.size() && std::isdigit(static_cast<unsigned char>(id[digits]))) ++digits;
-  return {digits == 0 ? 0 : std::stoi(id.substr(0, digits)), id.substr(digits)};
+  return {common::parse_number<int>(id.substr(0, digits)).value_or(0), id.substr(digits)};
 }
 
 void print_seat_map(const json& s) {
@@ -537,9 +538,8 @@ void audit_command(const Options& o, const HistoryArgs& a) {
 int env_domain() {
   const char* text = std::getenv("CABIN_DOMAIN");
   if (text == nullptr || *text == '\0') return 0;
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  return *end == '\0' && v >= 0 && v <= 232 ? static_cast<int>(v) : 0;
+  const std::optional<int> v = common::parse_number<int>(text);
+  return v && *v >= 0 && *v <= 232 ? *v : 0;
 }
 
 }  // namespace

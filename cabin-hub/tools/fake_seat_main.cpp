@@ -14,14 +14,13 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
+#include "common/files.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 
@@ -42,14 +41,9 @@ void on_signal(int sig) {
 constexpr auto kStatusPeriod = std::chrono::milliseconds(500);
 constexpr auto kResendPeriod = std::chrono::milliseconds(1000);
 
-bool write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) return false;
-    out << text << '\n';
-  }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
+// The text and a newline, replacing the file at once: a test polling it never reads half a line.
+bool write_line(const std::string& path, const std::string& text) {
+  return !common::write_file_atomically(path, text + '\n').has_value();
 }
 
 }  // namespace
@@ -141,7 +135,7 @@ int main(int argc, char** argv) {
           std::lock_guard<std::mutex> lock(mutex);
           acked = true;
           ++acks;
-          if (!acked_path.empty()) (void)write_atomically(acked_path, std::to_string(acks));
+          if (!acked_path.empty()) (void)write_line(acked_path, std::to_string(acks));
         });
 
     cabin::MaintenanceRecord record;
@@ -164,7 +158,7 @@ int main(int argc, char** argv) {
       const auto now = std::chrono::steady_clock::now();
       if (!ready && !ready_path.empty() && status_pub.matched() > 0 && state_sub.matched() > 0 &&
           record_pub.matched() > 0) {
-        ready = write_atomically(ready_path, "ready");
+        ready = write_line(ready_path, "ready");
       }
       if (now >= next_status) {
         std::lock_guard<std::mutex> lock(mutex);
