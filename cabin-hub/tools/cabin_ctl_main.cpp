@@ -10,9 +10,8 @@
 //   cabin-ctl calibration 12C [--version 3]  # the seat's calibration-set versions, or one set
 //
 // Requests go to the hub over its control socket (JSON Lines); history, due, audit and
-// calibration read the
-// database directly, read-only (WAL: never in the hub's way), from --db or from the path the
-// running hub reports. Tables for people, --json and --csv for scripts.
+// calibration read the database directly, read-only (WAL: never in the hub's way), from --db or
+// from the path the running hub reports. Tables for people, --json and --csv for scripts.
 //
 // Exit codes: 0 ok; 1 other failure (database unreadable, the hub failed); 2 bad arguments,
 // unknown seat, bad date, age or kind; 3 the hub is not running (or not answering); 4 the hub
@@ -542,14 +541,38 @@ int env_domain() {
   return v && *v >= 0 && *v <= 232 ? *v : 0;
 }
 
-}  // namespace
+// The subcommands' arguments, as CLI11 fills them.
+struct Arguments {
+  std::string phase;
+  std::string on_off;
+  std::string reason;
+  std::string seat;  // assign, clear, maintain, reset (or "depressurization")
+  std::string passenger;
+  std::string model;
+  std::optional<double> lumbar;
+  std::string procedure;
+  HistoryArgs history;
+  HistoryArgs audit;
+  std::string older_than;
+  std::string calibration_seat;
+  std::optional<int> calibration_version;
+};
 
-int main(int argc, char** argv) {
-  CLI::App app{"cabin-ctl: the cabin hub for crew and technicians"};
-  app.require_subcommand(1);
-  app.fallthrough();  // global options may follow the subcommand: `cabin-ctl status --json`
-  Options o;
-  o.domain = env_domain();
+struct Subcommands {
+  CLI::App* status = nullptr;
+  CLI::App* phase = nullptr;
+  CLI::App* lockout = nullptr;
+  CLI::App* assign = nullptr;
+  CLI::App* clear = nullptr;
+  CLI::App* maintain = nullptr;
+  CLI::App* reset = nullptr;
+  CLI::App* history = nullptr;
+  CLI::App* audit = nullptr;
+  CLI::App* due = nullptr;
+  CLI::App* calibration = nullptr;
+};
+
+void add_global_options(CLI::App& app, Options& o) {
   app.add_option("--domain", o.domain, "DDS domain of the hub (default: $CABIN_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--control-socket", o.socket,
@@ -561,76 +584,120 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(100, 600'000));
   auto* json_flag = app.add_flag("--json", o.json, "JSON output");
   app.add_flag("--csv", o.csv, "CSV output")->excludes(json_flag);
+}
 
-  auto* status = app.add_subcommand("status", "the cabin as a seat map: mode, compliance, faults");
-
-  std::string phase;
-  auto* phase_cmd = app.add_subcommand("phase", "change the flight phase");
-  phase_cmd
-      ->add_option("PHASE", phase,
+// The requests to the running hub.
+void add_hub_commands(CLI::App& app, Arguments& a, Subcommands& s) {
+  s.status = app.add_subcommand("status", "the cabin as a seat map: mode, compliance, faults");
+  s.phase = app.add_subcommand("phase", "change the flight phase");
+  s.phase
+      ->add_option("PHASE", a.phase,
                    "boarding, taxi_out, takeoff, climb, cruise, descent, approach, landing, "
                    "taxi_in, deboarding")
       ->required();
-
-  std::string on_off;
-  std::string reason;
-  auto* lockout = app.add_subcommand("lockout", "crew lockout on or off");
-  lockout->add_option("STATE", on_off, "on or off")
+  s.lockout = app.add_subcommand("lockout", "crew lockout on or off");
+  s.lockout->add_option("STATE", a.on_off, "on or off")
       ->required()
       ->check(CLI::IsMember({"on", "off"}));
-  lockout->add_option("--reason", reason, "turbulence, emergency or crew (for on)");
-
-  std::string seat;
-  std::string passenger;
-  std::string model;
-  std::optional<double> lumbar;
-  auto* assign = app.add_subcommand("assign", "assign a passenger (sends the profile)");
-  assign->add_option("SEAT", seat, "seat id, e.g. 12C")->required();
-  assign->add_option("--passenger", passenger, "pseudonymous passenger id")->required();
-  assign->add_option("--model", model, "ideal model for a new profile: zenk or mergl");
-  assign->add_option("--lumbar", lumbar, "lumbar preference -1..1");
-
-  auto* clear = app.add_subcommand("clear", "clear a seat's passenger");
-  clear->add_option("SEAT", seat, "seat id")->required();
-
-  std::string procedure;
-  auto* maintain = app.add_subcommand("maintain", "start a maintenance procedure on a seat");
-  maintain->add_option("SEAT", seat, "seat id")->required();
-  maintain->add_option("PROCEDURE", procedure, "recalibrate, normalize, precondition or zero")
+  s.lockout->add_option("--reason", a.reason, "turbulence, emergency or crew (for on)");
+  s.assign = app.add_subcommand("assign", "assign a passenger (sends the profile)");
+  s.assign->add_option("SEAT", a.seat, "seat id, e.g. 12C")->required();
+  s.assign->add_option("--passenger", a.passenger, "pseudonymous passenger id")->required();
+  s.assign->add_option("--model", a.model, "ideal model for a new profile: zenk or mergl");
+  s.assign->add_option("--lumbar", a.lumbar, "lumbar preference -1..1");
+  s.clear = app.add_subcommand("clear", "clear a seat's passenger");
+  s.clear->add_option("SEAT", a.seat, "seat id")->required();
+  s.maintain = app.add_subcommand("maintain", "start a maintenance procedure on a seat");
+  s.maintain->add_option("SEAT", a.seat, "seat id")->required();
+  s.maintain->add_option("PROCEDURE", a.procedure, "recalibrate, normalize, precondition or zero")
       ->required();
+  s.reset = app.add_subcommand("reset", "reset a seat's faults, or the depressurization alarm");
+  s.reset->add_option("WHAT", a.seat, "a seat id, or 'depressurization'")->required();
+}
 
-  auto* reset = app.add_subcommand("reset", "reset a seat's faults, or the depressurization alarm");
-  reset->add_option("WHAT", seat, "a seat id, or 'depressurization'")->required();
-
-  HistoryArgs h;
-  auto* history = app.add_subcommand("history", "maintenance history (reads the database)");
-  history->add_option("SEAT", h.seat, "only this seat");
-  history->add_option("--since", h.since, "from this day (YYYY-MM-DD, UTC)");
-  history->add_option("--until", h.until, "before this day (YYYY-MM-DD, UTC)");
-  history->add_option("--kind", h.kind,
-                      "precondition, normalize, recalibrate, zero_check, fault or finding");
-  history->add_option("--limit", h.limit, "at most this many")->check(CLI::Range(1, 1'000'000));
-
-  HistoryArgs a;
-  auto* audit = app.add_subcommand("audit", "the audit trail (reads the database)");
-  audit->add_option("SEAT", a.seat, "only this seat");
-  audit->add_option("--since", a.since, "from this day (YYYY-MM-DD, UTC)");
-  audit->add_option("--until", a.until, "before this day (YYYY-MM-DD, UTC)");
-  audit->add_option("--kind", a.kind, "phase, lockout, ack, assign, deboard, command, finding");
-  audit->add_option("--limit", a.limit, "at most this many")->check(CLI::Range(1, 1'000'000));
-
-  std::string older_than;
-  auto* due = app.add_subcommand("due", "routine maintenance due (reads the database)");
-  due->add_option("--older-than", older_than, "age, e.g. 90d, 12w, 36h")->required();
-
-  std::string calibration_seat;
-  std::optional<int> calibration_version;
-  auto* calibration =
+// The reports read from the database.
+void add_database_commands(CLI::App& app, Arguments& a, Subcommands& s) {
+  HistoryArgs& h = a.history;
+  s.history = app.add_subcommand("history", "maintenance history (reads the database)");
+  s.history->add_option("SEAT", h.seat, "only this seat");
+  s.history->add_option("--since", h.since, "from this day (YYYY-MM-DD, UTC)");
+  s.history->add_option("--until", h.until, "before this day (YYYY-MM-DD, UTC)");
+  s.history->add_option("--kind", h.kind,
+                        "precondition, normalize, recalibrate, zero_check, fault or finding");
+  s.history->add_option("--limit", h.limit, "at most this many")->check(CLI::Range(1, 1'000'000));
+  HistoryArgs& t = a.audit;
+  s.audit = app.add_subcommand("audit", "the audit trail (reads the database)");
+  s.audit->add_option("SEAT", t.seat, "only this seat");
+  s.audit->add_option("--since", t.since, "from this day (YYYY-MM-DD, UTC)");
+  s.audit->add_option("--until", t.until, "before this day (YYYY-MM-DD, UTC)");
+  s.audit->add_option("--kind", t.kind, "phase, lockout, ack, assign, deboard, command, finding");
+  s.audit->add_option("--limit", t.limit, "at most this many")->check(CLI::Range(1, 1'000'000));
+  s.due = app.add_subcommand("due", "routine maintenance due (reads the database)");
+  s.due->add_option("--older-than", a.older_than, "age, e.g. 90d, 12w, 36h")->required();
+  s.calibration =
       app.add_subcommand("calibration", "a seat's stored calibration sets (reads the database)");
-  calibration->add_option("SEAT", calibration_seat, "seat id")->required();
-  calibration->add_option("--version", calibration_version, "print this version's set")
+  s.calibration->add_option("SEAT", a.calibration_seat, "seat id")->required();
+  s.calibration->add_option("--version", a.calibration_version, "print this version's set")
       ->check(CLI::Range(1, 1'000'000));
+}
 
+// Throws Failure.
+void run_hub_command(const Options& o, const Arguments& a, const Subcommands& s) {
+  if (s.phase->parsed()) {
+    print_result(o, ask_hub(o, {{"cmd", "phase"}, {"phase", a.phase}}));
+  } else if (s.lockout->parsed()) {
+    json request = {{"cmd", "lockout"}, {"on", a.on_off == "on"}};
+    if (a.on_off == "on" && a.reason.empty()) {
+      fail(kExitUsage, "lockout on needs --reason turbulence|emergency|crew");
+    }
+    if (!a.reason.empty()) request["reason"] = a.reason;
+    print_result(o, ask_hub(o, request));
+  } else if (s.assign->parsed()) {
+    json request = {{"cmd", "assign"}, {"seat", a.seat}, {"passenger", a.passenger}};
+    if (!a.model.empty()) request["model"] = a.model;
+    if (a.lumbar) request["lumbar"] = *a.lumbar;
+    print_result(o, ask_hub(o, request));
+  } else if (s.clear->parsed()) {
+    print_result(o, ask_hub(o, {{"cmd", "clear"}, {"seat", a.seat}}));
+  } else if (s.maintain->parsed()) {
+    print_result(o, ask_hub(o, {{"cmd", "maintain"}, {"seat", a.seat}, {"kind", a.procedure}}));
+  } else if (s.reset->parsed()) {
+    print_result(o, a.seat == "depressurization"
+                        ? ask_hub(o, {{"cmd", "reset_depressurization"}})
+                        : ask_hub(o, {{"cmd", "reset"}, {"seat", a.seat}}));
+  }
+}
+
+// Throws Failure.
+void run_command(const Options& o, const Arguments& a, const Subcommands& s) {
+  if (s.status->parsed()) {
+    status_command(o);
+  } else if (s.history->parsed()) {
+    history_command(o, a.history);
+  } else if (s.audit->parsed()) {
+    audit_command(o, a.audit);
+  } else if (s.due->parsed()) {
+    due_command(o, a.older_than);
+  } else if (s.calibration->parsed()) {
+    calibration_command(o, a.calibration_seat, a.calibration_version);
+  } else {
+    run_hub_command(o, a, s);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cabin-ctl: the cabin hub for crew and technicians"};
+  app.require_subcommand(1);
+  app.fallthrough();  // global options may follow the subcommand: `cabin-ctl status --json`
+  Options o;
+  o.domain = env_domain();
+  Arguments a;
+  Subcommands s;
+  add_global_options(app, o);
+  add_hub_commands(app, a, s);
+  add_database_commands(app, a, s);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -638,40 +705,8 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitUsage;
   }
   if (o.socket.empty()) o.socket = cabin_hub::default_control_socket(o.domain);
-
   try {
-    if (status->parsed()) {
-      status_command(o);
-    } else if (phase_cmd->parsed()) {
-      print_result(o, ask_hub(o, {{"cmd", "phase"}, {"phase", phase}}));
-    } else if (lockout->parsed()) {
-      json request = {{"cmd", "lockout"}, {"on", on_off == "on"}};
-      if (on_off == "on" && reason.empty()) {
-        fail(kExitUsage, "lockout on needs --reason turbulence|emergency|crew");
-      }
-      if (!reason.empty()) request["reason"] = reason;
-      print_result(o, ask_hub(o, request));
-    } else if (assign->parsed()) {
-      json request = {{"cmd", "assign"}, {"seat", seat}, {"passenger", passenger}};
-      if (!model.empty()) request["model"] = model;
-      if (lumbar) request["lumbar"] = *lumbar;
-      print_result(o, ask_hub(o, request));
-    } else if (clear->parsed()) {
-      print_result(o, ask_hub(o, {{"cmd", "clear"}, {"seat", seat}}));
-    } else if (maintain->parsed()) {
-      print_result(o, ask_hub(o, {{"cmd", "maintain"}, {"seat", seat}, {"kind", procedure}}));
-    } else if (reset->parsed()) {
-      print_result(o, seat == "depressurization" ? ask_hub(o, {{"cmd", "reset_depressurization"}})
-                                                 : ask_hub(o, {{"cmd", "reset"}, {"seat", seat}}));
-    } else if (history->parsed()) {
-      history_command(o, h);
-    } else if (audit->parsed()) {
-      audit_command(o, a);
-    } else if (due->parsed()) {
-      due_command(o, older_than);
-    } else if (calibration->parsed()) {
-      calibration_command(o, calibration_seat, calibration_version);
-    }
+    run_command(o, a, s);
   } catch (const Failure& f) {
     std::cerr << "cabin-ctl: " << f.message << "\n";
     return f.code;
