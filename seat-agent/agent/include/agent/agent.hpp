@@ -9,7 +9,7 @@
 //   link.send(agent.on_frame(frame, now_ms));     // every frame: pipeline -> metrics ->
 //                                                 // controller -> supervisor -> command
 //   link.send(agent.on_tick(now_ms));             // every period: catches stale data
-//   agent.set_lockout(false, LockoutReason::kNone);  // local lockout (no hub yet)
+//   agent.set_lockout(false, LockoutReason::kNone, seq, "hub");  // from a link: origin named
 //   seat_agent::AgentStatus s = agent.status();
 //
 // What goes to the board is always the supervisor's decision, never the controller's request:
@@ -198,8 +198,8 @@ class SeatAgent {
   void on_link_state(AgentLinkState state, std::string_view why, std::int64_t t_ms);
   void update_link_stats(const LinkStats& stats) { status_.link_stats = stats; }
 
-  // Local commands (the control socket today, the cabin hub later). They take effect in the next
-  // step; the supervisor still has the last word.
+  // Commands from the links, each naming its origin: "local" (the control socket) or "hub" (the
+  // cabin hub over DDS). They take effect in the next step; the supervisor still has the last word.
   CommandResult set_lockout(bool active, safety::LockoutReason reason,
                             std::optional<std::uint32_t> seq = std::nullopt,
                             std::string_view origin = "local");

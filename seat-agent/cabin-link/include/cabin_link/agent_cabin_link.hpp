@@ -1,13 +1,21 @@
 // How the world outside the seat talks to the agent: the events the agent consumes (lockout,
 // commands, passenger profiles) arrive as AgentRequests, and the agent publishes its AgentStatus
-// every status period. A CabinLink adapts one transport to that: LocalCabinLink (the Unix control
-// socket and the status file, agent_local_link.hpp) today, a DDS link to the cabin hub in issue 6.
+// every status period. A CabinLink adapts one transport to that. There are two: LocalCabinLink
+// (the Unix control socket and the status file, agent_local_link.hpp), always there, and
+// DdsCabinLink (the cabin hub over DDS, agent_dds_link.hpp), there when lockout.source is hub.
 // The loop does not change when a link is added: the runtime holds a list of links.
 //
 //   class DdsCabinLink final : public seat_agent::CabinLink {
+//     std::string_view name() const override { return "hub"; }
 //     void start(AgentPort& agent) override { ...on CabinState: agent.handle(lockout, "hub") }
-//     void publish(const AgentStatus& s) override { writer.write(to_idl(s)); }
-//     // hub silent past its deadline: agent.handle({.kind = kLockoutUnknown}, "hub")
+//     void publish(const AgentStatus& s, const RecordingInfo&) override {
+//       if (s.stopping) writer.write(to_idl(s));  // the last word; the rest goes out on_tick
+//     }
+//     void on_tick() override {
+//       // status changed: writer.write(to_idl(agent.current_status()))
+//       // hub silent past its deadline: agent.handle({.kind = kLockoutUnknown}, "hub")
+//     }
+//     void stop() override { ...readers, writers, participant }
 //   };
 //
 // With the hub the hub is the lockout source and its silence means locked; the runtime refuses
@@ -19,9 +27,9 @@
 #include <string>
 #include <string_view>
 
-#include "safety/safety_supervisor.hpp"
 #include "agent/agent.hpp"
 #include "control/lumbar_controller.hpp"
+#include "safety/safety_supervisor.hpp"
 
 namespace seat_agent {
 

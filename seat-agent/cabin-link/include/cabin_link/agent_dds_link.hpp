@@ -1,11 +1,11 @@
-// The DDS CabinLink: the seat-agent on the cabin network (issue 6, docs/cabin-network.md,
+// The DDS CabinLink: the seat-agent on the cabin network (docs/cabin-network.md,
 // docs/seat-agent.md "Cabin link"). Over proto's Participant/Publisher/Subscriber:
 //   cabin_state (TRANSIENT_LOCAL)  -> lockout requests with origin "hub"; no CabinState for
 //                                     hub_silence_ms -> lockout unknown (locked)
 //   seat_command (this seat only)  -> passenger preference, mode, reset, maintenance (started or
 //                                     refused with the reason); one CommandResult per command_id
 //   seat_status                    <- at once after a lockout change, on change (checked
-//                                     every 20 ms) and at 2 Hz
+//                                     every control tick) and at 2 Hz
 //   seat_map                       <- at 1 Hz
 //   maintenance_record             <- a "fault" record whenever the supervisor latches a fault,
 //                                     a procedure's record when it ends; kept in a JSON outbox
@@ -22,10 +22,13 @@
 //
 // Threads: DDS callbacks run on Fast DDS threads and only copy the sample into a handler posted
 // to the io_context (boost::asio::post); everything else, the AgentPort calls included, runs on
-// the io_context's one thread.
+// the io_context's one thread. The link has no timer of its own: status changes, hub silence,
+// the pressure map, resends and the calibration request's repeats are all checked on the agent's
+// control tick (CabinLink::on_tick), so each of these runs at most one tick period late.
 //
 //   seat_agent::DdsCabinLink dds(io, options, log, [&]() -> const PressureMap& { return map; });
 //   dds.start(runtime);                 // throws std::runtime_error (DDS, outbox)
+//   dds.on_tick();                      // every control tick, after the board's command
 //   dds.on_agent_event(event);          // the agent's events: latched faults become records
 //   dds.on_maintenance_outcome(outcome);  // a procedure ended: its record to the hub
 #pragma once
@@ -36,8 +39,8 @@
 #include <memory>
 #include <string>
 
-#include "cabin_link/agent_cabin_link.hpp"
 #include "agent/agent_config.hpp"
+#include "cabin_link/agent_cabin_link.hpp"
 #include "sensing/pressure_map.hpp"
 
 namespace seat_agent {

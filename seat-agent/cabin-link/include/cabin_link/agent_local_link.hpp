@@ -1,5 +1,6 @@
-// The local CabinLink: control and status on this machine, for the technician and for tests
-// until the cabin hub exists (docs/seat-agent.md "Control socket", "Status file").
+// The local CabinLink: control and status on this machine, for the technician, tests and
+// monitoring scripts, beside the DDS link to the cabin hub (docs/seat-agent.md "Control socket",
+// "Status file").
 //   - a Unix domain socket (SOCK_STREAM): one JSON request per line, one JSON response per line
 //     (agent_json.hpp), several clients at a time;
 //   - a status file rewritten atomically (temporary file + rename) every status period, so
