@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "dds_idl.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "proto/shm_cleanup.hpp"
@@ -21,6 +22,21 @@ namespace seat_agent {
 namespace asio = boost::asio;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
+using dds_link::bounded;
+using dds_link::calibration_set;
+using dds_link::calibration_set_id;
+using dds_link::clamped;
+using dds_link::fault_record;
+using dds_link::from_idl;
+using dds_link::latched_names;
+using dds_link::lockout_request;
+using dds_link::maintenance_name;
+using dds_link::map_sample;
+using dds_link::preference_of;
+using dds_link::procedure_record;
+using dds_link::restore_request;
+using dds_link::seat_mode;
+using dds_link::to_idl_faults;
 
 namespace {
 
@@ -35,150 +51,6 @@ AgentRequest request_of(AgentRequest::Kind kind) {
   AgentRequest r;
   r.kind = kind;
   return r;
-}
-
-float clamped(double value, double lo, double hi) {
-  if (!std::isfinite(value)) return static_cast<float>(lo);
-  return static_cast<float>(std::clamp(value, lo, hi));
-}
-
-std::string bounded(std::string text, std::size_t max) {
-  if (text.size() > max) text.resize(max);
-  for (char& c : text) {
-    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
-  }
-  return text;
-}
-
-safety::LockoutReason from_idl(cabin::LockoutReason reason) {
-  switch (reason) {
-    case cabin::LOCKOUT_NONE:
-      return safety::LockoutReason::kNone;
-    case cabin::LOCKOUT_TAXI:
-      return safety::LockoutReason::kTaxi;
-    case cabin::LOCKOUT_TAKEOFF:
-      return safety::LockoutReason::kTakeoff;
-    case cabin::LOCKOUT_LANDING:
-      return safety::LockoutReason::kLanding;
-    case cabin::LOCKOUT_TURBULENCE:
-      return safety::LockoutReason::kTurbulence;
-    case cabin::LOCKOUT_EMERGENCY:
-      return safety::LockoutReason::kEmergency;
-    case cabin::LOCKOUT_CREW:
-      return safety::LockoutReason::kCrew;
-  }
-  return safety::LockoutReason::kUnknown;
-}
-
-// Supervisor faults -> the cabin's FAULT_* bits.
-std::uint32_t to_idl_faults(std::uint32_t f) {
-  std::uint32_t out = 0;
-  const auto map = [&](std::uint32_t mask, std::uint32_t bit) {
-    if ((f & mask) != 0) out |= bit;
-  };
-  map(safety::kFaultDepressurization, cabin::FAULT_DEPRESSURIZATION);
-  map(safety::kFaultOvervoltage, cabin::FAULT_SUPPLY_OVERVOLTAGE);
-  map(safety::kFaultEmergencyStop, cabin::FAULT_EMERGENCY_STOP);
-  map(safety::kFaultStaleMat | safety::kFaultStalePneumatics | safety::kFaultBoardNotAnswering,
-      cabin::FAULT_BOARD_LINK);
-  map(safety::kFaultBoardWatchdog, cabin::FAULT_BOARD_WATCHDOG);
-  map(safety::kFaultOverpressure1 | safety::kFaultOverpressure2,
-      cabin::FAULT_AIR_SPRING_OVERPRESSURE);
-  map(safety::kFaultVentNoFall1 | safety::kFaultVentNoFall2, cabin::FAULT_PNEUMATIC_SENSOR);
-  map(safety::kFaultLeak1 | safety::kFaultLeak2 | safety::kFaultFillNoRise1 |
-          safety::kFaultFillNoRise2,
-      cabin::FAULT_LEAK);
-  return out;
-}
-
-// The seat's mode as the cabin sees it: a latched fault or the supervisor's state first.
-cabin::SeatMode seat_mode(const AgentStatus& s) {
-  if ((s.faults & safety::kLatchedFaults) != 0) return cabin::MODE_SAFE;
-  switch (s.safety_state) {
-    case safety::SafetyState::kLockout:
-      return cabin::MODE_LOCKED;
-    case safety::SafetyState::kNormal:
-      break;
-    default:
-      return cabin::MODE_SAFE;
-  }
-  if (s.maintenance.running) return cabin::MODE_MAINTENANCE;
-  switch (s.mode) {
-    case ControlMode::kOff:
-      return cabin::MODE_OFF;
-    case ControlMode::kManual:
-      return cabin::MODE_MANUAL;
-    case ControlMode::kAuto:
-    case ControlMode::kThesisP:
-      return cabin::MODE_AUTO;
-  }
-  return cabin::MODE_OFF;
-}
-
-std::string maintenance_name(cabin::MaintenanceKind kind) {
-  switch (kind) {
-    case cabin::MAINT_PRECONDITION:
-      return "precondition";
-    case cabin::MAINT_NORMALIZE:
-      return "normalize";
-    case cabin::MAINT_RECALIBRATE:
-      return "recalibrate";
-    case cabin::MAINT_ZERO_CHECK:
-      return "zero check";
-    case cabin::MAINT_FAULT:
-      return "fault";
-    case cabin::MAINT_FINDING:
-      return "finding";
-  }
-  return "unknown";
-}
-
-std::optional<MaintenanceKind> from_idl(cabin::MaintenanceKind kind) {
-  switch (kind) {
-    case cabin::MAINT_PRECONDITION:
-      return MaintenanceKind::kPreconditioning;
-    case cabin::MAINT_NORMALIZE:
-      return MaintenanceKind::kNormalization;
-    case cabin::MAINT_RECALIBRATE:
-      return MaintenanceKind::kRecalibration;
-    case cabin::MAINT_ZERO_CHECK:
-      return MaintenanceKind::kZeroCheck;
-    case cabin::MAINT_FAULT:
-    case cabin::MAINT_FINDING:
-      break;
-  }
-  return std::nullopt;
-}
-
-cabin::MaintenanceKind to_idl(MaintenanceKind kind) {
-  switch (kind) {
-    case MaintenanceKind::kPreconditioning:
-      return cabin::MAINT_PRECONDITION;
-    case MaintenanceKind::kNormalization:
-      return cabin::MAINT_NORMALIZE;
-    case MaintenanceKind::kRecalibration:
-      return cabin::MAINT_RECALIBRATE;
-    case MaintenanceKind::kZeroCheck:
-      return cabin::MAINT_ZERO_CHECK;
-  }
-  return cabin::MAINT_ZERO_CHECK;
-}
-
-std::vector<std::string> split_names(const std::string& names) {
-  std::vector<std::string> out;
-  std::stringstream in(names);
-  std::string name;
-  while (std::getline(in, name, ',')) {
-    if (!name.empty()) out.push_back(name);
-  }
-  return out;
-}
-
-std::string field_text(const AgentEvent& e, std::string_view key) {
-  const FieldValue* v = e.field(key);
-  if (v == nullptr) return {};
-  if (const auto* s = std::get_if<std::string>(v)) return *s;
-  return {};
 }
 
 json record_to_json(const cabin::MaintenanceRecord& r) {
@@ -472,12 +344,7 @@ struct DdsCabinLink::Impl {
               "): the mat's factory default stays");
       return;
     }
-    AgentRequest r = request_of(AgentRequest::Kind::kRestoreCalibration);
-    r.calibration.set_id = m.set_id().to_string();
-    r.calibration.version = m.version();
-    r.calibration.created_ms = m.created_ms();
-    r.calibration.json_text = m.calibration_json().to_string();
-    const AgentReply reply = agent->handle(r, "hub");
+    const AgentReply reply = agent->handle(restore_request(m), "hub");
     if (reply.result.ok) {
       log(EventLevel::kInfo, "cabin", "restored from the hub: " + reply.result.note);
     } else {
@@ -578,27 +445,10 @@ struct DdsCabinLink::Impl {
 
   void write_map() {
     if (!map) return;
-    const PressureMap& p = map();
-    if (p.rows <= 0 || p.cols <= 0 ||
-        static_cast<std::size_t>(p.rows * p.cols) > cabin::MAP_CELLS_MAX ||
-        p.grid_sensor.size() != static_cast<std::size_t>(p.rows * p.cols)) {
-      return;
-    }
-    cabin::SeatPressureMap m;
-    m.seat_id(options.seat_id);
-    m.sample_seq(++map_seq);
-    m.rows(static_cast<std::uint16_t>(p.rows));
-    m.cols(static_cast<std::uint16_t>(p.cols));
-    std::vector<float> cells;
-    cells.reserve(static_cast<std::size_t>(p.rows * p.cols));
-    for (int r = 0; r < p.rows; ++r) {
-      for (int c = 0; c < p.cols; ++c) {
-        cells.push_back(clamped(p.grid_kpa(r, c), 0.0, proto::kContactPressureMaxKpa));
-      }
-    }
-    m.pressure_kpa(cells);
-    m.agent_time_ms(proto::wall_clock_ms());
-    map_pub->write(m);
+    std::optional<cabin::SeatPressureMap> m = map_sample(options.seat_id, map());
+    if (!m) return;
+    m->sample_seq(++map_seq);
+    map_pub->write(*m);
   }
 
   // When a hub sample was written (the hub's clock) and reached this process (ours): on one
@@ -622,14 +472,7 @@ struct DdsCabinLink::Impl {
         s.lockout_reason() == hub_reason) {
       return;
     }
-    AgentRequest r;
-    r.kind = AgentRequest::Kind::kLockout;
-    r.active = s.lockout_active();
-    r.reason = s.lockout_active() ? from_idl(s.lockout_reason()) : safety::LockoutReason::kNone;
-    if (r.active && r.reason == safety::LockoutReason::kNone)
-      r.reason = safety::LockoutReason::kCrew;
-    r.seq = s.lockout_seq();
-    const AgentReply reply = agent->handle(r, "hub");
+    const AgentReply reply = agent->handle(lockout_request(s), "hub");
     if (!reply.result.ok) {
       log(EventLevel::kWarn, "cabin", "hub lockout not applied: " + reply.result.error);
       return;
@@ -681,15 +524,8 @@ struct DdsCabinLink::Impl {
     switch (c.kind()) {
       case cabin::CMD_ASSIGN_PASSENGER: {
         const cabin::PassengerProfile& p = c.profile();
-        AgentRequest r;
-        r.kind = AgentRequest::Kind::kPreference;
-        r.preference.ideal =
-            p.ideal_model() == cabin::IDEAL_MERGL ? IdealModel::kMergl : IdealModel::kZenk;
-        r.preference.lumbar_preference = p.lumbar_preference();
-        if (p.has_learned()) {
-          r.preference.learned_gauge_kpa =
-              std::array<double, 2>{p.learned_air_spring_kpa()[0], p.learned_air_spring_kpa()[1]};
-        }
+        AgentRequest r = request_of(AgentRequest::Kind::kPreference);
+        r.preference = preference_of(p);
         const AgentReply reply = agent->handle(r, "hub");
         if (reply.result.ok) {
           passenger_id = p.passenger_id().to_string();
@@ -782,40 +618,10 @@ struct DdsCabinLink::Impl {
 
   void on_event(const AgentEvent& e) {
     if (!participant) return;  // (only "safety" events are posted here)
-    const std::vector<std::string> set = split_names(field_text(e, "set"));
-    if (set.empty()) return;
-    const std::vector<std::string> latched =
-        split_names(safety::fault_names(safety::kLatchedFaults));
-    std::vector<std::string> new_latched;
-    for (const auto& name : set) {
-      if (std::find(latched.begin(), latched.end(), name) != latched.end()) {
-        new_latched.push_back(name);
-      }
-    }
-    if (new_latched.empty()) return;
-    std::string names;
-    for (const auto& n : new_latched) names += (names.empty() ? "" : ",") + n;
-    const std::string cause = field_text(e, "cause");
-    const std::int64_t now = proto::wall_clock_ms();
-    cabin::MaintenanceRecord r;
-    r.seat_id(options.seat_id);
-    r.record_id(options.seat_id + "-" + std::to_string(boot_ms) + "-" +
-                std::to_string(next_record++));
-    r.kind(cabin::MAINT_FAULT);
-    r.started_ms(now);
-    r.finished_ms(now);
-    r.duration_ms(0);
-    r.passed(false);
-    r.summary(bounded("fault latched: " + names + (cause.empty() ? "" : ": " + cause),
-                      cabin::SUMMARY_MAX));
-    const json details = {{"faults", names},
-                          {"all_faults", field_text(e, "faults")},
-                          {"from", field_text(e, "from")},
-                          {"to", field_text(e, "to")},
-                          {"cause", cause},
-                          {"agent_t_ms", e.t_ms}};
-    r.details_json(bounded(details.dump(-1, ' ', false, json::error_handler_t::replace),
-                           cabin::DETAILS_JSON_MAX));
+    const std::optional<std::string> names = latched_names(e);
+    if (!names) return;
+    const cabin::MaintenanceRecord r =
+        fault_record(e, *names, options.seat_id, next_record_id(), proto::wall_clock_ms());
     if (std::string why = proto::validate(r); !why.empty()) {
       log(EventLevel::kError, "cabin", "fault record not made: " + why);
       return;
@@ -827,23 +633,15 @@ struct DdsCabinLink::Impl {
         "fault record " + r.record_id().to_string() + " queued: " + r.summary().to_string());
   }
 
+  std::string next_record_id() {
+    return options.seat_id + "-" + std::to_string(boot_ms) + "-" + std::to_string(next_record++);
+  }
+
   void on_outcome(const MaintenanceOutcome& outcome) {
     if (!participant) return;
-    const MaintenanceRecord& rec = outcome.record;
-    // The record's times are the agent's monotonic clock; it ended just now.
-    const std::int64_t now = proto::wall_clock_ms();
-    const double duration = std::max(0.0, rec.duration_ms());
-    cabin::MaintenanceRecord r;
-    r.seat_id(options.seat_id);
-    r.record_id(options.seat_id + "-" + std::to_string(boot_ms) + "-" +
-                std::to_string(next_record++));
-    r.kind(to_idl(rec.kind));
-    r.finished_ms(now);
-    r.started_ms(now - static_cast<std::int64_t>(std::llround(duration)));
-    r.duration_ms(static_cast<std::uint32_t>(std::min(duration, 4.0e9)));
-    r.passed(rec.passed);
-    r.summary(bounded(rec.summary, cabin::SUMMARY_MAX));
-    r.details_json(rec.to_json_text_within(cabin::DETAILS_JSON_MAX));
+    const std::int64_t now = proto::wall_clock_ms();  // the procedure ended just now
+    const cabin::MaintenanceRecord r =
+        procedure_record(outcome.record, options.seat_id, next_record_id(), now);
     if (std::string why = proto::validate(r); !why.empty()) {
       log(EventLevel::kError, "cabin", "maintenance record not made: " + why);
       return;
@@ -852,43 +650,28 @@ struct DdsCabinLink::Impl {
     save_outbox();
     record_pub->write(r);
     log(EventLevel::kInfo, "cabin",
-        std::string(to_string(rec.kind)) + " record " + r.record_id().to_string() +
+        std::string(to_string(outcome.record.kind)) + " record " + r.record_id().to_string() +
             " queued: " + r.summary().to_string());
     if (outcome.calibration)
       queue_calibration(*outcome.calibration, r.record_id().to_string(), now);
   }
 
-  // A passed normalization / recalibration's new set: to the hub through the outbox, as compact
-  // JSON (the file on the seat keeps the readable form).
+  // A passed normalization / recalibration's new set: to the hub through the outbox.
   void queue_calibration(const CalibrationSet& cal, const std::string& record_id,
                          std::int64_t now_ms) {
-    const std::string set_id = record_id + "-cal";
-    const std::string text = json::parse(cal.to_json_text()).dump();
-    const auto refuse = [&](const std::string& why) {
-      log(EventLevel::kError, "cabin", "calibration set " + set_id + " not sent: " + why);
-    };
-    if (set_id.size() > cabin::RECORD_ID_MAX) {
-      return refuse("the id is longer than RECORD_ID_MAX");
+    const auto made = calibration_set(cal, options.seat_id, record_id, now_ms);
+    if (const auto* why = std::get_if<std::string>(&made)) {
+      log(EventLevel::kError, "cabin",
+          "calibration set " + calibration_set_id(record_id) + " not sent: " + *why);
+      return;
     }
-    if (text.size() >= cabin::CALIBRATION_JSON_MAX) {
-      return refuse(std::to_string(text.size()) + " bytes of JSON, CALIBRATION_JSON_MAX is " +
-                    std::to_string(cabin::CALIBRATION_JSON_MAX));
-    }
-    cabin::CalibrationSetMsg m;
-    m.seat_id(options.seat_id);
-    m.set_id(set_id);
-    m.record_id(record_id);
-    m.format_version(static_cast<std::uint16_t>(CalibrationSet::kFormatVersion));
-    m.mat_name(bounded(cal.mat_name, cabin::MAT_NAME_MAX));
-    m.created_ms(now_ms);
-    m.calibration_json(text);
-    if (std::string why = proto::validate(m); !why.empty()) return refuse(why);
+    const auto& m = std::get<cabin::CalibrationSetMsg>(made);
     calibration_outbox.push_back(m);
     save_outbox();
     calibration_pub->write(m);
     log(EventLevel::kInfo, "cabin",
-        "calibration set " + set_id + " ('" + cal.id + "', " + std::to_string(text.size()) +
-            " bytes) queued for the hub");
+        "calibration set " + m.set_id().to_string() + " ('" + cal.id + "', " +
+            std::to_string(m.calibration_json().size()) + " bytes) queued for the hub");
   }
 
   void load_outbox() {
