@@ -5,8 +5,9 @@ find_package(spdlog REQUIRED)
 seat_add_library(seat_cabin_link
   SOURCES
     src/agent_dds_link.cpp
-    src/dds_idl.cpp
     src/agent_json.cpp
     src/agent_local_link.cpp
+    src/dds_idl.cpp
+    src/dds_outbox.cpp
   DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads
-  PRIVATE_DEPS spdlog::spdlog cabin_dds)
+  PRIVATE_DEPS spdlog::spdlog cabin_dds seat_common)

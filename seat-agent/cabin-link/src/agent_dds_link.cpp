@@ -6,21 +6,18 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 #include <tuple>
 #include <vector>
 
 #include "dds_idl.hpp"
+#include "dds_outbox.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "proto/shm_cleanup.hpp"
 
 namespace seat_agent {
 namespace asio = boost::asio;
-using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using dds_link::bounded;
 using dds_link::calibration_set;
@@ -53,54 +50,6 @@ AgentRequest request_of(AgentRequest::Kind kind) {
   return r;
 }
 
-json record_to_json(const cabin::MaintenanceRecord& r) {
-  return {{"seat_id", r.seat_id().to_string()},
-          {"record_id", r.record_id().to_string()},
-          {"kind", static_cast<int>(r.kind())},
-          {"started_ms", r.started_ms()},
-          {"finished_ms", r.finished_ms()},
-          {"duration_ms", r.duration_ms()},
-          {"passed", r.passed()},
-          {"summary", r.summary().to_string()},
-          {"details_json", r.details_json().to_string()}};
-}
-
-cabin::MaintenanceRecord record_from_json(const json& j) {
-  cabin::MaintenanceRecord r;
-  r.seat_id(j.at("seat_id").get<std::string>());
-  r.record_id(j.at("record_id").get<std::string>());
-  r.kind(static_cast<cabin::MaintenanceKind>(j.at("kind").get<int>()));
-  r.started_ms(j.at("started_ms").get<std::int64_t>());
-  r.finished_ms(j.at("finished_ms").get<std::int64_t>());
-  r.duration_ms(j.at("duration_ms").get<std::uint32_t>());
-  r.passed(j.at("passed").get<bool>());
-  r.summary(j.at("summary").get<std::string>());
-  r.details_json(j.at("details_json").get<std::string>());
-  return r;
-}
-
-json set_to_json(const cabin::CalibrationSetMsg& m) {
-  return {{"seat_id", m.seat_id().to_string()},
-          {"set_id", m.set_id().to_string()},
-          {"record_id", m.record_id().to_string()},
-          {"format_version", m.format_version()},
-          {"mat_name", m.mat_name().to_string()},
-          {"created_ms", m.created_ms()},
-          {"calibration_json", m.calibration_json().to_string()}};
-}
-
-cabin::CalibrationSetMsg set_from_json(const json& j) {
-  cabin::CalibrationSetMsg m;
-  m.seat_id(j.at("seat_id").get<std::string>());
-  m.set_id(j.at("set_id").get<std::string>());
-  m.record_id(j.at("record_id").get<std::string>());
-  m.format_version(j.at("format_version").get<std::uint16_t>());
-  m.mat_name(j.at("mat_name").get<std::string>());
-  m.created_ms(j.at("created_ms").get<std::int64_t>());
-  m.calibration_json(j.at("calibration_json").get<std::string>());
-  return m;
-}
-
 }  // namespace
 
 struct DdsCabinLink::Impl {
@@ -109,7 +58,8 @@ struct DdsCabinLink::Impl {
         options(std::move(o)),
         log(std::move(l)),
         map(std::move(m)),
-        alive(std::make_shared<bool>(true)) {}
+        alive(std::make_shared<bool>(true)),
+        outbox(options.outbox_path, options.seat_id, log) {}
 
   asio::io_context& io;
   DdsLinkOptions options;
@@ -154,9 +104,8 @@ struct DdsCabinLink::Impl {
   double auto_mode_ms = 0;
   std::deque<std::string> seen_commands;
 
-  // Outbox: records and calibration sets, until the hub acknowledges them.
-  std::vector<cabin::MaintenanceRecord> outbox;
-  std::vector<cabin::CalibrationSetMsg> calibration_outbox;
+  // Records and calibration sets, until the hub acknowledges them.
+  dds_link::Outbox outbox;
   // The start-up request for the hub's stored calibration set (while on the factory default).
   std::optional<std::string> open_request;
   Clock::time_point next_request{};
@@ -164,7 +113,6 @@ struct DdsCabinLink::Impl {
   std::size_t request_readers = 0;  // hub readers the request writer had matched at the last poll
   std::int64_t boot_ms = proto::wall_clock_ms();
   std::uint64_t next_record = 1;
-  bool outbox_error_logged = false;
 
   template <typename F>
   void post(F f) {
@@ -176,7 +124,7 @@ struct DdsCabinLink::Impl {
 
   void start(AgentPort& port) {
     agent = &port;
-    load_outbox();
+    outbox.load();
     const proto::Network network =
         options.profile == DdsProfile::kCabin ? proto::Network::kCabin : proto::Network::kLoopback;
     if (network == proto::Network::kCabin) (void)proto::remove_stale_fastdds_shm();
@@ -210,13 +158,13 @@ struct DdsCabinLink::Impl {
     ack_sub = std::make_unique<proto::Subscriber<cabin::MaintenanceAck>>(
         *participant, own,
         [this](const cabin::MaintenanceAck& a, const proto::SampleMeta&) {
-          post([this, a] { on_ack(a); });
+          post([this, a] { outbox.acknowledge(a); });
         },
         rejected);
     calibration_ack_sub = std::make_unique<proto::Subscriber<cabin::CalibrationAck>>(
         *participant, own,
         [this](const cabin::CalibrationAck& a, const proto::SampleMeta&) {
-          post([this, a] { on_calibration_ack(a); });
+          post([this, a] { outbox.acknowledge(a); });
         },
         rejected);
     restore_sub = std::make_unique<proto::Subscriber<cabin::CalibrationRestore>>(
@@ -230,16 +178,15 @@ struct DdsCabinLink::Impl {
     log(EventLevel::kInfo, "cabin",
         "DDS on domain " + std::to_string(options.domain_id) + " (" +
             std::string(to_string(options.profile)) + ", QoS from " +
-            (participant->qos_from_xml() ? "XML" : "code defaults") + "), outbox " +
-            options.outbox_path + " with " + std::to_string(outbox.size()) + " record(s) and " +
-            std::to_string(calibration_outbox.size()) + " calibration set(s)");
+            (participant->qos_from_xml() ? "XML" : "code defaults") + "), outbox " + outbox.path() +
+            " with " + std::to_string(outbox.records().size()) + " record(s) and " +
+            std::to_string(outbox.calibration_sets().size()) + " calibration set(s)");
     const auto now = Clock::now();
     next_status = now;
     next_map = now;
     next_resend = now;
     last_poll = now;
-    for (const auto& r : outbox) record_pub->write(r);
-    for (const auto& c : calibration_outbox) calibration_pub->write(c);
+    resend_outbox();
     next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     if (agent->current_status().calibration.source == CalibrationSource::kFactory) {
       open_request = options.seat_id + "-" + std::to_string(boot_ms) + "-req";
@@ -294,8 +241,7 @@ struct DdsCabinLink::Impl {
       next_map = now + std::chrono::milliseconds(options.map_period_ms);
     }
     if (now >= next_resend) {
-      for (const auto& r : outbox) record_pub->write(r);
-      for (const auto& c : calibration_outbox) calibration_pub->write(c);
+      resend_outbox();
       next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     }
     // A hub (re)appearing: ask at once rather than at the next back-off step.
@@ -349,22 +295,6 @@ struct DdsCabinLink::Impl {
       log(EventLevel::kInfo, "cabin", "restored from the hub: " + reply.result.note);
     } else {
       log(EventLevel::kWarn, "cabin", reply.result.error);
-    }
-  }
-
-  void on_calibration_ack(const cabin::CalibrationAck& a) {
-    const std::string id = a.set_id().to_string();
-    const auto it = std::find_if(calibration_outbox.begin(), calibration_outbox.end(),
-                                 [&](const auto& c) { return c.set_id().to_string() == id; });
-    if (it == calibration_outbox.end()) return;  // a repeated ack
-    calibration_outbox.erase(it);
-    save_outbox();
-    if (a.stored()) {
-      log(EventLevel::kInfo, "cabin",
-          "calibration set " + id + " stored by the hub as version " + std::to_string(a.version()));
-    } else {
-      log(EventLevel::kWarn, "cabin",
-          "calibration set " + id + " refused by the hub: " + a.message().to_string());
     }
   }
 
@@ -601,21 +531,6 @@ struct DdsCabinLink::Impl {
     }
   }
 
-  void on_ack(const cabin::MaintenanceAck& a) {
-    const std::string id = a.record_id().to_string();
-    const auto it = std::find_if(outbox.begin(), outbox.end(),
-                                 [&](const auto& r) { return r.record_id().to_string() == id; });
-    if (it == outbox.end()) return;  // a repeated ack
-    outbox.erase(it);
-    save_outbox();
-    if (a.stored()) {
-      log(EventLevel::kInfo, "cabin", "record " + id + " stored by the hub");
-    } else {
-      log(EventLevel::kWarn, "cabin",
-          "record " + id + " refused by the hub: " + a.message().to_string());
-    }
-  }
-
   void on_event(const AgentEvent& e) {
     if (!participant) return;  // (only "safety" events are posted here)
     const std::optional<std::string> names = latched_names(e);
@@ -626,11 +541,15 @@ struct DdsCabinLink::Impl {
       log(EventLevel::kError, "cabin", "fault record not made: " + why);
       return;
     }
-    outbox.push_back(r);
-    save_outbox();
+    outbox.add(r);
     record_pub->write(r);
     log(EventLevel::kInfo, "cabin",
         "fault record " + r.record_id().to_string() + " queued: " + r.summary().to_string());
+  }
+
+  void resend_outbox() {
+    for (const auto& r : outbox.records()) record_pub->write(r);
+    for (const auto& c : outbox.calibration_sets()) calibration_pub->write(c);
   }
 
   std::string next_record_id() {
@@ -646,8 +565,7 @@ struct DdsCabinLink::Impl {
       log(EventLevel::kError, "cabin", "maintenance record not made: " + why);
       return;
     }
-    outbox.push_back(r);
-    save_outbox();
+    outbox.add(r);
     record_pub->write(r);
     log(EventLevel::kInfo, "cabin",
         std::string(to_string(outcome.record.kind)) + " record " + r.record_id().to_string() +
@@ -666,76 +584,11 @@ struct DdsCabinLink::Impl {
       return;
     }
     const auto& m = std::get<cabin::CalibrationSetMsg>(made);
-    calibration_outbox.push_back(m);
-    save_outbox();
+    outbox.add(m);
     calibration_pub->write(m);
     log(EventLevel::kInfo, "cabin",
         "calibration set " + m.set_id().to_string() + " ('" + cal.id + "', " +
             std::to_string(m.calibration_json().size()) + " bytes) queued for the hub");
-  }
-
-  void load_outbox() {
-    std::ifstream in(options.outbox_path);
-    if (!in) return;  // none yet
-    std::stringstream text;
-    text << in.rdbuf();
-    const json doc = json::parse(text.str(), nullptr, false);
-    try {
-      if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
-        throw std::runtime_error("not an outbox document");
-      }
-      for (const json& j : doc.at("records")) {
-        cabin::MaintenanceRecord r = record_from_json(j);
-        if (r.seat_id().to_string() != options.seat_id) continue;
-        if (std::string why = proto::validate(r); !why.empty()) {
-          log(EventLevel::kWarn, "cabin", "outbox record dropped: " + why);
-          continue;
-        }
-        outbox.push_back(r);
-      }
-      for (const json& j : doc.value("calibration_sets", json::array())) {
-        cabin::CalibrationSetMsg c = set_from_json(j);
-        if (c.seat_id().to_string() != options.seat_id) continue;
-        if (std::string why = proto::validate(c); !why.empty()) {
-          log(EventLevel::kWarn, "cabin", "outbox calibration set dropped: " + why);
-          continue;
-        }
-        calibration_outbox.push_back(c);
-      }
-    } catch (const std::exception& error) {
-      const std::string aside = options.outbox_path + ".bad";
-      std::rename(options.outbox_path.c_str(), aside.c_str());
-      log(EventLevel::kError, "cabin",
-          options.outbox_path + ": unreadable outbox (" + error.what() + "), moved to " + aside);
-      outbox.clear();
-      calibration_outbox.clear();
-    }
-  }
-
-  void save_outbox() {
-    json records = json::array();
-    for (const auto& r : outbox) records.push_back(record_to_json(r));
-    json sets = json::array();
-    for (const auto& c : calibration_outbox) sets.push_back(set_to_json(c));
-    const json doc = {
-        {"seat_id", options.seat_id}, {"records", records}, {"calibration_sets", sets}};
-    const std::string tmp = options.outbox_path + ".tmp";
-    bool ok = false;
-    {
-      std::ofstream out(tmp, std::ios::trunc);
-      if (out) {
-        out << doc.dump(2, ' ', false, json::error_handler_t::replace) << '\n';
-        out.flush();
-        ok = static_cast<bool>(out);
-      }
-    }
-    ok = ok && std::rename(tmp.c_str(), options.outbox_path.c_str()) == 0;
-    if (!ok && !outbox_error_logged) {
-      outbox_error_logged = true;
-      log(EventLevel::kError, "cabin",
-          options.outbox_path + ": cannot write the outbox; records are kept in memory only");
-    }
-    if (ok) outbox_error_logged = false;
   }
 };
 
@@ -768,6 +621,6 @@ void DdsCabinLink::on_maintenance_outcome(const MaintenanceOutcome& outcome) {
   impl_->on_outcome(outcome);
 }
 
-std::size_t DdsCabinLink::outbox_size() const { return impl_->outbox.size(); }
+std::size_t DdsCabinLink::outbox_size() const { return impl_->outbox.records().size(); }
 
 }  // namespace seat_agent

@@ -1,0 +1,53 @@
+// The DDS link's durable outbox: the maintenance records and calibration sets the seat has sent
+// and the hub has not acknowledged yet. Kept in a JSON file, rewritten (temporary file + rename)
+// on every change, so that a record outlives an agent restart while the hub is down; the link
+// re-publishes what it holds until the hub's MaintenanceAck / CalibrationAck names it.
+//
+//   dds_link::Outbox outbox(options.outbox_path, options.seat_id, log);
+//   outbox.load();                      // at start: an unreadable file is moved to <path>.bad
+//   outbox.add(record);                 // saved before the caller publishes it
+//   for (const auto& r : outbox.records()) writer.write(r);
+//   outbox.acknowledge(ack);            // the hub has it (or refused it): dropped and saved
+//
+// File: {"seat_id": "12C", "records": [...], "calibration_sets": [...]}, each entry the sample's
+// fields by name. A write that fails is logged once (until one succeeds again); the entries stay
+// in memory and are still re-published.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cabinPubSubTypes.h"
+#include "dds_link_parts.hpp"
+
+namespace seat_agent::dds_link {
+
+class Outbox {
+ public:
+  Outbox(std::string path, std::string seat_id, Log log);
+
+  // Reads the file; none yet is an empty outbox. Entries for another seat are skipped, invalid
+  // ones dropped with a warning; a file that cannot be parsed is moved aside to "<path>.bad".
+  void load();
+  void add(const cabin::MaintenanceRecord& record);
+  void add(const cabin::CalibrationSetMsg& set);
+  // Drops the named entry and logs what the hub did with it; a repeated ack does nothing.
+  void acknowledge(const cabin::MaintenanceAck& ack);
+  void acknowledge(const cabin::CalibrationAck& ack);
+
+  const std::vector<cabin::MaintenanceRecord>& records() const { return records_; }
+  const std::vector<cabin::CalibrationSetMsg>& calibration_sets() const { return sets_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  void save();
+
+  std::string path_;
+  std::string seat_id_;
+  Log log_;
+  std::vector<cabin::MaintenanceRecord> records_;
+  std::vector<cabin::CalibrationSetMsg> sets_;
+  bool error_logged_ = false;
+};
+
+}  // namespace seat_agent::dds_link
