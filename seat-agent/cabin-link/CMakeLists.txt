@@ -9,5 +9,6 @@ seat_add_library(seat_cabin_link
     src/agent_local_link.cpp
     src/dds_idl.cpp
     src/dds_outbox.cpp
+    src/dds_status.cpp
   DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads
   PRIVATE_DEPS spdlog::spdlog cabin_dds seat_common)

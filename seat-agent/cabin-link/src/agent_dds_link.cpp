@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <deque>
 #include <optional>
-#include <tuple>
 #include <vector>
 
 #include "dds_idl.hpp"
 #include "dds_outbox.hpp"
+#include "dds_status.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "proto/shm_cleanup.hpp"
@@ -22,7 +22,6 @@ using Clock = std::chrono::steady_clock;
 using dds_link::bounded;
 using dds_link::calibration_set;
 using dds_link::calibration_set_id;
-using dds_link::clamped;
 using dds_link::fault_record;
 using dds_link::from_idl;
 using dds_link::latched_names;
@@ -32,14 +31,10 @@ using dds_link::map_sample;
 using dds_link::preference_of;
 using dds_link::procedure_record;
 using dds_link::restore_request;
-using dds_link::seat_mode;
-using dds_link::to_idl_faults;
 
 namespace {
 
 constexpr std::size_t kRememberedCommands = 64;
-// Beyond the v1 watchdog period: the board has certainly acted on it.
-constexpr std::int64_t kWatchdogMarginMs = 50;
 // An unanswered calibration request is repeated, the period doubling from resend_period_ms up to
 // this: a hub that is down for long is asked twice a minute.
 constexpr std::chrono::milliseconds kMaxRequestPeriod{30'000};
@@ -59,6 +54,10 @@ struct DdsCabinLink::Impl {
         log(std::move(l)),
         map(std::move(m)),
         alive(std::make_shared<bool>(true)),
+        status(
+            {options.seat_id, std::chrono::milliseconds(options.status_period_ms),
+             options.watchdog_ms},
+            passenger, [this](const cabin::SeatStatus& sample) { status_pub->write(sample); }, log),
         outbox(options.outbox_path, options.seat_id, log) {}
 
   asio::io_context& io;
@@ -88,20 +87,13 @@ struct DdsCabinLink::Impl {
   cabin::LockoutReason hub_reason = cabin::LOCKOUT_NONE;
   std::uint32_t hub_seq = 0;
 
-  // Status.
-  std::uint64_t status_seq = 0;
+  // Status and map.
+  dds_link::Passenger passenger;
+  dds_link::StatusReporter status;
   std::uint64_t map_seq = 0;
-  Clock::time_point next_status{};
   Clock::time_point next_map{};
   Clock::time_point next_resend{};
-  Clock::time_point last_poll{};
-  using Key = std::tuple<int, std::uint32_t, bool, bool, std::uint32_t, std::string, bool>;
-  std::optional<Key> last_key;
 
-  // Passenger.
-  std::string passenger_id;
-  std::optional<std::array<float, 2>> profile_learned;
-  double auto_mode_ms = 0;
   std::deque<std::string> seen_commands;
 
   // Records and calibration sets, until the hub acknowledges them.
@@ -182,10 +174,9 @@ struct DdsCabinLink::Impl {
             " with " + std::to_string(outbox.records().size()) + " record(s) and " +
             std::to_string(outbox.calibration_sets().size()) + " calibration set(s)");
     const auto now = Clock::now();
-    next_status = now;
+    status.start(now);
     next_map = now;
     next_resend = now;
-    last_poll = now;
     resend_outbox();
     next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     if (agent->current_status().calibration.source == CalibrationSource::kFactory) {
@@ -219,8 +210,6 @@ struct DdsCabinLink::Impl {
 
   void poll() {
     const auto now = Clock::now();
-    const double dt_ms = std::chrono::duration<double, std::milli>(now - last_poll).count();
-    last_poll = now;
     // Hub silence: locked.
     if (applied && last_state_at &&
         now - *last_state_at > std::chrono::milliseconds(options.hub_silence_ms)) {
@@ -231,11 +220,7 @@ struct DdsCabinLink::Impl {
               " ms: lockout unknown, the seat is held locked");
     }
     const AgentStatus s = agent->current_status();
-    if (s.mode == ControlMode::kAuto && !passenger_id.empty() &&
-        s.safety_state == safety::SafetyState::kNormal) {
-      auto_mode_ms += dt_ms;
-    }
-    write_status_if_changed(s, now);
+    status.on_tick(s, now);
     if (now >= next_map) {
       write_map();
       next_map = now + std::chrono::milliseconds(options.map_period_ms);
@@ -298,81 +283,6 @@ struct DdsCabinLink::Impl {
     }
   }
 
-  // On a change of what the hub tracks (mode, lockout ack, compressor, compliance, faults,
-  // passenger), or when the status period is up.
-  void write_status_if_changed(const AgentStatus& s, Clock::time_point now) {
-    const Key key{static_cast<int>(seat_mode(s)),
-                  s.acked_lockout_seq.value_or(0),
-                  compressor_off(s),
-                  s.lockout_compliant,
-                  to_idl_faults(s.faults),
-                  passenger_id,
-                  s.lockout.known};
-    if (!last_key || *last_key != key || now >= next_status) {
-      last_key = key;
-      write_status(s);
-      next_status = now + std::chrono::milliseconds(options.status_period_ms);
-    }
-  }
-
-  // The compressor is off when the last command sent says so, or, on v1, when the board has
-  // had no command for longer than its watchdog (a board unplugged from the seat computer stops
-  // itself). The thesis boards have no watchdog: there an unplugged board's state is unknown,
-  // and the seat does not claim it is off.
-  bool compressor_off(const AgentStatus& s) const {
-    if (s.command.compressor_volts == 0) return true;
-    return s.protocol == firmware_bridge::Protocol::kV1 &&
-           s.link == AgentLinkState::kDisconnected && s.last_frame_age_ms &&
-           *s.last_frame_age_ms > options.watchdog_ms + kWatchdogMarginMs;
-  }
-
-  void write_status(const AgentStatus& s) {
-    cabin::SeatStatus m = proto::make_seat_status(options.seat_id, proto::wall_clock_ms());
-    m.sample_seq(++status_seq);
-    m.mode(seat_mode(s));
-    m.acked_lockout_seq(s.acked_lockout_seq.value_or(0));
-    m.compressor_off(compressor_off(s));
-    m.lockout_compliant(s.lockout_compliant);
-    const std::uint32_t idl_faults = to_idl_faults(s.faults);
-    m.faults(idl_faults);
-    m.latched_faults(to_idl_faults(s.faults & safety::kLatchedFaults));
-    m.air_spring_kpa({clamped(s.gauge_kpa[0], proto::kAirSpringMinKpa, proto::kAirSpringMaxKpa),
-                      clamped(s.gauge_kpa[1], proto::kAirSpringMinKpa, proto::kAirSpringMaxKpa)});
-    const bool cabin_valid = s.pneumatics_valid && std::isfinite(s.cabin_kpa) &&
-                             s.cabin_kpa >= proto::kCabinPressureMinKpa &&
-                             s.cabin_kpa <= proto::kCabinPressureMaxKpa;
-    m.seat_cabin_pressure_valid(cabin_valid);
-    if (cabin_valid) m.seat_cabin_pressure_kpa(static_cast<float>(s.cabin_kpa));
-    m.occupied(s.has_contact);
-    m.passenger_id(passenger_id);
-    m.brd_pct(clamped(s.brd_percent, 0.0, 1e4));
-    m.peak_kpa(clamped(s.peak_kpa, 0.0, proto::kContactPressureMaxKpa));
-    m.contact_area_m2(clamped(s.contact_area_m2, 0.0, 10.0));
-    std::array<float, 5> shares{};
-    for (std::size_t i = 0; i < shares.size() && i < s.region_share.size(); ++i) {
-      shares[i] = clamped(s.region_share[i], 0.0, 1.0);
-    }
-    m.region_share(shares);
-    // What the controller settled on with this passenger (its best set-points once it has
-    // searched), else what the passenger's profile brought.
-    std::array<float, 2> learned{};
-    if (s.controller.searches > 0 && s.controller.best_cost != 0) {
-      learned = {clamped(s.controller.best_kpa[0], 0.0, proto::kAirSpringSettableMaxKpa),
-                 clamped(s.controller.best_kpa[1], 0.0, proto::kAirSpringSettableMaxKpa)};
-    } else if (profile_learned) {
-      learned = *profile_learned;
-    }
-    m.learned_air_spring_kpa(learned);
-    m.auto_mode_s(static_cast<std::uint32_t>(auto_mode_ms / 1000.0));
-    m.frames_ok(s.frames);
-    m.frames_dropped(s.link_stats.decoder.dropped_total());
-    if (std::string why = proto::validate(m); !why.empty()) {
-      log(EventLevel::kError, "cabin", "status not sent: " + why);
-      return;
-    }
-    status_pub->write(m);
-  }
-
   void write_map() {
     if (!map) return;
     std::optional<cabin::SeatPressureMap> m = map_sample(options.seat_id, map());
@@ -413,7 +323,7 @@ struct DdsCabinLink::Impl {
     hub_reason = s.lockout_reason();
     if (was_silent) log(EventLevel::kInfo, "cabin", "the hub is heard again");
     // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
-    write_status_if_changed(agent->current_status(), Clock::now());
+    status.write_if_changed(agent->current_status(), Clock::now());
     // Where a slow acknowledgement's time went: on the way here, or in this seat (waiting for
     // this loop to get to it, then the supervisor's step, the board command and the status
     // written). cabin-sim reads these lines.
@@ -458,17 +368,16 @@ struct DdsCabinLink::Impl {
         r.preference = preference_of(p);
         const AgentReply reply = agent->handle(r, "hub");
         if (reply.result.ok) {
-          passenger_id = p.passenger_id().to_string();
-          auto_mode_ms = 0;
-          profile_learned.reset();
+          std::optional<std::array<float, 2>> learned;
           if (p.has_learned()) {
-            profile_learned =
+            learned =
                 std::array<float, 2>{p.learned_air_spring_kpa()[0], p.learned_air_spring_kpa()[1]};
           }
+          passenger.assign(p.passenger_id().to_string(), learned);
         }
         answer(c, reply.result.ok,
                reply.result.ok
-                   ? "passenger " + passenger_id + (p.has_learned() ? " (learned settings)" : "")
+                   ? "passenger " + passenger.id + (p.has_learned() ? " (learned settings)" : "")
                    : reply.result.error);
         break;
       }
@@ -476,11 +385,7 @@ struct DdsCabinLink::Impl {
         AgentRequest r;
         r.kind = AgentRequest::Kind::kPreference;  // the defaults: no learned start
         const AgentReply reply = agent->handle(r, "hub");
-        if (reply.result.ok) {
-          passenger_id.clear();
-          profile_learned.reset();
-          auto_mode_ms = 0;
-        }
+        if (reply.result.ok) passenger.clear();
         answer(c, reply.result.ok, reply.result.ok ? "" : reply.result.error);
         break;
       }
@@ -600,7 +505,7 @@ DdsCabinLink::~DdsCabinLink() { impl_->stop(); }
 void DdsCabinLink::start(AgentPort& agent) { impl_->start(agent); }
 
 void DdsCabinLink::publish(const AgentStatus& status, const RecordingInfo& /*recording*/) {
-  if (impl_->participant && status.stopping) impl_->write_status(status);  // the last word
+  if (impl_->participant && status.stopping) impl_->status.write(status);  // the last word
 }
 
 void DdsCabinLink::on_tick() {
