@@ -5,10 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <optional>
 #include <vector>
 
+#include "dds_commands.hpp"
 #include "dds_idl.hpp"
 #include "dds_outbox.hpp"
 #include "dds_status.hpp"
@@ -23,18 +23,14 @@ using dds_link::bounded;
 using dds_link::calibration_set;
 using dds_link::calibration_set_id;
 using dds_link::fault_record;
-using dds_link::from_idl;
 using dds_link::latched_names;
 using dds_link::lockout_request;
-using dds_link::maintenance_name;
 using dds_link::map_sample;
-using dds_link::preference_of;
 using dds_link::procedure_record;
 using dds_link::restore_request;
 
 namespace {
 
-constexpr std::size_t kRememberedCommands = 64;
 // An unanswered calibration request is repeated, the period doubling from resend_period_ms up to
 // this: a hub that is down for long is asked twice a minute.
 constexpr std::chrono::milliseconds kMaxRequestPeriod{30'000};
@@ -58,6 +54,9 @@ struct DdsCabinLink::Impl {
             {options.seat_id, std::chrono::milliseconds(options.status_period_ms),
              options.watchdog_ms},
             passenger, [this](const cabin::SeatStatus& sample) { status_pub->write(sample); }, log),
+        commands(
+            {options.seat_id, options.manual_levels, options.max_setpoint_kpa}, passenger,
+            [this](const cabin::CommandResult& result) { result_pub->write(result); }, log),
         outbox(options.outbox_path, options.seat_id, log) {}
 
   asio::io_context& io;
@@ -93,8 +92,7 @@ struct DdsCabinLink::Impl {
   std::uint64_t map_seq = 0;
   Clock::time_point next_map{};
   Clock::time_point next_resend{};
-
-  std::deque<std::string> seen_commands;
+  dds_link::CommandDispatch commands;
 
   // Records and calibration sets, until the hub acknowledges them.
   dds_link::Outbox outbox;
@@ -144,7 +142,9 @@ struct DdsCabinLink::Impl {
     command_sub = std::make_unique<proto::Subscriber<cabin::SeatCommand>>(
         *participant, own,
         [this](const cabin::SeatCommand& c, const proto::SampleMeta&) {
-          post([this, c] { on_command(c); });
+          post([this, c] {
+            if (agent) commands.on_command(*agent, c);
+          });
         },
         rejected);
     ack_sub = std::make_unique<proto::Subscriber<cabin::MaintenanceAck>>(
@@ -335,105 +335,6 @@ struct DdsCabinLink::Impl {
         static_cast<double>(wall_clock_ns() - arrival.arrived_ns) / 1e6,
         static_cast<double>(picked_ns - arrival.arrived_ns) / 1e6);
     log(EventLevel::kInfo, "lockout_ack", timing);
-  }
-
-  void answer(const cabin::SeatCommand& c, bool ok, const std::string& message) {
-    cabin::CommandResult r;
-    r.seat_id(options.seat_id);
-    r.command_id(c.command_id());
-    r.kind(c.kind());
-    r.ok(ok);
-    r.message(bounded(message, cabin::MESSAGE_MAX));
-    r.agent_time_ms(proto::wall_clock_ms());
-    result_pub->write(r);
-    log(ok ? EventLevel::kInfo : EventLevel::kWarn, "cabin",
-        "command " + c.command_id().to_string() + (ok ? " done" : " refused") +
-            (message.empty() ? std::string() : ": " + message));
-  }
-
-  void on_command(const cabin::SeatCommand& c) {
-    if (!agent) return;
-    const std::string id = c.command_id().to_string();
-    if (std::find(seen_commands.begin(), seen_commands.end(), id) != seen_commands.end()) return;
-    seen_commands.push_back(id);
-    if (seen_commands.size() > kRememberedCommands) seen_commands.pop_front();
-    if (c.valid_until_ms() > 0 && proto::wall_clock_ms() > c.valid_until_ms()) {
-      answer(c, false, "expired: valid until " + std::to_string(c.valid_until_ms()) + " ms");
-      return;
-    }
-    switch (c.kind()) {
-      case cabin::CMD_ASSIGN_PASSENGER: {
-        const cabin::PassengerProfile& p = c.profile();
-        AgentRequest r = request_of(AgentRequest::Kind::kPreference);
-        r.preference = preference_of(p);
-        const AgentReply reply = agent->handle(r, "hub");
-        if (reply.result.ok) {
-          std::optional<std::array<float, 2>> learned;
-          if (p.has_learned()) {
-            learned =
-                std::array<float, 2>{p.learned_air_spring_kpa()[0], p.learned_air_spring_kpa()[1]};
-          }
-          passenger.assign(p.passenger_id().to_string(), learned);
-        }
-        answer(c, reply.result.ok,
-               reply.result.ok
-                   ? "passenger " + passenger.id + (p.has_learned() ? " (learned settings)" : "")
-                   : reply.result.error);
-        break;
-      }
-      case cabin::CMD_CLEAR_PASSENGER: {
-        AgentRequest r;
-        r.kind = AgentRequest::Kind::kPreference;  // the defaults: no learned start
-        const AgentReply reply = agent->handle(r, "hub");
-        if (reply.result.ok) passenger.clear();
-        answer(c, reply.result.ok, reply.result.ok ? "" : reply.result.error);
-        break;
-      }
-      case cabin::CMD_SET_MODE: {
-        AgentRequest r;
-        r.kind = AgentRequest::Kind::kMode;
-        if (c.mode() == cabin::MODE_OFF) {
-          r.mode = ControlMode::kOff;
-        } else if (c.mode() == cabin::MODE_AUTO) {
-          r.mode = ControlMode::kAuto;
-        } else if (c.mode() == cabin::MODE_MANUAL) {
-          r.mode = ControlMode::kManual;
-          const double kpa = std::max(c.manual_air_spring_kpa()[0], c.manual_air_spring_kpa()[1]);
-          r.level = static_cast<int>(std::lround(
-              std::clamp(kpa / options.max_setpoint_kpa, 0.0, 1.0) * options.manual_levels));
-        } else {
-          answer(c, false, "mode must be off, auto or manual");
-          return;
-        }
-        const AgentReply reply = agent->handle(r, "hub");
-        std::string message = reply.result.ok ? reply.result.note : reply.result.error;
-        if (reply.result.ok && r.level) {
-          message = "manual level " + std::to_string(*r.level) + " of " +
-                    std::to_string(options.manual_levels) + " (both air-springs together)" +
-                    (message.empty() ? "" : "; " + message);
-        }
-        answer(c, reply.result.ok, message);
-        break;
-      }
-      case cabin::CMD_RESET_FAULT: {
-        const AgentReply reply = agent->handle(request_of(AgentRequest::Kind::kReset), "hub");
-        answer(c, reply.result.ok, reply.result.ok ? reply.result.note : reply.result.error);
-        break;
-      }
-      case cabin::CMD_START_MAINTENANCE: {
-        const std::optional<MaintenanceKind> kind = from_idl(c.maintenance());
-        if (!kind) {
-          answer(c, false,
-                 "'" + maintenance_name(c.maintenance()) + "' is a record kind, not a procedure");
-          break;
-        }
-        AgentRequest r = request_of(AgentRequest::Kind::kMaintain);
-        r.maintenance = *kind;
-        const AgentReply reply = agent->handle(r, "hub");
-        answer(c, reply.result.ok, reply.result.ok ? reply.result.note : reply.result.error);
-        break;
-      }
-    }
   }
 
   void on_event(const AgentEvent& e) {
