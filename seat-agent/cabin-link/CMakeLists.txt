@@ -7,6 +7,7 @@ seat_add_library(seat_cabin_link
     src/agent_dds_link.cpp
     src/agent_json.cpp
     src/agent_local_link.cpp
+    src/dds_calibration.cpp
     src/dds_commands.cpp
     src/dds_idl.cpp
     src/dds_outbox.cpp

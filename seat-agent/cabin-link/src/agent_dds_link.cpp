@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "dds_calibration.hpp"
 #include "dds_commands.hpp"
 #include "dds_idl.hpp"
 #include "dds_outbox.hpp"
@@ -27,13 +28,8 @@ using dds_link::latched_names;
 using dds_link::lockout_request;
 using dds_link::map_sample;
 using dds_link::procedure_record;
-using dds_link::restore_request;
 
 namespace {
-
-// An unanswered calibration request is repeated, the period doubling from resend_period_ms up to
-// this: a hub that is down for long is asked twice a minute.
-constexpr std::chrono::milliseconds kMaxRequestPeriod{30'000};
 
 AgentRequest request_of(AgentRequest::Kind kind) {
   AgentRequest r;
@@ -57,7 +53,11 @@ struct DdsCabinLink::Impl {
         commands(
             {options.seat_id, options.manual_levels, options.max_setpoint_kpa}, passenger,
             [this](const cabin::CommandResult& result) { result_pub->write(result); }, log),
-        outbox(options.outbox_path, options.seat_id, log) {}
+        outbox(options.outbox_path, options.seat_id, log),
+        requester(
+            {options.seat_id, options.mat_name, std::chrono::milliseconds(options.resend_period_ms),
+             boot_ms},
+            [this](const cabin::CalibrationRequest& q) { request_pub->write(q); }, log) {}
 
   asio::io_context& io;
   DdsLinkOptions options;
@@ -65,6 +65,7 @@ struct DdsCabinLink::Impl {
   MapSource map;
   std::shared_ptr<bool> alive;  // false once stopped: posted handlers do nothing
   AgentPort* agent = nullptr;
+  const std::int64_t boot_ms = proto::wall_clock_ms();  // in record and request ids
 
   std::unique_ptr<proto::Participant> participant;
   std::unique_ptr<proto::Publisher<cabin::SeatStatus>> status_pub;
@@ -97,11 +98,7 @@ struct DdsCabinLink::Impl {
   // Records and calibration sets, until the hub acknowledges them.
   dds_link::Outbox outbox;
   // The start-up request for the hub's stored calibration set (while on the factory default).
-  std::optional<std::string> open_request;
-  Clock::time_point next_request{};
-  std::chrono::milliseconds request_backoff{0};
-  std::size_t request_readers = 0;  // hub readers the request writer had matched at the last poll
-  std::int64_t boot_ms = proto::wall_clock_ms();
+  dds_link::CalibrationRequester requester;
   std::uint64_t next_record = 1;
 
   template <typename F>
@@ -164,7 +161,9 @@ struct DdsCabinLink::Impl {
         [this](const cabin::CalibrationRestore& r, const proto::SampleMeta&) {
           // 32 KiB inline: moved to the io_context's thread in a box.
           auto boxed = std::make_shared<const cabin::CalibrationRestore>(r);
-          post([this, boxed] { on_restore(*boxed); });
+          post([this, boxed] {
+            if (agent) requester.on_restore(*agent, *boxed);
+          });
         },
         rejected);
     log(EventLevel::kInfo, "cabin",
@@ -179,15 +178,7 @@ struct DdsCabinLink::Impl {
     next_resend = now;
     resend_outbox();
     next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
-    if (agent->current_status().calibration.source == CalibrationSource::kFactory) {
-      open_request = options.seat_id + "-" + std::to_string(boot_ms) + "-req";
-      request_backoff = std::chrono::milliseconds(options.resend_period_ms);
-      write_request();
-      next_request = now + request_backoff;
-      log(EventLevel::kInfo, "cabin",
-          "no calibration of its own (mat factory default): asking the hub for seat " +
-              options.seat_id + "'s stored set");
-    }
+    requester.start(agent->current_status().calibration.source, now);
   }
 
   void stop() {
@@ -229,58 +220,7 @@ struct DdsCabinLink::Impl {
       resend_outbox();
       next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     }
-    // A hub (re)appearing: ask at once rather than at the next back-off step.
-    const std::size_t readers = request_pub->matched();
-    if (open_request && readers > request_readers) {
-      request_backoff = std::chrono::milliseconds(options.resend_period_ms);
-      next_request = now;
-    }
-    request_readers = readers;
-    if (open_request && now >= next_request) {
-      if (s.calibration.source != CalibrationSource::kFactory) {
-        log(EventLevel::kInfo, "cabin",
-            "calibration request " + *open_request + " withdrawn: the seat has its own now (" +
-                std::string(to_string(s.calibration.source)) + ")");
-        open_request.reset();
-      } else {
-        // Unanswered: the hub is down, not matched yet, or its answer was refused. Ask again,
-        // less often each time.
-        write_request();
-        next_request = now + request_backoff;
-        request_backoff = std::min(2 * request_backoff, kMaxRequestPeriod);
-      }
-    }
-  }
-
-  void write_request() {
-    cabin::CalibrationRequest q;
-    q.seat_id(options.seat_id);
-    q.request_id(*open_request);
-    q.mat_name(bounded(options.mat_name, cabin::MAT_NAME_MAX));
-    q.agent_time_ms(proto::wall_clock_ms());
-    if (std::string why = proto::validate(q); !why.empty()) {
-      log(EventLevel::kError, "cabin", "calibration request not sent: " + why);
-      open_request.reset();
-      return;
-    }
-    request_pub->write(q);
-  }
-
-  void on_restore(const cabin::CalibrationRestore& m) {
-    if (!agent || !open_request || m.request_id().to_string() != *open_request) return;
-    open_request.reset();
-    if (!m.found()) {
-      log(EventLevel::kInfo, "cabin",
-          "the hub has no calibration set to restore (" + m.message().to_string() +
-              "): the mat's factory default stays");
-      return;
-    }
-    const AgentReply reply = agent->handle(restore_request(m), "hub");
-    if (reply.result.ok) {
-      log(EventLevel::kInfo, "cabin", "restored from the hub: " + reply.result.note);
-    } else {
-      log(EventLevel::kWarn, "cabin", reply.result.error);
-    }
+    requester.on_tick(s.calibration.source, request_pub->matched(), now);
   }
 
   void write_map() {
