@@ -10,6 +10,7 @@ seat_add_library(seat_cabin_link
     src/dds_calibration.cpp
     src/dds_commands.cpp
     src/dds_idl.cpp
+    src/dds_lockout.cpp
     src/dds_outbox.cpp
     src/dds_status.cpp
   DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads

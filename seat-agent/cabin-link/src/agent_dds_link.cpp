@@ -1,16 +1,24 @@
+// DdsCabinLink: the DDS entities and the wiring of the link's parts, each one job in its own
+// file beside this one:
+//   dds_idl       the agent's values <-> the generated cabin types
+//   dds_lockout   the hub's lockout, and its silence
+//   dds_status    what goes into a status sample, and when one is due
+//   dds_commands  hub commands -> agent requests, one result each
+//   dds_outbox    records and calibration sets kept until the hub acknowledges them
+//   dds_calibration  the start-up request for the hub's stored calibration set, and its answer
+// The Impl makes the participant, the writers and the readers, posts every sample to the
+// io_context's thread, and turns the agent's events and procedure outcomes into outbox entries.
 #include "cabin_link/agent_dds_link.hpp"
 
-#include <algorithm>
 #include <boost/asio/post.hpp>
 #include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <optional>
-#include <vector>
+#include <variant>
 
 #include "dds_calibration.hpp"
 #include "dds_commands.hpp"
 #include "dds_idl.hpp"
+#include "dds_lockout.hpp"
 #include "dds_outbox.hpp"
 #include "dds_status.hpp"
 #include "proto/dds.hpp"
@@ -19,22 +27,18 @@
 
 namespace seat_agent {
 namespace asio = boost::asio;
-using Clock = std::chrono::steady_clock;
-using dds_link::bounded;
-using dds_link::calibration_set;
-using dds_link::calibration_set_id;
-using dds_link::fault_record;
-using dds_link::latched_names;
-using dds_link::lockout_request;
-using dds_link::map_sample;
-using dds_link::procedure_record;
+using dds_link::Clock;
 
 namespace {
 
-AgentRequest request_of(AgentRequest::Kind kind) {
-  AgentRequest r;
-  r.kind = kind;
-  return r;
+template <typename T>
+using Writer = std::unique_ptr<proto::Publisher<T>>;
+template <typename T>
+using Reader = std::unique_ptr<proto::Subscriber<T>>;
+
+template <typename T>
+Writer<T> make_writer(proto::Participant& participant) {
+  return std::make_unique<proto::Publisher<T>>(participant);
 }
 
 }  // namespace
@@ -45,14 +49,15 @@ struct DdsCabinLink::Impl {
         options(std::move(o)),
         log(std::move(l)),
         map(std::move(m)),
-        alive(std::make_shared<bool>(true)),
+        lockout(
+            options.hub_silence_ms, [this] { acknowledge_lockout(); }, log),
         status(
             {options.seat_id, std::chrono::milliseconds(options.status_period_ms),
              options.watchdog_ms},
-            passenger, [this](const cabin::SeatStatus& sample) { status_pub->write(sample); }, log),
+            passenger, [this](const cabin::SeatStatus& s) { status_pub->write(s); }, log),
         commands(
             {options.seat_id, options.manual_levels, options.max_setpoint_kpa}, passenger,
-            [this](const cabin::CommandResult& result) { result_pub->write(result); }, log),
+            [this](const cabin::CommandResult& r) { result_pub->write(r); }, log),
         outbox(options.outbox_path, options.seat_id, log),
         requester(
             {options.seat_id, options.mat_name, std::chrono::milliseconds(options.resend_period_ms),
@@ -63,49 +68,48 @@ struct DdsCabinLink::Impl {
   DdsLinkOptions options;
   Log log;
   MapSource map;
-  std::shared_ptr<bool> alive;  // false once stopped: posted handlers do nothing
+  std::shared_ptr<bool> alive = std::make_shared<bool>(true);  // false once stopped
   AgentPort* agent = nullptr;
   const std::int64_t boot_ms = proto::wall_clock_ms();  // in record and request ids
+  std::uint64_t next_record = 1;
 
   std::unique_ptr<proto::Participant> participant;
-  std::unique_ptr<proto::Publisher<cabin::SeatStatus>> status_pub;
-  std::unique_ptr<proto::Publisher<cabin::SeatPressureMap>> map_pub;
-  std::unique_ptr<proto::Publisher<cabin::CommandResult>> result_pub;
-  std::unique_ptr<proto::Publisher<cabin::MaintenanceRecord>> record_pub;
-  std::unique_ptr<proto::Publisher<cabin::CalibrationSetMsg>> calibration_pub;
-  std::unique_ptr<proto::Publisher<cabin::CalibrationRequest>> request_pub;
-  std::unique_ptr<proto::Subscriber<cabin::CabinState>> state_sub;
-  std::unique_ptr<proto::Subscriber<cabin::SeatCommand>> command_sub;
-  std::unique_ptr<proto::Subscriber<cabin::MaintenanceAck>> ack_sub;
-  std::unique_ptr<proto::Subscriber<cabin::CalibrationAck>> calibration_ack_sub;
-  std::unique_ptr<proto::Subscriber<cabin::CalibrationRestore>> restore_sub;
+  Writer<cabin::SeatStatus> status_pub;
+  Writer<cabin::SeatPressureMap> map_pub;
+  Writer<cabin::CommandResult> result_pub;
+  Writer<cabin::MaintenanceRecord> record_pub;
+  Writer<cabin::CalibrationSetMsg> calibration_pub;
+  Writer<cabin::CalibrationRequest> request_pub;
+  Reader<cabin::CabinState> state_sub;
+  Reader<cabin::SeatCommand> command_sub;
+  Reader<cabin::MaintenanceAck> ack_sub;
+  Reader<cabin::CalibrationAck> calibration_ack_sub;
+  Reader<cabin::CalibrationRestore> restore_sub;
 
-  // Lockout from the hub.
-  std::optional<Clock::time_point> last_state_at;
-  bool applied = false;  // the agent holds the hub's lockout (not unknown)
-  bool hub_active = false;
-  cabin::LockoutReason hub_reason = cabin::LOCKOUT_NONE;
-  std::uint32_t hub_seq = 0;
-
-  // Status and map.
-  dds_link::Passenger passenger;
+  dds_link::Passenger passenger;  // set by commands, reported by status
+  dds_link::HubLockout lockout;
   dds_link::StatusReporter status;
+  dds_link::CommandDispatch commands;
+  dds_link::Outbox outbox;
+  dds_link::CalibrationRequester requester;
   std::uint64_t map_seq = 0;
   Clock::time_point next_map{};
   Clock::time_point next_resend{};
-  dds_link::CommandDispatch commands;
 
-  // Records and calibration sets, until the hub acknowledges them.
-  dds_link::Outbox outbox;
-  // The start-up request for the hub's stored calibration set (while on the factory default).
-  dds_link::CalibrationRequester requester;
-  std::uint64_t next_record = 1;
-
+  // Runs f on the io_context's thread, unless the link has stopped by then.
   template <typename F>
   void post(F f) {
     std::weak_ptr<bool> token = alive;
     asio::post(io, [token, f = std::move(f)]() mutable {
       if (auto a = token.lock(); a && *a) f();
+    });
+  }
+
+  // Runs f(agent) on the io_context's thread, once the link has an agent.
+  template <typename F>
+  void post_to_agent(F f) {
+    post([this, f = std::move(f)]() mutable {
+      if (agent != nullptr) f(*agent);
     });
   }
 
@@ -117,68 +121,73 @@ struct DdsCabinLink::Impl {
     if (network == proto::Network::kCabin) (void)proto::remove_stale_fastdds_shm();
     participant = std::make_unique<proto::Participant>(proto::ParticipantOptions{
         options.domain_id, network, "seat-agent-" + options.seat_id, options.profiles_file});
-    status_pub = std::make_unique<proto::Publisher<cabin::SeatStatus>>(*participant);
-    map_pub = std::make_unique<proto::Publisher<cabin::SeatPressureMap>>(*participant);
-    result_pub = std::make_unique<proto::Publisher<cabin::CommandResult>>(*participant);
-    record_pub = std::make_unique<proto::Publisher<cabin::MaintenanceRecord>>(*participant);
-    calibration_pub = std::make_unique<proto::Publisher<cabin::CalibrationSetMsg>>(*participant);
-    request_pub = std::make_unique<proto::Publisher<cabin::CalibrationRequest>>(*participant);
-    const auto rejected = [this](const std::string& why) {
-      post([this, why] { log(EventLevel::kWarn, "cabin", "message rejected: " + why); });
-    };
-    // What the hub addresses to a seat is read through a filter on this seat's id, applied by
-    // the hub's writers (proto::OnlySeat): other seats' samples never reach this process.
-    const proto::OnlySeat own{options.seat_id};
+    make_writers();
+    make_readers();
+    log_started();
+    const auto now = Clock::now();
+    status.start(now);
+    next_map = now;
+    resend_outbox();
+    next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
+    requester.start(agent->current_status().calibration.source, now);
+  }
+
+  void make_writers() {
+    status_pub = make_writer<cabin::SeatStatus>(*participant);
+    map_pub = make_writer<cabin::SeatPressureMap>(*participant);
+    result_pub = make_writer<cabin::CommandResult>(*participant);
+    record_pub = make_writer<cabin::MaintenanceRecord>(*participant);
+    calibration_pub = make_writer<cabin::CalibrationSetMsg>(*participant);
+    request_pub = make_writer<cabin::CalibrationRequest>(*participant);
+  }
+
+  // A reader of this seat's samples only. What the hub addresses to a seat is read through a
+  // filter on this seat's id, applied by the hub's writers (proto::OnlySeat): other seats'
+  // samples never reach this process.
+  template <typename T, typename F>
+  Reader<T> own_reader(F on_sample) {
+    return std::make_unique<proto::Subscriber<T>>(
+        *participant, proto::OnlySeat{options.seat_id},
+        [on_sample](const T& sample, const proto::SampleMeta&) { on_sample(sample); },
+        [this](const std::string& why) { post_rejected(why); });
+  }
+
+  void make_readers() {
     state_sub = std::make_unique<proto::Subscriber<cabin::CabinState>>(
         *participant,
         [this](const cabin::CabinState& s, const proto::SampleMeta& meta) {
-          const Arrival arrival{meta.source_time_ns, wall_clock_ns()};
-          post([this, s, arrival] { on_state(s, arrival); });
+          const dds_link::Arrival arrival{meta.source_time_ns, dds_link::wall_clock_ns()};
+          post_to_agent([this, s, arrival](AgentPort& a) { lockout.on_state(a, s, arrival); });
         },
-        rejected);
-    command_sub = std::make_unique<proto::Subscriber<cabin::SeatCommand>>(
-        *participant, own,
-        [this](const cabin::SeatCommand& c, const proto::SampleMeta&) {
-          post([this, c] {
-            if (agent) commands.on_command(*agent, c);
-          });
-        },
-        rejected);
-    ack_sub = std::make_unique<proto::Subscriber<cabin::MaintenanceAck>>(
-        *participant, own,
-        [this](const cabin::MaintenanceAck& a, const proto::SampleMeta&) {
-          post([this, a] { outbox.acknowledge(a); });
-        },
-        rejected);
-    calibration_ack_sub = std::make_unique<proto::Subscriber<cabin::CalibrationAck>>(
-        *participant, own,
-        [this](const cabin::CalibrationAck& a, const proto::SampleMeta&) {
-          post([this, a] { outbox.acknowledge(a); });
-        },
-        rejected);
-    restore_sub = std::make_unique<proto::Subscriber<cabin::CalibrationRestore>>(
-        *participant, own,
-        [this](const cabin::CalibrationRestore& r, const proto::SampleMeta&) {
-          // 32 KiB inline: moved to the io_context's thread in a box.
-          auto boxed = std::make_shared<const cabin::CalibrationRestore>(r);
-          post([this, boxed] {
-            if (agent) requester.on_restore(*agent, *boxed);
-          });
-        },
-        rejected);
+        [this](const std::string& why) { post_rejected(why); });
+    command_sub = own_reader<cabin::SeatCommand>([this](const cabin::SeatCommand& c) {
+      post_to_agent([this, c](AgentPort& a) { commands.on_command(a, c); });
+    });
+    ack_sub = own_reader<cabin::MaintenanceAck>([this](const cabin::MaintenanceAck& ack) {
+      post([this, ack] { outbox.acknowledge(ack); });
+    });
+    calibration_ack_sub =
+        own_reader<cabin::CalibrationAck>([this](const cabin::CalibrationAck& ack) {
+          post([this, ack] { outbox.acknowledge(ack); });
+        });
+    restore_sub = own_reader<cabin::CalibrationRestore>([this](const cabin::CalibrationRestore& r) {
+      // 32 KiB inline: moved to the io_context's thread in a box.
+      auto boxed = std::make_shared<const cabin::CalibrationRestore>(r);
+      post_to_agent([this, boxed](AgentPort& a) { requester.on_restore(a, *boxed); });
+    });
+  }
+
+  void post_rejected(const std::string& why) {
+    post([this, why] { log(EventLevel::kWarn, "cabin", "message rejected: " + why); });
+  }
+
+  void log_started() {
     log(EventLevel::kInfo, "cabin",
         "DDS on domain " + std::to_string(options.domain_id) + " (" +
             std::string(to_string(options.profile)) + ", QoS from " +
             (participant->qos_from_xml() ? "XML" : "code defaults") + "), outbox " + outbox.path() +
             " with " + std::to_string(outbox.records().size()) + " record(s) and " +
             std::to_string(outbox.calibration_sets().size()) + " calibration set(s)");
-    const auto now = Clock::now();
-    status.start(now);
-    next_map = now;
-    next_resend = now;
-    resend_outbox();
-    next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
-    requester.start(agent->current_status().calibration.source, now);
   }
 
   void stop() {
@@ -199,17 +208,11 @@ struct DdsCabinLink::Impl {
     participant.reset();
   }
 
-  void poll() {
+  // Every control tick: hub silence first (a silent hub's lockout is in the status), then the
+  // status, the map, the outbox's resends and the calibration request.
+  void on_tick() {
     const auto now = Clock::now();
-    // Hub silence: locked.
-    if (applied && last_state_at &&
-        now - *last_state_at > std::chrono::milliseconds(options.hub_silence_ms)) {
-      applied = false;
-      agent->handle(request_of(AgentRequest::Kind::kLockoutUnknown), "hub");
-      log(EventLevel::kWarn, "cabin",
-          "no CabinState from the hub for " + std::to_string(options.hub_silence_ms) +
-              " ms: lockout unknown, the seat is held locked");
-    }
+    lockout.on_tick(*agent, now);
     const AgentStatus s = agent->current_status();
     status.on_tick(s, now);
     if (now >= next_map) {
@@ -223,74 +226,15 @@ struct DdsCabinLink::Impl {
     requester.on_tick(s.calibration.source, request_pub->matched(), now);
   }
 
+  // The hub's lockout is applied (the agent has stepped on it): its seq goes out at once.
+  void acknowledge_lockout() { status.write_if_changed(agent->current_status(), Clock::now()); }
+
   void write_map() {
     if (!map) return;
-    std::optional<cabin::SeatPressureMap> m = map_sample(options.seat_id, map());
+    std::optional<cabin::SeatPressureMap> m = dds_link::map_sample(options.seat_id, map());
     if (!m) return;
     m->sample_seq(++map_seq);
     map_pub->write(*m);
-  }
-
-  // When a hub sample was written (the hub's clock) and reached this process (ours): on one
-  // host, or clocks kept in step, their difference is the network's part of an acknowledgement.
-  struct Arrival {
-    std::int64_t written_ns = 0;
-    std::int64_t arrived_ns = 0;
-  };
-  static std::int64_t wall_clock_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::system_clock::now().time_since_epoch())
-        .count();
-  }
-
-  void on_state(const cabin::CabinState& s, const Arrival& arrival) {
-    const std::int64_t picked_ns = wall_clock_ns();  // this loop got to it
-    if (!agent) return;
-    const bool was_silent = last_state_at.has_value() && !applied;
-    last_state_at = Clock::now();
-    if (applied && s.lockout_seq() == hub_seq && s.lockout_active() == hub_active &&
-        s.lockout_reason() == hub_reason) {
-      return;
-    }
-    const AgentReply reply = agent->handle(lockout_request(s), "hub");
-    if (!reply.result.ok) {
-      log(EventLevel::kWarn, "cabin", "hub lockout not applied: " + reply.result.error);
-      return;
-    }
-    applied = true;
-    hub_seq = s.lockout_seq();
-    hub_active = s.lockout_active();
-    hub_reason = s.lockout_reason();
-    if (was_silent) log(EventLevel::kInfo, "cabin", "the hub is heard again");
-    // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
-    status.write_if_changed(agent->current_status(), Clock::now());
-    // Where a slow acknowledgement's time went: on the way here, or in this seat (waiting for
-    // this loop to get to it, then the supervisor's step, the board command and the status
-    // written). cabin-sim reads these lines.
-    char timing[192];
-    std::snprintf(
-        timing, sizeof timing,
-        "lockout seq %u acknowledged: hub_to_seat_ms=%.3f in_seat_ms=%.3f handoff_ms=%.3f",
-        s.lockout_seq(), static_cast<double>(arrival.arrived_ns - arrival.written_ns) / 1e6,
-        static_cast<double>(wall_clock_ns() - arrival.arrived_ns) / 1e6,
-        static_cast<double>(picked_ns - arrival.arrived_ns) / 1e6);
-    log(EventLevel::kInfo, "lockout_ack", timing);
-  }
-
-  void on_event(const AgentEvent& e) {
-    if (!participant) return;  // (only "safety" events are posted here)
-    const std::optional<std::string> names = latched_names(e);
-    if (!names) return;
-    const cabin::MaintenanceRecord r =
-        fault_record(e, *names, options.seat_id, next_record_id(), proto::wall_clock_ms());
-    if (std::string why = proto::validate(r); !why.empty()) {
-      log(EventLevel::kError, "cabin", "fault record not made: " + why);
-      return;
-    }
-    outbox.add(r);
-    record_pub->write(r);
-    log(EventLevel::kInfo, "cabin",
-        "fault record " + r.record_id().to_string() + " queued: " + r.summary().to_string());
   }
 
   void resend_outbox() {
@@ -302,31 +246,50 @@ struct DdsCabinLink::Impl {
     return options.seat_id + "-" + std::to_string(boot_ms) + "-" + std::to_string(next_record++);
   }
 
+  // A "safety" event: the faults it latched become a record for the hub.
+  void on_event(const AgentEvent& e) {
+    if (!participant) return;
+    const std::optional<std::string> names = dds_link::latched_names(e);
+    if (!names) return;
+    const cabin::MaintenanceRecord r = dds_link::fault_record(
+        e, *names, options.seat_id, next_record_id(), proto::wall_clock_ms());
+    if (std::string why = proto::validate(r); !why.empty()) {
+      log(EventLevel::kError, "cabin", "fault record not made: " + why);
+      return;
+    }
+    send_record(r, "fault record " + r.record_id().to_string());
+  }
+
   void on_outcome(const MaintenanceOutcome& outcome) {
     if (!participant) return;
     const std::int64_t now = proto::wall_clock_ms();  // the procedure ended just now
     const cabin::MaintenanceRecord r =
-        procedure_record(outcome.record, options.seat_id, next_record_id(), now);
+        dds_link::procedure_record(outcome.record, options.seat_id, next_record_id(), now);
     if (std::string why = proto::validate(r); !why.empty()) {
       log(EventLevel::kError, "cabin", "maintenance record not made: " + why);
       return;
     }
+    send_record(
+        r, std::string(to_string(outcome.record.kind)) + " record " + r.record_id().to_string());
+    if (outcome.calibration) {
+      queue_calibration(*outcome.calibration, r.record_id().to_string(), now);
+    }
+  }
+
+  // Into the outbox (saved), then published; what names it in the log line.
+  void send_record(const cabin::MaintenanceRecord& r, const std::string& what) {
     outbox.add(r);
     record_pub->write(r);
-    log(EventLevel::kInfo, "cabin",
-        std::string(to_string(outcome.record.kind)) + " record " + r.record_id().to_string() +
-            " queued: " + r.summary().to_string());
-    if (outcome.calibration)
-      queue_calibration(*outcome.calibration, r.record_id().to_string(), now);
+    log(EventLevel::kInfo, "cabin", what + " queued: " + r.summary().to_string());
   }
 
   // A passed normalization / recalibration's new set: to the hub through the outbox.
   void queue_calibration(const CalibrationSet& cal, const std::string& record_id,
                          std::int64_t now_ms) {
-    const auto made = calibration_set(cal, options.seat_id, record_id, now_ms);
+    const auto made = dds_link::calibration_set(cal, options.seat_id, record_id, now_ms);
     if (const auto* why = std::get_if<std::string>(&made)) {
       log(EventLevel::kError, "cabin",
-          "calibration set " + calibration_set_id(record_id) + " not sent: " + *why);
+          "calibration set " + dds_link::calibration_set_id(record_id) + " not sent: " + *why);
       return;
     }
     const auto& m = std::get<cabin::CalibrationSetMsg>(made);
@@ -350,7 +313,7 @@ void DdsCabinLink::publish(const AgentStatus& status, const RecordingInfo& /*rec
 }
 
 void DdsCabinLink::on_tick() {
-  if (impl_->participant) impl_->poll();
+  if (impl_->participant) impl_->on_tick();
 }
 
 void DdsCabinLink::stop() { impl_->stop(); }
