@@ -8,13 +8,12 @@
 #include <boost/asio/read_until.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "cabin_link/agent_json.hpp"
+#include "common/files.hpp"
 
 namespace seat_agent {
 namespace asio = boost::asio;
@@ -172,28 +171,11 @@ std::string LocalCabinLink::handle_line(const std::string& line) {
 
 void LocalCabinLink::publish(const AgentStatus& status, const RecordingInfo& recording) {
   if (status_file_.empty()) return;
-  const std::string tmp = status_file_ + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << status_to_json(status, recording).dump(2) << '\n';
-    out.close();
-    if (!out) {
-      if (!status_error_logged_ && log_) {
-        log_(EventLevel::kWarn, "status_file", tmp + ": cannot write: " + std::strerror(errno));
-      }
-      status_error_logged_ = true;
-      return;
-    }
-  }
-  if (std::rename(tmp.c_str(), status_file_.c_str()) != 0) {
-    if (!status_error_logged_ && log_) {
-      log_(EventLevel::kWarn, "status_file",
-           status_file_ + ": cannot replace: " + std::strerror(errno));
-    }
-    status_error_logged_ = true;
-    return;
-  }
-  status_error_logged_ = false;
+  // Temporary file + rename: `cat` never shows half a file.
+  const std::optional<std::string> error = common::write_file_atomically(
+      status_file_, status_to_json(status, recording).dump(2) + "\n", common::Sync::kNo);
+  if (error && !status_error_logged_ && log_) log_(EventLevel::kWarn, "status_file", *error);
+  status_error_logged_ = error.has_value();
 }
 
 void LocalCabinLink::stop() {
