@@ -5,10 +5,10 @@
 #include <csignal>
 #include <cstdio>
 
+#include "agent_runtime/rig_port.hpp"
 #include "cabin_link/agent_dds_link.hpp"
 #include "cabin_link/agent_local_link.hpp"
 #include "recording/files.hpp"
-#include "agent_runtime/rig_port.hpp"
 
 namespace seat_agent {
 namespace asio = boost::asio;
@@ -401,7 +401,9 @@ void AgentRuntime::save_calibration_out(const CalibrationSet& calibration,
                                       "empty")}});
     return;
   }
-  // Temporary file + rename: a crash never leaves half a calibration behind.
+  // Temporary file + rename: a crash never leaves half a calibration behind. By hand rather than
+  // with common::write_file_atomically: save_calibration_file is the one writer of calibration
+  // files (it validates the set, then writes it) and takes a path, not text.
   const std::string tmp = path + ".tmp";
   try {
     save_calibration_file(tmp, calibration);
