@@ -1,7 +1,10 @@
 // The seat-agent process on Boost.Asio: one io_context, one thread, no busy loop.
 //   SerialLink (firmware-bridge) --frames--> SeatAgent --bytes--> SerialLink
-//   steady_timer every frame period --> SeatAgent::on_tick (stale data, safe command)
-//   steady_timer every status period --> every CabinLink's publish (status file, DDS)
+//   steady_timer every frame period --> SeatAgent::on_tick (stale data, safe command), then
+//                                       every CabinLink's on_tick (the DDS link's status changes,
+//                                       hub silence, resends)
+//   steady_timer every status period --> every CabinLink's publish (the status file; the DDS
+//                                        link only once the agent is stopping)
 //   CabinLinks --requests--> handle() (lockout, mode, estop, reset, recording, status)
 //   signal_set SIGINT/SIGTERM --> clean stop: the safe command until the board shows it
 //                                 (bounded), then the io_context runs out and run() returns.
@@ -9,7 +12,7 @@
 //   boost::asio::io_context io;
 //   seat_agent::AgentLog log(config.seat_id, config.logging);
 //   seat_agent::AgentRuntime runtime(io, config, log);
-//   runtime.start();   // throws if the control socket cannot be bound
+//   runtime.start();   // throws if the control socket cannot be bound or DDS cannot start
 //   io.run();
 #pragma once
 
@@ -20,11 +23,11 @@
 #include <memory>
 #include <vector>
 
-#include "firmware_bridge/serial_link.hpp"
 #include "agent/agent.hpp"
-#include "cabin_link/agent_cabin_link.hpp"
 #include "agent/agent_config.hpp"
 #include "agent_runtime/agent_log.hpp"
+#include "cabin_link/agent_cabin_link.hpp"
+#include "firmware_bridge/serial_link.hpp"
 #include "recording/recording.hpp"
 
 namespace seat_agent {
