@@ -35,6 +35,21 @@ AgentLinkState agent_state(fb::LinkState state) {
   return AgentLinkState::kDisconnected;
 }
 
+DdsLinkOptions dds_options(const AgentConfig& config) {
+  DdsLinkOptions options;
+  options.seat_id = config.seat_id;
+  options.domain_id = config.cabin.domain_id;
+  options.profile = config.cabin.dds_profile;
+  options.profiles_file = config.cabin.profiles_file;
+  options.hub_silence_ms = config.cabin.hub_silence_ms;
+  options.outbox_path = config.outbox_path();
+  options.mat_name = config.mat.name;
+  options.manual_levels = config.controller.manual_levels;
+  options.max_setpoint_kpa = config.controller.max_setpoint_kpa;
+  options.watchdog_ms = config.watchdog_ms;
+  return options;
+}
+
 }  // namespace
 
 AgentRuntime::AgentRuntime(asio::io_context& io, const AgentConfig& config, AgentLog& log)
@@ -69,6 +84,19 @@ std::int64_t AgentRuntime::now_ms() const {
 }
 
 void AgentRuntime::start() {
+  log_start();
+  start_rig();
+  start_links();
+  start_board_link();
+  arm_signals();
+  next_tick_ = Clock::now();
+  arm_tick();
+  publish();
+  arm_publish();
+}
+
+// What this run is configured with, and a missing calibration file.
+void AgentRuntime::log_start() {
   const std::string calibration_id =
       config_.calibration ? config_.calibration->id : std::string("thesis default (from mat)");
   const AgentStatus at_start = agent_.status();
@@ -99,36 +127,30 @@ void AgentRuntime::start() {
                 {"cause", std::string("no such file: the mat's factory default, until the hub's "
                                       "stored set for this seat arrives (lockout.source hub)")}});
   }
-  if (!config_.maintenance.rig_device.empty()) {
-    rig_ =
-        std::make_unique<RigPort>(io_, config_.maintenance.rig_device, config_.maintenance.rig_baud,
-                                  std::chrono::milliseconds(config_.maintenance.rig_timeout_ms));
-    rig_->on_abort([this](std::string why) {
-      rig_holds_.reset();
-      if (agent_.maintenance_running()) agent_.abort_maintenance(why, now_ms());
-      service_maintenance();
-    });
-  }
+}
 
+void AgentRuntime::start_rig() {
+  if (config_.maintenance.rig_device.empty()) return;
+  rig_ =
+      std::make_unique<RigPort>(io_, config_.maintenance.rig_device, config_.maintenance.rig_baud,
+                                std::chrono::milliseconds(config_.maintenance.rig_timeout_ms));
+  rig_->on_abort([this](std::string why) {
+    rig_holds_.reset();
+    if (agent_.maintenance_running()) agent_.abort_maintenance(why, now_ms());
+    service_maintenance();
+  });
+}
+
+// The local link always; the DDS link to the hub when the hub is the lockout source.
+void AgentRuntime::start_links() {
   links_.push_back(std::make_unique<LocalCabinLink>(
       io_, config_.control_socket_path(), config_.status_file_path(),
       [this](EventLevel level, std::string event, std::string text) {
         log_.write(level, std::move(event), {{"message", std::move(text)}});
       }));
   if (config_.lockout.source == LockoutSource::kHub) {
-    DdsLinkOptions options;
-    options.seat_id = config_.seat_id;
-    options.domain_id = config_.cabin.domain_id;
-    options.profile = config_.cabin.dds_profile;
-    options.profiles_file = config_.cabin.profiles_file;
-    options.hub_silence_ms = config_.cabin.hub_silence_ms;
-    options.outbox_path = config_.outbox_path();
-    options.mat_name = config_.mat.name;
-    options.manual_levels = config_.controller.manual_levels;
-    options.max_setpoint_kpa = config_.controller.max_setpoint_kpa;
-    options.watchdog_ms = config_.watchdog_ms;
     auto dds = std::make_unique<DdsCabinLink>(
-        io_, std::move(options),
+        io_, dds_options(config_),
         [this](EventLevel level, std::string event, std::string text) {
           log_.write(level, std::move(event), {{"message", std::move(text)}});
         },
@@ -137,7 +159,9 @@ void AgentRuntime::start() {
     links_.push_back(std::move(dds));
   }
   for (auto& link : links_) link->start(*this);
+}
 
+void AgentRuntime::start_board_link() {
   link_.on_frame([this](const fb::BoardFrame& frame) { on_frame(frame); });
   link_.on_state([this](fb::LinkState state, std::string_view why) { on_link_state(state, why); });
   if (auto problem = fb::check_serial_device(config_.device)) {
@@ -146,12 +170,6 @@ void AgentRuntime::start() {
         {{"to", std::string("disconnected")}, {"cause", *problem + "; retrying with back-off"}});
   }
   link_.start();
-
-  arm_signals();
-  next_tick_ = Clock::now();
-  arm_tick();
-  publish();
-  arm_publish();
 }
 
 void AgentRuntime::arm_signals() {
@@ -446,6 +464,17 @@ AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) 
                                " (lockout.source); " + std::string(origin) + " may not set it");
     return reply;
   }
+  apply(r, origin, reply);
+  // The safety-relevant requests take effect now, not at the next frame (SeatAgent::step_now).
+  if (reply.result.ok && (lockout_request || r.kind == K::kEmergencyStop || r.kind == K::kReset)) {
+    send(agent_.step_now(now_ms()));
+  }
+  return reply;
+}
+
+// The request on the agent (or the recorder); handle() has checked it may be made.
+void AgentRuntime::apply(const AgentRequest& r, std::string_view origin, AgentReply& reply) {
+  using K = AgentRequest::Kind;
   switch (r.kind) {
     case K::kStatus:
       break;
@@ -491,11 +520,6 @@ AgentReply AgentRuntime::handle(const AgentRequest& r, std::string_view origin) 
       if (reply.result.ok) save_calibration_out(agent_.calibration(), "hub");
       break;
   }
-  // The safety-relevant requests take effect now, not at the next frame (SeatAgent::step_now).
-  if (reply.result.ok && (lockout_request || r.kind == K::kEmergencyStop || r.kind == K::kReset)) {
-    send(agent_.step_now(now_ms()));
-  }
-  return reply;
 }
 
 }  // namespace seat_agent

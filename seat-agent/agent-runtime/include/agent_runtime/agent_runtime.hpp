@@ -51,6 +51,10 @@ class AgentRuntime final : public AgentPort {
 
  private:
   std::int64_t now_ms() const;
+  void log_start();
+  void start_rig();
+  void start_links();  // throws if one cannot start
+  void start_board_link();
   void on_frame(const firmware_bridge::BoardFrame& frame);
   void log_safe_state_command(safety::SafetyState state,
                               std::chrono::system_clock::time_point read_at,
@@ -73,6 +77,7 @@ class AgentRuntime final : public AgentPort {
   // Writes a calibration the pipeline now uses to maintenance.calibration_out (atomically), or
   // logs why not; source ("maintenance", "hub") is for the log.
   void save_calibration_out(const CalibrationSet& calibration, std::string_view source);
+  void apply(const AgentRequest& r, std::string_view origin, AgentReply& reply);
 
   boost::asio::io_context& io_;
   AgentConfig config_;
