@@ -5,6 +5,7 @@
 namespace seat_agent {
 namespace {
 
+using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
 
 // Two decimals are more than the sensors resolve (one ADC count is ~0.13 kPa).
@@ -32,6 +33,84 @@ std::optional<MaintenanceKind> parse_maintenance_kind(std::string_view text) {
   }
   if (text == "normalize" || text == "normalization") return MaintenanceKind::kNormalization;
   if (text == "recalibrate" || text == "recalibration") return MaintenanceKind::kRecalibration;
+  return std::nullopt;
+}
+
+const json* member(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it == j.end() ? nullptr : &*it;
+}
+
+// The request's key, if present, as a whole number >= 0 in out; else what is wrong with it.
+template <typename T>
+std::optional<std::string> whole_number(const json& j, const std::string& cmd, const char* key,
+                                        std::optional<T>& out) {
+  const json* v = member(j, key);
+  if (v == nullptr) return std::nullopt;
+  if (!v->is_number_integer() || v->get<std::int64_t>() < 0) {
+    return cmd + ": \"" + key + "\" must be a whole number >= 0, got " + v->dump();
+  }
+  out = static_cast<T>(v->get<std::int64_t>());
+  return std::nullopt;
+}
+
+// The parse_* below fill in r from one command's fields, or say what is wrong.
+std::optional<std::string> parse_lockout(const json& j, AgentRequest& r) {
+  r.kind = AgentRequest::Kind::kLockout;
+  const json* active = member(j, "active");
+  if (active == nullptr || !active->is_boolean()) {
+    return std::string("lockout: \"active\" must be true or false");
+  }
+  r.active = active->get<bool>();
+  if (const json* reason = member(j, "reason")) {
+    const auto parsed =
+        reason->is_string() ? parse_reason(reason->get<std::string>()) : std::nullopt;
+    if (!parsed) {
+      return "lockout: \"reason\" " + reason->dump() +
+             " is not one of taxi, takeoff, landing, turbulence, emergency, crew";
+    }
+    r.reason = *parsed;
+  }
+  return whole_number(j, "lockout", "seq", r.seq);
+}
+
+std::optional<std::string> parse_mode_or_level(const json& j, const std::string& cmd,
+                                               AgentRequest& r) {
+  using K = AgentRequest::Kind;
+  r.kind = cmd == "mode" ? K::kMode : K::kLevel;
+  if (r.kind == K::kMode) {
+    const json* mode = member(j, "mode");
+    const auto parsed = mode != nullptr && mode->is_string()
+                            ? parse_control_mode(mode->get<std::string>())
+                            : std::nullopt;
+    if (!parsed) return std::string("mode: \"mode\" must be off, auto, manual or thesis-p");
+    r.mode = *parsed;
+  }
+  if (auto error = whole_number(j, cmd, "level", r.level)) return error;
+  if (r.kind == K::kLevel && !r.level) return std::string("level: \"level\" is missing");
+  return std::nullopt;
+}
+
+std::optional<std::string> parse_record(const json& j, AgentRequest& r) {
+  r.kind = AgentRequest::Kind::kRecord;
+  const json* path = member(j, "path");
+  if (path == nullptr || !path->is_string() || path->get<std::string>().empty()) {
+    return std::string("record: \"path\" must be a file path");
+  }
+  r.path = path->get<std::string>();
+  return std::nullopt;
+}
+
+std::optional<std::string> parse_maintain(const json& j, AgentRequest& r) {
+  r.kind = AgentRequest::Kind::kMaintain;
+  const json* kind = member(j, "kind");
+  const auto parsed = kind != nullptr && kind->is_string()
+                          ? parse_maintenance_kind(kind->get<std::string>())
+                          : std::nullopt;
+  if (!parsed) {
+    return std::string("maintain: \"kind\" must be zero, precondition, normalize or recalibrate");
+  }
+  r.maintenance = *parsed;
   return std::nullopt;
 }
 
@@ -75,6 +154,102 @@ ojson calibration_json(const CalibrationStatus& c) {
           {"created_ms", c.created_ms ? ojson(*c.created_ms) : ojson(nullptr)}};
 }
 
+ojson link_json(const AgentStatus& s) {
+  return {{"state", to_string(s.link)},
+          {"reason", s.link_reason},
+          {"opens", s.link_stats.opens},
+          {"open_failures", s.link_stats.open_failures},
+          {"read_errors", s.link_stats.read_errors},
+          {"writes", s.link_stats.writes},
+          {"writes_dropped", s.link_stats.writes_dropped}};
+}
+
+ojson frames_json(const AgentStatus& s) {
+  return {
+      {"processed", s.frames},
+      {"steps", s.steps},
+      {"commands", s.commands},
+      {"last_frame_age_ms", s.last_frame_age_ms ? ojson(*s.last_frame_age_ms) : ojson(nullptr)}};
+}
+
+ojson decoder_json(const firmware_bridge::DecoderStats& d) {
+  namespace fb = firmware_bridge;
+  ojson dropped = ojson::object();
+  for (std::size_t i = 0; i < static_cast<std::size_t>(fb::DropReason::kCount); ++i) {
+    if (d.dropped[i] != 0) {
+      dropped[std::string(fb::to_string(static_cast<fb::DropReason>(i)))] = d.dropped[i];
+    }
+  }
+  return {{"bytes", d.bytes},
+          {"frames", d.frames},
+          {"dropped_total", d.dropped_total()},
+          {"dropped", dropped},
+          {"lost_frames", d.lost_frames},
+          {"sequence_restarts", d.sequence_restarts}};
+}
+
+ojson lockout_json(const AgentStatus& s) {
+  return {{"known", s.lockout.known},
+          {"active", s.lockout.active},
+          {"reason", safety::to_string(s.lockout.reason)},
+          {"seq", s.lockout.seq},
+          {"acked_seq", s.acked_lockout_seq ? ojson(*s.acked_lockout_seq) : ojson(nullptr)},
+          {"compliant", s.lockout_compliant}};
+}
+
+ojson command_json(const AgentStatus& s) {
+  return {{"valves", s.command.valves},
+          {"compressor_volts", s.command.compressor_volts},
+          {"seq", s.command_seq ? ojson(*s.command_seq) : ojson(nullptr)},
+          {"requested_valves", s.controller_request.valves},
+          {"requested_volts", s.controller_request.compressor_volts}};
+}
+
+ojson board_json(const std::optional<firmware_bridge::BoardStatus>& board) {
+  if (!board) return nullptr;
+  return {{"applied_command_seq", board->applied_command_seq},
+          {"valves", board->valves},
+          {"compressor_volts", board->compressor_volts},
+          {"watchdog_tripped", board->watchdog_tripped},
+          {"never_commanded", board->never_commanded}};
+}
+
+ojson pneumatics_json(const AgentStatus& s) {
+  return {{"valid", s.pneumatics_valid},
+          {"cabin_kpa", round2(s.cabin_kpa)},
+          {"gauge_kpa", {round2(s.gauge_kpa[0]), round2(s.gauge_kpa[1])}},
+          {"inlet_gauge_kpa", number_or_null(s.inlet_gauge_kpa)},
+          {"supply_v", number_or_null(s.supply_volts)}};
+}
+
+ojson control_json(const AgentStatus& s) {
+  const ControllerStatus& c = s.controller;
+  return {{"mode", to_string(s.mode)},
+          {"manual_level", s.manual_level},
+          {"phase", to_string(c.phase)},
+          {"setpoint_kpa", {round2(c.setpoint_kpa[0]), round2(c.setpoint_kpa[1])}},
+          {"target_kpa", {round2(c.target_kpa[0]), round2(c.target_kpa[1])}},
+          {"best_kpa", {round2(c.best_kpa[0]), round2(c.best_kpa[1])}},
+          {"cost", round2(c.cost)},
+          {"searches", c.searches}};
+}
+
+ojson metrics_json(const AgentStatus& s) {
+  ojson shares = ojson::object();
+  for (std::size_t r = 0; r < mat::kRegionCount; ++r) {
+    shares[std::string(mat::to_string(static_cast<mat::Region>(r)))] = round4(s.region_share[r]);
+  }
+  return {{"has_contact", s.has_contact},
+          {"brd_percent", round2(s.brd_percent)},
+          {"peak_kpa", round2(s.peak_kpa)},
+          {"peak_sensor_id", s.peak_sensor_id},
+          {"contact_area_m2", round4(s.contact_area_m2)},
+          {"total_force_n", round2(s.total_force_n)},
+          {"region_share", shares},
+          {"excluded_sensors", s.excluded_count},
+          {"saturated_sensors", s.saturated_count}};
+}
+
 ojson recording_json(const RecordingInfo& r) {
   return {{"active", r.active}, {"path", r.path}, {"frames", r.frames}};
 }
@@ -113,95 +288,24 @@ std::string_view to_string(AgentRequest::Kind kind) {
 }
 
 ojson status_to_json(const AgentStatus& s, const RecordingInfo& recording) {
-  namespace fb = firmware_bridge;
-  ojson dropped = ojson::object();
-  for (std::size_t i = 0; i < static_cast<std::size_t>(fb::DropReason::kCount); ++i) {
-    if (s.link_stats.decoder.dropped[i] != 0) {
-      dropped[std::string(fb::to_string(static_cast<fb::DropReason>(i)))] =
-          s.link_stats.decoder.dropped[i];
-    }
-  }
-  ojson shares = ojson::object();
-  for (std::size_t r = 0; r < mat::kRegionCount; ++r) {
-    shares[std::string(mat::to_string(static_cast<mat::Region>(r)))] = round4(s.region_share[r]);
-  }
-  ojson board = nullptr;
-  if (s.board) {
-    board = {{"applied_command_seq", s.board->applied_command_seq},
-             {"valves", s.board->valves},
-             {"compressor_volts", s.board->compressor_volts},
-             {"watchdog_tripped", s.board->watchdog_tripped},
-             {"never_commanded", s.board->never_commanded}};
-  }
-  const ControllerStatus& c = s.controller;
   return {
       {"seat", s.seat_id},
-      {"protocol", fb::to_string(s.protocol)},
+      {"protocol", firmware_bridge::to_string(s.protocol)},
       {"t_ms", s.t_ms},
       {"stopping", s.stopping},
-      {"link",
-       {{"state", to_string(s.link)},
-        {"reason", s.link_reason},
-        {"opens", s.link_stats.opens},
-        {"open_failures", s.link_stats.open_failures},
-        {"read_errors", s.link_stats.read_errors},
-        {"writes", s.link_stats.writes},
-        {"writes_dropped", s.link_stats.writes_dropped}}},
-      {"frames",
-       {{"processed", s.frames},
-        {"steps", s.steps},
-        {"commands", s.commands},
-        {"last_frame_age_ms", s.last_frame_age_ms ? ojson(*s.last_frame_age_ms) : ojson(nullptr)}}},
-      {"decoder",
-       {{"bytes", s.link_stats.decoder.bytes},
-        {"frames", s.link_stats.decoder.frames},
-        {"dropped_total", s.link_stats.decoder.dropped_total()},
-        {"dropped", dropped},
-        {"lost_frames", s.link_stats.decoder.lost_frames},
-        {"sequence_restarts", s.link_stats.decoder.sequence_restarts}}},
+      {"link", link_json(s)},
+      {"frames", frames_json(s)},
+      {"decoder", decoder_json(s.link_stats.decoder)},
       {"safety",
        {{"state", safety::to_string(s.safety_state)},
         {"faults", safety::fault_names(s.faults)},
         {"adjustments_allowed", s.adjustments_allowed}}},
-      {"lockout",
-       {{"known", s.lockout.known},
-        {"active", s.lockout.active},
-        {"reason", safety::to_string(s.lockout.reason)},
-        {"seq", s.lockout.seq},
-        {"acked_seq", s.acked_lockout_seq ? ojson(*s.acked_lockout_seq) : ojson(nullptr)},
-        {"compliant", s.lockout_compliant}}},
-      {"command",
-       {{"valves", s.command.valves},
-        {"compressor_volts", s.command.compressor_volts},
-        {"seq", s.command_seq ? ojson(*s.command_seq) : ojson(nullptr)},
-        {"requested_valves", s.controller_request.valves},
-        {"requested_volts", s.controller_request.compressor_volts}}},
-      {"board", board},
-      {"pneumatics",
-       {{"valid", s.pneumatics_valid},
-        {"cabin_kpa", round2(s.cabin_kpa)},
-        {"gauge_kpa", {round2(s.gauge_kpa[0]), round2(s.gauge_kpa[1])}},
-        {"inlet_gauge_kpa", number_or_null(s.inlet_gauge_kpa)},
-        {"supply_v", number_or_null(s.supply_volts)}}},
-      {"control",
-       {{"mode", to_string(s.mode)},
-        {"manual_level", s.manual_level},
-        {"phase", to_string(c.phase)},
-        {"setpoint_kpa", {round2(c.setpoint_kpa[0]), round2(c.setpoint_kpa[1])}},
-        {"target_kpa", {round2(c.target_kpa[0]), round2(c.target_kpa[1])}},
-        {"best_kpa", {round2(c.best_kpa[0]), round2(c.best_kpa[1])}},
-        {"cost", round2(c.cost)},
-        {"searches", c.searches}}},
-      {"metrics",
-       {{"has_contact", s.has_contact},
-        {"brd_percent", round2(s.brd_percent)},
-        {"peak_kpa", round2(s.peak_kpa)},
-        {"peak_sensor_id", s.peak_sensor_id},
-        {"contact_area_m2", round4(s.contact_area_m2)},
-        {"total_force_n", round2(s.total_force_n)},
-        {"region_share", shares},
-        {"excluded_sensors", s.excluded_count},
-        {"saturated_sensors", s.saturated_count}}},
+      {"lockout", lockout_json(s)},
+      {"command", command_json(s)},
+      {"board", board_json(s.board)},
+      {"pneumatics", pneumatics_json(s)},
+      {"control", control_json(s)},
+      {"metrics", metrics_json(s)},
       {"recording", recording_json(recording)},
       {"maintenance", maintenance_json(s.maintenance)},
       {"calibration", calibration_json(s.calibration)},
@@ -219,80 +323,31 @@ std::variant<AgentRequest, std::string> parse_request(const nlohmann::json& j) {
   }
   const std::string cmd = cmd_it->get<std::string>();
   AgentRequest r;
-  const auto get = [&](const char* key) -> const nlohmann::json* {
-    const auto it = j.find(key);
-    return it == j.end() ? nullptr : &*it;
-  };
-  const auto integer = [&](const char* key, auto& out) -> std::optional<std::string> {
-    const nlohmann::json* v = get(key);
-    if (v == nullptr) return std::nullopt;
-    if (!v->is_number_integer() || v->get<std::int64_t>() < 0) {
-      return cmd + ": \"" + key + "\" must be a whole number >= 0, got " + v->dump();
-    }
-    out = static_cast<std::remove_reference_t<decltype(*out)>>(v->get<std::int64_t>());
-    return std::nullopt;
-  };
+  std::optional<std::string> error;
   if (cmd == "status") {
     r.kind = K::kStatus;
   } else if (cmd == "lockout") {
-    r.kind = K::kLockout;
-    const nlohmann::json* active = get("active");
-    if (active == nullptr || !active->is_boolean()) {
-      return std::string("lockout: \"active\" must be true or false");
-    }
-    r.active = active->get<bool>();
-    if (const nlohmann::json* reason = get("reason")) {
-      const auto parsed =
-          reason->is_string() ? parse_reason(reason->get<std::string>()) : std::nullopt;
-      if (!parsed) {
-        return "lockout: \"reason\" " + reason->dump() +
-               " is not one of taxi, takeoff, landing, turbulence, emergency, crew";
-      }
-      r.reason = *parsed;
-    }
-    if (auto error = integer("seq", r.seq)) return *error;
+    error = parse_lockout(j, r);
   } else if (cmd == "lockout-unknown") {
     r.kind = K::kLockoutUnknown;
   } else if (cmd == "mode" || cmd == "level") {
-    r.kind = cmd == "mode" ? K::kMode : K::kLevel;
-    if (r.kind == K::kMode) {
-      const nlohmann::json* mode = get("mode");
-      const auto parsed = mode != nullptr && mode->is_string()
-                              ? parse_control_mode(mode->get<std::string>())
-                              : std::nullopt;
-      if (!parsed) return std::string("mode: \"mode\" must be off, auto, manual or thesis-p");
-      r.mode = *parsed;
-    }
-    if (auto error = integer("level", r.level)) return *error;
-    if (r.kind == K::kLevel && !r.level) return std::string("level: \"level\" is missing");
+    error = parse_mode_or_level(j, cmd, r);
   } else if (cmd == "estop") {
     r.kind = K::kEmergencyStop;
   } else if (cmd == "reset") {
     r.kind = K::kReset;
   } else if (cmd == "record") {
-    r.kind = K::kRecord;
-    const nlohmann::json* path = get("path");
-    if (path == nullptr || !path->is_string() || path->get<std::string>().empty()) {
-      return std::string("record: \"path\" must be a file path");
-    }
-    r.path = path->get<std::string>();
+    error = parse_record(j, r);
   } else if (cmd == "record-stop") {
     r.kind = K::kRecordStop;
   } else if (cmd == "maintain") {
-    r.kind = K::kMaintain;
-    const nlohmann::json* kind = get("kind");
-    const auto parsed = kind != nullptr && kind->is_string()
-                            ? parse_maintenance_kind(kind->get<std::string>())
-                            : std::nullopt;
-    if (!parsed) {
-      return std::string("maintain: \"kind\" must be zero, precondition, normalize or recalibrate");
-    }
-    r.maintenance = *parsed;
+    error = parse_maintain(j, r);
   } else {
     return "unknown cmd \"" + cmd +
            "\" (status, lockout, lockout-unknown, mode, level, estop, reset, record, "
            "record-stop, maintain)";
   }
+  if (error) return *error;
   return r;
 }
 
