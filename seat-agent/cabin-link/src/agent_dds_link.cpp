@@ -1,13 +1,14 @@
 // DdsCabinLink: the DDS entities and the wiring of the link's parts, each one job in its own
 // file beside this one:
-//   dds_idl       the agent's values <-> the generated cabin types
-//   dds_lockout   the hub's lockout, and its silence
-//   dds_status    what goes into a status sample, and when one is due
-//   dds_commands  hub commands -> agent requests, one result each
-//   dds_outbox    records and calibration sets kept until the hub acknowledges them
+//   dds_idl          the agent's values <-> the generated cabin types
+//   dds_lockout      the hub's lockout, and its silence
+//   dds_status       what goes into a status sample, and when one is due
+//   dds_commands     hub commands -> agent requests, one result each
+//   dds_outbox       records and calibration sets kept until the hub acknowledges them
 //   dds_calibration  the start-up request for the hub's stored calibration set, and its answer
 // The Impl makes the participant, the writers and the readers, posts every sample to the
-// io_context's thread, and turns the agent's events and procedure outcomes into outbox entries.
+// io_context's thread, drives the parts from the control tick, and turns the agent's latched
+// faults and procedure outcomes into outbox entries.
 #include "cabin_link/agent_dds_link.hpp"
 
 #include <boost/asio/post.hpp>
