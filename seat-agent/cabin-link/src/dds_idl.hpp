@@ -1,6 +1,7 @@
 // The IDL mapping of the DDS link: the agent's values <-> the generated cabin types (cabin.idl,
-// proto/samples.hpp). Pure functions, no DDS entities and no log: what they cannot map they say
-// in their result, and the caller decides what to log.
+// proto/samples.hpp). Functions without state, DDS entities or log (map_sample alone reads the
+// wall clock, for its agent_time_ms): what they cannot map they say in their result, and the
+// caller decides what to log.
 //
 //   cabin::SeatMode mode = dds_link::seat_mode(status);
 //   std::uint32_t bits = dds_link::to_idl_faults(status.faults);
