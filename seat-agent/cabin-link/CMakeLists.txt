@@ -7,5 +7,11 @@ seat_add_library(seat_cabin_link
     src/agent_dds_link.cpp
     src/agent_json.cpp
     src/agent_local_link.cpp
+    src/dds_calibration.cpp
+    src/dds_commands.cpp
+    src/dds_idl.cpp
+    src/dds_lockout.cpp
+    src/dds_outbox.cpp
+    src/dds_status.cpp
   DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads
-  PRIVATE_DEPS spdlog::spdlog cabin_dds)
+  PRIVATE_DEPS spdlog::spdlog cabin_dds seat_common)
