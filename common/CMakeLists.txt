@@ -1,7 +1,9 @@
 # seat_common: the few helpers every part needs, in one place: whole files read and written
-# atomically, numbers parsed from text, and the JSON field checks of the project's file formats.
+# atomically, numbers parsed from text, the JSON field checks of the project's file formats, and
+# the parameter table the seat agent's and the hub's configurations are declared in.
 seat_add_library(seat_common
   SOURCES
+    src/config_table.cpp
     src/files.cpp
     src/numbers.cpp
   DEPS nlohmann_json::nlohmann_json)
