@@ -1,16 +1,15 @@
 #include "agent/agent_config.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
 
+#include "common/config_table.hpp"
 #include "firmware_bridge/v1_protocol.hpp"
 #include "recording/files.hpp"
 
@@ -33,323 +32,392 @@ std::string number_text(double value) {
   return buffer;
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-// Reads one JSON object's keys, each at most once, and rejects the keys it was never asked for.
-class Section {
- public:
-  Section(const std::string& origin, std::string prefix, const json& object)
-      : origin_(origin), prefix_(std::move(prefix)), object_(object) {
-    if (!object_.is_object()) {
-      fail_at(prefix_.empty() ? std::string("(top level)") : prefix_.substr(0, prefix_.size() - 1),
-              "expected an object, got " + object_.dump());
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    fail_at(prefix_ + key, what);
-  }
-  [[noreturn]] void fail_at(const std::string& path, const std::string& what) const {
-    throw ConfigError(origin_ + ": " + path + ": " + what);
-  }
-
-  const json* find(const std::string& key) {
-    known_.push_back(key);
-    const auto it = object_.find(key);
-    return it == object_.end() ? nullptr : &*it;
-  }
-
-  // A number in [lo, hi] (bounds exclusive when asked); unit for the message ("V", "ms").
-  template <typename T>
-  void number(const std::string& key, T& out, double lo, double hi, const char* unit,
-              bool lo_exclusive = false, bool hi_exclusive = false) {
-    const json* value = find(key);
-    if (value == nullptr) return;
-    if (!value->is_number()) fail(key, "expected a number, got " + value->dump());
-    const double v = value->get<double>();
-    const std::string u = unit[0] == '\0' ? "" : std::string(" ") + unit;
-    if (!std::isfinite(v)) fail(key, "expected a finite number");
-    if (std::is_integral_v<T> && v != std::floor(v)) {
-      fail(key, "expected a whole number, got " + value->dump());
-    }
-    if (lo_exclusive ? v <= lo : v < lo) {
-      fail(key,
-           value->dump() + (lo_exclusive ? " must be above " + number_text(lo) + u
-                                         : " is below the " + number_text(lo) + u + " minimum"));
-    }
-    if (hi_exclusive ? v >= hi : v > hi) {
-      fail(key,
-           value->dump() + (hi_exclusive ? " must be below " + number_text(hi) + u
-                                         : " is above the " + number_text(hi) + u + " maximum"));
-    }
-    out = static_cast<T>(v);
-  }
-
-  void boolean(const std::string& key, bool& out) {
-    const json* value = find(key);
-    if (value == nullptr) return;
-    if (!value->is_boolean()) fail(key, "expected true or false, got " + value->dump());
-    out = value->get<bool>();
-  }
-
-  void string(const std::string& key, std::string& out) {
-    const json* value = find(key);
-    if (value == nullptr) return;
-    if (!value->is_string()) fail(key, "expected a string, got " + value->dump());
-    out = value->get<std::string>();
-  }
-
-  // One of the given words, mapped by parse (nullopt: not one of them).
-  template <typename T, typename Parse>
-  void choice(const std::string& key, T& out, Parse parse, const char* choices) {
-    const json* value = find(key);
-    if (value == nullptr) return;
-    if (!value->is_string()) fail(key, "expected one of " + std::string(choices));
-    const std::optional<T> parsed = parse(value->get<std::string>());
-    if (!parsed) fail(key, value->dump() + " is not one of " + choices);
-    out = *parsed;
-  }
-
-  // A non-empty array of numbers, each in [lo, hi], strictly increasing.
-  void increasing_numbers(const std::string& key, std::vector<double>& out, double lo, double hi,
-                          const char* unit, std::size_t min_count = 1) {
-    const json* value = find(key);
-    if (value == nullptr) return;
-    if (!value->is_array()) fail(key, "expected an array of numbers, got " + value->dump());
-    std::vector<double> parsed;
-    for (const json& v : *value) {
-      if (!v.is_number() || !std::isfinite(v.get<double>())) {
-        fail(key, "expected numbers, got " + v.dump());
-      }
-      const double x = v.get<double>();
-      if (x < lo || x > hi) {
-        fail(key,
-             v.dump() + " is outside " + number_text(lo) + ".." + number_text(hi) + " " + unit);
-      }
-      if (!parsed.empty() && x <= parsed.back()) {
-        fail(key, "must be strictly increasing (" + v.dump() + " after " +
-                      number_text(parsed.back()) + ")");
-      }
-      parsed.push_back(x);
-    }
-    if (parsed.size() < min_count) {
-      fail(key, "needs at least " + std::to_string(min_count) + " value(s), got " +
-                    std::to_string(parsed.size()));
-    }
-    out = std::move(parsed);
-  }
-
-  // A nested object, if present.
-  const json* object(const std::string& key) {
-    const json* value = find(key);
-    if (value != nullptr && !value->is_object()) {
-      fail(key, "expected an object, got " + value->dump());
-    }
-    return value;
-  }
-
-  // Call once every key was read: anything else is a typo or a key from another version.
-  void reject_unknown(const std::function<std::string(const std::string&)>& hint = {}) const {
-    for (const auto& [key, value] : object_.items()) {
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      std::string what = "unknown key";
-      if (hint) {
-        if (std::string special = hint(key); !special.empty()) fail(key, what + ": " + special);
-      }
-      const std::string* best = nullptr;
-      std::size_t best_distance = 3;  // suggest only close matches
-      for (const auto& candidate : known_) {
-        const std::size_t d = edit_distance(key, candidate);
-        if (d < best_distance) {
-          best_distance = d;
-          best = &candidate;
-        }
-      }
-      if (best != nullptr) what += " (did you mean " + prefix_ + *best + "?)";
-      fail(key, what);
-    }
-  }
-
-  const std::string& prefix() const { return prefix_; }
-
- private:
-  const std::string& origin_;
-  std::string prefix_;
-  const json& object_;
-  std::vector<std::string> known_;
-};
-
-std::optional<safety::LockoutReason> parse_reason(std::string_view text) {
-  for (int i = 0; i <= static_cast<int>(safety::LockoutReason::kUnknown); ++i) {
-    const auto reason = static_cast<safety::LockoutReason>(i);
-    if (safety::to_string(reason) == text) return reason;
-  }
-  return std::nullopt;
-}
-
-std::optional<LockoutSource> parse_source(std::string_view text) {
-  if (text == "local") return LockoutSource::kLocal;
-  if (text == "hub") return LockoutSource::kHub;
-  return std::nullopt;
-}
-
-std::optional<DdsProfile> parse_dds_profile(std::string_view text) {
-  if (text == "loopback") return DdsProfile::kLoopback;
-  if (text == "cabin") return DdsProfile::kCabin;
-  return std::nullopt;
-}
-
-std::optional<InitialLockout> parse_initial(std::string_view text) {
-  if (text == "unknown") return InitialLockout::kUnknown;
-  if (text == "locked") return InitialLockout::kLocked;
-  if (text == "unlocked") return InitialLockout::kUnlocked;
-  return std::nullopt;
-}
-
-void read_controller(Section& s, AgentConfig& config) {
-  ControllerConfig& c = config.controller;
-  constexpr double kBig = 1e6;
-  s.choice("mode", config.initial_mode, parse_control_mode, "off|auto|manual|thesis-p");
-  s.number("manual_level", config.initial_manual_level, 0, 100, "");
-  s.number("deadband_kpa", c.deadband_kpa, 0, 2, "kPa");
-  s.number("vent_hysteresis_kpa", c.vent_hysteresis_kpa, 0, 2, "kPa");
-  s.number("start_filter_s", c.start_filter_s, 0, 5, "s");
-  s.number("kp_volts_per_kpa", c.kp_volts_per_kpa, 0, 100, "V/kPa");
-  s.number("ki_volts_per_kpa_s", c.ki_volts_per_kpa_s, 0, 100, "V/(kPa s)");
-  s.number("integrator_limit_volts", c.integrator_limit_volts, 0, 15, "V");
-  s.number("min_run_volts", c.min_run_volts, 0, 15, "V");
-  s.number("volts_slew_per_s", c.volts_slew_per_s, 0, 1000, "V/s", true);
-  s.number("setpoint_rate_kpa_per_s", c.setpoint_rate_kpa_per_s, 0, 100, "kPa/s", true);
-  s.number("max_setpoint_kpa", c.max_setpoint_kpa, 0, 6, "kPa", true);
-  s.number("sweep_down_kpa", c.sweep_down_kpa, 0, 6, "kPa");
-  s.number("passed_span_kpa", c.passed_span_kpa, 0, 6, "kPa", true);
-  s.number("overshoot_margin", c.overshoot_margin, 0, kBig, "");
-  s.number("box_weight", c.box_weight, 0, kBig, "");
-  s.number("peak_weight", c.peak_weight, 0, kBig, "");
-  s.number("peak_soft_kpa", c.peak_soft_kpa, 0, 1000, "kPa");
-  s.number("peak_guard_kpa", c.peak_guard_kpa, 0, 40, "kPa");
-  s.number("min_gain_cost", c.min_gain_cost, 0, 100, "");
-  s.number("brd_tolerance", c.brd_tolerance, 0, 100, "BRD% points");
-  s.number("robust_span_kpa", c.robust_span_kpa, 0, 2, "kPa");
-  s.number("peak_limit_kpa", c.peak_limit_kpa, 0, 40, "kPa");
-  s.number("peak_rise_kpa", c.peak_rise_kpa, 0, 5, "kPa");
-  s.number("restart_brd_change", c.restart_brd_change, 0, kBig, "", true);
-  s.number("restart_share_change", c.restart_share_change, 0, 1, "", true);
-  s.number("restart_load_change", c.restart_load_change, 0, 1, "", true);
-  s.number("restart_cop_change_m", c.restart_cop_change_m, 0, 1, "m", true);
-  s.number("restart_after_ms", c.restart_after_ms, 0, 600000, "ms");
-  s.number("manual_levels", c.manual_levels, 1, 100, "");
-  s.number("thesis_kp_volts_per_kpa", c.thesis_kp_volts_per_kpa, 0, 100, "V/kPa");
-  s.number("thesis_setpoint_gain_kpa", c.thesis_setpoint_gain_kpa, 0, 1000, "kPa");
-  s.reject_unknown();
-  if (config.initial_manual_level > c.manual_levels) {
-    s.fail("manual_level", std::to_string(config.initial_manual_level) + " is above " + s.prefix() +
-                               "manual_levels (" + std::to_string(c.manual_levels) + ")");
-  }
-  if (const auto problems = c.validate(); !problems.empty()) {
-    s.fail_at("controller", problems.front());
-  }
-}
+using Table = common::ConfigTable<AgentConfig>;
+using common::closed;
+using common::left_open;
+using common::open_both;
+using common::right_open;
 
 // A phase is held at most this long (an hour: a technician's bench run is minutes).
 constexpr double kMaxPhaseMs = 3'600'000.0;
 // The FSR 402's F_max (docs/sensing.md): no rig load above it.
 constexpr double kMaxRigLoadN = 98.1;
+// The safety windows and timeouts: at most a day.
+constexpr double kDayMs = 86'400'000.0;
+// Cost weights have no natural ceiling; this one only catches a typo's extra zeros.
+constexpr double kBigWeight = 1e6;
 
-void read_maintenance(const std::string& origin, Section& s, MaintenanceConfig& m) {
-  s.string("rig_device", m.rig_device);
-  s.number("rig_baud", m.rig_baud, 1200, 4'000'000, "baud");
-  s.number("rig_timeout_ms", m.rig_timeout_ms, 100, 60000, "ms");
-  s.string("calibration_out", m.calibration_out);
-  if (const json* o = s.object("zero_check")) {
-    Section z(origin, s.prefix() + "zero_check.", *o);
-    z.number("settle_ms", m.zero_check.settle_ms, 0, kMaxPhaseMs, "ms");
-    z.number("measure_ms", m.zero_check.measure_ms, 0, kMaxPhaseMs, "ms", true);
-    z.number("threshold_us", m.zero_check.threshold_us, 0, 1000, "uS", true);
-    z.reject_unknown();
-  }
-  if (const json* o = s.object("normalization")) {
-    Section n(origin, s.prefix() + "normalization.", *o);
-    n.number("settle_ms", m.normalization.settle_ms, 0, kMaxPhaseMs, "ms");
-    n.number("measure_ms", m.normalization.measure_ms, 0, kMaxPhaseMs, "ms", true);
-    n.increasing_numbers("load_points_n", m.normalization.load_points_n, 0.01, kMaxRigLoadN, "N");
-    n.choice(
-        "reference", m.normalization.reference,
-        [](std::string_view t) -> std::optional<NormalizationOptions::Reference> {
-          if (t == "known_load") return NormalizationOptions::Reference::kKnownLoad;
-          if (t == "mat_mean") return NormalizationOptions::Reference::kMatMean;
-          return std::nullopt;
-        },
-        "known_load|mat_mean");
-    n.reject_unknown();
-  }
-  if (const json* o = s.object("preconditioning")) {
-    Section p(origin, s.prefix() + "preconditioning.", *o);
-    p.number("cycles", m.preconditioning.cycles, 4, 100, "");
-    p.number("low_n", m.preconditioning.low_n, 0, kMaxRigLoadN, "N");
-    p.number("high_n", m.preconditioning.high_n, 0, kMaxRigLoadN, "N", true);
-    p.number("hold_ms", m.preconditioning.hold_ms, 0, kMaxPhaseMs, "ms", true);
-    p.number("settle_ms", m.preconditioning.settle_ms, 0, kMaxPhaseMs, "ms");
-    p.reject_unknown();
-    if (!(m.preconditioning.low_n < m.preconditioning.high_n)) {
-      p.fail("low_n", number_text(m.preconditioning.low_n) + " N must be below " + p.prefix() +
-                          "high_n (" + number_text(m.preconditioning.high_n) + " N)");
-    }
-  }
-  if (const json* o = s.object("recalibration")) {
-    Section r(origin, s.prefix() + "recalibration.", *o);
-    r.number("settle_ms", m.recalibration.settle_ms, 0, kMaxPhaseMs, "ms");
-    r.number("measure_ms", m.recalibration.measure_ms, 0, kMaxPhaseMs, "ms", true);
-    // The cubic fit needs at least 5 ramp points (RecalibrationProcedure).
-    r.increasing_numbers("ramp_loads_n", m.recalibration.ramp_loads_n, 0.01, kMaxRigLoadN, "N", 5);
-    r.increasing_numbers("assign_loads_n", m.recalibration.assign_loads_n, 0.01, kMaxRigLoadN, "N");
-    r.reject_unknown();
-  }
-  s.reject_unknown();
+// Each value with the word its enum's to_string gives it.
+template <typename E>
+std::vector<std::pair<std::string, E>> spelled(std::initializer_list<E> values) {
+  std::vector<std::pair<std::string, E>> out;
+  for (const E value : values) out.emplace_back(std::string(to_string(value)), value);
+  return out;
 }
 
-void read_safety(Section& s, safety::SafetyConfig& c) {
-  constexpr double kDay = 86'400'000.0;
-  s.number("depressurization_kpa", c.depressurization_kpa, 15, 101.325, "kPa", true, true);
-  s.number("repressurized_kpa", c.repressurized_kpa, 15, 101.325, "kPa");
-  s.number("overvoltage_v", c.overvoltage_v, 0, 24, "V", true);
-  s.number("overpressure_gauge_kpa", c.overpressure_gauge_kpa, 0, 6, "kPa", true);
-  s.number("overpressure_clear_kpa", c.overpressure_clear_kpa, 0, 6, "kPa", true);
-  s.number("board_silent_after_ms", c.board_silent_after_ms, 0, 60000, "ms", true);
-  s.number("ttl_gauge_kpa", c.ttl_gauge_kpa, 0, 1, "kPa", false, true);
-  s.number("fill_check_min_volts", c.fill_check_min_volts, 0, 15, "V");
-  s.number("fill_check_window_ms", c.fill_check_window_ms, 0, kDay, "ms", true);
-  s.number("fill_min_rise_kpa", c.fill_min_rise_kpa, 0, 6, "kPa");
-  s.number("vent_check_window_ms", c.vent_check_window_ms, 0, kDay, "ms", true);
-  s.number("vent_check_min_gauge_kpa", c.vent_check_min_gauge_kpa, 0, 6, "kPa");
-  s.number("vent_min_fall_kpa", c.vent_min_fall_kpa, 0, 6, "kPa");
-  s.number("leak_check_window_ms", c.leak_check_window_ms, 0, kDay, "ms", true);
-  s.number("leak_max_fall_kpa", c.leak_max_fall_kpa, 0, 6, "kPa");
-  s.number("leak_check_min_gauge_kpa", c.leak_check_min_gauge_kpa, 0, 6, "kPa");
-  s.number("compressor_max_continuous_ms", c.compressor_max_continuous_ms, 0, kDay, "ms", true);
-  s.number("compressor_window_ms", c.compressor_window_ms, 1000, 3'600'000, "ms");
-  s.number("compressor_max_duty", c.compressor_max_duty, 0, 1, "", true);
-  s.number("compressor_rest_ms", c.compressor_rest_ms, 0, kDay, "ms", true);
-  s.reject_unknown([](const std::string& key) {
-    if (key == "stale_after_ms") return std::string("set the top-level stale_after_ms");
-    if (key == "lockout_unknown_after_ms") {
-      return std::string("the agent decides when the lockout is known (lockout section)");
-    }
-    return std::string();
-  });
+// Every key of the file, in the order of the defaults document (`seat-agent --print-config`).
+Table make_table() {
+  const auto controller = [](auto member) { return common::at(&AgentConfig::controller, member); };
+  const auto supervisor = [](auto member) { return common::at(&AgentConfig::safety, member); };
+  const auto lockout = [](auto member) { return common::at(&AgentConfig::lockout, member); };
+  const auto paths = [](auto member) { return common::at(&AgentConfig::paths, member); };
+  const auto cabin = [](auto member) { return common::at(&AgentConfig::cabin, member); };
+  const auto maintenance = [](auto member) {
+    return common::at(&AgentConfig::maintenance, member);
+  };
+  const auto zero_check = [](auto member) {
+    return common::at(&AgentConfig::maintenance, &MaintenanceConfig::zero_check, member);
+  };
+  const auto normalization = [](auto member) {
+    return common::at(&AgentConfig::maintenance, &MaintenanceConfig::normalization, member);
+  };
+  const auto preconditioning = [](auto member) {
+    return common::at(&AgentConfig::maintenance, &MaintenanceConfig::preconditioning, member);
+  };
+  const auto recalibration = [](auto member) {
+    return common::at(&AgentConfig::maintenance, &MaintenanceConfig::recalibration, member);
+  };
+  const auto logging = [](auto member) { return common::at(&AgentConfig::logging, member); };
+  using C = ControllerConfig;
+  using S = safety::SafetyConfig;
+  using Reference = NormalizationOptions::Reference;
+  namespace v1 = firmware_bridge::v1;
+
+  return Table(
+      {
+          Table::text("seat_id", &AgentConfig::seat_id,
+                      "1 to 3 digits and a letter A-K in upper case; required here or by "
+                      "`--seat-id`")
+              .example("12C"),
+          Table::path("device", &AgentConfig::device,
+                      "the board's serial device or pty; required here or by `--device`")
+              .example("/dev/ttyUSB0"),
+          Table::choice(
+              "protocol", &AgentConfig::protocol,
+              spelled({firmware_bridge::Protocol::kThesis, firmware_bridge::Protocol::kV1}),
+              "the board's line protocol"),
+          Table::number("baud", &AgentConfig::baud, closed(0, 4'000'000), "baud",
+                        "line rate; 0: the protocol's default (thesis 2400, v1 115200)"),
+          Table::number("rate_hz", &AgentConfig::rate_hz, closed(kMinRateHz, kMaxRateHz), "Hz",
+                        "the board's frame rate: the loop's tick period"),
+          Table::number("watchdog_ms", &AgentConfig::watchdog_ms,
+                        closed(v1::kMinWatchdogMs, v1::kMaxWatchdogMs), "ms",
+                        "v1: sent in every command, the board goes safe without one for this "
+                        "long; at least two frame periods"),
+          Table::number("stale_after_ms", &AgentConfig::stale_after_ms, closed(1, 2000), "ms",
+                        "no good frame for this long: link stale, supervisor `stale_data`; at "
+                        "least two frame periods (the rate, or what the line carries if slower: a "
+                        "thesis line at 2400 baud takes ~2 s, so use 115200)"),
+          Table::path("mat", &AgentConfig::mat_file,
+                      "mat file (`mat::MatSpec::load`); empty: the embedded thesis mat"),
+          Table::path("calibration", &AgentConfig::calibration_file,
+                      "calibration-set file; empty, or no such file: the mat's factory default "
+                      "until the hub's stored set arrives (see \"Calibration at start-up\"); a "
+                      "file there but unreadable or invalid is an error"),
+          Table::boolean(
+              "sensing.creep",
+              common::at(&AgentConfig::sensing, &SensingConfig::creep, &CreepGateConfig::enabled),
+              "thesis Eq. 3-40 creep gate on or off"),
+          Table::choice("controller.mode", &AgentConfig::initial_mode,
+                        spelled({ControlMode::kOff, ControlMode::kAuto, ControlMode::kManual,
+                                 ControlMode::kThesisP}),
+                        "the initial control mode"),
+          Table::number("controller.manual_level", &AgentConfig::initial_manual_level,
+                        closed(0, 100), "",
+                        "the initial manual level, at most `controller.manual_levels`"),
+          Table::number("controller.deadband_kpa", controller(&C::deadband_kpa), closed(0, 2),
+                        "kPa", "hold within this (one pressure ADC count is 0.125 kPa)"),
+          Table::number("controller.vent_hysteresis_kpa", controller(&C::vent_hysteresis_kpa),
+                        closed(0, 2), "kPa", "a vent closes once the error is back within this"),
+          Table::number("controller.start_filter_s", controller(&C::start_filter_s), closed(0, 5),
+                        "s", "a fill or vent starts on the error averaged over this"),
+          Table::number("controller.kp_volts_per_kpa", controller(&C::kp_volts_per_kpa),
+                        closed(0, 100), "V/kPa", "the pressure loop's proportional gain"),
+          Table::number("controller.ki_volts_per_kpa_s", controller(&C::ki_volts_per_kpa_s),
+                        closed(0, 100), "V/(kPa s)", "the pressure loop's integral gain"),
+          Table::number("controller.integrator_limit_volts", controller(&C::integrator_limit_volts),
+                        closed(0, 15), "V", "the integral term's bound"),
+          Table::number("controller.min_run_volts", controller(&C::min_run_volts), closed(0, 15),
+                        "V", "below this the pump does not move air against the load"),
+          Table::number("controller.volts_slew_per_s", controller(&C::volts_slew_per_s),
+                        left_open(0, 1000), "V/s", "compressor volts change at most this fast"),
+          Table::number("controller.setpoint_rate_kpa_per_s",
+                        controller(&C::setpoint_rate_kpa_per_s), left_open(0, 100), "kPa/s",
+                        "set-points move at most this fast (gentle for the passenger)"),
+          Table::number("controller.max_setpoint_kpa", controller(&C::max_setpoint_kpa),
+                        left_open(0, 6), "kPa",
+                        "the highest set-point, below the supervisor's 6 kPa vent limit"),
+          Table::number("controller.sweep_down_kpa", controller(&C::sweep_down_kpa), closed(0, 6),
+                        "kPa", "a restarted search first sweeps down this far"),
+          Table::number("controller.passed_span_kpa", controller(&C::passed_span_kpa),
+                        left_open(0, 6), "kPa",
+                        "the cost above its best by `overshoot_margin` over this much pressure "
+                        "past the best: the search has passed the optimum"),
+          Table::number("controller.overshoot_margin", controller(&C::overshoot_margin),
+                        closed(0, kBigWeight), "",
+                        "cost (BRD% points) above the best that counts as past it"),
+          Table::number("controller.box_weight", controller(&C::box_weight), closed(0, kBigWeight),
+                        "", "cost per unit of share-distance from the box"),
+          Table::number("controller.peak_weight", controller(&C::peak_weight),
+                        closed(0, kBigWeight), "", "cost per kPa of peak above `peak_soft_kpa`"),
+          Table::number("controller.peak_soft_kpa", controller(&C::peak_soft_kpa), closed(0, 1000),
+                        "kPa", "the peak the cost starts to weigh"),
+          Table::number("controller.peak_guard_kpa", controller(&C::peak_guard_kpa), closed(0, 40),
+                        "kPa", "a sweep stops going up once the measured peak reaches this"),
+          Table::number("controller.min_gain_cost", controller(&C::min_gain_cost), closed(0, 100),
+                        "", "a best must beat the search's start by this to be taken"),
+          Table::number("controller.brd_tolerance", controller(&C::brd_tolerance), closed(0, 100),
+                        "BRD% points",
+                        "a best's BRD% must also be no worse than the start's plus this"),
+          Table::number("controller.robust_span_kpa", controller(&C::robust_span_kpa), closed(0, 2),
+                        "kPa", "a point's cost is the worst within this of it (0: off)"),
+          Table::number("controller.peak_limit_kpa", controller(&C::peak_limit_kpa), closed(0, 40),
+                        "kPa", "the thesis's limit for every cell"),
+          Table::number("controller.peak_rise_kpa", controller(&C::peak_rise_kpa), closed(0, 5),
+                        "kPa",
+                        "a passenger's own peak over `peak_limit_kpa` plus this at a search's "
+                        "start is not the seat's doing: no guard"),
+          Table::number("controller.restart_brd_change", controller(&C::restart_brd_change),
+                        left_open(0, kBigWeight), "",
+                        "a sustained BRD% change (points) this large restarts the search"),
+          Table::number(
+              "controller.restart_share_change", controller(&C::restart_share_change),
+              left_open(0, 1), "",
+              "a sustained change of the lumbar region share this large restarts the search"),
+          Table::number(
+              "controller.restart_load_change", controller(&C::restart_load_change),
+              left_open(0, 1), "",
+              "a sustained change of the mat's total force (fraction) restarts the search"),
+          Table::number(
+              "controller.restart_cop_change_m", controller(&C::restart_cop_change_m),
+              left_open(0, 1), "m",
+              "a sustained move of the centre of pressure along the spine restarts the search"),
+          Table::number("controller.restart_after_ms", controller(&C::restart_after_ms),
+                        closed(0, 600'000), "ms",
+                        "how long a change must last to restart the search"),
+          Table::number("controller.manual_levels", controller(&C::manual_levels), closed(1, 100),
+                        "", "the number of manual levels"),
+          Table::number("controller.thesis_kp_volts_per_kpa",
+                        controller(&C::thesis_kp_volts_per_kpa), closed(0, 100), "V/kPa",
+                        "`thesis-p`: the thesis baseline's gain"),
+          Table::number("controller.thesis_setpoint_gain_kpa",
+                        controller(&C::thesis_setpoint_gain_kpa), closed(0, 1000), "kPa",
+                        "`thesis-p`: set-point per unit of lumbar-share error"),
+          Table::number("safety.depressurization_kpa", supervisor(&S::depressurization_kpa),
+                        open_both(15, 101.325), "kPa",
+                        "cabin pressure below this: depressurized (thesis §6.3.1)"),
+          Table::number("safety.repressurized_kpa", supervisor(&S::repressurized_kpa),
+                        closed(15, 101.325), "kPa", "a reset is refused below this"),
+          Table::number("safety.overvoltage_v", supervisor(&S::overvoltage_v), left_open(0, 24),
+                        "V",
+                        "supply above this: over-voltage (thesis §6.3.1; 24 V absolute maximum)"),
+          Table::number("safety.overpressure_gauge_kpa", supervisor(&S::overpressure_gauge_kpa),
+                        left_open(0, 6), "kPa", "air-spring limit (thesis: 0 to 6 kPa)"),
+          Table::number("safety.overpressure_clear_kpa", supervisor(&S::overpressure_clear_kpa),
+                        left_open(0, 6), "kPa", "filling is allowed again below this"),
+          Table::number("safety.board_silent_after_ms", supervisor(&S::board_silent_after_ms),
+                        left_open(0, 60'000), "ms",
+                        "commands not echoed by a v1 board for this long: `board_not_answering`"),
+          Table::number("safety.ttl_gauge_kpa", supervisor(&S::ttl_gauge_kpa), right_open(0, 1),
+                        "kPa",
+                        "take-off/landing state: the air-springs count as empty at or below this"),
+          Table::number("safety.fill_check_min_volts", supervisor(&S::fill_check_min_volts),
+                        closed(0, 15), "V",
+                        "fills below this are not judged (the pump may not beat the foam load)"),
+          Table::number("safety.fill_check_window_ms", supervisor(&S::fill_check_window_ms),
+                        left_open(0, kDayMs), "ms", "a fill must raise the pressure within this"),
+          Table::number(
+              "safety.fill_min_rise_kpa", supervisor(&S::fill_min_rise_kpa), closed(0, 6), "kPa",
+              "a fill must raise the pressure by at least this in `fill_check_window_ms`"),
+          Table::number("safety.vent_check_window_ms", supervisor(&S::vent_check_window_ms),
+                        left_open(0, kDayMs), "ms",
+                        "a vent must lower the pressure within this (long: a loaded air-spring "
+                        "keeps its pressure while its membrane comes down)"),
+          Table::number("safety.vent_check_min_gauge_kpa", supervisor(&S::vent_check_min_gauge_kpa),
+                        closed(0, 6), "kPa", "vents are judged only above this"),
+          Table::number(
+              "safety.vent_min_fall_kpa", supervisor(&S::vent_min_fall_kpa), closed(0, 6), "kPa",
+              "a vent must lower the pressure by at least this in `vent_check_window_ms`"),
+          Table::number("safety.leak_check_window_ms", supervisor(&S::leak_check_window_ms),
+                        left_open(0, kDayMs), "ms", "the window of the leak check"),
+          Table::number("safety.leak_max_fall_kpa", supervisor(&S::leak_max_fall_kpa), closed(0, 6),
+                        "kPa",
+                        "an air-spring with its valves closed may lose at most this in "
+                        "`leak_check_window_ms`"),
+          Table::number("safety.leak_check_min_gauge_kpa", supervisor(&S::leak_check_min_gauge_kpa),
+                        closed(0, 6), "kPa", "leaks are judged only above this"),
+          Table::number("safety.compressor_max_continuous_ms",
+                        supervisor(&S::compressor_max_continuous_ms), left_open(0, kDayMs), "ms",
+                        "the compressor's longest continuous run"),
+          Table::number("safety.compressor_window_ms", supervisor(&S::compressor_window_ms),
+                        closed(1000, 3'600'000), "ms", "the window of the compressor's duty limit"),
+          Table::number("safety.compressor_max_duty", supervisor(&S::compressor_max_duty),
+                        left_open(0, 1), "",
+                        "the compressor's largest share of on-time in `compressor_window_ms`"),
+          Table::number("safety.compressor_rest_ms", supervisor(&S::compressor_rest_ms),
+                        left_open(0, kDayMs), "ms", "the compressor's rest after either limit"),
+          Table::choice("lockout.source", lockout(&LockoutConfig::source),
+                        spelled({LockoutSource::kLocal, LockoutSource::kHub}),
+                        "`local`: the control socket; `hub`: the cabin hub over DDS (starts the "
+                        "DDS cabin link)"),
+          Table::choice("lockout.initially", lockout(&LockoutConfig::initially),
+                        spelled({InitialLockout::kUnknown, InitialLockout::kLocked,
+                                 InitialLockout::kUnlocked}),
+                        "the lockout before anybody sets it (`unknown` is held locked); must be "
+                        "`unknown` with `hub`"),
+          Table::choice(
+              "lockout.reason", lockout(&LockoutConfig::reason),
+              spelled({safety::LockoutReason::kNone, safety::LockoutReason::kTaxi,
+                       safety::LockoutReason::kTakeoff, safety::LockoutReason::kLanding,
+                       safety::LockoutReason::kTurbulence, safety::LockoutReason::kEmergency,
+                       safety::LockoutReason::kCrew, safety::LockoutReason::kUnknown}),
+              "the reason of an initial `locked`"),
+          Table::path("paths.status_file", paths(&PathsConfig::status_file),
+                      "`{seat}` is the seat id; empty: no status file"),
+          Table::path("paths.control_socket", paths(&PathsConfig::control_socket),
+                      "`{seat}` is the seat id; at most 107 bytes"),
+          Table::number("paths.status_period_ms", paths(&PathsConfig::status_period_ms),
+                        closed(50, 60'000), "ms", "the status file's rewrite period"),
+          Table::number("cabin.domain_id", cabin(&CabinConfig::domain_id), closed(0, 232), "",
+                        "the cabin's DDS domain (`--domain` overrides); used with "
+                        "`lockout.source` `hub`"),
+          Table::choice("cabin.dds_profile", cabin(&CabinConfig::dds_profile),
+                        spelled({DdsProfile::kLoopback, DdsProfile::kCabin}),
+                        "`loopback` (`cabin_loopback`: UDP on 127.0.0.1, tests and laptops) or "
+                        "`cabin` (`cabin_network`: UDP on the cabin network and shared memory)"),
+          Table::path("cabin.profiles_file", cabin(&CabinConfig::profiles_file),
+                      "Fast DDS XML profiles (`proto/config/cabin-dds.xml`); empty: "
+                      "`$FASTRTPS_DEFAULT_PROFILES_FILE`, else the code defaults (equal to the "
+                      "file)"),
+          Table::number("cabin.hub_silence_ms", cabin(&CabinConfig::hub_silence_ms),
+                        closed(200, 60'000), "ms",
+                        "no `CabinState` for this long: lockout unknown, the seat is held locked"),
+          Table::path("cabin.outbox", cabin(&CabinConfig::outbox),
+                      "the outbox of maintenance records and calibration sets; `{seat}` is the "
+                      "seat id; on persistent storage in a cabin"),
+          Table::path("maintenance.rig_device", maintenance(&MaintenanceConfig::rig_device),
+                      "the technician's rig's serial line (see \"Maintenance\"); empty: no rig, "
+                      "only the zero check runs; not `device`"),
+          Table::number("maintenance.rig_baud", maintenance(&MaintenanceConfig::rig_baud),
+                        closed(1200, 4'000'000), "baud", "the rig's line rate (a pty ignores it)"),
+          Table::number("maintenance.rig_timeout_ms",
+                        maintenance(&MaintenanceConfig::rig_timeout_ms), closed(100, 60'000), "ms",
+                        "no answer from the rig for this long: the procedure fails; an answer "
+                        "includes the actuator's ramp (12.5 N at 20 N/s: 0.6 s)"),
+          Table::path("maintenance.calibration_out",
+                      maintenance(&MaintenanceConfig::calibration_out),
+                      "where a set that passed a normalization or recalibration, or came from the "
+                      "hub, is saved (`{seat}`: the seat id); empty: applied, not saved; point "
+                      "`calibration` at it"),
+          Table::number("maintenance.zero_check.settle_ms",
+                        zero_check(&ZeroCheckOptions::settle_ms), closed(0, kMaxPhaseMs), "ms",
+                        "the empty-seat check: settling time before measuring"),
+          Table::number("maintenance.zero_check.measure_ms",
+                        zero_check(&ZeroCheckOptions::measure_ms), left_open(0, kMaxPhaseMs), "ms",
+                        "the empty-seat check: averaging time"),
+          Table::number("maintenance.zero_check.threshold_us",
+                        zero_check(&ZeroCheckOptions::threshold_us), left_open(0, 1000), "uS",
+                        "a sensor's mean conductance must stay below this"),
+          Table::number("maintenance.normalization.settle_ms",
+                        normalization(&NormalizationOptions::settle_ms), closed(0, kMaxPhaseMs),
+                        "ms", "per load point: settling time before measuring"),
+          Table::number("maintenance.normalization.measure_ms",
+                        normalization(&NormalizationOptions::measure_ms), left_open(0, kMaxPhaseMs),
+                        "ms", "per load point: averaging time"),
+          Table::increasing_numbers("maintenance.normalization.load_points_n",
+                                    normalization(&NormalizationOptions::load_points_n),
+                                    closed(0.01, kMaxRigLoadN), "N", 1, "the rig's uniform loads"),
+          Table::choice("maintenance.normalization.reference",
+                        normalization(&NormalizationOptions::reference),
+                        {{"known_load", Reference::kKnownLoad}, {"mat_mean", Reference::kMatMean}},
+                        "`known_load`: the rig's load cell; `mat_mean`: the thesis's relative "
+                        "f_mean"),
+          Table::number("maintenance.preconditioning.cycles",
+                        preconditioning(&PreconditioningOptions::cycles), closed(4, 100), "",
+                        "load cycles on every sensor"),
+          Table::number("maintenance.preconditioning.low_n",
+                        preconditioning(&PreconditioningOptions::low_n), closed(0, kMaxRigLoadN),
+                        "N", "a cycle's low load, below `high_n`"),
+          Table::number("maintenance.preconditioning.high_n",
+                        preconditioning(&PreconditioningOptions::high_n),
+                        left_open(0, kMaxRigLoadN), "N", "a cycle's high load"),
+          Table::number("maintenance.preconditioning.hold_ms",
+                        preconditioning(&PreconditioningOptions::hold_ms),
+                        left_open(0, kMaxPhaseMs), "ms", "each load held this long"),
+          Table::number("maintenance.preconditioning.settle_ms",
+                        preconditioning(&PreconditioningOptions::settle_ms), closed(0, kMaxPhaseMs),
+                        "ms", "settle before each reading"),
+          Table::number("maintenance.recalibration.settle_ms",
+                        recalibration(&RecalibrationOptions::settle_ms), closed(0, kMaxPhaseMs),
+                        "ms", "per load: settling time before measuring"),
+          Table::number("maintenance.recalibration.measure_ms",
+                        recalibration(&RecalibrationOptions::measure_ms), left_open(0, kMaxPhaseMs),
+                        "ms", "per load: averaging time"),
+          // The cubic fit needs at least 5 ramp points (RecalibrationProcedure).
+          Table::increasing_numbers("maintenance.recalibration.ramp_loads_n",
+                                    recalibration(&RecalibrationOptions::ramp_loads_n),
+                                    closed(0.01, kMaxRigLoadN), "N", 5,
+                                    "the actuator's loads on each curve's reference sensor (a "
+                                    "cubic fit)"),
+          Table::increasing_numbers("maintenance.recalibration.assign_loads_n",
+                                    recalibration(&RecalibrationOptions::assign_loads_n),
+                                    closed(0.01, kMaxRigLoadN), "N", 1,
+                                    "the uniform loads each sensor's curve is chosen at"),
+          Table::choice(
+              "logging.level", logging(&LoggingConfig::level),
+              spelled({LogLevel::kDebug, LogLevel::kInfo, LogLevel::kWarn, LogLevel::kError}),
+              "the lowest level logged"),
+          Table::choice("logging.format", logging(&LoggingConfig::format),
+                        {{"json", LogFormat::kJson}, {"text", LogFormat::kText}},
+                        "one JSON object per line, or `key=value` text"),
+      },
+      common::Wording::kSentences,
+      {{"safety.stale_after_ms", "set the top-level stale_after_ms"},
+       {"safety.lockout_unknown_after_ms",
+        "the agent decides when the lockout is known (lockout section)"}});
+}
+
+const Table& table() {
+  static const Table kTable = make_table();
+  return kTable;
+}
+
+// Throws ConfigError naming the key.
+using Fail = std::function<void(const std::string& key, const std::string& what)>;
+
+// Runs a step of the table (read or check) with `where` (the file, or the caller's name) in front
+// of its messages.
+void table_checked(const std::string& where, const std::function<void()>& apply) {
+  try {
+    apply();
+  } catch (const common::ParameterError& error) {
+    throw ConfigError(where + ": " + error.path() + ": " + error.problem());
+  }
+}
+
+std::string seat_id_problem(const std::string& id) {
+  return "\"" + id + "\" is not a seat id (1 to 3 digits and a letter A-K in upper case, e.g. 12C)";
+}
+
+// The checks between keys a file must pass, after the table (and again after command-line
+// overrides): each names the key it blames. fail throws.
+void check_cross_keys(const AgentConfig& config, const Fail& fail) {
+  const ControllerConfig& c = config.controller;
+  if (config.initial_manual_level > c.manual_levels) {
+    fail("controller.manual_level", std::to_string(config.initial_manual_level) +
+                                        " is above controller.manual_levels (" +
+                                        std::to_string(c.manual_levels) + ")");
+  }
+  if (const auto problems = c.validate(); !problems.empty()) fail("controller", problems.front());
+  const PreconditioningOptions& p = config.maintenance.preconditioning;
+  if (!(p.low_n < p.high_n)) {
+    fail("maintenance.preconditioning.low_n",
+         number_text(p.low_n) + " N must be below maintenance.preconditioning.high_n (" +
+             number_text(p.high_n) + " N)");
+  }
+  safety::SafetyConfig s = config.safety;
+  s.stale_after_ms = config.stale_after_ms;
+  if (const auto problems = s.validate(); !problems.empty()) fail("safety", problems.front());
 }
 
 }  // namespace
@@ -439,19 +507,15 @@ std::string AgentConfig::calibration_out_path() const {
 }
 
 void AgentConfig::validate(const std::string& where) const {
-  const auto fail = [&](const std::string& key, const std::string& what) {
+  const Fail fail = [&](const std::string& key, const std::string& what) {
     throw ConfigError(where + ": " + key + ": " + what);
   };
   if (seat_id.empty()) fail("seat_id", "missing (give --seat-id, e.g. 12C)");
-  if (!is_valid_seat_id(seat_id)) {
-    fail("seat_id", "\"" + seat_id +
-                        "\" is not a seat id (1 to 3 digits and a letter A-K in upper case, "
-                        "e.g. 12C)");
-  }
+  if (!is_valid_seat_id(seat_id)) fail("seat_id", seat_id_problem(seat_id));
   if (device.empty()) fail("device", "missing (give --device PATH)");
-  if (!(rate_hz >= kMinRateHz && rate_hz <= kMaxRateHz)) {
-    fail("rate_hz", number_text(rate_hz) + " is outside 4..112 Hz");
-  }
+  // The file's ranges hold for values from the command line or from code too.
+  table_checked(where, [&] { table().check(*this); });
+  check_cross_keys(*this, fail);
   const double period = frame_period_ms();
   char text[200];
   if (static_cast<double>(stale_after_ms) < kMinStalePeriods * period) {
@@ -462,9 +526,6 @@ void AgentConfig::validate(const std::string& where) const {
                   effective_baud());
     fail("stale_after_ms", text);
   }
-  if (stale_after_ms > 2000) {
-    fail("stale_after_ms", std::to_string(stale_after_ms) + " is above the 2000 ms maximum");
-  }
   if (protocol == firmware_bridge::Protocol::kV1 &&
       static_cast<double>(watchdog_ms) < kMinStalePeriods * period) {
     std::snprintf(text, sizeof text,
@@ -473,9 +534,6 @@ void AgentConfig::validate(const std::string& where) const {
                   static_cast<unsigned>(watchdog_ms), kMinStalePeriods * period);
     fail("watchdog_ms", text);
   }
-  safety::SafetyConfig s = safety;
-  s.stale_after_ms = stale_after_ms;
-  if (const auto problems = s.validate(); !problems.empty()) fail("safety", problems.front());
   if (paths.control_socket.empty()) fail("paths.control_socket", "must not be empty");
   if (!maintenance.rig_device.empty() && maintenance.rig_device == device) {
     fail("maintenance.rig_device",
@@ -486,9 +544,6 @@ void AgentConfig::validate(const std::string& where) const {
       fail("lockout.initially",
            "must be \"unknown\" with lockout.source \"hub\": the seat is locked until the hub "
            "speaks");
-    }
-    if (cabin.domain_id < 0 || cabin.domain_id > 232) {
-      fail("cabin.domain_id", std::to_string(cabin.domain_id) + " is outside 0..232");
     }
     if (cabin.outbox.empty()) fail("cabin.outbox", "must not be empty with lockout.source \"hub\"");
   }
@@ -509,81 +564,13 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
   }
   AgentConfig config;
   config.origin = origin;
-  Section top(origin, "", document);
-  top.string("seat_id", config.seat_id);
-  top.string("device", config.device);
-  top.choice("protocol", config.protocol, firmware_bridge::parse_protocol, "thesis|v1");
-  top.number("baud", config.baud, 0, 4'000'000, "baud");
-  top.number("rate_hz", config.rate_hz, kMinRateHz, kMaxRateHz, "Hz");
-  top.number("watchdog_ms", config.watchdog_ms, firmware_bridge::v1::kMinWatchdogMs,
-             firmware_bridge::v1::kMaxWatchdogMs, "ms");
-  top.number("stale_after_ms", config.stale_after_ms, 1, 2000, "ms");
-  top.string("mat", config.mat_file);
-  top.string("calibration", config.calibration_file);
-  if (const json* sensing = top.object("sensing")) {
-    Section s(origin, "sensing.", *sensing);
-    s.boolean("creep", config.sensing.creep.enabled);
-    s.reject_unknown();
-  }
-  if (const json* controller = top.object("controller")) {
-    Section s(origin, "controller.", *controller);
-    read_controller(s, config);
-  }
-  if (const json* safety_section = top.object("safety")) {
-    Section s(origin, "safety.", *safety_section);
-    read_safety(s, config.safety);
-  }
-  if (const json* lockout = top.object("lockout")) {
-    Section s(origin, "lockout.", *lockout);
-    s.choice("source", config.lockout.source, parse_source, "local|hub");
-    s.choice("initially", config.lockout.initially, parse_initial, "unknown|locked|unlocked");
-    s.choice("reason", config.lockout.reason, parse_reason,
-             "taxi|takeoff|landing|turbulence|emergency|crew|unknown");
-    s.reject_unknown();
-  }
-  if (const json* cabin = top.object("cabin")) {
-    Section s(origin, "cabin.", *cabin);
-    s.number("domain_id", config.cabin.domain_id, 0, 232, "");
-    s.choice("dds_profile", config.cabin.dds_profile, parse_dds_profile, "loopback|cabin");
-    s.string("profiles_file", config.cabin.profiles_file);
-    s.number("hub_silence_ms", config.cabin.hub_silence_ms, 200, 60000, "ms");
-    s.string("outbox", config.cabin.outbox);
-    s.reject_unknown();
-  }
-  if (const json* maintenance = top.object("maintenance")) {
-    Section s(origin, "maintenance.", *maintenance);
-    read_maintenance(origin, s, config.maintenance);
-  }
-  if (const json* paths = top.object("paths")) {
-    Section s(origin, "paths.", *paths);
-    s.string("status_file", config.paths.status_file);
-    s.string("control_socket", config.paths.control_socket);
-    s.number("status_period_ms", config.paths.status_period_ms, 50, 60000, "ms");
-    s.reject_unknown();
-  }
-  if (const json* logging = top.object("logging")) {
-    Section s(origin, "logging.", *logging);
-    s.choice("level", config.logging.level, parse_log_level, "debug|info|warn|error");
-    s.choice(
-        "format", config.logging.format,
-        [](std::string_view t) -> std::optional<LogFormat> {
-          if (t == "json") return LogFormat::kJson;
-          if (t == "text") return LogFormat::kText;
-          return std::nullopt;
-        },
-        "json|text");
-    s.reject_unknown();
-  }
-  top.reject_unknown();
-
+  table_checked(origin, [&] { table().read(document, config); });
+  check_cross_keys(config, [&](const std::string& key, const std::string& what) {
+    throw ConfigError(origin + ": " + key + ": " + what);
+  });
   config.safety.stale_after_ms = config.stale_after_ms;
-  if (const auto problems = config.safety.validate(); !problems.empty()) {
-    throw ConfigError(origin + ": safety: " + problems.front());
-  }
   if (!config.seat_id.empty() && !is_valid_seat_id(config.seat_id)) {
-    throw ConfigError(origin + ": seat_id: \"" + config.seat_id +
-                      "\" is not a seat id (1 to 3 digits and a letter A-K in upper case, "
-                      "e.g. 12C)");
+    throw ConfigError(origin + ": seat_id: " + seat_id_problem(config.seat_id));
   }
   try {
     if (!config.mat_file.empty()) config.mat = mat::MatSpec::load(config.mat_file);
@@ -612,111 +599,8 @@ AgentConfig load_agent_config(const std::string& path) {
   return parse_agent_config(text.str(), path);
 }
 
-std::string default_agent_config_json() {
-  const AgentConfig d;
-  const ControllerConfig& c = d.controller;
-  const safety::SafetyConfig& s = d.safety;
-  nlohmann::ordered_json j;
-  j["seat_id"] = "12C";
-  j["device"] = "/dev/ttyUSB0";
-  j["protocol"] = "v1";
-  j["baud"] = d.baud;
-  j["rate_hz"] = d.rate_hz;
-  j["watchdog_ms"] = d.watchdog_ms;
-  j["stale_after_ms"] = d.stale_after_ms;
-  j["mat"] = "";
-  j["calibration"] = "";
-  j["sensing"] = {{"creep", d.sensing.creep.enabled}};
-  j["controller"] = {{"mode", to_string(d.initial_mode)},
-                     {"manual_level", d.initial_manual_level},
-                     {"deadband_kpa", c.deadband_kpa},
-                     {"vent_hysteresis_kpa", c.vent_hysteresis_kpa},
-                     {"start_filter_s", c.start_filter_s},
-                     {"kp_volts_per_kpa", c.kp_volts_per_kpa},
-                     {"ki_volts_per_kpa_s", c.ki_volts_per_kpa_s},
-                     {"integrator_limit_volts", c.integrator_limit_volts},
-                     {"min_run_volts", c.min_run_volts},
-                     {"volts_slew_per_s", c.volts_slew_per_s},
-                     {"setpoint_rate_kpa_per_s", c.setpoint_rate_kpa_per_s},
-                     {"max_setpoint_kpa", c.max_setpoint_kpa},
-                     {"sweep_down_kpa", c.sweep_down_kpa},
-                     {"passed_span_kpa", c.passed_span_kpa},
-                     {"overshoot_margin", c.overshoot_margin},
-                     {"box_weight", c.box_weight},
-                     {"peak_weight", c.peak_weight},
-                     {"peak_soft_kpa", c.peak_soft_kpa},
-                     {"peak_guard_kpa", c.peak_guard_kpa},
-                     {"min_gain_cost", c.min_gain_cost},
-                     {"brd_tolerance", c.brd_tolerance},
-                     {"robust_span_kpa", c.robust_span_kpa},
-                     {"peak_limit_kpa", c.peak_limit_kpa},
-                     {"peak_rise_kpa", c.peak_rise_kpa},
-                     {"restart_brd_change", c.restart_brd_change},
-                     {"restart_share_change", c.restart_share_change},
-                     {"restart_load_change", c.restart_load_change},
-                     {"restart_cop_change_m", c.restart_cop_change_m},
-                     {"restart_after_ms", c.restart_after_ms},
-                     {"manual_levels", c.manual_levels},
-                     {"thesis_kp_volts_per_kpa", c.thesis_kp_volts_per_kpa},
-                     {"thesis_setpoint_gain_kpa", c.thesis_setpoint_gain_kpa}};
-  j["safety"] = {{"depressurization_kpa", s.depressurization_kpa},
-                 {"repressurized_kpa", s.repressurized_kpa},
-                 {"overvoltage_v", s.overvoltage_v},
-                 {"overpressure_gauge_kpa", s.overpressure_gauge_kpa},
-                 {"overpressure_clear_kpa", s.overpressure_clear_kpa},
-                 {"board_silent_after_ms", s.board_silent_after_ms},
-                 {"ttl_gauge_kpa", s.ttl_gauge_kpa},
-                 {"fill_check_min_volts", s.fill_check_min_volts},
-                 {"fill_check_window_ms", s.fill_check_window_ms},
-                 {"fill_min_rise_kpa", s.fill_min_rise_kpa},
-                 {"vent_check_window_ms", s.vent_check_window_ms},
-                 {"vent_check_min_gauge_kpa", s.vent_check_min_gauge_kpa},
-                 {"vent_min_fall_kpa", s.vent_min_fall_kpa},
-                 {"leak_check_window_ms", s.leak_check_window_ms},
-                 {"leak_max_fall_kpa", s.leak_max_fall_kpa},
-                 {"leak_check_min_gauge_kpa", s.leak_check_min_gauge_kpa},
-                 {"compressor_max_continuous_ms", s.compressor_max_continuous_ms},
-                 {"compressor_window_ms", s.compressor_window_ms},
-                 {"compressor_max_duty", s.compressor_max_duty},
-                 {"compressor_rest_ms", s.compressor_rest_ms}};
-  j["lockout"] = {{"source", to_string(d.lockout.source)},
-                  {"initially", to_string(d.lockout.initially)},
-                  {"reason", safety::to_string(d.lockout.reason)}};
-  j["paths"] = {{"status_file", d.paths.status_file},
-                {"control_socket", d.paths.control_socket},
-                {"status_period_ms", d.paths.status_period_ms}};
-  j["cabin"] = {{"domain_id", d.cabin.domain_id},
-                {"dds_profile", to_string(d.cabin.dds_profile)},
-                {"profiles_file", d.cabin.profiles_file},
-                {"hub_silence_ms", d.cabin.hub_silence_ms},
-                {"outbox", d.cabin.outbox}};
-  const MaintenanceConfig& m = d.maintenance;
-  j["maintenance"] = {{"rig_device", m.rig_device},
-                      {"rig_baud", m.rig_baud},
-                      {"rig_timeout_ms", m.rig_timeout_ms},
-                      {"calibration_out", m.calibration_out},
-                      {"zero_check",
-                       {{"settle_ms", m.zero_check.settle_ms},
-                        {"measure_ms", m.zero_check.measure_ms},
-                        {"threshold_us", m.zero_check.threshold_us}}},
-                      {"normalization",
-                       {{"settle_ms", m.normalization.settle_ms},
-                        {"measure_ms", m.normalization.measure_ms},
-                        {"load_points_n", m.normalization.load_points_n},
-                        {"reference", "known_load"}}},
-                      {"preconditioning",
-                       {{"cycles", m.preconditioning.cycles},
-                        {"low_n", m.preconditioning.low_n},
-                        {"high_n", m.preconditioning.high_n},
-                        {"hold_ms", m.preconditioning.hold_ms},
-                        {"settle_ms", m.preconditioning.settle_ms}}},
-                      {"recalibration",
-                       {{"settle_ms", m.recalibration.settle_ms},
-                        {"measure_ms", m.recalibration.measure_ms},
-                        {"ramp_loads_n", m.recalibration.ramp_loads_n},
-                        {"assign_loads_n", m.recalibration.assign_loads_n}}}};
-  j["logging"] = {{"level", to_string(d.logging.level)}, {"format", "json"}};
-  return j.dump(2) + "\n";
-}
+std::string default_agent_config_json() { return table().defaults_json(); }
+
+std::string agent_config_reference_markdown() { return table().reference_markdown(); }
 
 }  // namespace seat_agent

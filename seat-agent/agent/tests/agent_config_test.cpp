@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -257,6 +259,22 @@ TEST(AgentConfig, maintenance_timings_and_the_rig_are_read_and_checked) {
   EXPECT_EQ(validate_error(same),
             "seat.json: maintenance.rig_device: \"/tmp/seat12C\" is the board's device; the rig "
             "has its own serial line");
+}
+
+TEST(AgentConfig, every_key_of_the_defaults_is_in_the_reference) {
+  const std::string reference = seat_agent::agent_config_reference_markdown();
+  const nlohmann::json flat =
+      nlohmann::json::parse(seat_agent::default_agent_config_json()).flatten();
+  for (const auto& item : flat.items()) {
+    // "/maintenance/zero_check/settle_ms" -> "maintenance.zero_check.settle_ms"; arrays end in
+    // "/0", "/1"...
+    std::string key = item.key().substr(1);
+    if (const auto last = key.rfind('/'); std::isdigit(static_cast<unsigned char>(key[last + 1]))) {
+      key.resize(last);
+    }
+    std::replace(key.begin(), key.end(), '/', '.');
+    EXPECT_NE(reference.find("| `" + key + "` |"), std::string::npos) << key;
+  }
 }
 
 TEST(AgentConfig, a_missing_file_is_reported) {

@@ -1,7 +1,9 @@
 // The seat-agent's configuration: one JSON file (docs/seat-agent.md "Configuration"), every key
-// optional with its default embedded here, so no file is needed. Validated on load: an unknown
-// key, a value of the wrong type or out of range is an error that names the file, the key and
-// what is wrong ("seat.json: safety.overvoltage_v: 30 is above the 24 V maximum").
+// optional with its default in the structs here, so no file is needed. Each key is declared once,
+// in the parameter table in agent_config.cpp (its range, unit and meaning), which reads the file,
+// prints the defaults and the reference in the docs. Validated on load: an unknown key, a value of
+// the wrong type or out of range is an error that names the file, the key and what is wrong
+// ("seat.json: safety.overvoltage_v: 30 is above the 24 V maximum").
 //
 //   seat_agent::AgentConfig config = seat_agent::load_agent_config("seat.json");  // ConfigError
 //   config.seat_id = "12C";                    // command-line overrides, then
@@ -15,12 +17,12 @@
 #include <string>
 #include <string_view>
 
+#include "control/lumbar_controller.hpp"
 #include "firmware_bridge/board_frame.hpp"
+#include "maintenance/maintenance.hpp"
 #include "mat/mat_spec.hpp"
 #include "safety/safety_supervisor.hpp"
 #include "sensing/calibration_set.hpp"
-#include "control/lumbar_controller.hpp"
-#include "maintenance/maintenance.hpp"
 #include "sensing/sensing_config.hpp"
 
 namespace seat_agent {
@@ -129,9 +131,10 @@ struct AgentConfig {
   std::string control_socket_path() const;
   std::string outbox_path() const;
   std::string calibration_out_path() const;
-  // Cross-field checks (after command-line overrides): seat id, stale time against the frame
-  // period, watchdog against the period, the thesis line's capacity. Throws ConfigError naming
-  // `where` and the key.
+  // After command-line overrides: the seat id and device are there, every key is in its range
+  // (the file's checks), and the cross-field checks: the file's, then stale time and watchdog
+  // against the frame period (the thesis line's capacity), the paths, the hub lockout. Throws
+  // ConfigError naming `where` and the key.
   void validate(const std::string& where) const;
 };
 
@@ -144,5 +147,8 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
 AgentConfig load_agent_config(const std::string& path);
 // The built-in defaults as a JSON document with every key (docs, `seat-agent --print-config`).
 std::string default_agent_config_json();
+// Every key with its default, range, unit and meaning as a Markdown table (docs/seat-agent.md
+// "Configuration reference", `seat-agent --print-config-reference`).
+std::string agent_config_reference_markdown();
 
 }  // namespace seat_agent
