@@ -5,6 +5,7 @@
 //   seat-agent --seat-id 12C --device /dev/ttyUSB0 --protocol v1 [--config FILE]
 //              [--baud N] [--control-socket PATH] [--status-file PATH] [--domain N]
 //   seat-agent --print-config            # the built-in defaults as a config file
+//   seat-agent --print-config-reference  # every key as a Markdown table (docs/seat-agent.md)
 //   seat-agent --check-config FILE ...   # validate (with the other options) and exit
 //
 // Exit codes: 0 stopped cleanly (SIGINT/SIGTERM), 1 bad configuration or start-up failure,
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   std::string log_format, log_level;
   std::uint32_t baud = 0;
   int domain = -1;
-  bool print_config = false, check_config = false;
+  bool print_config = false, print_reference = false, check_config = false;
   app.add_option("--config", config_file, "JSON configuration file (default: built-in)");
   app.add_option("--seat-id", seat_id, "seat id, e.g. 12C (overrides seat_id)");
   app.add_option("--device", device, "serial device or pseudo-terminal (overrides device)");
@@ -42,11 +43,17 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   app.add_flag("--print-config", print_config, "print the built-in defaults and exit");
+  app.add_flag("--print-config-reference", print_reference,
+               "print every configuration key as a Markdown table and exit");
   app.add_flag("--check-config", check_config, "validate the configuration and exit");
   CLI11_PARSE(app, argc, argv);
 
   if (print_config) {
     std::cout << seat_agent::default_agent_config_json();
+    return 0;
+  }
+  if (print_reference) {
+    std::cout << seat_agent::agent_config_reference_markdown();
     return 0;
   }
   try {

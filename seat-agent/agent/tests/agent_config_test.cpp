@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -275,6 +276,24 @@ TEST(AgentConfig, every_key_of_the_defaults_is_in_the_reference) {
     std::replace(key.begin(), key.end(), '/', '.');
     EXPECT_NE(reference.find("| `" + key + "` |"), std::string::npos) << key;
   }
+}
+
+// The reference in the docs is the table's own rendering, so it cannot go stale.
+TEST(AgentConfig, the_docs_show_the_configuration_reference_of_this_build) {
+  const std::string doc_path = SEAT_SOURCE_DIR "/docs/seat-agent.md";
+  std::ifstream in(doc_path);
+  ASSERT_TRUE(in) << doc_path;
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string begin = "<!-- config-reference:begin -->\n";
+  const std::string end = "<!-- config-reference:end -->";
+  const auto from = doc.find(begin);
+  const auto to = doc.find(end);
+  ASSERT_NE(from, std::string::npos) << doc_path << " has no " << begin;
+  ASSERT_NE(to, std::string::npos) << doc_path << " has no " << end;
+  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()),
+            seat_agent::agent_config_reference_markdown())
+      << doc_path << " is stale: put the output of `seat-agent --print-config-reference` between "
+      << "its config-reference markers";
 }
 
 TEST(AgentConfig, a_missing_file_is_reported) {
