@@ -1,12 +1,12 @@
 #include "hub_service/hub_config.hpp"
 
-#include <cmath>
+#include <cstddef>
 #include <fstream>
-#include <initializer_list>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
+#include <vector>
 
+#include "common/config_table.hpp"
 #include "hub_core/isa.hpp"
 
 namespace cabin_hub {
@@ -14,147 +14,117 @@ namespace {
 
 using nlohmann::json;
 
-// Reads one JSON object, remembering which keys were used, so the rest can be refused.
-class Section {
- public:
-  Section(const json& value, std::string path, std::string_view source)
-      : value_(value), path_(std::move(path)), source_(source) {
-    if (!value_.is_object()) fail(path_.empty() ? "the file" : path_, "expected an object");
+using Table = common::ConfigTable<HubConfig>;
+using common::closed;
+
+// Every key of the file, in the order of config/cabin-hub.example.json.
+Table make_table() {
+  const auto depressurization = [](auto member) {
+    return common::at(&HubConfig::depressurization, member);
+  };
+  const auto pressure = [](auto member) { return common::at(&HubConfig::pressure, member); };
+  const auto profiles = [](auto member) { return common::at(&HubConfig::profiles, member); };
+  using D = DepressurizationConfig;
+  using P = AggregatorConfig;
+  std::vector<std::string> phases;
+  for (std::size_t i = 0; i < kFlightPhaseCount; ++i) {
+    phases.emplace_back(to_string(static_cast<FlightPhase>(i)));
   }
 
-  // The allowed keys; anything else is an error naming the key.
-  void only(std::initializer_list<std::string_view> keys) const {
-    const std::set<std::string_view> allowed(keys);
-    for (const auto& [key, unused] : value_.items()) {
-      if (allowed.count(key) == 0) {
-        std::string list;
-        for (std::string_view k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
-        fail(name(key), "unknown key (allowed here: " + list + ")");
-      }
-    }
-  }
-
-  bool has(std::string_view key) const { return value_.contains(key); }
-
-  void number(std::string_view key, double& out, double lo, double hi) const {
-    const json* v = find(key);
-    if (v == nullptr) return;
-    if (!v->is_number() || !std::isfinite(v->get<double>()) || v->get<double>() < lo ||
-        v->get<double>() > hi) {
-      fail(name(key),
-           "expected a number in [" + text(lo) + ", " + text(hi) + "], got " + v->dump());
-    }
-    out = v->get<double>();
-  }
-
-  template <typename Int>
-  void integer(std::string_view key, Int& out, std::int64_t lo, std::int64_t hi) const {
-    const json* v = find(key);
-    if (v == nullptr) return;
-    if (!v->is_number_integer() || v->get<std::int64_t>() < lo || v->get<std::int64_t>() > hi) {
-      fail(name(key), "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                          "], got " + v->dump());
-    }
-    out = static_cast<Int>(v->get<std::int64_t>());
-  }
-
-  void boolean(std::string_view key, bool& out) const {
-    const json* v = find(key);
-    if (v == nullptr) return;
-    if (!v->is_boolean()) fail(name(key), "expected true or false, got " + v->dump());
-    out = v->get<bool>();
-  }
-
-  void string(std::string_view key, std::string& out,
-              std::initializer_list<std::string_view> choices = {}) const {
-    const json* v = find(key);
-    if (v == nullptr) return;
-    if (!v->is_string()) fail(name(key), "expected a string, got " + v->dump());
-    const std::string s = v->get<std::string>();
-    if (choices.size() > 0) {
-      bool ok = false;
-      std::string list;
-      for (std::string_view c : choices) {
-        ok = ok || c == s;
-        list += (list.empty() ? "" : ", ") + std::string(c);
-      }
-      if (!ok) fail(name(key), "expected one of " + list + ", got " + v->dump());
-    }
-    out = s;
-  }
-
-  Section child(std::string_view key) const { return Section(value_.at(key), name(key), source_); }
-  const json* find(std::string_view key) const {
-    auto it = value_.find(key);
-    return it == value_.end() ? nullptr : &*it;
-  }
-  std::string name(std::string_view key) const {
-    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-  }
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw HubConfigError(std::string(source_) + ": " + where + ": " + what);
-  }
-
- private:
-  static std::string text(double v) {
-    std::ostringstream out;
-    out << v;
-    return out.str();
-  }
-  const json& value_;
-  std::string path_;
-  std::string_view source_;
-};
-
-void read_depressurization(const Section& s, HubConfig& config) {
-  s.only({"level_limit_ft", "level_limit_kpa", "level_confirm_ms", "rate_limit_fpm",
-          "rate_window_ms", "min_window_coverage", "lockout"});
-  DepressurizationConfig& d = config.depressurization;
-  if (s.has("level_limit_ft") && s.has("level_limit_kpa")) {
-    s.fail(s.name("level_limit_kpa"), "give level_limit_ft or level_limit_kpa, not both");
-  }
-  s.number("level_limit_ft", d.level_limit_ft, 1000.0, 40'000.0);
-  if (s.has("level_limit_kpa")) {
-    double kpa = 0.0;
-    s.number("level_limit_kpa", kpa, 20.0, 100.0);
-    d.level_limit_ft = pressure_altitude_ft(kpa);
-  }
-  s.integer("level_confirm_ms", d.level_confirm_ms, 0, 60'000);
-  s.number("rate_limit_fpm", d.rate_limit_fpm, 100.0, 1e6);
-  s.integer("rate_window_ms", d.rate_window_ms, 1000, 600'000);
-  s.number("min_window_coverage", d.min_window_coverage, 0.1, 1.0);
-  s.boolean("lockout", config.depressurization_lockout);
+  return Table(
+      {
+          Table::number("depressurization.level_limit_ft", depressurization(&D::level_limit_ft),
+                        closed(1000, 40'000), "ft",
+                        "cabin altitude above this is a depressurization"),
+          Table::converted_number(
+              "depressurization.level_limit_kpa", closed(20, 100), "kPa",
+              "the same limit as a cabin pressure (ISA): below this; not with `level_limit_ft`",
+              [](const HubConfig& c) {
+                return json(pressure_at_altitude_kpa(c.depressurization.level_limit_ft));
+              },
+              [](HubConfig& c, const json& v) {
+                c.depressurization.level_limit_ft = pressure_altitude_ft(v.get<double>());
+              })
+              .not_in_defaults(),
+          Table::number("depressurization.level_confirm_ms", depressurization(&D::level_confirm_ms),
+                        closed(0, 60'000), "ms",
+                        "above the limit this long latches it (one noisy estimate is not enough)"),
+          Table::number("depressurization.rate_limit_fpm", depressurization(&D::rate_limit_fpm),
+                        closed(100, 1e6), "ft/min",
+                        "a cabin climb faster than this is a depressurization"),
+          Table::number("depressurization.rate_window_ms", depressurization(&D::rate_window_ms),
+                        closed(1000, 600'000), "ms",
+                        "the climb rate is the Theil-Sen slope over this window"),
+          Table::number("depressurization.min_window_coverage",
+                        depressurization(&D::min_window_coverage), closed(0.1, 1), "",
+                        "the samples must span this share of the window"),
+          Table::boolean("depressurization.lockout", &HubConfig::depressurization_lockout,
+                         "a latched depressurization also orders an emergency lockout"),
+          Table::number("pressure.stale_after_ms", pressure(&P::stale_after_ms),
+                        closed(100, 600'000), "ms", "a seat's reading older than this is ignored"),
+          Table::number("pressure.reject_sigmas", pressure(&P::reject_sigmas), closed(1, 100), "",
+                        "a reading beyond this many robust sigmas (1.4826 MAD) is an outlier"),
+          Table::number("pressure.min_reject_kpa", pressure(&P::min_reject_kpa), closed(0, 50),
+                        "kPa", "a reading this close to the median is never an outlier"),
+          Table::number("pressure.drift_threshold_kpa", pressure(&P::drift_threshold_kpa),
+                        closed(0.01, 50), "kPa", "a reading this far from the median is off"),
+          Table::number("pressure.drift_duration_ms", pressure(&P::drift_duration_ms),
+                        closed(1000, 86'400'000), "ms", "off for this long: one drift finding"),
+          Table::number("pressure.min_seats", pressure(&P::min_seats), closed(1, 1000), "",
+                        "fewer usable readings: no cabin pressure estimate"),
+          Table::word_list(
+              "lockout_phases", phases, "phase name",
+              "the phases with an automatic lockout; the list replaces the default set",
+              [phases](const HubConfig& c) {
+                json out = json::array();
+                for (std::size_t i = 0; i < phases.size(); ++i) {
+                  if (c.phases.phase_lockout.at(i)) out.push_back(phases[i]);
+                }
+                return out;
+              },
+              [](HubConfig& c, const json& v) {
+                c.phases.phase_lockout.fill(false);
+                for (const json& name : v) {
+                  c.phases.phase_lockout.at(static_cast<std::size_t>(
+                      *parse_flight_phase(name.get<std::string>()))) = true;
+                }
+              }),
+          Table::number("silence_timeout_ms",
+                        common::at(&HubConfig::compliance, &ComplianceConfig::silent_after_ms),
+                        closed(100, 600'000), "ms", "no status from a seat for this long: silent"),
+          Table::number("state_period_ms", &HubConfig::state_period_ms, closed(100, 60'000), "ms",
+                        "`CabinState` refresh and pressure aggregation period"),
+          Table::number("command_valid_ms", &HubConfig::command_valid_ms, closed(100, 3'600'000),
+                        "ms", "a `SeatCommand` is valid this long after it is issued"),
+          Table::number("profiles.min_auto_s", profiles(&ProfileLimits::min_auto_s),
+                        closed(0, 86'400), "s",
+                        "time in automatic mode a flight needs to count in a profile"),
+          Table::number("profiles.learn_weight", profiles(&ProfileLimits::learn_weight),
+                        closed(0, 1), "", "the share of a new flight in the learned values"),
+          Table::number("storage.busy_timeout_ms", &HubConfig::db_busy_timeout_ms,
+                        closed(0, 60'000), "ms",
+                        "a busy write waits this long per attempt, then is retried later"),
+          Table::number("storage.retry_min_ms", &HubConfig::retry_min_ms, closed(10, 60'000), "ms",
+                        "the first back-off of a retried write; it doubles up to `retry_max_ms`"),
+          Table::number("storage.retry_max_ms", &HubConfig::retry_max_ms, closed(10, 600'000), "ms",
+                        "the longest back-off; not below `retry_min_ms`"),
+          Table::number("storage.seat_seen_write_ms", &HubConfig::seat_seen_write_ms,
+                        closed(1000, 86'400'000), "ms",
+                        "how often a seat's `last_seen_ms` is written to the database"),
+          Table::string_choice("dds.profile", &HubConfig::dds_profile, {"loopback", "cabin"},
+                               "the DDS participant profile; `--dds-profile` overrides"),
+          Table::path("dds.profiles_file", &HubConfig::dds_profiles_file,
+                      "Fast DDS XML profiles; empty: `$FASTRTPS_DEFAULT_PROFILES_FILE`, else the "
+                      "source tree's `proto/config/cabin-dds.xml`; `--profiles` overrides"),
+          Table::path("control_socket", &HubConfig::control_socket,
+                      "empty: `/tmp/cabin-hub-<domain>.sock`; `--control-socket` overrides"),
+      },
+      common::Wording::kIntervals);
 }
 
-void read_pressure(const Section& s, AggregatorConfig& p) {
-  s.only({"stale_after_ms", "reject_sigmas", "min_reject_kpa", "drift_threshold_kpa",
-          "drift_duration_ms", "min_seats"});
-  s.integer("stale_after_ms", p.stale_after_ms, 100, 600'000);
-  s.number("reject_sigmas", p.reject_sigmas, 1.0, 100.0);
-  s.number("min_reject_kpa", p.min_reject_kpa, 0.0, 50.0);
-  s.number("drift_threshold_kpa", p.drift_threshold_kpa, 0.01, 50.0);
-  s.integer("drift_duration_ms", p.drift_duration_ms, 1000, 86'400'000);
-  s.integer("min_seats", p.min_seats, 1, 1000);
-}
-
-void read_lockout_phases(const Section& root, FlightPhaseConfig& phases) {
-  const json* v = root.find("lockout_phases");
-  if (v == nullptr) return;
-  const std::string where = root.name("lockout_phases");
-  if (!v->is_array()) root.fail(where, "expected an array of phase names, got " + v->dump());
-  phases.phase_lockout.fill(false);
-  for (std::size_t i = 0; i < v->size(); ++i) {
-    const json& item = (*v)[i];
-    const auto phase =
-        item.is_string() ? parse_flight_phase(item.get<std::string>()) : std::nullopt;
-    if (!phase) {
-      root.fail(where + "[" + std::to_string(i) + "]",
-                "expected a phase name (boarding, taxi_out, takeoff, climb, cruise, descent, "
-                "approach, landing, taxi_in, deboarding), got " +
-                    item.dump());
-    }
-    phases.phase_lockout.at(static_cast<std::size_t>(*phase)) = true;
-  }
+const Table& table() {
+  static const Table kTable = make_table();
+  return kTable;
 }
 
 }  // namespace
@@ -166,41 +136,23 @@ HubConfig parse_hub_config(std::string_view json_text, std::string_view source) 
   } catch (const json::parse_error& e) {
     throw HubConfigError(std::string(source) + ": not valid JSON: " + e.what());
   }
+  const auto fail = [&](const std::string& key, const std::string& what) {
+    throw HubConfigError(std::string(source) + ": " + key + ": " + what);
+  };
   HubConfig config;
-  const Section root(doc, "", source);
-  root.only({"depressurization", "pressure", "lockout_phases", "silence_timeout_ms",
-             "state_period_ms", "command_valid_ms", "profiles", "storage", "dds",
-             "control_socket"});
-  if (root.has("depressurization")) read_depressurization(root.child("depressurization"), config);
-  if (root.has("pressure")) read_pressure(root.child("pressure"), config.pressure);
-  read_lockout_phases(root, config.phases);
-  root.integer("silence_timeout_ms", config.compliance.silent_after_ms, 100, 600'000);
-  root.integer("state_period_ms", config.state_period_ms, 100, 60'000);
-  root.integer("command_valid_ms", config.command_valid_ms, 100, 3'600'000);
-  if (root.has("profiles")) {
-    const Section s = root.child("profiles");
-    s.only({"min_auto_s", "learn_weight"});
-    s.integer("min_auto_s", config.profiles.min_auto_s, 0, 86'400);
-    s.number("learn_weight", config.profiles.learn_weight, 0.0, 1.0);
+  try {
+    table().read(doc, config);
+  } catch (const common::ParameterError& e) {
+    fail(e.path(), e.problem());
   }
-  if (root.has("storage")) {
-    const Section s = root.child("storage");
-    s.only({"busy_timeout_ms", "retry_min_ms", "retry_max_ms", "seat_seen_write_ms"});
-    s.integer("busy_timeout_ms", config.db_busy_timeout_ms, 0, 60'000);
-    s.integer("retry_min_ms", config.retry_min_ms, 10, 60'000);
-    s.integer("retry_max_ms", config.retry_max_ms, 10, 600'000);
-    s.integer("seat_seen_write_ms", config.seat_seen_write_ms, 1000, 86'400'000);
-    if (config.retry_max_ms < config.retry_min_ms) {
-      s.fail(s.name("retry_max_ms"), "must not be below retry_min_ms");
-    }
+  // The checks between keys.
+  if (const auto d = doc.find("depressurization");
+      d != doc.end() && d->contains("level_limit_ft") && d->contains("level_limit_kpa")) {
+    fail("depressurization.level_limit_kpa", "give level_limit_ft or level_limit_kpa, not both");
   }
-  if (root.has("dds")) {
-    const Section s = root.child("dds");
-    s.only({"profile", "profiles_file"});
-    s.string("profile", config.dds_profile, {"loopback", "cabin"});
-    s.string("profiles_file", config.dds_profiles_file);
+  if (config.retry_max_ms < config.retry_min_ms) {
+    fail("storage.retry_max_ms", "must not be below retry_min_ms");
   }
-  root.string("control_socket", config.control_socket);
   return config;
 }
 
@@ -211,5 +163,9 @@ HubConfig load_hub_config(const std::string& path) {
   text << in.rdbuf();
   return parse_hub_config(text.str(), path);
 }
+
+std::string default_hub_config_json() { return table().defaults_json(); }
+
+std::string hub_config_reference_markdown() { return table().reference_markdown(); }
 
 }  // namespace cabin_hub

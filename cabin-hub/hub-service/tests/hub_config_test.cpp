@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 namespace {
@@ -67,6 +70,39 @@ TEST(HubConfig, LockoutPhasesReplaceTheDefaultSet) {
   const cabin_hub::HubConfig c = parse_hub_config(R"({"lockout_phases": ["takeoff"]})");
   EXPECT_FALSE(c.phases.phase_lockout[1]);  // taxi_out no longer locks
   EXPECT_TRUE(c.phases.phase_lockout[2]);
+}
+
+TEST(HubConfig, ThePrintedDefaultsLoadBackAsTheDefaults) {
+  const cabin_hub::HubConfig c = parse_hub_config(cabin_hub::default_hub_config_json());
+  const cabin_hub::HubConfig d;
+  EXPECT_DOUBLE_EQ(c.depressurization.level_limit_ft, d.depressurization.level_limit_ft);
+  EXPECT_EQ(c.phases.phase_lockout, d.phases.phase_lockout);
+  EXPECT_EQ(c.pressure.min_seats, d.pressure.min_seats);
+  EXPECT_EQ(c.retry_max_ms, d.retry_max_ms);
+  EXPECT_EQ(c.dds_profile, d.dds_profile);
+  EXPECT_EQ(c.control_socket, d.control_socket);
+}
+
+// The keys of a JSON document, without array indices ("/lockout_phases/0" -> "/lockout_phases").
+std::set<std::string> keys_of(const nlohmann::json& doc) {
+  std::set<std::string> keys;
+  for (const auto& item : doc.items()) {
+    std::string key = item.key();
+    if (const auto last = key.rfind('/');
+        key.find_first_not_of("0123456789", last + 1) == std::string::npos) {
+      key.resize(last);
+    }
+    keys.insert(key);
+  }
+  return keys;
+}
+
+TEST(HubConfig, TheExampleFileHasEveryKeyOfTheDefaults) {
+  std::ifstream in(CABIN_HUB_EXAMPLE_CONFIG);
+  const nlohmann::json example = nlohmann::json::parse(in).flatten();
+  const nlohmann::json defaults =
+      nlohmann::json::parse(cabin_hub::default_hub_config_json()).flatten();
+  EXPECT_EQ(keys_of(example), keys_of(defaults));
 }
 
 }  // namespace

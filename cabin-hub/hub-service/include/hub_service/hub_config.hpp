@@ -1,11 +1,14 @@
 // The cabin hub's configuration: the thresholds and timings of cabin_hub_core, the lockout
 // phases, and the process's DDS and control-socket settings, read from a JSON file
-// (config/cabin-hub.example.json). Every key is optional (defaults below); an unknown key, a
-// value of the wrong type or out of range is an error naming the key path
+// (config/cabin-hub.example.json). Every key is optional (defaults below); each is declared once,
+// in the parameter table in hub_config.cpp (its range, unit and meaning), which reads the file,
+// prints the defaults and the reference in docs/cabin-hub.md. An unknown key, a value of the wrong
+// type or out of range is an error naming the key path
 // ("depressurization.level_limit_ft: expected a number in [1000, 40000], got \"high\"").
 //
 //   cabin_hub::HubConfig config = cabin_hub::load_hub_config("/etc/cabin/hub.json");  // throws
 //   cabin_hub::HubConfig same = cabin_hub::parse_hub_config(text, "hub.json");         // throws
+//   std::cout << cabin_hub::default_hub_config_json();  // every key with its default
 #pragma once
 
 #include <stdexcept>
@@ -51,5 +54,10 @@ class HubConfigError : public std::runtime_error {
 // source names the text in messages ("hub.json: ..."). Throws HubConfigError.
 HubConfig parse_hub_config(std::string_view json_text, std::string_view source = "config");
 HubConfig load_hub_config(const std::string& path);
+// The built-in defaults as a JSON document with every key (`cabin-hub --print-config`).
+std::string default_hub_config_json();
+// Every key with its default, range, unit and meaning as a Markdown table (docs/cabin-hub.md
+// "Configuration reference", `cabin-hub --print-config-reference`).
+std::string hub_config_reference_markdown();
 
 }  // namespace cabin_hub
