@@ -2,6 +2,7 @@
 //
 //   cabin-hub --db /var/lib/cabin/hub.db --domain 3 --config /etc/cabin/hub.json
 //   cabin-hub --db /tmp/hub.db --dds-profile loopback --control-socket /tmp/hub.sock
+//   cabin-hub --print-config | --print-config-reference   # the defaults; every key as Markdown
 //
 // Wires cabin_hub::Hub to the cabin network (proto's DDS adapter), the database
 // (storage::CabinStore) and the control socket cabin-ctl talks to. Every input (a DDS sample
@@ -26,6 +27,7 @@
 #include <cstdlib>
 #include <deque>
 #include <future>
+#include <iostream>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -175,6 +177,21 @@ int main(int argc, char** argv) {
                  "control socket (default: the config's, else /tmp/cabin-hub-<domain>.sock)");
   app.add_option("--log-level", log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  // Callbacks run before --db is required: print and exit 0 as --help does.
+  app.add_flag_callback(
+      "--print-config",
+      [] {
+        std::cout << cabin_hub::default_hub_config_json();
+        throw CLI::Success();
+      },
+      "print the built-in defaults as a configuration file and exit");
+  app.add_flag_callback(
+      "--print-config-reference",
+      [] {
+        std::cout << cabin_hub::hub_config_reference_markdown();
+        throw CLI::Success();
+      },
+      "print every configuration key as a Markdown table and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

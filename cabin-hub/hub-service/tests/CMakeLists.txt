@@ -9,4 +9,5 @@ seat_add_test(hub_config_test
   DEPS cabin_hub_service
   LABELS unit)
 target_compile_definitions(hub_config_test PRIVATE
-  CABIN_HUB_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/config/cabin-hub.example.json")
+  CABIN_HUB_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/config/cabin-hub.example.json"
+  CABIN_HUB_DOC="${PROJECT_SOURCE_DIR}/docs/cabin-hub.md")

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -103,6 +104,23 @@ TEST(HubConfig, TheExampleFileHasEveryKeyOfTheDefaults) {
   const nlohmann::json defaults =
       nlohmann::json::parse(cabin_hub::default_hub_config_json()).flatten();
   EXPECT_EQ(keys_of(example), keys_of(defaults));
+}
+
+// The reference in the docs is the table's own rendering, so it cannot go stale.
+TEST(HubConfig, TheDocsShowTheConfigurationReferenceOfThisBuild) {
+  std::ifstream in(CABIN_HUB_DOC);
+  ASSERT_TRUE(in) << CABIN_HUB_DOC;
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string begin = "<!-- config-reference:begin -->\n";
+  const std::string end = "<!-- config-reference:end -->";
+  const auto from = doc.find(begin);
+  const auto to = doc.find(end);
+  ASSERT_NE(from, std::string::npos) << CABIN_HUB_DOC << " has no " << begin;
+  ASSERT_NE(to, std::string::npos) << CABIN_HUB_DOC << " has no " << end;
+  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()),
+            cabin_hub::hub_config_reference_markdown())
+      << CABIN_HUB_DOC << " is stale: put the output of `cabin-hub --print-config-reference` "
+      << "between its config-reference markers";
 }
 
 }  // namespace
