@@ -35,9 +35,9 @@ class ConfigError : public std::runtime_error {
 inline constexpr double kMinRateHz = 4.0;
 inline constexpr double kMaxRateHz = 112.0;
 
-// Who decides the lockout: "local" (the control socket) or "hub" (the cabin hub over DDS, issue 6:
-// its CabinState is the lockout and its silence means locked). Requests from any other origin
-// are refused.
+// Who decides the lockout: "local" (the control socket) or "hub" (the cabin hub over DDS: its
+// CabinState is the lockout and its silence means locked). Requests from any other origin are
+// refused.
 enum class LockoutSource : std::uint8_t { kLocal, kHub };
 std::string_view to_string(LockoutSource source);
 // The lockout before anybody has set it: unknown is treated as locked by the supervisor.
