@@ -2,6 +2,7 @@
 //
 //   cabin-hub --db /var/lib/cabin/hub.db --domain 3 --config /etc/cabin/hub.json
 //   cabin-hub --db /tmp/hub.db --dds-profile loopback --control-socket /tmp/hub.sock
+//   cabin-hub --print-config | --print-config-reference   # the defaults; every key as Markdown
 //
 // Reads the command line and the configuration, then runs cabin_hub::HubRuntime: the Hub wired
 // to the cabin network, the database and the control socket cabin-ctl talks to.
@@ -12,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <exception>
+#include <iostream>
 #include <optional>
 #include <string>
 #include <utility>
@@ -63,6 +65,21 @@ void add_options(CLI::App& app, Arguments& a) {
                  "control socket (default: the config's, else /tmp/cabin-hub-<domain>.sock)");
   app.add_option("--log-level", a.log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  // Callbacks run before --db is required: print and exit 0 as --help does.
+  app.add_flag_callback(
+      "--print-config",
+      [] {
+        std::cout << cabin_hub::default_hub_config_json();
+        throw CLI::Success();
+      },
+      "print the built-in defaults as a configuration file and exit");
+  app.add_flag_callback(
+      "--print-config-reference",
+      [] {
+        std::cout << cabin_hub::hub_config_reference_markdown();
+        throw CLI::Success();
+      },
+      "print every configuration key as a Markdown table and exit");
 }
 
 // The configuration file's settings (or the defaults), with the command line's over them.

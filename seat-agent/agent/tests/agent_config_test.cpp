@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -257,6 +260,40 @@ TEST(AgentConfig, maintenance_timings_and_the_rig_are_read_and_checked) {
   EXPECT_EQ(validate_error(same),
             "seat.json: maintenance.rig_device: \"/tmp/seat12C\" is the board's device; the rig "
             "has its own serial line");
+}
+
+TEST(AgentConfig, every_key_of_the_defaults_is_in_the_reference) {
+  const std::string reference = seat_agent::agent_config_reference_markdown();
+  const nlohmann::json flat =
+      nlohmann::json::parse(seat_agent::default_agent_config_json()).flatten();
+  for (const auto& item : flat.items()) {
+    // "/maintenance/zero_check/settle_ms" -> "maintenance.zero_check.settle_ms"; arrays end in
+    // "/0", "/1"...
+    std::string key = item.key().substr(1);
+    if (const auto last = key.rfind('/'); std::isdigit(static_cast<unsigned char>(key[last + 1]))) {
+      key.resize(last);
+    }
+    std::replace(key.begin(), key.end(), '/', '.');
+    EXPECT_NE(reference.find("| `" + key + "` |"), std::string::npos) << key;
+  }
+}
+
+// The reference in the docs is the table's own rendering, so it cannot go stale.
+TEST(AgentConfig, the_docs_show_the_configuration_reference_of_this_build) {
+  const std::string doc_path = SEAT_SOURCE_DIR "/docs/seat-agent.md";
+  std::ifstream in(doc_path);
+  ASSERT_TRUE(in) << doc_path;
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string begin = "<!-- config-reference:begin -->\n";
+  const std::string end = "<!-- config-reference:end -->";
+  const auto from = doc.find(begin);
+  const auto to = doc.find(end);
+  ASSERT_NE(from, std::string::npos) << doc_path << " has no " << begin;
+  ASSERT_NE(to, std::string::npos) << doc_path << " has no " << end;
+  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()),
+            seat_agent::agent_config_reference_markdown())
+      << doc_path << " is stale: put the output of `seat-agent --print-config-reference` between "
+      << "its config-reference markers";
 }
 
 TEST(AgentConfig, a_missing_file_is_reported) {
