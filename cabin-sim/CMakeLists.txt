@@ -11,14 +11,14 @@ seat_add_library(cabin_sim_core
     src/population.cpp
     src/scenario.cpp
     src/stats.cpp
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json seat_common)
 
 seat_add_library(cabin_sim_run
   SOURCES
     src/cabin_run.cpp
     src/process.cpp
   DEPS cabin_sim_core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS cabin_hub_control seat_storage)
+  PRIVATE_DEPS cabin_hub_control seat_storage seat_common)
 
 # The default scenario is compiled in, so `cabin-sim` runs on a fresh clone with no files.
 set(CABIN_SIM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/config/cabin-scenarios)
@@ -30,7 +30,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 seat_add_executable(cabin-sim
   SOURCES tools/cabin_sim_main.cpp
-  DEPS cabin_sim_run CLI11::CLI11)
+  DEPS cabin_sim_run seat_common CLI11::CLI11)
 target_include_directories(cabin-sim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # Where the other processes are in this build tree (the defaults; --bin-dir overrides).
 target_compile_definitions(cabin-sim PRIVATE

@@ -1,21 +1,22 @@
 #include "cabin_sim/ack_path.hpp"
 
 #include <algorithm>
-#include <charconv>
-#include <cmath>
+
+#include "common/numbers.hpp"
 
 namespace cabin_sim {
 namespace {
 
+// The word from the start of the text to its first space (or its end).
+std::string_view first_word(std::string_view text) { return text.substr(0, text.find(' ')); }
+
+// The number after `key` (up to the next space): finite and >= 0, else nullopt.
 std::optional<double> number_after(std::string_view text, std::string_view key) {
   const std::size_t at = text.find(key);
   if (at == std::string_view::npos) return std::nullopt;
-  const std::string_view rest = text.substr(at + key.size());
-  double value = 0;
-  const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), value);
-  if (error != std::errc() || end == rest.data() || !std::isfinite(value) || value < 0) {
-    return std::nullopt;
-  }
+  const std::optional<double> value =
+      common::parse_number<double>(first_word(text.substr(at + key.size())));
+  if (!value || *value < 0) return std::nullopt;
   return value;
 }
 
@@ -24,10 +25,11 @@ std::optional<double> number_after(std::string_view text, std::string_view key) 
 std::optional<AckTiming> parse_ack_timing(std::string_view message) {
   constexpr std::string_view kSeq = "lockout seq ";
   if (!message.starts_with(kSeq)) return std::nullopt;
+  const std::optional<std::uint32_t> seq =
+      common::parse_number<std::uint32_t>(first_word(message.substr(kSeq.size())));
+  if (!seq) return std::nullopt;
   AckTiming t;
-  const std::string_view digits = message.substr(kSeq.size());
-  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), t.seq);
-  if (error != std::errc() || end == digits.data()) return std::nullopt;
+  t.seq = *seq;
   const auto hub_to_seat = number_after(message, "hub_to_seat_ms=");
   const auto in_seat = number_after(message, "in_seat_ms=");
   const auto handoff = number_after(message, "handoff_ms=");

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
@@ -19,12 +18,13 @@
 #include <stdexcept>
 #include <thread>
 
-#include "hub_runtime/control_socket.hpp"
 #include "cabin_sim/ack_path.hpp"
 #include "cabin_sim/board_events.hpp"
 #include "cabin_sim/population.hpp"
 #include "cabin_sim/process.hpp"
 #include "cabin_sim/stats.hpp"
+#include "common/files.hpp"
+#include "hub_runtime/control_socket.hpp"
 #include "storage/cabin_store.hpp"
 
 namespace cabin_sim {
@@ -53,17 +53,11 @@ double wall_ms() {
       .count();
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+// A file that is not there reads as empty: a seat whose process never wrote it.
+std::string read_file(const std::string& path) { return common::read_file(path).value_or(""); }
 
 void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path);
+  if (auto error = common::write_file_atomically(path, text)) throw std::runtime_error(*error);
 }
 
 Clock::duration ms_duration(double ms) {

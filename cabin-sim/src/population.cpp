@@ -1,8 +1,11 @@
 #include "cabin_sim/population.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <stdexcept>
+
+#include "common/numbers.hpp"
 
 namespace cabin_sim {
 
@@ -46,9 +49,10 @@ std::vector<int> select_seats(const std::vector<SeatPlan>& plan, const std::stri
   for (const SeatPlan& s : plan) {
     if (s.seat_id == which) return {s.index};
   }
+  // A seat number, 1-based: digits only (no sign).
   if (which.find_first_not_of("0123456789") == std::string::npos) {
-    const int n = std::stoi(which);
-    if (n >= 1 && n <= static_cast<int>(plan.size())) return {n - 1};
+    const std::optional<int> n = common::parse_number<int>(which);
+    if (n && *n >= 1 && *n <= static_cast<int>(plan.size())) return {*n - 1};
   }
   throw std::invalid_argument("seat '" + which + "' is not in this cabin (1.." +
                               std::to_string(plan.size()) + ", a seat id like " +

@@ -9,15 +9,41 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "common/files.hpp"
+#include "common/numbers.hpp"
+
 namespace cabin_sim {
+namespace {
+
+std::string_view first_line(std::string_view text) { return text.substr(0, text.find('\n')); }
+
+// The words of a line, split at spaces and tabs.
+std::vector<std::string_view> words(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t at = 0;
+  while ((at = line.find_first_not_of(" \t", at)) != std::string_view::npos) {
+    const std::size_t end = line.find_first_of(" \t", at);
+    out.push_back(line.substr(at, end == std::string_view::npos ? end : end - at));
+    at = end;
+  }
+  return out;
+}
+
+// The fields of /proc/PID/stat after the parenthesised command name (which may hold spaces).
+std::optional<std::vector<std::string_view>> stat_fields(std::string_view stat) {
+  const std::string_view text = first_line(stat);
+  const auto close_paren = text.rfind(')');
+  if (close_paren == std::string_view::npos || text.size() < close_paren + 2) return std::nullopt;
+  return words(text.substr(close_paren + 2));
+}
+
+}  // namespace
 
 Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe,
                  Scheduling scheduling)
@@ -124,45 +150,39 @@ bool Process::write_line(const std::string& line) {
 }
 
 std::string Process::log_tail(std::size_t max_bytes) const {
-  std::ifstream in(log_path_, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string all = text.str();
+  const std::string all = common::read_file(log_path_).value_or("");
   return all.size() <= max_bytes ? all : all.substr(all.size() - max_bytes);
 }
 
 std::optional<Usage> read_usage(pid_t pid) {
   const std::string base = "/proc/" + std::to_string(pid);
-  std::ifstream stat(base + "/stat");
-  std::string text;
-  if (!std::getline(stat, text)) return std::nullopt;
-  // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-  const auto close_paren = text.rfind(')');
-  if (close_paren == std::string::npos) return std::nullopt;
-  std::istringstream fields(text.substr(close_paren + 2));
-  std::vector<std::string> f;
-  for (std::string w; fields >> w;) f.push_back(w);
-  if (f.size() < 13) return std::nullopt;
+  const std::optional<std::string> stat = common::read_file(base + "/stat");
+  if (!stat) return std::nullopt;
+  const auto f = stat_fields(*stat);
+  if (!f || f->size() < 13) return std::nullopt;
+  // utime and stime, fields 14 and 15 (1-based) of the whole line, in clock ticks.
+  const auto utime = common::parse_number<double>((*f)[11]);
+  const auto stime = common::parse_number<double>((*f)[12]);
+  if (!utime || !stime) return std::nullopt;
   Usage u;
-  const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
-  u.cpu_s = (std::stod(f[11]) + std::stod(f[12])) / ticks;  // fields 14, 15 (1-based)
-  std::ifstream rollup(base + "/smaps_rollup");
-  for (std::string line; std::getline(rollup, line);) {
-    std::istringstream words(line);
-    std::string key;
-    double kb = 0;
-    words >> key >> kb;
-    if (key == "Rss:") u.rss_mb = kb / 1024.0;
-    if (key == "Pss:") u.pss_mb = kb / 1024.0;
+  u.cpu_s = (*utime + *stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+  const std::string rollup = common::read_file(base + "/smaps_rollup").value_or("");
+  for (std::string_view rest = rollup; !rest.empty();) {
+    const std::string_view line = first_line(rest);
+    rest.remove_prefix(std::min(rest.size(), line.size() + 1));
+    const std::vector<std::string_view> w = words(line);
+    if (w.size() < 2) continue;
+    const double kb = common::parse_number<double>(w[1]).value_or(0);
+    if (w[0] == "Rss:") u.rss_mb = kb / 1024.0;
+    if (w[0] == "Pss:") u.pss_mb = kb / 1024.0;
   }
   return u;
 }
 
 std::optional<std::int64_t> schedstat_run_ns(std::string_view text) {
-  std::int64_t ns = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), ns);
-  if (ec != std::errc() || end == text.data() || ns < 0) return std::nullopt;
-  if (end != text.data() + text.size() && *end != ' ' && *end != '\n') return std::nullopt;
+  const std::optional<std::int64_t> ns =
+      common::parse_number<std::int64_t>(text.substr(0, text.find_first_of(" \n")));
+  if (!ns || *ns < 0) return std::nullopt;
   return ns;
 }
 
@@ -211,11 +231,12 @@ std::optional<int> fifo_priority_of(pid_t pid) {
 bool process_alive(pid_t pid) {
   if (pid <= 0) return false;
   if (::kill(pid, 0) != 0) return false;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string text;
-  if (!std::getline(stat, text)) return false;
+  const std::optional<std::string> stat =
+      common::read_file("/proc/" + std::to_string(pid) + "/stat");
+  if (!stat || stat->empty()) return false;
+  const std::string_view text = first_line(*stat);
   const auto close_paren = text.rfind(')');
-  return close_paren == std::string::npos || text.size() < close_paren + 3 ||
+  return close_paren == std::string_view::npos || text.size() < close_paren + 3 ||
          text[close_paren + 2] != 'Z';
 }
 

@@ -1,24 +1,15 @@
 #include "cabin_sim/scenario.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/files.hpp"
+#include "common/numbers.hpp"
+
 namespace cabin_sim {
 namespace {
-
-bool parse_number(const std::string& text, double& out) {
-  if (text.empty()) return false;
-  std::size_t used = 0;
-  try {
-    out = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == text.size() && std::isfinite(out);
-}
 
 std::string joined(const std::vector<std::string>& items) {
   std::string out;
@@ -30,9 +21,8 @@ std::string joined(const std::vector<std::string>& items) {
 
 double CabinAction::number(const std::string& key, double fallback) const {
   const auto it = params.find(key);
-  double value = fallback;
-  if (it != params.end()) parse_number(it->second, value);  // validated at parse time
-  return value;
+  if (it == params.end()) return fallback;
+  return common::parse_number<double>(it->second).value_or(fallback);  // validated at parse time
 }
 
 std::string CabinAction::text(const std::string& key, const std::string& fallback) const {
@@ -86,11 +76,9 @@ const std::map<std::string, ActionSpec>& CabinScenario::actions_spec() {
 }
 
 CabinScenario CabinScenario::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the scenario file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path);
+  const std::optional<std::string> text = common::read_file(path);
+  if (!text) throw std::runtime_error(path + ": cannot open the scenario file");
+  return parse(*text, path);
 }
 
 CabinScenario CabinScenario::parse(const std::string& text, const std::string& origin) {
@@ -110,9 +98,9 @@ CabinScenario CabinScenario::parse(const std::string& text, const std::string& o
     if (!(words >> time_text)) continue;
     CabinAction action;
     action.line = number;
-    if (!parse_number(time_text, action.t_s) || action.t_s < 0) {
-      fail("'" + time_text + "' is not a time in seconds >= 0");
-    }
+    const std::optional<double> t_s = common::parse_number<double>(time_text);
+    if (!t_s || *t_s < 0) fail("'" + time_text + "' is not a time in seconds >= 0");
+    action.t_s = *t_s;
     if (!(words >> action.name)) fail("an action must follow the time");
     const auto spec_it = actions_spec().find(action.name);
     if (spec_it == actions_spec().end()) {
@@ -140,10 +128,9 @@ CabinScenario CabinScenario::parse(const std::string& text, const std::string& o
         fail("unknown key '" + key + "' for " + action.name +
              (spec.keys.empty() ? " (it takes none)" : " (keys: " + joined(spec.keys) + ")"));
       }
-      double ignored = 0;
       if (std::find(spec.numeric_keys.begin(), spec.numeric_keys.end(), key) !=
               spec.numeric_keys.end() &&
-          !parse_number(value, ignored)) {
+          !common::parse_number<double>(value)) {
         fail(key + "='" + value + "' is not a number");
       }
       if (!action.params.emplace(key, value).second) fail("key '" + key + "' given twice");

@@ -14,10 +14,10 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "cabin_sim/cabin_run.hpp"
+#include "common/files.hpp"
 #include "default_scenario.hpp"
 
 namespace {
@@ -189,10 +189,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!report_path.empty()) {
-    std::ofstream out(report_path, std::ios::trunc);
-    out << report.dump(2) << '\n';
-    if (!out)
-      std::fprintf(stderr, "cabin-sim: cannot write the report to %s\n", report_path.c_str());
+    if (auto error = common::write_file_atomically(report_path, report.dump(2) + "\n")) {
+      std::fprintf(stderr, "cabin-sim: cannot write the report: %s\n", error->c_str());
+    }
   }
   if (json_out) {
     std::cout << report.dump(2) << std::endl;
