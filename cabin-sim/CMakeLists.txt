@@ -1,8 +1,10 @@
-# cabin-sim: the simulated cabin, end to end (issue 7, docs/cabin-sim.md).
+# cabin-sim: the simulated cabin, end to end (docs/cabin-sim.md).
 #   cabin_sim_core  pure: cabin scenarios, the seated population, board event timelines and the
 #                   checks on them, order statistics, the parts of a lockout acknowledgement
-#   cabin_sim_run   the director: processes (hub, agents, board simulators), the hub's control
-#                   socket, the report; the executable below is its command line
+#   cabin_sim_run   the director: the processes (hub, agents, board simulators), the flight, the
+#                   lockout benchmark, CPU and memory, the hub's database and the report
+#                   (src/cabin.hpp says which file does what); the executable below is its
+#                   command line
 
 seat_add_library(cabin_sim_core
   SOURCES
@@ -15,8 +17,19 @@ seat_add_library(cabin_sim_core
 
 seat_add_library(cabin_sim_run
   SOURCES
-    src/cabin_run.cpp
+    src/agent_logs.cpp
+    src/cabin.cpp
+    src/cabin_processes.cpp
+    src/database_report.cpp
+    src/flight_director.cpp
+    src/lockout_watch.cpp
     src/process.cpp
+    src/report.cpp
+    src/report_parts.cpp
+    src/report_seats.cpp
+    src/resources.cpp
+    src/run_support.cpp
+    src/toggle_bench.cpp
   DEPS cabin_sim_core nlohmann_json::nlohmann_json
   PRIVATE_DEPS cabin_hub_control seat_storage seat_common)
 

@@ -1,0 +1,187 @@
+#include "cabin.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "common/files.hpp"
+#include "hub_runtime/control_socket.hpp"
+
+namespace cabin_sim {
+namespace detail {
+namespace {
+
+constexpr int kControlTimeoutMs = 5000;
+constexpr int kAgentStatusTimeoutMs = 2000;
+
+void write_file(const std::string& path, const std::string& text) {
+  if (auto error = common::write_file_atomically(path, text)) throw std::runtime_error(*error);
+}
+
+// The flight is compressed by speed: the hub's thresholds that are rates or durations of flight
+// (not of the seat's physics or the network) scale with it, so a compressed climb is not taken
+// for a decompression and a compressed cruise still counts as time in auto.
+json hub_config(double speed, const std::string& dds_profiles, const std::string& socket) {
+  return {{"depressurization",
+           {{"rate_limit_fpm", 2000.0 * speed},
+            {"rate_window_ms", std::llround(std::max(1000.0, 10000.0 / speed))}}},
+          {"pressure", {{"drift_duration_ms", std::llround(std::max(3000.0, 30000.0 / speed))}}},
+          {"profiles", {{"min_auto_s", std::llround(std::max(1.0, 300.0 / speed))}}},
+          {"dds", {{"profile", "loopback"}, {"profiles_file", dds_profiles}}},
+          {"control_socket", socket}};
+}
+
+json agent_config(const RunOptions& o, const SeatRun& s, int domain) {
+  return {{"rate_hz", o.rate_hz},
+          {"controller", {{"mode", "auto"}}},
+          {"lockout", {{"source", "hub"}}},
+          {"paths", {{"status_file", s.status_file}, {"control_socket", s.agent_socket}}},
+          {"cabin",
+           {{"domain_id", domain},
+            {"dds_profile", "loopback"},
+            {"profiles_file", o.binaries.dds_profiles},
+            {"outbox", s.outbox}}},
+          // The technician's rig for the maintenance campaign: the board simulator serves it.
+          // Shorter holds than a technician's defaults, so a campaign fits in a test.
+          {"maintenance",
+           {{"rig_device", s.rig},
+            {"calibration_out", s.calibration},
+            {"recalibration", {{"settle_ms", 300.0}, {"measure_ms", 300.0}}},
+            {"normalization", {{"settle_ms", 500.0}, {"measure_ms", 500.0}}},
+            {"preconditioning", {{"cycles", 4}, {"hold_ms", 1000.0}}}}},
+          {"logging", {{"format", "json"}}}};
+}
+
+}  // namespace
+
+ojson Cabin::run() {
+  prepare();
+  ojson report;
+  try {
+    start();
+    fly();
+    report = finish();
+  } catch (...) {
+    stop_all();
+    throw;
+  }
+  return report;
+}
+
+// ---- set-up -------------------------------------------------------------------------------------
+
+void Cabin::prepare() {
+  check_binaries();
+  if (o_.speed <= 0 || !std::isfinite(o_.speed)) throw std::runtime_error("--speed must be > 0");
+  plan_ = plan_cabin(o_.seats, o_.seed);
+  domain_ = o_.domain >= 0 ? o_.domain : 100 + static_cast<int>(::getpid() % 100);
+  make_work_dir();
+  db_ = dir_ + "/cabin.db";
+  hub_socket_ = dir_ + "/hub.sock";
+  hub_config_ = dir_ + "/hub.json";
+  write_hub_config();
+  for (const SeatPlan& p : plan_) seats_.push_back(make_seat(p));
+}
+
+void Cabin::check_binaries() const {
+  for (const std::string* bin : {&o_.binaries.cabin_hub, &o_.binaries.seat_agent,
+                                 &o_.binaries.seat_board_sim, &o_.binaries.dds_profiles}) {
+    if (bin->empty() || ::access(bin->c_str(), R_OK) != 0) {
+      throw std::runtime_error("missing: '" + *bin + "' (build the project, or --bin-dir)");
+    }
+  }
+}
+
+void Cabin::make_work_dir() {
+  if (o_.work_dir.empty()) {
+    std::string templ = "/tmp/cabin-sim-XXXXXX";
+    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    dir_ = templ;
+    made_dir_ = true;
+  } else {
+    dir_ = o_.work_dir;
+    std::filesystem::create_directories(dir_);
+  }
+}
+
+void Cabin::write_hub_config() {
+  write_file(hub_config_, hub_config(o_.speed, o_.binaries.dds_profiles, hub_socket_).dump(2));
+}
+
+std::unique_ptr<SeatRun> Cabin::make_seat(const SeatPlan& p) {
+  auto s = std::make_unique<SeatRun>();
+  s->plan = p;
+  const std::string stem = dir_ + "/seat-" + p.seat_id;
+  s->pty = stem + ".pty";
+  s->rig = stem + ".rig";
+  s->calibration = stem + ".calibration.json";
+  s->events = stem + ".events.jsonl";
+  s->agent_config = stem + ".agent.json";
+  s->agent_socket = stem + ".sock";
+  s->status_file = stem + ".status.json";
+  s->outbox = stem + ".outbox.json";
+  write_file(s->agent_config, agent_config(o_, *s, domain_).dump(2));
+  return s;
+}
+
+// ---- talking to the hub and the seats -----------------------------------------------------------
+
+std::optional<json> Cabin::control(const std::string& request) {
+  const cabin_hub::ControlReply r =
+      cabin_hub::control_request(hub_socket_, request, kControlTimeoutMs);
+  if (r.status != cabin_hub::ControlStatus::kOk) return std::nullopt;
+  json answer = json::parse(r.line, nullptr, false);
+  if (!answer.is_object()) return std::nullopt;
+  return answer;
+}
+
+std::optional<json> Cabin::hub_command(json request, const std::string& what) {
+  request["actor"] = "cabin-sim";
+  const std::optional<json> answer = control(request.dump());
+  if (!answer) {
+    event(what + ": the hub did not answer");
+    return std::nullopt;
+  }
+  if (!answer->value("ok", false)) {
+    event(what + ": refused: " + answer->value("message", answer->dump()));
+    return std::nullopt;
+  }
+  return (*answer)["result"];
+}
+
+std::optional<json> Cabin::hub_status() {
+  if (hub_down_) return std::nullopt;
+  std::optional<json> answer = control(R"({"cmd":"status"})");
+  if (!answer || !answer->value("ok", false)) return std::nullopt;
+  return (*answer)["result"];
+}
+
+std::optional<json> Cabin::agent_status(const SeatRun& s) {
+  const cabin_hub::ControlReply r =
+      cabin_hub::control_request(s.agent_socket, R"({"cmd":"status"})", kAgentStatusTimeoutMs);
+  if (r.status != cabin_hub::ControlStatus::kOk) return std::nullopt;
+  json answer = json::parse(r.line, nullptr, false);
+  if (!answer.is_object() || !answer.value("ok", false)) return std::nullopt;
+  return answer["status"];
+}
+
+void Cabin::board_event(SeatRun& s, const std::string& line_text) {
+  if (!s.board->write_line(line_text)) {
+    event("seat " + s.plan.seat_id + ": the board simulator did not take '" + line_text + "'");
+  }
+}
+
+}  // namespace detail
+
+nlohmann::ordered_json run_cabin(const RunOptions& options, const std::atomic<bool>& stop,
+                                 std::ostream& progress) {
+  detail::Cabin cabin(options, stop, progress);
+  nlohmann::ordered_json report = cabin.run();
+  if (options.progress) progress << "\n" << std::flush;
+  return report;
+}
+
+}  // namespace cabin_sim

@@ -1,0 +1,180 @@
+// One cabin run: the Cabin directs one flight from set-up to report. Private to cabin_sim_run;
+// its work is split by responsibility over these files:
+//   cabin.cpp            the run as a whole, the work directory and configurations, and the
+//                        requests to the hub's and the agents' control sockets
+//   cabin_processes.cpp  the hub, the agents and the board simulators: start and stop
+//   flight_director.cpp  walking the scenario: its actions, the timed seat moves
+//   lockout_watch.cpp    following each lockout change on the hub's status, and the progress line
+//   toggle_bench.cpp     the lockout benchmark and the CPU around each toggle
+//   resources.cpp        CPU and memory of the processes, and their scheduling
+//   database_report.cpp  what the hub's database holds at the end, and its checks
+//   report.cpp           the report and its checks; report_seats.cpp its per-seat section
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "agent_logs.hpp"
+#include "cabin_records.hpp"
+#include "cabin_sim/cabin_run.hpp"
+#include "cabin_sim/process.hpp"
+#include "run_support.hpp"
+#include "toggle_cpu.hpp"
+
+namespace cabin_sim::detail {
+
+inline constexpr double kHubPollMs = 100;   // hub status while nothing is pending
+inline constexpr double kWatchPollMs = 10;  // while a lockout change awaits acknowledgement (the
+                                            // hub stamps the acks itself: faster only loads it)
+inline constexpr double kProgressEveryMs = 1000;
+
+struct LockoutSection;
+struct SeatSection;
+
+class Cabin {
+ public:
+  Cabin(const RunOptions& o, const std::atomic<bool>& stop, std::ostream& progress)
+      : o_(o), stop_(stop), progress_(progress) {}
+
+  ojson run();
+
+ private:
+  // ---- set-up (cabin.cpp) ---------------------------------------------------------------------
+  void prepare();
+  void check_binaries() const;
+  void make_work_dir();
+  void write_hub_config();
+  std::unique_ptr<SeatRun> make_seat(const SeatPlan& p);
+
+  // ---- talking to the hub and the seats (cabin.cpp) -------------------------------------------
+  std::optional<json> control(const std::string& request);
+  // A command the scenario gives the hub; a refusal is an event in the report.
+  std::optional<json> hub_command(json request, const std::string& what);
+  std::optional<json> hub_status();
+  std::optional<json> agent_status(const SeatRun& s);
+  void board_event(SeatRun& s, const std::string& line_text);
+
+  // ---- the processes (cabin_processes.cpp) ----------------------------------------------------
+  void start();
+  void wait_for_ptys();
+  void wait_until_heard();
+  void throw_if_exited(SeatRun& s);
+  void note_usage_start();
+  void start_hub();
+  void start_board(SeatRun& s);
+  void start_agent(SeatRun& s);
+  Scheduling cabin_scheduling() const;
+  Scheduling board_scheduling() const;
+  void stop_for_report();  // the end: boards, the agents' last status, agents, hub
+  void stop_all();         // on an error: every process, nothing reported
+  ojson no_process_left() const;
+
+  // ---- the flight (flight_director.cpp) -------------------------------------------------------
+  double flight_s() const;
+  double wall_s() const;
+  void event(const std::string& what);
+  void line(const std::string& text);  // a start-up progress line, at most once a second
+  void fly();
+  void wait_until(Clock::time_point deadline);
+  void run_timed();
+  void at(Clock::time_point when, std::function<void()> f);
+  std::vector<SeatRun*> seats_of(const CabinAction& a) const;
+  void execute(const CabinAction& a);
+  void board_or_deboard(const CabinAction& a);
+  void phase(const CabinAction& a);
+  void lockout(const CabinAction& a);
+  void flight(const CabinAction& a);
+  void decompression(const CabinAction& a);
+  void cabin_sensor_drift(const CabinAction& a);
+  void supply_volts(const CabinAction& a);
+  void unplug_or_replug(const CabinAction& a);
+  void kill_agent(const CabinAction& a);
+  void restart_agent(const CabinAction& a);
+  void kill_hub(const CabinAction& a);
+  void restart_hub(const CabinAction& a);
+  void reset(const CabinAction& a);
+  void reset_depressurization(const CabinAction& a);
+  void maintain(const CabinAction& a);
+  void comfort(const CabinAction& a);
+  void toggle_lockouts(const CabinAction& a);
+  void wait_for_records(const Maintenance& m, double timeout_s);
+  void sit_down(SeatRun& s);
+  void comfort_mark(bool before);
+  bool measure_comfort(SeatRun& s, bool before);
+
+  // ---- following the hub (lockout_watch.cpp) --------------------------------------------------
+  bool watch_pending() const;
+  std::size_t live_seats();
+  void poll(bool force = false);
+  void track_lockout(const json& st);
+  void begin_watch(const json& lockout, double wall);
+  void follow_watch(LockoutWatch& w, const json& st, double wall);
+  void show_progress(const std::optional<json>& st);
+
+  // ---- the lockout benchmark (toggle_bench.cpp) -----------------------------------------------
+  void run_toggles(int count, double gap_ms);
+  bool bench_acked() const;
+  void wait_for_bench_ack(Clock::time_point sent);
+
+  // ---- resources (resources.cpp) --------------------------------------------------------------
+  ojson measure_resources();
+  ojson scheduling_json();
+
+  // ---- the database (database_report.cpp) -----------------------------------------------------
+  ojson read_database(ojson& checks);
+  ojson records_exactly_once(std::size_t stored, int duplicates) const;
+  void maintenance_checks(const std::vector<storage::MaintenanceRecord>& history,
+                          ojson& checks) const;
+  void learned_settings_check(storage::CabinStore& store, ojson& out, ojson& checks) const;
+  void drift_check(const std::vector<storage::MaintenanceRecord>& history, ojson& checks) const;
+
+  // ---- the report (report.cpp, report_seats.cpp) ----------------------------------------------
+  ojson finish();
+  ojson build_report(ojson resources);
+  AckTimings ack_timings() const;
+  LockoutSection lockout_section() const;
+  SeatSection seat_section() const;
+  void seat_checks(const SeatSection& seats, ojson& checks) const;
+  ojson run_fields() const;
+  void settle_work_dir(ojson& report, bool all_checks_passed);
+
+  const RunOptions& o_;
+  const std::atomic<bool>& stop_;
+  std::ostream& progress_;
+  std::vector<SeatPlan> plan_;
+  Seats seats_;
+  std::unique_ptr<Process> hub_;
+  std::vector<ToggleAndQuiet> toggle_cpu_;
+  int hub_starts_ = 0;
+  bool hub_down_ = false;
+  std::vector<pid_t> pids_;
+  int domain_ = 0;
+  std::string dir_, db_, hub_socket_, hub_config_;
+  bool made_dir_ = false;
+  Clock::time_point started_ = Clock::now();
+  Clock::time_point t0_ = Clock::now();
+  Clock::time_point last_poll_{};
+  Clock::time_point last_progress_{};
+  double startup_s_ = 0;
+  std::multimap<Clock::time_point, std::function<void()>> timed_;
+  std::vector<LockoutWatch> watches_;
+  std::string pending_cause_;
+  bool pending_bench_ = false;
+  std::optional<json> last_hub_;
+  std::optional<double> decompression_wall_ms_;
+  std::set<std::string> drifting_seats_;
+  std::vector<Maintenance> maintenance_;
+  ojson events_ = ojson::array();
+  std::vector<std::string> errors_;
+  std::map<pid_t, Usage> usage_start_;
+  Clock::time_point usage_start_at_{};
+};
+
+}  // namespace cabin_sim::detail

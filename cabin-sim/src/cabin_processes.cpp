@@ -1,0 +1,175 @@
+// The cabin's processes: the hub, then the board simulators, then the agents on the boards'
+// ptys, until the hub hears every seat; at the end, stopped in the order the report needs.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+#include <thread>
+
+#include "cabin.hpp"
+
+namespace cabin_sim::detail {
+namespace {
+
+// The board simulators stand in for hardware that has its own processors. At normal priority
+// they run niced, so they do not take the CPU from the processes under test (hub, agents). With
+// the cabin at a real-time priority they run one above it instead: hardware answers in parallel,
+// and a board queued behind 30 agents' reactions would delay the very vent it is to measure.
+constexpr int kBoardNiceness = 10;
+
+}  // namespace
+
+// ---- start --------------------------------------------------------------------------------------
+
+void Cabin::start() {
+  start_hub();
+  for (auto& s : seats_) start_board(*s);
+  wait_for_ptys();
+  for (auto& s : seats_) start_agent(*s);
+  wait_until_heard();
+  startup_s_ = std::chrono::duration<double>(Clock::now() - started_).count();
+  note_usage_start();
+}
+
+void Cabin::wait_for_ptys() {
+  for (auto& s : seats_) {
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (::access(s->pty.c_str(), F_OK) != 0 && Clock::now() < deadline) {
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    if (::access(s->pty.c_str(), F_OK) != 0) {
+      throw std::runtime_error("seat " + s->plan.seat_id +
+                               ": the board simulator made no pty: " + s->board->log_tail(400));
+    }
+  }
+}
+
+// Every seat heard by the hub before the flight starts.
+void Cabin::wait_until_heard() {
+  const auto deadline = Clock::now() + s_duration(o_.startup_timeout_s);
+  std::size_t heard = 0;
+  while (Clock::now() < deadline && !stop_) {
+    for (auto& s : seats_) throw_if_exited(*s);
+    if (auto st = hub_status()) {
+      heard = 0;
+      for (const json& seat : (*st)["seats"]) heard += seat.value("heard", false) ? 1 : 0;
+      if (heard >= seats_.size()) break;
+    }
+    line("starting: hub up, " + std::to_string(heard) + "/" + std::to_string(seats_.size()) +
+         " seats heard");
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+  if (heard < seats_.size() && !stop_) {
+    throw std::runtime_error("only " + std::to_string(heard) + " of " +
+                             std::to_string(seats_.size()) + " seats were heard by the hub in " +
+                             std::to_string(o_.startup_timeout_s) + " s; logs in " + dir_);
+  }
+}
+
+void Cabin::throw_if_exited(SeatRun& s) {
+  if (!s.agent->running()) {
+    throw std::runtime_error("seat " + s.plan.seat_id +
+                             ": seat-agent exited at start: " + s.agent->log_tail(600));
+  }
+  if (!s.board->running()) {
+    throw std::runtime_error("seat " + s.plan.seat_id +
+                             ": seat-board-sim exited at start: " + s.board->log_tail(600));
+  }
+}
+
+// The CPU figures of the report count from here: the flight, not the start-up.
+void Cabin::note_usage_start() {
+  for (auto& s : seats_) {
+    if (auto u = read_usage(s->agent->pid())) usage_start_[s->agent->pid()] = *u;
+    if (auto u = read_usage(s->board->pid())) usage_start_[s->board->pid()] = *u;
+  }
+  if (auto u = read_usage(hub_->pid())) usage_start_[hub_->pid()] = *u;
+  usage_start_at_ = Clock::now();
+}
+
+void Cabin::start_hub() {
+  hub_ = std::make_unique<Process>(
+      std::vector<std::string>{o_.binaries.cabin_hub, "--db", db_, "--domain",
+                               std::to_string(domain_), "--config", hub_config_, "--profiles",
+                               o_.binaries.dds_profiles, "--control-socket", hub_socket_},
+      dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log", /*stdin_pipe=*/false,
+      cabin_scheduling());
+  pids_.push_back(hub_->pid());
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < deadline) {
+    if (control(R"({"cmd":"ping"})")) return;
+    if (!hub_->running()) break;
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  throw std::runtime_error("the cabin hub did not answer on " + hub_socket_ + ": " +
+                           hub_->log_tail(600));
+}
+
+// The hub and the agents: what runs on board.
+Scheduling Cabin::cabin_scheduling() const { return {.fifo_priority = o_.realtime_priority}; }
+
+Scheduling Cabin::board_scheduling() const {
+  if (o_.realtime_priority > 0) {
+    return {.fifo_priority = o_.realtime_priority + 1};
+  }
+  return {.niceness = kBoardNiceness};
+}
+
+void Cabin::start_board(SeatRun& s) {
+  char recline[16];
+  std::snprintf(recline, sizeof recline, "%.0f", s.plan.recline_deg);
+  s.board = std::make_unique<Process>(
+      std::vector<std::string>{o_.binaries.seat_board_sim, "--protocol", "v1", "--pty-link", s.pty,
+                               "--rate", std::to_string(o_.rate_hz), "--seed",
+                               std::to_string(s.plan.seed), "--empty", "--recline", recline,
+                               "--events", s.events, "--events-stdin", "--rig-pty", s.rig},
+      dir_ + "/seat-" + s.plan.seat_id + ".board.log", /*stdin_pipe=*/true, board_scheduling());
+  pids_.push_back(s.board->pid());
+}
+
+void Cabin::start_agent(SeatRun& s) {
+  s.agent = std::make_unique<Process>(
+      std::vector<std::string>{o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",
+                               s.pty, "--protocol", "v1", "--config", s.agent_config},
+      agent_log_path(dir_, s.plan.seat_id, ++s.agent_starts), /*stdin_pipe=*/false,
+      cabin_scheduling());
+  pids_.push_back(s.agent->pid());
+}
+
+// ---- stop ---------------------------------------------------------------------------------------
+
+void Cabin::stop_for_report() {
+  // Boards first, so every frame sent is in an agent's count when we ask it.
+  for (auto& s : seats_) s->board->stop(milliseconds(3000));
+  std::this_thread::sleep_for(milliseconds(300));
+  for (auto& s : seats_) {
+    if (s->agent->running()) s->final_status = agent_status(*s);
+  }
+  // The agents stop before the hub, so records still in their outboxes can reach it.
+  for (auto& s : seats_) s->agent->stop(milliseconds(5000));
+  if (hub_down_) event("the hub was down at the end");
+  hub_->stop(milliseconds(5000));
+}
+
+void Cabin::stop_all() {
+  for (auto& s : seats_) {
+    if (s->agent) s->agent->stop(milliseconds(3000));
+  }
+  for (auto& s : seats_) {
+    if (s->board) s->board->stop(milliseconds(3000));
+  }
+  if (hub_) hub_->stop(milliseconds(5000));
+}
+
+ojson Cabin::no_process_left() const {
+  std::vector<std::string> left;
+  for (pid_t pid : pids_) {
+    if (process_alive(pid)) left.push_back(std::to_string(pid));
+  }
+  return {{"passed", left.empty()},
+          {"detail", left.empty() ? "all " + std::to_string(pids_.size()) + " processes stopped"
+                                  : "still running: " + join(left)}};
+}
+
+}  // namespace cabin_sim::detail
