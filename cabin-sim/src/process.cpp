@@ -14,6 +14,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "common/files.hpp"
 #include "common/numbers.hpp"
@@ -121,6 +122,7 @@ void Process::signal(int signal_number) {
 }
 
 int Process::stop(std::chrono::milliseconds grace) {
+  stop_requested_ = true;
   if (status_) return *status_;
   if (!running()) return status_.value_or(0);
   ::kill(pid_, SIGTERM);
@@ -130,6 +132,7 @@ int Process::stop(std::chrono::milliseconds grace) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ::kill(pid_, SIGKILL);
+  killed_after_grace_ = true;
   int status = 0;
   ::waitpid(pid_, &status, 0);
   status_ = status;
@@ -152,6 +155,73 @@ bool Process::write_line(const std::string& line) {
 std::string Process::log_tail(std::size_t max_bytes) const {
   const std::string all = common::read_file(log_path_).value_or("");
   return all.size() <= max_bytes ? all : all.substr(all.size() - max_bytes);
+}
+
+std::string Process::exit_reason() {
+  if (running()) return "still running";
+  if (!status_) return "ended, its exit status unknown (not a child of this process any more)";
+  return describe_wait_status(*status_);
+}
+
+std::string Process::death_report(std::size_t lines) {
+  std::string out = exit_reason();
+  const std::vector<std::string> tail =
+      last_lines(common::read_file(log_path_).value_or(""), lines);
+  if (tail.empty()) return out + "; its log " + log_path_ + " is empty";
+  out += "; the last " +
+         (tail.size() == 1 ? std::string("line") : std::to_string(tail.size()) + " lines") +
+         " of " + log_path_ + ":";
+  for (const std::string& line : tail) out += "\n    " + line;
+  return out;
+}
+
+std::string describe_wait_status(int status) {
+  if (WIFEXITED(status)) return "exited with code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    const int signal_number = WTERMSIG(status);
+    std::string text = "killed by signal " + std::to_string(signal_number) + " (" +
+                       signal_name(signal_number) + ")";
+    if (WCOREDUMP(status)) text += ", core dumped";
+    return text;
+  }
+  return "wait status " + std::to_string(status);
+}
+
+std::string signal_name(int signal_number) {
+  // A table rather than sigabbrev_np: that is glibc's alone, and only from 2.32.
+  static constexpr std::pair<int, const char*> kNames[] = {
+      {SIGHUP, "SIGHUP"},       {SIGINT, "SIGINT"},   {SIGQUIT, "SIGQUIT"},   {SIGILL, "SIGILL"},
+      {SIGTRAP, "SIGTRAP"},     {SIGABRT, "SIGABRT"}, {SIGBUS, "SIGBUS"},     {SIGFPE, "SIGFPE"},
+      {SIGKILL, "SIGKILL"},     {SIGUSR1, "SIGUSR1"}, {SIGSEGV, "SIGSEGV"},   {SIGUSR2, "SIGUSR2"},
+      {SIGPIPE, "SIGPIPE"},     {SIGALRM, "SIGALRM"}, {SIGTERM, "SIGTERM"},   {SIGCHLD, "SIGCHLD"},
+      {SIGCONT, "SIGCONT"},     {SIGSTOP, "SIGSTOP"}, {SIGTSTP, "SIGTSTP"},   {SIGTTIN, "SIGTTIN"},
+      {SIGTTOU, "SIGTTOU"},     {SIGURG, "SIGURG"},   {SIGXCPU, "SIGXCPU"},   {SIGXFSZ, "SIGXFSZ"},
+      {SIGVTALRM, "SIGVTALRM"}, {SIGPROF, "SIGPROF"}, {SIGWINCH, "SIGWINCH"}, {SIGIO, "SIGIO"},
+      {SIGSYS, "SIGSYS"}};
+  for (const auto& [number, name] : kNames) {
+    if (number == signal_number) return name;
+  }
+  if (signal_number >= SIGRTMIN && signal_number <= SIGRTMAX) {
+    return "SIGRTMIN+" + std::to_string(signal_number - SIGRTMIN);
+  }
+  return "unknown";
+}
+
+std::vector<std::string> last_lines(std::string_view text, std::size_t count) {
+  std::vector<std::string> out;
+  if (text.empty() || count == 0) return out;
+  if (text.back() == '\n') text.remove_suffix(1);
+  while (out.size() < count) {
+    const std::size_t newline = text.rfind('\n');
+    if (newline == std::string_view::npos) {
+      out.emplace_back(text);
+      break;
+    }
+    out.emplace_back(text.substr(newline + 1));
+    text = text.substr(0, newline);
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
 }
 
 std::optional<Usage> read_usage(pid_t pid) {

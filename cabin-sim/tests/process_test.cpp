@@ -1,6 +1,7 @@
 // cabin_sim::Process as the cabin starts its processes: a child's scheduling (niceness, or
-// SCHED_FIFO with RLIMIT_RTTIME as a watchdog) is what the kernel then reports, and a real-time
-// child that spins is stopped rather than left to take the machine.
+// SCHED_FIFO with RLIMIT_RTTIME as a watchdog) is what the kernel then reports, a real-time
+// child that spins is stopped rather than left to take the machine, and a child that died says
+// why (its exit code or signal, and its last log lines).
 #include "cabin_sim/process.hpp"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include <ctime>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "test_support/child_process.hpp"
 
@@ -47,6 +49,21 @@ bool wait_for_exec(pid_t pid, const std::string& name) {
 
 std::string log_path(const std::string& stem) {
   return "/tmp/cabin-process-test-" + std::to_string(::getpid()) + "-" + stem + ".log";
+}
+
+// Bounded: until the child has exited, at most 5 s.
+bool wait_for_exit(cabin_sim::Process& child) {
+  return test_support::wait_until([&] { return !child.running(); }, 5s, 10ms);
+}
+
+// Bounded: until the log holds the text, at most 5 s.
+bool wait_for_log(const std::string& log, const std::string& text) {
+  return test_support::wait_until(
+      [&] { return test_support::read_file(log).find(text) != std::string::npos; }, 5s, 10ms);
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
 }
 
 }  // namespace
@@ -175,4 +192,106 @@ TEST(ThreadCpuClock, ReadsTheFirstFieldOfASchedstatLineOnly) {
   EXPECT_FALSE(cabin_sim::schedstat_run_ns("abc 1 2"));
   EXPECT_FALSE(cabin_sim::schedstat_run_ns("-5 1 2"));
   EXPECT_FALSE(cabin_sim::schedstat_run_ns("12x 1 2"));
+}
+
+// The start-up failure nobody could explain: the message gave the agent's first log line only.
+TEST(ProcessDeath, SaysTheExitCodeAndTheLastLogLines) {
+  const std::string log = log_path("exit3");
+  {
+    cabin_sim::Process child({"/bin/sh", "-c", "echo started; echo why >&2; exit 3"}, log);
+    ASSERT_TRUE(wait_for_exit(child));
+    EXPECT_FALSE(child.stop_requested());
+    EXPECT_EQ(child.exit_reason(), "exited with code 3");
+    const std::string report = child.death_report();
+    EXPECT_TRUE(contains(
+        report, "exited with code 3; the last 2 lines of " + log + ":\n    started\n    why"))
+        << report;
+  }
+  std::remove(log.c_str());
+}
+
+TEST(ProcessDeath, SaysWhichSignalKilledIt) {
+  const std::string log = log_path("killed");
+  {
+    cabin_sim::Process child({"/bin/sh", "-c", "echo up; exec sleep 30"}, log);
+    ASSERT_TRUE(wait_for_log(log, "up"));
+    EXPECT_EQ(child.exit_reason(), "still running");
+    child.signal(SIGKILL);
+    ASSERT_TRUE(wait_for_exit(child));
+    const std::string report = child.death_report();
+    EXPECT_TRUE(contains(report, "killed by signal 9 (SIGKILL)")) << report;
+    EXPECT_TRUE(contains(report, "the last line of " + log + ":\n    up")) << report;
+  }
+  std::remove(log.c_str());
+}
+
+TEST(ProcessDeath, ShowsOnlyTheLastTenLines) {
+  const std::string log = log_path("long");
+  {
+    cabin_sim::Process child(
+        {"/bin/sh", "-c", "i=1; while [ $i -le 25 ]; do echo line $i; i=$((i+1)); done; exit 1"},
+        log);
+    ASSERT_TRUE(wait_for_exit(child));
+    const std::string report = child.death_report();
+    EXPECT_TRUE(contains(report, "exited with code 1; the last 10 lines of")) << report;
+    EXPECT_TRUE(contains(report, "\n    line 16\n")) << report;
+    EXPECT_TRUE(report.ends_with("\n    line 25")) << report;
+    EXPECT_FALSE(contains(report, "line 15")) << report;
+  }
+  std::remove(log.c_str());
+}
+
+TEST(ProcessDeath, SaysWhenItsLogIsEmpty) {
+  const std::string log = log_path("silent");
+  {
+    cabin_sim::Process child({"/bin/sh", "-c", "exit 4"}, log);
+    ASSERT_TRUE(wait_for_exit(child));
+    EXPECT_EQ(child.death_report(), "exited with code 4; its log " + log + " is empty");
+  }
+  std::remove(log.c_str());
+}
+
+// A child that ignores SIGTERM is killed after the grace, and that is said.
+TEST(ProcessDeath, AStopThatNeededSigkillIsKnown) {
+  const std::string log = log_path("stubborn");
+  {
+    cabin_sim::Process child({"/bin/sh", "-c", "trap '' TERM; echo stubborn; exec sleep 30"}, log);
+    ASSERT_TRUE(wait_for_log(log, "stubborn"));  // the trap is set
+    const int status = child.stop(200ms);
+    EXPECT_TRUE(child.stop_requested());
+    EXPECT_TRUE(child.killed_after_grace());
+    EXPECT_EQ(cabin_sim::describe_wait_status(status), "killed by signal 9 (SIGKILL)");
+  }
+  std::remove(log.c_str());
+}
+
+TEST(ProcessDeath, AStopThatSigtermEndedNeedsNoSigkill) {
+  const std::string log = log_path("polite");
+  {
+    cabin_sim::Process child({"/bin/sleep", "30"}, log);
+    ASSERT_TRUE(wait_for_exec(child.pid(), "sleep"));
+    const int status = child.stop(3s);
+    EXPECT_FALSE(child.killed_after_grace());
+    EXPECT_EQ(cabin_sim::describe_wait_status(status), "killed by signal 15 (SIGTERM)");
+  }
+  std::remove(log.c_str());
+}
+
+TEST(ProcessDeath, NamesSignals) {
+  EXPECT_EQ(cabin_sim::signal_name(SIGKILL), "SIGKILL");
+  EXPECT_EQ(cabin_sim::signal_name(SIGSEGV), "SIGSEGV");
+  EXPECT_EQ(cabin_sim::signal_name(SIGXCPU), "SIGXCPU");
+  EXPECT_EQ(cabin_sim::signal_name(SIGRTMIN + 2), "SIGRTMIN+2");
+  EXPECT_EQ(cabin_sim::signal_name(0), "unknown");
+}
+
+TEST(ProcessDeath, TakesTheLastLinesOfAText) {
+  using cabin_sim::last_lines;
+  using Lines = std::vector<std::string>;
+  EXPECT_EQ(last_lines("", 10), Lines{});
+  EXPECT_EQ(last_lines("a\nb\nc\n", 2), (Lines{"b", "c"}));
+  EXPECT_EQ(last_lines("a\nb\nc", 10), (Lines{"a", "b", "c"}));  // the last without a newline
+  EXPECT_EQ(last_lines("a\n\nb\n", 10), (Lines{"a", "", "b"}));
+  EXPECT_EQ(last_lines("\n", 10), (Lines{""}));
+  EXPECT_EQ(last_lines("a\nb\n", 0), Lines{});
 }

@@ -7,11 +7,14 @@
 //   cabin_sim::Process hub({"cabin-hub", "--db", db}, "/tmp/run/hub.log");
 //   hub.signal(SIGKILL);   // a crash
 //   int status = hub.stop(std::chrono::seconds(5));  // SIGTERM, then SIGKILL after the grace
+//   hub.death_report();  // "killed by signal 9 (SIGKILL); the last 10 lines of /tmp/run/hub.log:
+//   ..."
 #pragma once
 
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -32,6 +35,9 @@ struct Scheduling {
 inline constexpr long kRtLimitSoftUs = 1'000'000;
 inline constexpr long kRtLimitHardUs = 2'000'000;
 
+// How many of a dead child's last log lines its report shows: its last words, usually the reason.
+inline constexpr std::size_t kLastLogLines = 10;
+
 class Process {
  public:
   Process(std::vector<std::string> argv, std::string log_path, bool stdin_pipe = false,
@@ -48,6 +54,17 @@ class Process {
   void signal(int signal_number);
   // SIGTERM, wait up to grace, then SIGKILL; returns the wait status (already reaped: that one).
   int stop(std::chrono::milliseconds grace);
+  // Whether stop() was called: an exit before that was the child's own doing.
+  bool stop_requested() const { return stop_requested_; }
+  // Whether stop() had to send SIGKILL: the child did not end within the grace after SIGTERM.
+  bool killed_after_grace() const { return killed_after_grace_; }
+  // "exited with code 3", "killed by signal 9 (SIGKILL)", or "still running".
+  std::string exit_reason();
+  // Why it ended and its last log lines, for a message:
+  //   exited with code 3; the last 2 lines of /tmp/run/agent.log:
+  //       started
+  //       why
+  std::string death_report(std::size_t lines = kLastLogLines);
   // One line to its stdin (adds the newline); false when the pipe is closed.
   bool write_line(const std::string& line);
   std::string log_tail(std::size_t max_bytes) const;
@@ -58,7 +75,16 @@ class Process {
   pid_t pid_ = -1;
   int stdin_fd_ = -1;
   std::optional<int> status_;
+  bool stop_requested_ = false;
+  bool killed_after_grace_ = false;
 };
+
+// A wait status in words: "exited with code 3", "killed by signal 11 (SIGSEGV), core dumped".
+std::string describe_wait_status(int status);
+// "SIGKILL" for 9; "SIGRTMIN+2"; "unknown" for a number that is no signal.
+std::string signal_name(int signal_number);
+// The last `count` lines of a text, without their line ends; a last line without one counts.
+std::vector<std::string> last_lines(std::string_view text, std::size_t count);
 
 struct Usage {
   double cpu_s = 0;  // user + system since the process started
