@@ -1,9 +1,9 @@
 # cabin-sim: the simulated cabin, end to end (docs/cabin-sim.md).
 #   cabin_sim_core  pure: cabin scenarios, the seated population, board event timelines and the
 #                   checks on them, order statistics, the parts of a lockout acknowledgement
-#   cabin_sim_run   the director: the processes (hub, agents, board simulators), the flight, the
-#                   lockout benchmark, CPU and memory, the hub's database and the report
-#                   (src/cabin.hpp says which file does what); the executable below is its
+#   cabin_sim_run   the director: the processes (hub, agents, board simulators) and why one died,
+#                   the flight, the lockout benchmark, CPU and memory, the hub's database and the
+#                   report (src/cabin.hpp says which file does what); the executable below is its
 #                   command line
 
 seat_add_library(cabin_sim_core

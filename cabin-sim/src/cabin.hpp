@@ -2,7 +2,8 @@
 // its work is split by responsibility over these files:
 //   cabin.cpp            the run as a whole, the work directory and configurations, and the
 //                        requests to the hub's and the agents' control sockets
-//   cabin_processes.cpp  the hub, the agents and the board simulators: start and stop
+//   cabin_processes.cpp  the hub, the agents and the board simulators: start, watch, stop, and
+//                        why one died
 //   flight_director.cpp  walking the scenario: its actions, the timed seat moves
 //   lockout_watch.cpp    following each lockout change on the hub's status, and the progress line
 //   toggle_bench.cpp     the lockout benchmark and the CPU around each toggle
@@ -72,6 +73,13 @@ class Cabin {
   void start_agent(SeatRun& s);
   Scheduling cabin_scheduling() const;
   Scheduling board_scheduling() const;
+  // Why the process died and its last log lines; the work directory is then kept, and said.
+  std::string death_of(Process& p);
+  // During the flight: an event for each process that exited without cabin-sim stopping it.
+  void watch_children();
+  void report_unexpected_exit(Process& p, const std::string& what);
+  // Stops it and says so when it was gone already or did not stop cleanly.
+  void stop_and_report(Process& p, const std::string& what, milliseconds grace);
   void stop_for_report();  // the end: boards, the agents' last status, agents, hub
   void stop_all();         // on an error: every process, nothing reported
   ojson no_process_left() const;
@@ -155,13 +163,16 @@ class Cabin {
   int hub_starts_ = 0;
   bool hub_down_ = false;
   std::vector<pid_t> pids_;
+  std::set<pid_t> deaths_reported_;
   int domain_ = 0;
   std::string dir_, db_, hub_socket_, hub_config_;
   bool made_dir_ = false;
+  bool keep_dir_ = false;  // a process died: its logs are what explains it
   Clock::time_point started_ = Clock::now();
   Clock::time_point t0_ = Clock::now();
   Clock::time_point last_poll_{};
   Clock::time_point last_progress_{};
+  Clock::time_point last_child_check_{};
   double startup_s_ = 0;
   std::multimap<Clock::time_point, std::function<void()>> timed_;
   std::vector<LockoutWatch> watches_;

@@ -1,5 +1,8 @@
 // The cabin's processes: the hub, then the board simulators, then the agents on the boards'
-// ptys, until the hub hears every seat; at the end, stopped in the order the report needs.
+// ptys, until the hub hears every seat; at the end, stopped in the order the report needs. One
+// that dies on its own, or does not stop cleanly, is reported with how it ended and its last log
+// lines, and the work directory is kept.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,6 +20,21 @@ namespace {
 // the cabin at a real-time priority they run one above it instead: hardware answers in parallel,
 // and a board queued behind 30 agents' reactions would delay the very vent it is to measure.
 constexpr int kBoardNiceness = 10;
+// How often the flight looks for a process that died on its own: reaping is cheap, but the
+// report only needs to say it, not to the millisecond.
+constexpr double kChildCheckMs = 1000;
+
+// A stop that went as asked: the process handled SIGTERM (exit 0) or died of it.
+bool clean_stop(int status) {
+  return (WIFEXITED(status) && WEXITSTATUS(status) == 0) ||
+         (WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
+}
+
+std::string seconds_text(milliseconds ms) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f s", static_cast<double>(ms.count()) / 1000.0);
+  return text;
+}
 
 }  // namespace
 
@@ -40,7 +58,7 @@ void Cabin::wait_for_ptys() {
     }
     if (::access(s->pty.c_str(), F_OK) != 0) {
       throw std::runtime_error("seat " + s->plan.seat_id +
-                               ": the board simulator made no pty: " + s->board->log_tail(400));
+                               ": the board simulator made no pty: " + death_of(*s->board));
     }
   }
 }
@@ -50,6 +68,7 @@ void Cabin::wait_until_heard() {
   const auto deadline = Clock::now() + s_duration(o_.startup_timeout_s);
   std::size_t heard = 0;
   while (Clock::now() < deadline && !stop_) {
+    if (!hub_->running()) throw std::runtime_error("cabin-hub exited at start: " + death_of(*hub_));
     for (auto& s : seats_) throw_if_exited(*s);
     if (auto st = hub_status()) {
       heard = 0;
@@ -70,11 +89,11 @@ void Cabin::wait_until_heard() {
 void Cabin::throw_if_exited(SeatRun& s) {
   if (!s.agent->running()) {
     throw std::runtime_error("seat " + s.plan.seat_id +
-                             ": seat-agent exited at start: " + s.agent->log_tail(600));
+                             ": seat-agent exited at start: " + death_of(*s.agent));
   }
   if (!s.board->running()) {
     throw std::runtime_error("seat " + s.plan.seat_id +
-                             ": seat-board-sim exited at start: " + s.board->log_tail(600));
+                             ": seat-board-sim exited at start: " + death_of(*s.board));
   }
 }
 
@@ -103,7 +122,7 @@ void Cabin::start_hub() {
     std::this_thread::sleep_for(milliseconds(50));
   }
   throw std::runtime_error("the cabin hub did not answer on " + hub_socket_ + ": " +
-                           hub_->log_tail(600));
+                           death_of(*hub_));
 }
 
 // The hub and the agents: what runs on board.
@@ -137,19 +156,59 @@ void Cabin::start_agent(SeatRun& s) {
   pids_.push_back(s.agent->pid());
 }
 
+// ---- deaths -------------------------------------------------------------------------------------
+
+std::string Cabin::death_of(Process& p) {
+  keep_dir_ = true;
+  deaths_reported_.insert(p.pid());
+  return p.death_report() + "\n  the work directory is kept: " + dir_;
+}
+
+void Cabin::watch_children() {
+  if (ms_since(last_child_check_) < kChildCheckMs) return;
+  last_child_check_ = Clock::now();
+  for (auto& s : seats_) {
+    report_unexpected_exit(*s->agent, "seat " + s->plan.seat_id + ": seat-agent");
+    report_unexpected_exit(*s->board, "seat " + s->plan.seat_id + ": seat-board-sim");
+  }
+  if (hub_) report_unexpected_exit(*hub_, "cabin-hub");
+}
+
+void Cabin::report_unexpected_exit(Process& p, const std::string& what) {
+  if (p.stop_requested() || deaths_reported_.contains(p.pid()) || p.running()) return;
+  event(what + " exited during the flight: " + death_of(p));
+}
+
+void Cabin::stop_and_report(Process& p, const std::string& what, milliseconds grace) {
+  if (!p.running()) {
+    report_unexpected_exit(p, what);
+    return;
+  }
+  const int status = p.stop(grace);
+  if (p.killed_after_grace()) {
+    event(what + " did not stop within " + seconds_text(grace) + " of SIGTERM: " + death_of(p));
+  } else if (!clean_stop(status)) {
+    event(what + " did not stop cleanly: " + death_of(p));
+  }
+}
+
 // ---- stop ---------------------------------------------------------------------------------------
 
 void Cabin::stop_for_report() {
   // Boards first, so every frame sent is in an agent's count when we ask it.
-  for (auto& s : seats_) s->board->stop(milliseconds(3000));
+  for (auto& s : seats_) {
+    stop_and_report(*s->board, "seat " + s->plan.seat_id + ": seat-board-sim", milliseconds(3000));
+  }
   std::this_thread::sleep_for(milliseconds(300));
   for (auto& s : seats_) {
     if (s->agent->running()) s->final_status = agent_status(*s);
   }
   // The agents stop before the hub, so records still in their outboxes can reach it.
-  for (auto& s : seats_) s->agent->stop(milliseconds(5000));
+  for (auto& s : seats_) {
+    stop_and_report(*s->agent, "seat " + s->plan.seat_id + ": seat-agent", milliseconds(5000));
+  }
   if (hub_down_) event("the hub was down at the end");
-  hub_->stop(milliseconds(5000));
+  stop_and_report(*hub_, "cabin-hub", milliseconds(5000));
 }
 
 void Cabin::stop_all() {

@@ -67,6 +67,7 @@ void Cabin::wait_until(Clock::time_point deadline) {
   while (!stop_) {
     run_timed();
     poll();
+    watch_children();
     const auto now = Clock::now();
     if (now >= deadline) return;
     // Faster while a lockout change awaits acknowledgement: its compliance is timed by polling.

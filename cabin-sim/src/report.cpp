@@ -115,10 +115,11 @@ ojson Cabin::finish() {
   return report;
 }
 
-// Removed when this run made it and every check passed, unless asked to keep it.
+// Removed when this run made it and every check passed, unless asked to keep it or a process
+// died (its logs are what explains it).
 void Cabin::settle_work_dir(ojson& report, bool all_checks_passed) {
   report["work_dir"] = dir_;
-  if (made_dir_ && !o_.keep_work_dir && all_checks_passed) {
+  if (made_dir_ && !o_.keep_work_dir && !keep_dir_ && all_checks_passed) {
     std::error_code ignored;
     std::filesystem::remove_all(dir_, ignored);
     report["work_dir"] = nullptr;
