@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# The cabin's system benchmark (issue 7, item 4; docs/cabin-sim.md "System benchmark"), in one
-# run: the raw Fast DDS fan-out of one sample to N reader processes (the floor), then the
-# simulated cabin of N seats on config/cabin-scenarios/lockout-bench.scn (100 lockout toggles,
-# then a rapid decompression), then the fan-out again, and once more while a second cabin cruises
-# beside it (config/cabin-scenarios/cabin-load.scn: the floor under the cabin's own load on this
-# machine); a table of medians and tails side by side.
+# The cabin's system benchmark (docs/cabin-sim.md "System benchmark"), in one go: how long a
+# lockout takes to reach every seat, against what the transport alone costs. The raw Fast DDS
+# fan-out of one sample to N reader processes (the floor), then the simulated cabin of N seats on
+# config/cabin-scenarios/lockout-bench.scn (100 lockout toggles, then a rapid decompression), then
+# the fan-out again, and once more while a second cabin cruises beside it
+# (config/cabin-scenarios/cabin-load.scn: the floor under the cabin's own load on this machine);
+# a table of medians and tails side by side.
 # The hub and the seat agents run SCHED_FIFO at priority 10, as on board (docs/cabin-sim.md,
 # "Scheduling"), and so do the fan-out's processes; the same cabin at normal priority runs too,
 # for comparison. Where SCHED_FIFO is refused (no CAP_SYS_NICE) everything runs at normal

@@ -1,4 +1,4 @@
-// The simulated cabin end to end (issue 7, item 3): cabin-sim as a process, on the shipped
+// The simulated cabin end to end (docs/cabin-sim.md): cabin-sim as a process, on the shipped
 // scenario files, with a few seats; each test reads cabin-sim's JSON report and asserts what
 // the crew and the technicians rely on. cabin-sim starts and stops the hub, the agents and the
 // board simulators itself (by PID; PR_SET_PDEATHSIG if it dies), each test on its own DDS
@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "test_support/test_domain.hpp"
 #include "test_support/child_process.hpp"
+#include "test_support/test_domain.hpp"
 
 namespace {
 
