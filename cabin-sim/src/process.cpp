@@ -201,10 +201,7 @@ std::string signal_name(int signal_number) {
   for (const auto& [number, name] : kNames) {
     if (number == signal_number) return name;
   }
-  if (signal_number >= SIGRTMIN && signal_number <= SIGRTMAX) {
-    return "SIGRTMIN+" + std::to_string(signal_number - SIGRTMIN);
-  }
-  return "unknown";
+  return "signal " + std::to_string(signal_number);
 }
 
 std::vector<std::string> last_lines(std::string_view text, std::size_t count) {

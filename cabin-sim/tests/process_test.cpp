@@ -281,8 +281,7 @@ TEST(ProcessDeath, NamesSignals) {
   EXPECT_EQ(cabin_sim::signal_name(SIGKILL), "SIGKILL");
   EXPECT_EQ(cabin_sim::signal_name(SIGSEGV), "SIGSEGV");
   EXPECT_EQ(cabin_sim::signal_name(SIGXCPU), "SIGXCPU");
-  EXPECT_EQ(cabin_sim::signal_name(SIGRTMIN + 2), "SIGRTMIN+2");
-  EXPECT_EQ(cabin_sim::signal_name(0), "unknown");
+  EXPECT_EQ(cabin_sim::signal_name(0), "signal 0");
 }
 
 TEST(ProcessDeath, TakesTheLastLinesOfAText) {
