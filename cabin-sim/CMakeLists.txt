@@ -1,8 +1,10 @@
-# cabin-sim: the simulated cabin, end to end (issue 7, docs/cabin-sim.md).
+# cabin-sim: the simulated cabin, end to end (docs/cabin-sim.md).
 #   cabin_sim_core  pure: cabin scenarios, the seated population, board event timelines and the
 #                   checks on them, order statistics, the parts of a lockout acknowledgement
-#   cabin_sim_run   the director: processes (hub, agents, board simulators), the hub's control
-#                   socket, the report; the executable below is its command line
+#   cabin_sim_run   the director: the processes (hub, agents, board simulators) and why one died,
+#                   the flight, the lockout benchmark, CPU and memory, the hub's database and the
+#                   report (src/cabin.hpp says which file does what); the executable below is its
+#                   command line
 
 seat_add_library(cabin_sim_core
   SOURCES
@@ -11,14 +13,25 @@ seat_add_library(cabin_sim_core
     src/population.cpp
     src/scenario.cpp
     src/stats.cpp
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json seat_common)
 
 seat_add_library(cabin_sim_run
   SOURCES
-    src/cabin_run.cpp
+    src/agent_logs.cpp
+    src/cabin.cpp
+    src/cabin_processes.cpp
+    src/database_report.cpp
+    src/flight_director.cpp
+    src/lockout_watch.cpp
     src/process.cpp
+    src/report.cpp
+    src/report_parts.cpp
+    src/report_seats.cpp
+    src/resources.cpp
+    src/run_support.cpp
+    src/toggle_bench.cpp
   DEPS cabin_sim_core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS cabin_hub_control seat_storage)
+  PRIVATE_DEPS cabin_hub_control seat_storage seat_common)
 
 # The default scenario is compiled in, so `cabin-sim` runs on a fresh clone with no files.
 set(CABIN_SIM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/config/cabin-scenarios)
@@ -30,7 +43,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 seat_add_executable(cabin-sim
   SOURCES tools/cabin_sim_main.cpp
-  DEPS cabin_sim_run CLI11::CLI11)
+  DEPS cabin_sim_run seat_common CLI11::CLI11)
 target_include_directories(cabin-sim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # Where the other processes are in this build tree (the defaults; --bin-dir overrides).
 target_compile_definitions(cabin-sim PRIVATE
