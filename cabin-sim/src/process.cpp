@@ -1,5 +1,7 @@
 #include "cabin_sim/process.hpp"
 
+#include "common/exit_status.hpp"
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <sched.h>
@@ -160,7 +162,7 @@ std::string Process::log_tail(std::size_t max_bytes) const {
 std::string Process::exit_reason() {
   if (running()) return "still running";
   if (!status_) return "ended, its exit status unknown (not a child of this process any more)";
-  return describe_wait_status(*status_);
+  return common::describe_wait_status(*status_);
 }
 
 std::string Process::death_report(std::size_t lines) {
@@ -173,35 +175,6 @@ std::string Process::death_report(std::size_t lines) {
          " of " + log_path_ + ":";
   for (const std::string& line : tail) out += "\n    " + line;
   return out;
-}
-
-std::string describe_wait_status(int status) {
-  if (WIFEXITED(status)) return "exited with code " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) {
-    const int signal_number = WTERMSIG(status);
-    std::string text = "killed by signal " + std::to_string(signal_number) + " (" +
-                       signal_name(signal_number) + ")";
-    if (WCOREDUMP(status)) text += ", core dumped";
-    return text;
-  }
-  return "wait status " + std::to_string(status);
-}
-
-std::string signal_name(int signal_number) {
-  // A table rather than sigabbrev_np: that is glibc's alone, and only from 2.32.
-  static constexpr std::pair<int, const char*> kNames[] = {
-      {SIGHUP, "SIGHUP"},       {SIGINT, "SIGINT"},   {SIGQUIT, "SIGQUIT"},   {SIGILL, "SIGILL"},
-      {SIGTRAP, "SIGTRAP"},     {SIGABRT, "SIGABRT"}, {SIGBUS, "SIGBUS"},     {SIGFPE, "SIGFPE"},
-      {SIGKILL, "SIGKILL"},     {SIGUSR1, "SIGUSR1"}, {SIGSEGV, "SIGSEGV"},   {SIGUSR2, "SIGUSR2"},
-      {SIGPIPE, "SIGPIPE"},     {SIGALRM, "SIGALRM"}, {SIGTERM, "SIGTERM"},   {SIGCHLD, "SIGCHLD"},
-      {SIGCONT, "SIGCONT"},     {SIGSTOP, "SIGSTOP"}, {SIGTSTP, "SIGTSTP"},   {SIGTTIN, "SIGTTIN"},
-      {SIGTTOU, "SIGTTOU"},     {SIGURG, "SIGURG"},   {SIGXCPU, "SIGXCPU"},   {SIGXFSZ, "SIGXFSZ"},
-      {SIGVTALRM, "SIGVTALRM"}, {SIGPROF, "SIGPROF"}, {SIGWINCH, "SIGWINCH"}, {SIGIO, "SIGIO"},
-      {SIGSYS, "SIGSYS"}};
-  for (const auto& [number, name] : kNames) {
-    if (number == signal_number) return name;
-  }
-  return "signal " + std::to_string(signal_number);
 }
 
 std::vector<std::string> last_lines(std::string_view text, std::size_t count) {

@@ -10,5 +10,5 @@ target_compile_definitions(cabin_sim_core_test PRIVATE
 # Real child processes and what the kernel says of their scheduling.
 seat_add_test(cabin_process_test
   SOURCES process_test.cpp
-  DEPS cabin_sim_run
+  DEPS cabin_sim_run seat_common
   LABELS integration threaded)

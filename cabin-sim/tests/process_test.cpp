@@ -3,6 +3,7 @@
 // child that spins is stopped rather than left to take the machine, and a child that died says
 // why (its exit code or signal, and its last log lines).
 #include "cabin_sim/process.hpp"
+#include "common/exit_status.hpp"
 
 #include <gtest/gtest.h>
 #include <sched.h>
@@ -260,7 +261,7 @@ TEST(ProcessDeath, AStopThatNeededSigkillIsKnown) {
     const int status = child.stop(200ms);
     EXPECT_TRUE(child.stop_requested());
     EXPECT_TRUE(child.killed_after_grace());
-    EXPECT_EQ(cabin_sim::describe_wait_status(status), "killed by signal 9 (SIGKILL)");
+    EXPECT_EQ(common::describe_wait_status(status), "killed by signal 9 (SIGKILL)");
   }
   std::remove(log.c_str());
 }
@@ -272,16 +273,9 @@ TEST(ProcessDeath, AStopThatSigtermEndedNeedsNoSigkill) {
     ASSERT_TRUE(wait_for_exec(child.pid(), "sleep"));
     const int status = child.stop(3s);
     EXPECT_FALSE(child.killed_after_grace());
-    EXPECT_EQ(cabin_sim::describe_wait_status(status), "killed by signal 15 (SIGTERM)");
+    EXPECT_EQ(common::describe_wait_status(status), "killed by signal 15 (SIGTERM)");
   }
   std::remove(log.c_str());
-}
-
-TEST(ProcessDeath, NamesSignals) {
-  EXPECT_EQ(cabin_sim::signal_name(SIGKILL), "SIGKILL");
-  EXPECT_EQ(cabin_sim::signal_name(SIGSEGV), "SIGSEGV");
-  EXPECT_EQ(cabin_sim::signal_name(SIGXCPU), "SIGXCPU");
-  EXPECT_EQ(cabin_sim::signal_name(0), "signal 0");
 }
 
 TEST(ProcessDeath, TakesTheLastLinesOfAText) {

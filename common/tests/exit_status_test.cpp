@@ -34,6 +34,10 @@ TEST(DescribeWaitStatus, NamesTheSignal) {
             "killed by signal 15 (SIGTERM)");
 }
 
-TEST(SignalName, FallsBackToTheNumber) { EXPECT_EQ(common::signal_name(42), "signal 42"); }
+TEST(SignalName, NamesTheCommonSignalsAndFallsBackToTheNumber) {
+  EXPECT_EQ(common::signal_name(SIGSEGV), "SIGSEGV");
+  EXPECT_EQ(common::signal_name(SIGXCPU), "SIGXCPU");
+  EXPECT_EQ(common::signal_name(0), "signal 0");
+}
 
 }  // namespace

@@ -79,10 +79,6 @@ class Process {
   bool killed_after_grace_ = false;
 };
 
-// A wait status in words: "exited with code 3", "killed by signal 11 (SIGSEGV), core dumped".
-std::string describe_wait_status(int status);
-// "SIGKILL" for 9; "signal 42" for one without a name here.
-std::string signal_name(int signal_number);
 // The last `count` lines of a text, without their line ends; a last line without one counts.
 std::vector<std::string> last_lines(std::string_view text, std::size_t count);
 
