@@ -11,7 +11,7 @@ seat_add_library(cabin_sim_core
     src/ack_path.cpp
     src/board_events.cpp
     src/population.cpp
-    src/scenario.cpp
+    src/flight_scenario.cpp
     src/stats.cpp
   PRIVATE_DEPS nlohmann_json::nlohmann_json seat_common)
 

@@ -24,7 +24,7 @@ seat_add_library(seat_physics
     src/pressure_metrics.cpp
     src/rig.cpp
     src/rig_server.cpp
-    src/scenario.cpp
+    src/seat_scenario.cpp
     src/seat_model.cpp
     src/seat_source.cpp
   DEPS board_sim mat firmware_bridge_codec Eigen3::Eigen)

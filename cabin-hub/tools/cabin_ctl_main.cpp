@@ -405,7 +405,7 @@ void history_command(const Options& o, const HistoryArgs& a) {
   if (!records.ok()) fail(kExitFailed, records.error().message);
   json out = json::array();
   std::vector<std::vector<std::string>> rows;
-  for (const storage::MaintenanceRecord& r : *records) {
+  for (const storage::StoredRecord& r : *records) {
     out.push_back({{"record_id", r.record_id},
                    {"seat", r.seat_id},
                    {"kind", storage::to_string(r.kind)},
@@ -609,7 +609,7 @@ void add_hub_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.clear->add_option("SEAT", a.seat, "seat id")->required();
   s.maintain = app.add_subcommand("maintain", "start a maintenance procedure on a seat");
   s.maintain->add_option("SEAT", a.seat, "seat id")->required();
-  s.maintain->add_option("PROCEDURE", a.procedure, "recalibrate, normalize, precondition or zero")
+  s.maintain->add_option("PROCEDURE", a.procedure, "recalibrate, normalize, precondition or zero_check")
       ->required();
   s.reset = app.add_subcommand("reset", "reset a seat's faults, or the depressurization alarm");
   s.reset->add_option("WHAT", a.seat, "a seat id, or 'depressurization'")->required();

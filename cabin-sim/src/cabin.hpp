@@ -93,25 +93,25 @@ class Cabin {
   void wait_until(Clock::time_point deadline);
   void run_timed();
   void at(Clock::time_point when, std::function<void()> f);
-  std::vector<SeatRun*> seats_of(const CabinAction& a) const;
-  void execute(const CabinAction& a);
-  void board_or_deboard(const CabinAction& a);
-  void phase(const CabinAction& a);
-  void lockout(const CabinAction& a);
-  void flight(const CabinAction& a);
-  void decompression(const CabinAction& a);
-  void cabin_sensor_drift(const CabinAction& a);
-  void supply_volts(const CabinAction& a);
-  void unplug_or_replug(const CabinAction& a);
-  void kill_agent(const CabinAction& a);
-  void restart_agent(const CabinAction& a);
-  void kill_hub(const CabinAction& a);
-  void restart_hub(const CabinAction& a);
-  void reset(const CabinAction& a);
-  void reset_depressurization(const CabinAction& a);
-  void maintain(const CabinAction& a);
-  void comfort(const CabinAction& a);
-  void toggle_lockouts(const CabinAction& a);
+  std::vector<SeatRun*> seats_of(const FlightAction& a) const;
+  void execute(const FlightAction& a);
+  void board_or_deboard(const FlightAction& a);
+  void phase(const FlightAction& a);
+  void lockout(const FlightAction& a);
+  void flight(const FlightAction& a);
+  void decompression(const FlightAction& a);
+  void cabin_sensor_drift(const FlightAction& a);
+  void supply_volts(const FlightAction& a);
+  void unplug_or_replug(const FlightAction& a);
+  void kill_agent(const FlightAction& a);
+  void restart_agent(const FlightAction& a);
+  void kill_hub(const FlightAction& a);
+  void restart_hub(const FlightAction& a);
+  void reset(const FlightAction& a);
+  void reset_depressurization(const FlightAction& a);
+  void maintain(const FlightAction& a);
+  void comfort(const FlightAction& a);
+  void toggle_lockouts(const FlightAction& a);
   void wait_for_records(const Maintenance& m, double timeout_s);
   void sit_down(SeatRun& s);
   void comfort_mark(bool before);
@@ -138,10 +138,10 @@ class Cabin {
   // ---- the database (database_report.cpp) -----------------------------------------------------
   ojson read_database(ojson& checks);
   ojson records_exactly_once(std::size_t stored, int duplicates) const;
-  void maintenance_checks(const std::vector<storage::MaintenanceRecord>& history,
+  void maintenance_checks(const std::vector<storage::StoredRecord>& history,
                           ojson& checks) const;
   void learned_settings_check(storage::CabinStore& store, ojson& out, ojson& checks) const;
-  void drift_check(const std::vector<storage::MaintenanceRecord>& history, ojson& checks) const;
+  void drift_check(const std::vector<storage::StoredRecord>& history, ojson& checks) const;
 
   // ---- the report (report.cpp, report_seats.cpp) ----------------------------------------------
   ojson finish();

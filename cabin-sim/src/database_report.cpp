@@ -9,7 +9,7 @@
 namespace cabin_sim::detail {
 namespace {
 
-using History = std::vector<storage::MaintenanceRecord>;
+using History = std::vector<storage::StoredRecord>;
 
 constexpr std::size_t kMaxFindings = 50;
 
@@ -23,7 +23,7 @@ struct RecordCount {
 RecordCount count_records(const History& history) {
   RecordCount c;
   std::set<std::tuple<std::string, int, std::int64_t>> seen;
-  for (const storage::MaintenanceRecord& r : history) {
+  for (const storage::StoredRecord& r : history) {
     const std::string kind(storage::to_string(r.kind));
     ++c.by_kind[kind];
     if (!seen.emplace(r.seat_id, static_cast<int>(r.kind), r.started_ms).second) ++c.duplicates;
@@ -36,7 +36,7 @@ RecordCount count_records(const History& history) {
 }
 
 bool has_finding(const History& history, const std::string& seat) {
-  for (const storage::MaintenanceRecord& r : history) {
+  for (const storage::StoredRecord& r : history) {
     if (r.seat_id == seat && r.kind == storage::MaintenanceKind::kFinding) return true;
   }
   return false;
@@ -44,11 +44,11 @@ bool has_finding(const History& history, const std::string& seat) {
 
 }  // namespace
 
-const storage::MaintenanceRecord* record_of(const History& history, const Maintenance& m,
+const storage::StoredRecord* record_of(const History& history, const Maintenance& m,
                                             const std::string& seat) {
-  for (const storage::MaintenanceRecord& r : history) {
+  for (const storage::StoredRecord& r : history) {
     const std::string kind(storage::to_string(r.kind));
-    if (r.seat_id == seat && (kind == m.kind || (m.kind == "zero" && kind == "zero_check")) &&
+    if (r.seat_id == seat && kind == m.kind &&
         static_cast<double>(r.finished_ms) >= m.ordered_wall_ms - 1000.0) {
       return &r;
     }
@@ -103,7 +103,7 @@ void Cabin::maintenance_checks(const History& history, ojson& checks) const {
     std::vector<std::string> missing;
     int passed = 0;
     for (const std::string& seat : m.seats) {
-      const storage::MaintenanceRecord* r = record_of(history, m, seat);
+      const storage::StoredRecord* r = record_of(history, m, seat);
       if (r == nullptr) {
         missing.push_back(seat);
       } else {

@@ -46,7 +46,7 @@ void Cabin::fly() {
   t0_ = Clock::now();
   event("flight starts: " + std::to_string(seats_.size()) + " seats, speed " +
         std::to_string(o_.speed).substr(0, 5) + "x, scenario " + o_.scenario_name);
-  for (const CabinAction& a : o_.scenario.actions) {
+  for (const FlightAction& a : o_.scenario.actions) {
     wait_until(t0_ + s_duration(a.t_s / o_.speed));
     if (stop_) break;
     if (a.name == "end") break;
@@ -88,7 +88,7 @@ void Cabin::at(Clock::time_point when, std::function<void()> f) {
   timed_.emplace(when, std::move(f));
 }
 
-std::vector<SeatRun*> Cabin::seats_of(const CabinAction& a) const {
+std::vector<SeatRun*> Cabin::seats_of(const FlightAction& a) const {
   std::vector<SeatRun*> out;
   for (int i : select_seats(plan_, a.text("seat", "all"))) {
     out.push_back(seats_[static_cast<std::size_t>(i)].get());
@@ -98,8 +98,8 @@ std::vector<SeatRun*> Cabin::seats_of(const CabinAction& a) const {
 
 // ---- the scenario's actions ---------------------------------------------------------------------
 
-void Cabin::execute(const CabinAction& a) {
-  using Action = void (Cabin::*)(const CabinAction&);
+void Cabin::execute(const FlightAction& a) {
+  using Action = void (Cabin::*)(const FlightAction&);
   static const std::map<std::string, Action> actions = {
       {"board", &Cabin::board_or_deboard},
       {"deboard", &Cabin::board_or_deboard},
@@ -130,7 +130,7 @@ void Cabin::execute(const CabinAction& a) {
 }
 
 // Passengers sit down (or leave) one after the other over over_s.
-void Cabin::board_or_deboard(const CabinAction& a) {
+void Cabin::board_or_deboard(const FlightAction& a) {
   const double over_wall_s = a.number("over_s", 0) / o_.speed;
   const auto now = Clock::now();
   for (std::size_t i = 0; i < seats_.size(); ++i) {
@@ -149,14 +149,14 @@ void Cabin::board_or_deboard(const CabinAction& a) {
   event(a.name + " over " + std::to_string(static_cast<int>(a.number("over_s", 0))) + " flight s");
 }
 
-void Cabin::phase(const CabinAction& a) {
+void Cabin::phase(const FlightAction& a) {
   pending_cause_ = "phase " + a.arg;
   if (auto r = hub_command({{"cmd", "phase"}, {"phase", a.arg}}, "phase " + a.arg)) {
     event("phase " + r->value("from", std::string("?")) + " -> " + a.arg);
   }
 }
 
-void Cabin::lockout(const CabinAction& a) {
+void Cabin::lockout(const FlightAction& a) {
   json request = {{"cmd", "lockout"}, {"on", a.arg == "on"}};
   if (a.arg == "on") request["reason"] = a.text("reason", "crew");
   pending_cause_ = "lockout " + a.arg + (a.arg == "on" ? " " + a.text("reason", "crew") : "");
@@ -164,7 +164,7 @@ void Cabin::lockout(const CabinAction& a) {
 }
 
 // The cabin pressure from here, at every board: rates and the cruise scaled by the speed.
-void Cabin::flight(const CabinAction& a) {
+void Cabin::flight(const FlightAction& a) {
   char text[200];
   std::snprintf(text, sizeof text,
                 "flight ground_s=0 cruise_kpa=%.3f climb_fpm=%.1f cruise_s=%.3f "
@@ -176,7 +176,7 @@ void Cabin::flight(const CabinAction& a) {
         " kPa, cruise, descent");
 }
 
-void Cabin::decompression(const CabinAction& a) {
+void Cabin::decompression(const FlightAction& a) {
   char text[120];
   std::snprintf(text, sizeof text, "rapid_decompression final_kpa=%.2f tau_s=%.2f",
                 a.number("final_kpa", 18.8), a.number("tau_s", 3));
@@ -185,7 +185,7 @@ void Cabin::decompression(const CabinAction& a) {
   event("rapid decompression");
 }
 
-void Cabin::cabin_sensor_drift(const CabinAction& a) {
+void Cabin::cabin_sensor_drift(const FlightAction& a) {
   char text[80];
   std::snprintf(text, sizeof text, "cabin_sensor_drift kpa_per_min=%.3f",
                 a.number("kpa_per_min", 0.5) * o_.speed);
@@ -196,7 +196,7 @@ void Cabin::cabin_sensor_drift(const CabinAction& a) {
   }
 }
 
-void Cabin::supply_volts(const CabinAction& a) {
+void Cabin::supply_volts(const FlightAction& a) {
   char text[64];
   std::snprintf(text, sizeof text, "supply_volts volts=%.2f", a.number("volts", 19));
   for (SeatRun* s : seats_of(a)) {
@@ -205,7 +205,7 @@ void Cabin::supply_volts(const CabinAction& a) {
   }
 }
 
-void Cabin::unplug_or_replug(const CabinAction& a) {
+void Cabin::unplug_or_replug(const FlightAction& a) {
   const bool unplug = a.name == "unplug";
   for (SeatRun* s : seats_of(a)) {
     s->board->signal(unplug ? SIGUSR1 : SIGUSR2);
@@ -215,7 +215,7 @@ void Cabin::unplug_or_replug(const CabinAction& a) {
   }
 }
 
-void Cabin::kill_agent(const CabinAction& a) {
+void Cabin::kill_agent(const FlightAction& a) {
   for (SeatRun* s : seats_of(a)) {
     s->agent->signal(SIGKILL);
     s->agent->stop(milliseconds(2000));
@@ -224,7 +224,7 @@ void Cabin::kill_agent(const CabinAction& a) {
   }
 }
 
-void Cabin::restart_agent(const CabinAction& a) {
+void Cabin::restart_agent(const FlightAction& a) {
   for (SeatRun* s : seats_of(a)) {
     if (s->agent->running()) continue;
     start_agent(*s);
@@ -232,20 +232,20 @@ void Cabin::restart_agent(const CabinAction& a) {
   }
 }
 
-void Cabin::kill_hub(const CabinAction&) {
+void Cabin::kill_hub(const FlightAction&) {
   hub_->signal(SIGKILL);
   hub_->stop(milliseconds(2000));
   hub_down_ = true;
   event("cabin-hub killed (SIGKILL)");
 }
 
-void Cabin::restart_hub(const CabinAction&) {
+void Cabin::restart_hub(const FlightAction&) {
   start_hub();
   hub_down_ = false;
   event("cabin-hub restarted on the same database");
 }
 
-void Cabin::reset(const CabinAction& a) {
+void Cabin::reset(const FlightAction& a) {
   for (SeatRun* s : seats_of(a)) {
     const std::string& id = s->plan.seat_id;
     if (hub_command({{"cmd", "reset"}, {"seat", id}}, "reset " + id)) {
@@ -254,13 +254,13 @@ void Cabin::reset(const CabinAction& a) {
   }
 }
 
-void Cabin::reset_depressurization(const CabinAction&) {
+void Cabin::reset_depressurization(const FlightAction&) {
   if (hub_command({{"cmd", "reset_depressurization"}}, "reset depressurization")) {
     event("depressurization alarm reset");
   }
 }
 
-void Cabin::maintain(const CabinAction& a) {
+void Cabin::maintain(const FlightAction& a) {
   Maintenance m{a.arg, wall_ms(), {}};
   for (SeatRun* s : seats_of(a)) {
     const std::string& id = s->plan.seat_id;
@@ -274,9 +274,9 @@ void Cabin::maintain(const CabinAction& a) {
   if (a.has("timeout_s")) wait_for_records(maintenance_.back(), a.number("timeout_s", 60));
 }
 
-void Cabin::comfort(const CabinAction& a) { comfort_mark(a.arg == "before"); }
+void Cabin::comfort(const FlightAction& a) { comfort_mark(a.arg == "before"); }
 
-void Cabin::toggle_lockouts(const CabinAction& a) {
+void Cabin::toggle_lockouts(const FlightAction& a) {
   run_toggles(static_cast<int>(a.number("count", 100)), a.number("gap_ms", 100));
 }
 

@@ -1,4 +1,4 @@
-#include "cabin_sim/scenario.hpp"
+#include "cabin_sim/seat_scenario.hpp"
 
 #include <algorithm>
 #include <optional>
@@ -19,18 +19,18 @@ std::string joined(const std::vector<std::string>& items) {
 
 }  // namespace
 
-double CabinAction::number(const std::string& key, double fallback) const {
+double FlightAction::number(const std::string& key, double fallback) const {
   const auto it = params.find(key);
   if (it == params.end()) return fallback;
   return common::parse_number<double>(it->second).value_or(fallback);  // validated at parse time
 }
 
-std::string CabinAction::text(const std::string& key, const std::string& fallback) const {
+std::string FlightAction::text(const std::string& key, const std::string& fallback) const {
   const auto it = params.find(key);
   return it == params.end() ? fallback : it->second;
 }
 
-const std::map<std::string, ActionSpec>& CabinScenario::actions_spec() {
+const std::map<std::string, ActionSpec>& FlightScenario::actions_spec() {
   static const std::map<std::string, ActionSpec> spec = {
       // Passengers sit down one after the other over over_s; each is assigned on the hub.
       {"board", {false, {}, {"over_s"}, {"over_s"}}},
@@ -63,7 +63,7 @@ const std::map<std::string, ActionSpec>& CabinScenario::actions_spec() {
       {"reset_depressurization", {false, {}, {}, {}}},
       {"maintain",
        {true,
-        {"recalibrate", "normalize", "precondition", "zero"},
+        {"recalibrate", "normalize", "precondition", "zero_check"},
         {"seat", "timeout_s"},
         {"timeout_s"}}},
       {"comfort", {true, {"before", "after"}, {}, {}}},
@@ -75,14 +75,14 @@ const std::map<std::string, ActionSpec>& CabinScenario::actions_spec() {
   return spec;
 }
 
-CabinScenario CabinScenario::load(const std::string& path) {
+FlightScenario FlightScenario::load(const std::string& path) {
   const std::optional<std::string> text = common::read_file(path);
   if (!text) throw std::runtime_error(path + ": cannot open the scenario file");
   return parse(*text, path);
 }
 
-CabinScenario CabinScenario::parse(const std::string& text, const std::string& origin) {
-  CabinScenario scenario;
+FlightScenario FlightScenario::parse(const std::string& text, const std::string& origin) {
+  FlightScenario scenario;
   scenario.origin = origin;
   std::istringstream lines(text);
   std::string line;
@@ -96,7 +96,7 @@ CabinScenario CabinScenario::parse(const std::string& text, const std::string& o
     std::istringstream words(line);
     std::string time_text;
     if (!(words >> time_text)) continue;
-    CabinAction action;
+    FlightAction action;
     action.line = number;
     const std::optional<double> t_s = common::parse_number<double>(time_text);
     if (!t_s || *t_s < 0) fail("'" + time_text + "' is not a time in seconds >= 0");
@@ -148,17 +148,17 @@ CabinScenario CabinScenario::parse(const std::string& text, const std::string& o
     throw std::runtime_error(origin + ": the scenario has no actions");
   }
   std::stable_sort(scenario.actions.begin(), scenario.actions.end(),
-                   [](const CabinAction& a, const CabinAction& b) { return a.t_s < b.t_s; });
+                   [](const FlightAction& a, const FlightAction& b) { return a.t_s < b.t_s; });
   return scenario;
 }
 
-bool CabinScenario::contains(const std::string& action) const {
+bool FlightScenario::contains(const std::string& action) const {
   return std::any_of(actions.begin(), actions.end(),
-                     [&](const CabinAction& a) { return a.name == action; });
+                     [&](const FlightAction& a) { return a.name == action; });
 }
 
-double CabinScenario::end_s() const {
-  for (const CabinAction& a : actions) {
+double FlightScenario::end_s() const {
+  for (const FlightAction& a : actions) {
     if (a.name == "end") return a.t_s;
   }
   return actions.empty() ? 0.0 : actions.back().t_s;

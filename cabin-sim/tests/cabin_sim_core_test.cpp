@@ -8,25 +8,25 @@
 #include "cabin_sim/ack_path.hpp"
 #include "cabin_sim/board_events.hpp"
 #include "cabin_sim/population.hpp"
-#include "cabin_sim/scenario.hpp"
+#include "cabin_sim/seat_scenario.hpp"
 #include "cabin_sim/stats.hpp"
 
 namespace {
 
 using cabin_sim::BoardTimeline;
-using cabin_sim::CabinScenario;
+using cabin_sim::FlightScenario;
 
 std::string parse_error(const std::string& text) {
   try {
-    (void)CabinScenario::parse(text, "test.scn");
+    (void)FlightScenario::parse(text, "test.scn");
   } catch (const std::exception& e) {
     return e.what();
   }
   return "";
 }
 
-TEST(CabinScenario, parses_actions_in_time_order_with_arguments_and_keys) {
-  const CabinScenario s = CabinScenario::parse(
+TEST(FlightScenario, parses_actions_in_time_order_with_arguments_and_keys) {
+  const FlightScenario s = FlightScenario::parse(
       "# a comment\n"
       "300 phase taxi_out   # trailing comment\n"
       "0   board over_s=240\n"
@@ -47,12 +47,12 @@ TEST(CabinScenario, parses_actions_in_time_order_with_arguments_and_keys) {
   EXPECT_DOUBLE_EQ(s.end_s(), 3000.0);
 }
 
-TEST(CabinScenario, a_lockout_without_a_reason_is_a_crew_lockout) {
-  const CabinScenario s = CabinScenario::parse("10 lockout on\n", "t.scn");
+TEST(FlightScenario, a_lockout_without_a_reason_is_a_crew_lockout) {
+  const FlightScenario s = FlightScenario::parse("10 lockout on\n", "t.scn");
   EXPECT_EQ(s.actions[0].text("reason", ""), "crew");
 }
 
-TEST(CabinScenario, errors_name_the_file_the_line_and_what_is_wrong) {
+TEST(FlightScenario, errors_name_the_file_the_line_and_what_is_wrong) {
   EXPECT_EQ(parse_error("0 board\n5 fly_away\n").rfind("test.scn:2: unknown action 'fly_away'", 0),
             0U);
   EXPECT_NE(parse_error("x phase taxi_out\n").find("test.scn:1: 'x' is not a time"),
@@ -73,14 +73,14 @@ TEST(CabinScenario, errors_name_the_file_the_line_and_what_is_wrong) {
   EXPECT_NE(parse_error("# nothing\n").find("has no actions"), std::string::npos);
 }
 
-TEST(CabinScenario, every_shipped_scenario_parses) {
+TEST(FlightScenario, every_shipped_scenario_parses) {
   for (const char* name :
        {"normal-flight", "decompression", "cabin-sensor-drift", "board-unplug", "hub-restart",
         "agent-restart", "maintenance-campaign", "lockout-bench"}) {
-    EXPECT_NO_THROW((void)CabinScenario::load(std::string(CABIN_SCENARIOS) + "/" + name + ".scn"))
+    EXPECT_NO_THROW((void)FlightScenario::load(std::string(CABIN_SCENARIOS) + "/" + name + ".scn"))
         << name;
   }
-  EXPECT_THROW((void)CabinScenario::load("/nonexistent.scn"), std::runtime_error);
+  EXPECT_THROW((void)FlightScenario::load("/nonexistent.scn"), std::runtime_error);
 }
 
 TEST(Population, seats_rows_of_six_and_is_the_same_for_the_same_seed) {

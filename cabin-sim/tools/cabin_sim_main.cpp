@@ -163,11 +163,11 @@ int main(int argc, char** argv) {
                 locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES};
   try {
     if (scenario_path.empty()) {
-      o.scenario = cabin_sim::CabinScenario::parse(cabin_sim::kDefaultScenario,
+      o.scenario = cabin_sim::FlightScenario::parse(cabin_sim::kDefaultScenario,
                                                    "normal-flight.scn (embedded)");
       o.scenario_name = cabin_sim::kDefaultScenarioName;
     } else {
-      o.scenario = cabin_sim::CabinScenario::load(scenario_path);
+      o.scenario = cabin_sim::FlightScenario::load(scenario_path);
       o.scenario_name = std::filesystem::path(scenario_path).stem().string();
     }
   } catch (const std::exception& error) {

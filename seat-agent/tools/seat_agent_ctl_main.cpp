@@ -4,7 +4,7 @@
 //   seat-agent-ctl ... lockout on [--reason turbulence] [--seq N] | lockout off | lockout unknown
 //   seat-agent-ctl ... mode auto|off|thesis-p | mode manual --level 4 | level 4
 //   seat-agent-ctl ... estop | reset | record PATH | record-stop
-//   seat-agent-ctl ... maintain zero|precondition|normalize|recalibrate
+//   seat-agent-ctl ... maintain zero_check|precondition|normalize|recalibrate
 //
 // Prints the agent's JSON response (status --table: a short table). Exit codes: 0 ok, 1 the
 // agent refused (its "error" is printed), 2 no agent on the socket or no answer.
@@ -159,9 +159,9 @@ int main(int argc, char** argv) {
   std::string procedure;
   auto* maintain = app.add_subcommand(
       "maintain", "start a maintenance procedure (its record: status.maintenance, the log)");
-  maintain->add_option("procedure", procedure, "zero, precondition, normalize or recalibrate")
+  maintain->add_option("procedure", procedure, "zero_check, precondition, normalize or recalibrate")
       ->required()
-      ->check(CLI::IsMember({"zero", "precondition", "normalize", "recalibrate"}));
+      ->check(CLI::IsMember({"zero_check", "precondition", "normalize", "recalibrate"}));
   CLI11_PARSE(app, argc, argv);
 
   if (socket_path.empty()) {

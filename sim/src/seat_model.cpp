@@ -374,13 +374,13 @@ void SeatModel::solve_contact() {
   }
 }
 
-void SeatModel::schedule(const Scenario& scenario) {
+void SeatModel::schedule(const SeatScenario& scenario) {
   pending_.insert(pending_.end(), scenario.events.begin(), scenario.events.end());
   std::stable_sort(pending_.begin() + static_cast<std::ptrdiff_t>(next_event_), pending_.end(),
-                   [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.t_s < b.t_s; });
+                   [](const SeatScenarioEvent& a, const SeatScenarioEvent& b) { return a.t_s < b.t_s; });
 }
 
-void SeatModel::apply(const ScenarioEvent& e) {
+void SeatModel::apply(const SeatScenarioEvent& e) {
   const std::string& name = e.name;
   if (name == "sit_down") {
     Passenger p = passenger_ ? *passenger_ : Passenger::preset("m50");

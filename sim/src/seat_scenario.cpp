@@ -1,4 +1,4 @@
-#include "sim/scenario.hpp"
+#include "sim/seat_scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,7 +26,7 @@ bool is_text_key(const std::string& key) { return key == "passenger" || key == "
 
 }  // namespace
 
-double ScenarioEvent::number(const std::string& key, double fallback) const {
+double SeatScenarioEvent::number(const std::string& key, double fallback) const {
   const auto it = params.find(key);
   if (it == params.end()) return fallback;
   double value = fallback;
@@ -34,12 +34,12 @@ double ScenarioEvent::number(const std::string& key, double fallback) const {
   return value;
 }
 
-std::string ScenarioEvent::text(const std::string& key, const std::string& fallback) const {
+std::string SeatScenarioEvent::text(const std::string& key, const std::string& fallback) const {
   const auto it = params.find(key);
   return it == params.end() ? fallback : it->second;
 }
 
-const std::map<std::string, std::vector<std::string>>& Scenario::event_keys() {
+const std::map<std::string, std::vector<std::string>>& SeatScenario::event_keys() {
   static const std::map<std::string, std::vector<std::string>> keys{
       {"sit_down", {"passenger", "posture", "recline_deg"}},
       {"leave", {}},
@@ -60,8 +60,8 @@ const std::map<std::string, std::vector<std::string>>& Scenario::event_keys() {
   return keys;
 }
 
-Scenario Scenario::parse(const std::string& text, const std::string& origin) {
-  Scenario scenario;
+SeatScenario SeatScenario::parse(const std::string& text, const std::string& origin) {
+  SeatScenario scenario;
   scenario.origin = origin;
   std::istringstream in(text);
   std::string line;
@@ -71,7 +71,7 @@ Scenario Scenario::parse(const std::string& text, const std::string& origin) {
     std::string time_text;
     if (!(words >> time_text)) continue;
     const std::string where = origin + ":" + std::to_string(line_number) + ": ";
-    ScenarioEvent event;
+    SeatScenarioEvent event;
     event.line = line_number;
     if (!parse_double(time_text, event.t_s) || event.t_s < 0) {
       throw std::runtime_error(where + "expected a time in seconds >= 0, got '" + time_text + "'");
@@ -137,11 +137,11 @@ Scenario Scenario::parse(const std::string& text, const std::string& origin) {
     scenario.events.push_back(std::move(event));
   }
   std::stable_sort(scenario.events.begin(), scenario.events.end(),
-                   [](const ScenarioEvent& a, const ScenarioEvent& b) { return a.t_s < b.t_s; });
+                   [](const SeatScenarioEvent& a, const SeatScenarioEvent& b) { return a.t_s < b.t_s; });
   return scenario;
 }
 
-Scenario Scenario::load(const std::string& path) {
+SeatScenario SeatScenario::load(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open scenario file");
   std::stringstream buffer;

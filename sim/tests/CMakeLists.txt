@@ -4,7 +4,7 @@ seat_add_test(board_firmware_test
   LABELS unit)
 
 # The seat physics: the thesis checks (docs/simulator.md) and the model's parts.
-foreach(name ogden_test passenger_test seat_model_test scenario_test)
+foreach(name ogden_test passenger_test seat_model_test seat_scenario_test)
   seat_add_test(${name}
     SOURCES ${name}.cpp
     DEPS seat_physics

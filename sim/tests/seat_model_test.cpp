@@ -214,7 +214,7 @@ TEST(SeatModel, thesis_inflate_raises_air_spring_1_within_5_s) {
 }
 
 TEST(SeatModel, closed_air_springs_follow_the_gas_law_as_the_cabin_climbs) {
-  const sim::ScenarioEvent flight{
+  const sim::SeatScenarioEvent flight{
       .t_s = 0, .name = "flight", .params = {{"ground_s", "0"}, {"cruise_s", "3000"}}};
   // Seated, part full: the same gas takes more room at the lower cabin pressure.
   sim::SeatConfig c = seated("m50");

@@ -1,5 +1,5 @@
-// Scenario files: parsing with FILE:LINE errors, and events applied at their times.
-#include "sim/scenario.hpp"
+// Seat scenario files: parsing with FILE:LINE errors, and events applied at their times.
+#include "sim/seat_scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,15 +12,15 @@ namespace {
 
 std::string error_of(const std::string& text) {
   try {
-    sim::Scenario::parse(text, "s.scn");
+    sim::SeatScenario::parse(text, "s.scn");
   } catch (const std::runtime_error& e) {
     return e.what();
   }
   return "";
 }
 
-TEST(Scenario, parses_events_in_time_order) {
-  const auto s = sim::Scenario::parse(
+TEST(SeatScenario, parses_events_in_time_order) {
+  const auto s = sim::SeatScenario::parse(
       "# a flight\n20 recline deg=115 rate_deg_s=2\n0 sit_down passenger=f05 posture=slouched\n"
       "30 sensor_dead id=12   # comment\n",
       "s.scn");
@@ -31,7 +31,7 @@ TEST(Scenario, parses_events_in_time_order) {
   EXPECT_EQ(s.events[2].line, 4);
 }
 
-TEST(Scenario, errors_name_the_file_and_line) {
+TEST(SeatScenario, errors_name_the_file_and_line) {
   EXPECT_NE(error_of("0 sit_down\nx leave\n").find("s.scn:2:"), std::string::npos);
   EXPECT_NE(error_of("1 explode\n").find("unknown event 'explode'"), std::string::npos);
   EXPECT_NE(error_of("1 recline deg=150\n").find("s.scn:1:"), std::string::npos);
@@ -40,15 +40,15 @@ TEST(Scenario, errors_name_the_file_and_line) {
   EXPECT_NE(error_of("1 sit_down passenger=q50\n").find("unknown passenger"), std::string::npos);
   EXPECT_NE(error_of("1 shift across=0.1\n").find("takes no key 'across'"), std::string::npos);
   EXPECT_NE(error_of("1 supply_volts volts=high\n").find("must be a number"), std::string::npos);
-  EXPECT_THROW(sim::Scenario::load("/nonexistent.scn"), std::runtime_error);
+  EXPECT_THROW(sim::SeatScenario::load("/nonexistent.scn"), std::runtime_error);
 }
 
-TEST(Scenario, events_apply_when_the_model_reaches_them) {
+TEST(SeatScenario, events_apply_when_the_model_reaches_them) {
   sim::SeatConfig config;
   config.passenger.reset();
   sim::SeatModel seat(config, 1);
   seat.schedule(
-      sim::Scenario::parse("1 sit_down passenger=m95\n3 recline deg=120\n5 leave\n", "s.scn"));
+      sim::SeatScenario::parse("1 sit_down passenger=m95\n3 recline deg=120\n5 leave\n", "s.scn"));
   for (int i = 0; i < 20; ++i) seat.step(0.04, {});  // 0.8 s
   EXPECT_FALSE(seat.truth().seated);
   for (int i = 0; i < 50; ++i) seat.step(0.04, {});  // 2.8 s

@@ -163,7 +163,7 @@ int main(int argc, char** argv) {
         config.passenger = sim::Passenger::preset(passenger_name);
       }
       auto seat = std::make_unique<sim::SeatSource>(std::move(config), seed);
-      if (!scenario_path.empty()) seat->model().schedule(sim::Scenario::load(scenario_path));
+      if (!scenario_path.empty()) seat->model().schedule(sim::SeatScenario::load(scenario_path));
       seat_source = seat.get();
       source = std::move(seat);
     } else {
@@ -250,8 +250,8 @@ int main(int argc, char** argv) {
     const auto apply_stdin_event = [&](const std::string& line) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) return;
       try {
-        const sim::Scenario one = sim::Scenario::parse("0 " + line, "stdin");
-        for (const sim::ScenarioEvent& e : one.events) seat_source->model().apply(e);
+        const sim::SeatScenario one = sim::SeatScenario::parse("0 " + line, "stdin");
+        for (const sim::SeatScenarioEvent& e : one.events) seat_source->model().apply(e);
         events.write(
             "scenario_event",
             format("\"line\":\"%s\"", one.events.empty() ? "" : one.events[0].name.c_str()));

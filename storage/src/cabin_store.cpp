@@ -129,7 +129,7 @@ std::string_view to_string(ProfileWrite write) {
   return "unknown";
 }
 
-bool MaintenanceRecord::same_content(const MaintenanceRecord& other) const {
+bool StoredRecord::same_content(const StoredRecord& other) const {
   return record_id == other.record_id && seat_id == other.seat_id && kind == other.kind &&
          started_ms == other.started_ms && finished_ms == other.finished_ms &&
          passed == other.passed && summary == other.summary && details_json == other.details_json &&
@@ -139,7 +139,7 @@ bool MaintenanceRecord::same_content(const MaintenanceRecord& other) const {
 namespace {
 
 // The first field in which a resend differs from the stored row, for the kConflict message.
-std::string first_difference(const MaintenanceRecord& stored, const MaintenanceRecord& fresh) {
+std::string first_difference(const StoredRecord& stored, const StoredRecord& fresh) {
   const auto num = [](std::string_view field, std::int64_t a, std::int64_t b) {
     return std::string(field) + " " + std::to_string(a) + " stored, " + std::to_string(b) +
            " resent";
@@ -270,8 +270,8 @@ Seat read_seat(const Statement& row) {
   return Seat{row.column_text(0), row.column_text(1), row.column_int64(2), row.column_int64(3)};
 }
 
-Result<MaintenanceRecord> read_record(const Statement& row, const std::string& path) {
-  MaintenanceRecord record;
+Result<StoredRecord> read_record(const Statement& row, const std::string& path) {
+  StoredRecord record;
   record.record_id = row.column_text(0);
   record.seat_id = row.column_text(1);
   Result<MaintenanceKind> kind = parse_maintenance_kind(row.column_text(2));
@@ -290,8 +290,8 @@ Result<MaintenanceRecord> read_record(const Statement& row, const std::string& p
   return record;
 }
 
-CalibrationSet read_calibration(const Statement& row) {
-  CalibrationSet set;
+StoredCalibrationSet read_calibration(const Statement& row) {
+  StoredCalibrationSet set;
   set.set_id = row.column_text(0);
   set.seat_id = row.column_text(1);
   set.format_version = static_cast<int>(row.column_int64(2));
@@ -303,7 +303,7 @@ CalibrationSet read_calibration(const Statement& row) {
   return set;
 }
 
-bool same_calibration_content(const CalibrationSet& a, const CalibrationSet& b) {
+bool same_calibration_content(const StoredCalibrationSet& a, const StoredCalibrationSet& b) {
   return a.set_id == b.set_id && a.seat_id == b.seat_id && a.format_version == b.format_version &&
          a.mat_name == b.mat_name && a.created_ms == b.created_ms &&
          a.calibration_json == b.calibration_json;
@@ -427,7 +427,7 @@ Result<Profile> CabinStore::profile(std::string_view passenger_id) {
 
 // Maintenance ------------------------------------------------------------------------------------
 
-Result<InsertOutcome> CabinStore::record_maintenance(const MaintenanceRecord& record) {
+Result<InsertOutcome> CabinStore::record_maintenance(const StoredRecord& record) {
   const std::string what = "record maintenance " + in_quotes(record.record_id);
   if (Status s = validate_id(record.record_id, "record_id", what); !s.ok()) return s;
   if (Status s = validate_seat_id(record.seat_id); !s.ok()) return with_context(s.error(), what);
@@ -440,7 +440,7 @@ Result<InsertOutcome> CabinStore::record_maintenance(const MaintenanceRecord& re
   }
   Result<std::string> details = canonical_json(record.details_json, "details_json", what);
   if (!details.ok()) return details.error();
-  MaintenanceRecord fresh = record;
+  StoredRecord fresh = record;
   fresh.details_json = *details;
 
   Result<Transaction> txn = Transaction::begin(db_);
@@ -475,7 +475,7 @@ Result<InsertOutcome> CabinStore::record_maintenance(const MaintenanceRecord& re
     return InsertOutcome::kInserted;
   }
   // The id is already stored: a resend (duplicate) or a different record (conflict).
-  Result<MaintenanceRecord> stored = maintenance_record(fresh.record_id);
+  Result<StoredRecord> stored = maintenance_record(fresh.record_id);
   if (!stored.ok()) return with_context(stored.error(), what);
   if (stored->same_content(fresh)) return InsertOutcome::kDuplicate;
   return Error{ErrorCode::kConflict,
@@ -483,7 +483,7 @@ Result<InsertOutcome> CabinStore::record_maintenance(const MaintenanceRecord& re
                    first_difference(*stored, fresh) + "); the stored record is kept"};
 }
 
-Result<MaintenanceRecord> CabinStore::maintenance_record(std::string_view record_id) {
+Result<StoredRecord> CabinStore::maintenance_record(std::string_view record_id) {
   const std::string what = "maintenance record " + in_quotes(record_id);
   Result<CachedStatement> stmt = db_.cached(kSelectRecord);
   if (!stmt.ok()) return with_context(stmt.error(), what);
@@ -494,7 +494,7 @@ Result<MaintenanceRecord> CabinStore::maintenance_record(std::string_view record
   return read_record(**stmt, path());
 }
 
-Result<std::vector<MaintenanceRecord>> CabinStore::history(const HistoryFilter& filter) {
+Result<std::vector<StoredRecord>> CabinStore::history(const HistoryFilter& filter) {
   const std::string what = "maintenance history";
   if (filter.seat_id) {
     if (Status s = validate_seat_id(*filter.seat_id); !s.ok()) return with_context(s.error(), what);
@@ -510,12 +510,12 @@ Result<std::vector<MaintenanceRecord>> CabinStore::history(const HistoryFilter& 
       .bind(3, filter.since_ms)
       .bind(4, filter.until_ms)
       .bind(5, filter.limit);
-  std::vector<MaintenanceRecord> out;
+  std::vector<StoredRecord> out;
   while (true) {
     Result<bool> row = (*stmt)->step();
     if (!row.ok()) return with_context(row.error(), what);
     if (!*row) return out;
-    Result<MaintenanceRecord> record = read_record(**stmt, path());
+    Result<StoredRecord> record = read_record(**stmt, path());
     if (!record.ok()) return record.error();
     out.push_back(std::move(*record));
   }
@@ -545,7 +545,7 @@ Result<std::vector<DueItem>> CabinStore::due(std::int64_t now_ms, std::int64_t m
 
 // Calibration sets -------------------------------------------------------------------------------
 
-Result<CalibrationSaved> CabinStore::save_calibration(const CalibrationSet& set) {
+Result<CalibrationSaved> CabinStore::save_calibration(const StoredCalibrationSet& set) {
   const std::string what = "save calibration set " + in_quotes(set.set_id);
   if (Status s = validate_id(set.set_id, "set_id", what); !s.ok()) return s;
   if (Status s = validate_seat_id(set.seat_id); !s.ok()) return with_context(s.error(), what);
@@ -555,7 +555,7 @@ Result<CalibrationSaved> CabinStore::save_calibration(const CalibrationSet& set)
   }
   Result<std::string> blob = canonical_json(set.calibration_json, "calibration_json", what);
   if (!blob.ok()) return blob.error();
-  CalibrationSet fresh = set;
+  StoredCalibrationSet fresh = set;
   fresh.calibration_json = *blob;
 
   Result<Transaction> txn = Transaction::begin(db_);
@@ -567,7 +567,7 @@ Result<CalibrationSaved> CabinStore::save_calibration(const CalibrationSet& set)
     Result<bool> row = (*stored)->step();
     if (!row.ok()) return with_context(row.error(), what);
     if (*row) {
-      const CalibrationSet existing = read_calibration(**stored);
+      const StoredCalibrationSet existing = read_calibration(**stored);
       if (same_calibration_content(existing, fresh)) {
         return CalibrationSaved{InsertOutcome::kDuplicate, existing.version};
       }
@@ -611,23 +611,23 @@ Result<CalibrationSaved> CabinStore::save_calibration(const CalibrationSet& set)
   return CalibrationSaved{InsertOutcome::kInserted, version};
 }
 
-Result<CalibrationSet> CabinStore::latest_calibration(std::string_view seat_id) {
+Result<StoredCalibrationSet> CabinStore::latest_calibration(std::string_view seat_id) {
   if (Status s = validate_seat_id(seat_id); !s.ok()) return s;
   const std::string what = "latest calibration set of seat " + std::string(seat_id);
   Result<CachedStatement> stmt = db_.cached(kSelectLatestCalibration);
   if (!stmt.ok()) return with_context(stmt.error(), what);
   (*stmt)->bind(1, seat_id);
-  return one_row<CalibrationSet>(**stmt, what, path(), read_calibration);
+  return one_row<StoredCalibrationSet>(**stmt, what, path(), read_calibration);
 }
 
-Result<CalibrationSet> CabinStore::calibration(std::string_view seat_id, int version) {
+Result<StoredCalibrationSet> CabinStore::calibration(std::string_view seat_id, int version) {
   if (Status s = validate_seat_id(seat_id); !s.ok()) return s;
   const std::string what =
       "calibration set version " + std::to_string(version) + " of seat " + std::string(seat_id);
   Result<CachedStatement> stmt = db_.cached(kSelectCalibration);
   if (!stmt.ok()) return with_context(stmt.error(), what);
   (*stmt)->bind(1, seat_id).bind(2, version);
-  return one_row<CalibrationSet>(**stmt, what, path(), read_calibration);
+  return one_row<StoredCalibrationSet>(**stmt, what, path(), read_calibration);
 }
 
 Result<std::vector<CalibrationVersion>> CabinStore::calibration_versions(std::string_view seat_id) {

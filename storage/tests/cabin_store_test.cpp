@@ -11,7 +11,7 @@
 
 using storage::AuditEntry;
 using storage::CabinStore;
-using storage::CalibrationSet;
+using storage::StoredCalibrationSet;
 using storage::ErrorCode;
 using storage::InsertOutcome;
 using storage::kMsPerDay;
@@ -38,9 +38,9 @@ class CabinStoreTest : public ::testing::Test {
     return store_->database().exec_script(sql, "raw test SQL");
   }
 
-  CalibrationSet calibration_set(const std::string& id, const std::string& seat,
+  StoredCalibrationSet calibration_set(const std::string& id, const std::string& seat,
                                  const std::string& json) {
-    return CalibrationSet{.set_id = id,
+    return StoredCalibrationSet{.set_id = id,
                           .seat_id = seat,
                           .format_version = 1,
                           .mat_name = "thesis",

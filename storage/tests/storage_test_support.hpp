@@ -47,10 +47,10 @@ inline storage::StoreOptions hub_options(std::int64_t now_ms = kNowMs) {
   return options;
 }
 
-inline storage::MaintenanceRecord record(const std::string& id, const std::string& seat,
+inline storage::StoredRecord record(const std::string& id, const std::string& seat,
                                          storage::MaintenanceKind kind, std::int64_t finished_ms,
                                          bool passed = true) {
-  storage::MaintenanceRecord r;
+  storage::StoredRecord r;
   r.record_id = id;
   r.seat_id = seat;
   r.kind = kind;

@@ -37,7 +37,7 @@ class CabinCtlCalibration : public ::testing::Test {
     ASSERT_TRUE(store->upsert_seat("12C", "thesis-g5000-backrest", 1797172000000).ok());
     ASSERT_TRUE(store->upsert_seat("14A", "thesis-g5000-backrest", 1797172000000).ok());
     for (int v = 1; v <= 2; ++v) {
-      storage::CalibrationSet set;
+      storage::StoredCalibrationSet set;
       set.set_id = "12C-" + std::to_string(v) + "-cal";
       set.seat_id = "12C";
       set.mat_name = "thesis-g5000-backrest";

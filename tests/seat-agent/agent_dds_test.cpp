@@ -442,7 +442,7 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
   ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(seat));
   json s;
 
-  const Run maintain = ctl({"maintain", "15A", "zero"});
+  const Run maintain = ctl({"maintain", "15A", "zero_check"});
   ASSERT_EQ(maintain.code, 0) << maintain.output;
   ASSERT_TRUE(wait_until(
       [&] {
@@ -471,7 +471,7 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
   // The hub's ack empties the outbox; the record is not stored twice by the resends before it.
   history = expect_delivered_once(seat, "15A", record_id);
   EXPECT_EQ(history.size(), 1U) << history.dump(2);
-  EXPECT_NE(agent_logs().find("zero-check record " + record_id + " queued"), std::string::npos)
+  EXPECT_NE(agent_logs().find("zero_check record " + record_id + " queued"), std::string::npos)
       << agent_logs();
 }
 

@@ -138,12 +138,12 @@ TEST(SeatAgentMaintenanceProcess, zero_check_and_normalization_on_the_simulated_
   MaintainedSeat seat("", true);
   ASSERT_TRUE(seat.ready()) << status_of(seat.socket).dump(2) << seat.agent->output();
   int code = -1;
-  std::string out = seat.ctl({"maintain", "zero"}, &code);
+  std::string out = seat.ctl({"maintain", "zero_check"}, &code);
   ASSERT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("zero-check started"), std::string::npos) << out;
+  EXPECT_NE(out.find("zero_check started"), std::string::npos) << out;
   json m = seat.record(1, 10s);
   ASSERT_EQ(m["records"], 1) << m.dump(2) << seat.agent->output();
-  EXPECT_EQ(m["last"]["kind"], "zero-check");
+  EXPECT_EQ(m["last"]["kind"], "zero_check");
   EXPECT_EQ(m["last"]["passed"], true) << m.dump(2);
 
   out = seat.ctl({"maintain", "normalize"}, &code);
@@ -151,10 +151,10 @@ TEST(SeatAgentMaintenanceProcess, zero_check_and_normalization_on_the_simulated_
   // While it runs the seat is in maintenance: the air-springs vented, the rig asked for loads.
   const json running = status_of(seat.socket);
   EXPECT_EQ(running["maintenance"]["running"], true) << running.dump(2);
-  EXPECT_EQ(running["maintenance"]["kind"], "normalization");
+  EXPECT_EQ(running["maintenance"]["kind"], "normalize");
   m = seat.record(2, 30s);
   ASSERT_EQ(m["records"], 2) << m.dump(2) << seat.agent->output() << seat.sim->output();
-  EXPECT_EQ(m["last"]["kind"], "normalization");
+  EXPECT_EQ(m["last"]["kind"], "normalize");
   EXPECT_EQ(m["last"]["passed"], true) << m.dump(2) << seat.agent->output();
   // The new calibration is saved where configured, as a calibration-set file.
   const json cal = json::parse(read_file(seat.calibration), nullptr, false);
@@ -162,7 +162,7 @@ TEST(SeatAgentMaintenanceProcess, zero_check_and_normalization_on_the_simulated_
   EXPECT_EQ(cal["id"], "normalized seat 12C");
   const std::string log = seat.agent->output();
   EXPECT_NE(log.find(R"("event":"calibration")"), std::string::npos) << log;
-  EXPECT_NE(log.find(R"("action":"record","kind":"normalization","passed":true)"),
+  EXPECT_NE(log.find(R"("action":"record","kind":"normalize","passed":true)"),
             std::string::npos)
       << log;
   // The simulated rig answered each load once it was reached, and released it at the end.
@@ -187,7 +187,7 @@ TEST(SeatAgentMaintenanceProcess, a_rig_that_does_not_answer_fails_the_procedure
   EXPECT_NE(summary.find("no answer to 'LOAD UNIFORM 0.500' within 1500 ms"), std::string::npos)
       << summary;
   // The agent goes on: the seat is usable and a zero check still runs.
-  out = seat.ctl({"maintain", "zero"}, &code);
+  out = seat.ctl({"maintain", "zero_check"}, &code);
   EXPECT_EQ(code, 0) << out;
   const json z = seat.record(2, 10s);
   EXPECT_EQ(z["last"]["passed"], true) << z.dump(2);

@@ -110,7 +110,7 @@ std::optional<cabin::MaintenanceKind> parse_procedure(std::string_view text) {
   if (text == "precondition") return cabin::MAINT_PRECONDITION;
   if (text == "normalize") return cabin::MAINT_NORMALIZE;
   if (text == "recalibrate") return cabin::MAINT_RECALIBRATE;
-  if (text == "zero" || text == "zero_check") return cabin::MAINT_ZERO_CHECK;
+  if (text == "zero_check") return cabin::MAINT_ZERO_CHECK;
   return std::nullopt;
 }
 

@@ -16,8 +16,8 @@ using detail::kHubActor;
 
 // A drift episode becomes a failed finding in the seat's maintenance history; its id names the
 // seat and the episode's first off reading.
-storage::MaintenanceRecord drift_record(const DriftFinding& f, double threshold_kpa) {
-  storage::MaintenanceRecord r;
+storage::StoredRecord drift_record(const DriftFinding& f, double threshold_kpa) {
+  storage::StoredRecord r;
   r.record_id = "hub-drift-" + f.seat_id + "-" + std::to_string(f.since_ms);
   r.seat_id = f.seat_id;
   r.kind = storage::MaintenanceKind::kFinding;
@@ -67,7 +67,7 @@ void Hub::detect_depressurization(TimeMs now_ms) {
 // of has no row its record could refer to.
 void Hub::queue_drift_findings() {
   for (const DriftFinding& f : aggregator_.take_findings()) {
-    storage::MaintenanceRecord r = drift_record(f, config_.pressure.drift_threshold_kpa);
+    storage::StoredRecord r = drift_record(f, config_.pressure.drift_threshold_kpa);
     log(Level::kWarn, "drift_finding",
         {{"seat", f.seat_id}, {"offset_kpa", f.offset_kpa}, {"record_id", r.record_id}});
     if (known_seat(f.seat_id)) writes_.push_back(RecordWrite{std::move(r), false});

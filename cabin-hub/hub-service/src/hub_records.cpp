@@ -12,8 +12,8 @@ namespace {
 using Level = LogEvent::Level;
 using detail::kHubActor;
 
-storage::MaintenanceRecord to_storage(const cabin::MaintenanceRecord& record) {
-  storage::MaintenanceRecord r;
+storage::StoredRecord to_storage(const cabin::MaintenanceRecord& record) {
+  storage::StoredRecord r;
   r.record_id = record.record_id().to_string();
   r.seat_id = record.seat_id().to_string();
   r.kind = detail::to_storage(record.kind());
@@ -27,8 +27,8 @@ storage::MaintenanceRecord to_storage(const cabin::MaintenanceRecord& record) {
   return r;
 }
 
-storage::CalibrationSet to_storage(const cabin::CalibrationSetMsg& set) {
-  storage::CalibrationSet s;
+storage::StoredCalibrationSet to_storage(const cabin::CalibrationSetMsg& set) {
+  storage::StoredCalibrationSet s;
   s.set_id = set.set_id().to_string();
   s.seat_id = set.seat_id().to_string();
   s.format_version = set.format_version();
@@ -50,7 +50,7 @@ cabin::CalibrationRestore none_restored(const cabin::CalibrationRequest& request
 // The answer to a request, from the seat's latest stored set (or kNotFound); why_not says why
 // no set is in it.
 cabin::CalibrationRestore restore_of(const cabin::CalibrationRequest& request,
-                                     const storage::Result<storage::CalibrationSet>& latest,
+                                     const storage::Result<storage::StoredCalibrationSet>& latest,
                                      TimeMs now_ms, std::string& why_not) {
   cabin::CalibrationRestore r = none_restored(request, now_ms);
   if (!latest.ok()) {
@@ -117,7 +117,7 @@ HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, 
   }
   const std::string id = request.seat_id().to_string();
   ++counters_.calibration_requests;
-  storage::Result<storage::CalibrationSet> latest = store_.latest_calibration(id);
+  storage::Result<storage::StoredCalibrationSet> latest = store_.latest_calibration(id);
   const bool none_stored = !latest.ok() && latest.code() == storage::ErrorCode::kNotFound;
   if (!latest.ok() && !none_stored) {
     // Locked or unreadable now is not "nothing stored": leave the request unanswered, and the
@@ -147,7 +147,7 @@ HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, 
 // the same id with other content; or invalid): acknowledged as not stored, so the seat stops
 // resending; a conflict is audited as a finding. Drift findings are the hub's own: no ack.
 bool Hub::apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out) {
-  const storage::MaintenanceRecord& r = write.record;
+  const storage::StoredRecord& r = write.record;
   storage::Result<storage::InsertOutcome> stored = store_.record_maintenance(r);
   if (!stored.ok() && detail::retryable(stored.code())) return false;
   cabin::MaintenanceAck ack;
@@ -179,7 +179,7 @@ bool Hub::apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out) 
 // The same id with other content, or a set the store refuses: acknowledged as not stored, so the
 // seat drops it (resending cannot help); a conflict is audited as a finding.
 bool Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out) {
-  const storage::CalibrationSet& set = write.set;
+  const storage::StoredCalibrationSet& set = write.set;
   storage::Result<storage::CalibrationSaved> saved = store_.save_calibration(set);
   if (!saved.ok() && detail::retryable(saved.code())) return false;
   cabin::CalibrationAck ack;

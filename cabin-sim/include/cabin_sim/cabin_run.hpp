@@ -7,7 +7,7 @@
 // checks the cabin tests assert on. docs/cabin-sim.md.
 //
 //   cabin_sim::RunOptions o;  o.seats = 30;  o.speed = 60;
-//   o.scenario = cabin_sim::CabinScenario::load("config/cabin-scenarios/normal-flight.scn");
+//   o.scenario = cabin_sim::FlightScenario::load("config/cabin-scenarios/normal-flight.scn");
 //   nlohmann::ordered_json report = cabin_sim::run_cabin(o, stop_flag, std::cerr);
 //
 // Throws std::runtime_error when the cabin cannot be started (a binary missing, the hub not
@@ -20,7 +20,7 @@
 #include <ostream>
 #include <string>
 
-#include "cabin_sim/scenario.hpp"
+#include "cabin_sim/seat_scenario.hpp"
 
 namespace cabin_sim {
 
@@ -32,7 +32,7 @@ struct Binaries {
 };
 
 struct RunOptions {
-  CabinScenario scenario;
+  FlightScenario scenario;
   std::string scenario_name = "normal-flight";
   int seats = 30;
   double speed = 60;  // flight seconds per wall second

@@ -1,5 +1,5 @@
-// A cabin scenario: what the crew, the passengers, the aircraft and the faults do over a flight,
-// as a small text file (docs/cabin-sim.md, "Scenario files"). One action per line,
+// A flight scenario: what the crew, the passengers, the aircraft and the faults do over a flight,
+// as a small text file (docs/cabin-sim.md, "Flight scenario files"). One action per line,
 // `T_S ACTION [ARG] [key=value ...]`, times in flight seconds (cabin-sim divides them by --speed),
 // '#' starts a comment:
 //
@@ -8,7 +8,7 @@
 //   2400  lockout on reason=turbulence
 //   3000  decompression final_kpa=18.8 tau_s=3
 //
-//   cabin_sim::CabinScenario s = cabin_sim::CabinScenario::load("normal-flight.scn");  // throws
+//   cabin_sim::FlightScenario s = cabin_sim::FlightScenario::load("normal-flight.scn");  // throws
 //
 // Pure: parsing and validation only; errors say `FILE:LINE: what`.
 #pragma once
@@ -19,9 +19,9 @@
 
 namespace cabin_sim {
 
-struct CabinAction {
+struct FlightAction {
   double t_s = 0;    // flight seconds
-  std::string name;  // one of CabinScenario::actions()
+  std::string name;  // one of FlightScenario::actions()
   std::string arg;   // the positional argument, for the actions that take one ("" otherwise)
   std::map<std::string, std::string> params;  // validated against the action's keys
   int line = 0;
@@ -38,12 +38,12 @@ struct ActionSpec {
   std::vector<std::string> numeric_keys;  // must parse as finite numbers
 };
 
-struct CabinScenario {
+struct FlightScenario {
   std::string origin;
-  std::vector<CabinAction> actions;  // sorted by t_s, stable for equal times
+  std::vector<FlightAction> actions;  // sorted by t_s, stable for equal times
 
-  static CabinScenario load(const std::string& path);
-  static CabinScenario parse(const std::string& text, const std::string& origin);
+  static FlightScenario load(const std::string& path);
+  static FlightScenario parse(const std::string& text, const std::string& origin);
   static const std::map<std::string, ActionSpec>& actions_spec();
 
   bool contains(const std::string& action) const;

@@ -154,7 +154,7 @@ TEST(SeatAgentMaintenance, zero_check_on_an_empty_seat_passes_without_a_rig) {
   EXPECT_FALSE(seat.outcome->calibration);
   EXPECT_EQ(seat.rig_requests, 0);
   const nlohmann::json j = nlohmann::json::parse(rec.to_json_text());
-  EXPECT_EQ(j["kind"], "zero-check");
+  EXPECT_EQ(j["kind"], "zero_check");
   EXPECT_EQ(j["passed"], true);
   EXPECT_EQ(seat.agent().status().maintenance.records, 1U);
   EXPECT_TRUE(seat.agent().status().maintenance.last_passed);
@@ -211,7 +211,7 @@ TEST(SeatAgentMaintenance, a_lockout_aborts_the_procedure_with_a_failed_record) 
   ASSERT_TRUE(seat.outcome);
   EXPECT_FALSE(seat.outcome->record.passed);
   EXPECT_EQ(seat.outcome->origin, "hub");
-  EXPECT_NE(seat.outcome->record.summary.find("zero-check aborted: lockout on (turbulence)"),
+  EXPECT_NE(seat.outcome->record.summary.find("zero_check aborted: lockout on (turbulence)"),
             std::string::npos)
       << seat.outcome->record.summary;
   const nlohmann::json details = nlohmann::json::parse(seat.outcome->record.details_json);

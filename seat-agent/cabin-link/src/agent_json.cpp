@@ -25,14 +25,11 @@ std::optional<safety::LockoutReason> parse_reason(std::string_view text) {
 }
 
 std::optional<MaintenanceKind> parse_maintenance_kind(std::string_view text) {
-  if (text == "zero" || text == "zero-check" || text == "zero_check") {
-    return MaintenanceKind::kZeroCheck;
+  for (const MaintenanceKind kind :
+       {MaintenanceKind::kPreconditioning, MaintenanceKind::kNormalization,
+        MaintenanceKind::kRecalibration, MaintenanceKind::kZeroCheck}) {
+    if (text == to_string(kind)) return kind;
   }
-  if (text == "precondition" || text == "preconditioning") {
-    return MaintenanceKind::kPreconditioning;
-  }
-  if (text == "normalize" || text == "normalization") return MaintenanceKind::kNormalization;
-  if (text == "recalibrate" || text == "recalibration") return MaintenanceKind::kRecalibration;
   return std::nullopt;
 }
 

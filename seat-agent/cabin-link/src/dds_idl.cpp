@@ -106,7 +106,7 @@ std::string maintenance_name(cabin::MaintenanceKind kind) {
     case cabin::MAINT_RECALIBRATE:
       return "recalibrate";
     case cabin::MAINT_ZERO_CHECK:
-      return "zero check";
+      return "zero_check";
     case cabin::MAINT_FAULT:
       return "fault";
     case cabin::MAINT_FINDING:

@@ -40,13 +40,13 @@ std::string fmt(double v, int precision = 3) {
 const char* to_string(MaintenanceKind kind) {
   switch (kind) {
     case MaintenanceKind::kPreconditioning:
-      return "preconditioning";
+      return "precondition";
     case MaintenanceKind::kNormalization:
-      return "normalization";
+      return "normalize";
     case MaintenanceKind::kRecalibration:
-      return "recalibration";
+      return "recalibrate";
     case MaintenanceKind::kZeroCheck:
-      return "zero-check";
+      return "zero_check";
   }
   return "?";
 }

@@ -164,7 +164,7 @@ TEST(MaintenanceRecord, CarriesPerSensorResultsAsJson) {
   seat_agent::ZeroCheckProcedure zero(72, {});
   run(zero, rig);
   const auto j = nlohmann::json::parse(zero.record().to_json_text());
-  EXPECT_EQ(j["kind"], "zero-check");
+  EXPECT_EQ(j["kind"], "zero_check");
   EXPECT_EQ(j["sensors"].size(), 72u);
   EXPECT_TRUE(j["sensors"][0]["values"].contains("mean_us"));
   EXPECT_GT(j["duration_ms"].get<double>(), 2000.0);

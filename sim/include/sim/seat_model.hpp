@@ -29,7 +29,7 @@
 #include "sim/passenger.hpp"
 #include "sim/pneumatics.hpp"
 #include "sim/pressure_metrics.hpp"
-#include "sim/scenario.hpp"
+#include "sim/seat_scenario.hpp"
 
 namespace sim {
 
@@ -99,8 +99,8 @@ class SeatModel {
   SeatModel(SeatConfig config, std::uint64_t seed);
 
   // Events at their t_s (model time); applied at the start of the step that reaches them.
-  void schedule(const Scenario& scenario);
-  void apply(const ScenarioEvent& event);
+  void schedule(const SeatScenario& scenario);
+  void apply(const SeatScenarioEvent& event);
 
   void sit_down(const Passenger& passenger, Posture posture);
   void leave();
@@ -181,7 +181,7 @@ class SeatModel {
   std::vector<double> stress_table_kpa_;
   std::vector<double> stiffness_table_kpa_;
   double table_step_ = 0;
-  std::vector<ScenarioEvent> pending_;
+  std::vector<SeatScenarioEvent> pending_;
   std::size_t next_event_ = 0;
   std::array<double, 4> pressure_noise_kpa_{};
   double supply_noise_ = 0;

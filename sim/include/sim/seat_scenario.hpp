@@ -1,4 +1,4 @@
-// Timed events for the simulated seat, from a small text file (docs/simulator.md, "Scenario
+// Timed events for the simulated seat, from a small text file (docs/simulator.md, "Seat scenario
 // files"): one event per line, `T_S EVENT [key=value ...]`, '#' starts a comment, e.g.
 //
 //   0     sit_down passenger=m50 posture=upright recline_deg=100
@@ -7,7 +7,7 @@
 //   45    sensor_dead id=12
 //   60    rapid_decompression final_kpa=18.8 tau_s=3
 //
-//   sim::Scenario s = sim::Scenario::load("flight.scn");   // throws "FILE:LINE: what"
+//   sim::SeatScenario s = sim::SeatScenario::load("seat.scn");   // throws "FILE:LINE: what"
 //   model.schedule(s);
 #pragma once
 
@@ -17,9 +17,9 @@
 
 namespace sim {
 
-struct ScenarioEvent {
+struct SeatScenarioEvent {
   double t_s = 0;
-  std::string name;                           // one of Scenario::event_names()
+  std::string name;                           // one of SeatScenario::event_names()
   std::map<std::string, std::string> params;  // validated against the event's keys at parse time
   int line = 0;
 
@@ -27,12 +27,12 @@ struct ScenarioEvent {
   std::string text(const std::string& key, const std::string& fallback) const;
 };
 
-struct Scenario {
-  std::vector<ScenarioEvent> events;  // sorted by t_s (stable for equal times)
+struct SeatScenario {
+  std::vector<SeatScenarioEvent> events;  // sorted by t_s (stable for equal times)
   std::string origin;
 
-  static Scenario load(const std::string& path);
-  static Scenario parse(const std::string& text, const std::string& origin);
+  static SeatScenario load(const std::string& path);
+  static SeatScenario parse(const std::string& text, const std::string& origin);
   // Each event with the keys it accepts.
   static const std::map<std::string, std::vector<std::string>>& event_keys();
 };

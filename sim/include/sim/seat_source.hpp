@@ -3,7 +3,7 @@
 // seat-board-sim streams by default.
 //
 //   sim::SeatSource source(sim::SeatConfig{}, /*seed=*/1);
-//   source.model().schedule(sim::Scenario::load("flight.scn"));
+//   source.model().schedule(sim::SeatScenario::load("seat.scn"));
 //   sim::RawSample s = source.sample(now_ms, board.actuators());
 #pragma once
 

@@ -81,7 +81,10 @@ struct Profile {
 enum class ProfileWrite : std::uint8_t { kInserted, kUpdated, kKeptNewer };
 std::string_view to_string(ProfileWrite write);
 
-struct MaintenanceRecord {
+// A maintenance record as the hub stores it: one row per record. The seat makes it as a
+// seat_agent::MaintenanceRecord (the procedure's per-sensor results) and sends it as
+// cabin::MaintenanceRecord (proto/idl/cabin.idl); here it is flat, with the details as JSON text.
+struct StoredRecord {
   std::string record_id{};  // made by the seat, globally unique: "<seat>-<boot id>-<counter>"
   std::string seat_id{};
   MaintenanceKind kind = MaintenanceKind::kZeroCheck;
@@ -95,13 +98,15 @@ struct MaintenanceRecord {
   // resend with the stored row.
   std::int64_t received_ms = 0;
 
-  bool same_content(const MaintenanceRecord& other) const;
+  bool same_content(const StoredRecord& other) const;
 };
 
-struct CalibrationSet {
+// A calibration set as the hub stores it: seat_agent::CalibrationSet (the values a seat measures
+// with) as JSON text, with the version the store gave it.
+struct StoredCalibrationSet {
   std::string set_id{};  // made by the seat, globally unique (the exactly-once key)
   std::string seat_id{};
-  int format_version = 1;       // of calibration_json (seat_agent::CalibrationSet's format)
+  int format_version = 1;       // of calibration_json (seat_agent::StoredCalibrationSet's format)
   std::string mat_name{};       // the mat it was measured on
   std::int64_t created_ms = 0;  // when the seat made it (UTC ms)
   std::string calibration_json{};
@@ -194,17 +199,17 @@ class CabinStore {
   Result<Profile> profile(std::string_view passenger_id);
 
   // Maintenance history. The record's seat must be registered (upsert_seat) first.
-  Result<InsertOutcome> record_maintenance(const MaintenanceRecord& record);
-  Result<MaintenanceRecord> maintenance_record(std::string_view record_id);
-  Result<std::vector<MaintenanceRecord>> history(const HistoryFilter& filter);  // by started_ms
+  Result<InsertOutcome> record_maintenance(const StoredRecord& record);
+  Result<StoredRecord> maintenance_record(std::string_view record_id);
+  Result<std::vector<StoredRecord>> history(const HistoryFilter& filter);  // by started_ms
   // Seats x routine procedures whose last passed run finished more than max_age_ms before
   // now_ms, or that never passed; in cabin order, then procedure order.
   Result<std::vector<DueItem>> due(std::int64_t now_ms, std::int64_t max_age_ms);
 
   // Calibration sets, versioned per seat.
-  Result<CalibrationSaved> save_calibration(const CalibrationSet& set);
-  Result<CalibrationSet> latest_calibration(std::string_view seat_id);
-  Result<CalibrationSet> calibration(std::string_view seat_id, int version);
+  Result<CalibrationSaved> save_calibration(const StoredCalibrationSet& set);
+  Result<StoredCalibrationSet> latest_calibration(std::string_view seat_id);
+  Result<StoredCalibrationSet> calibration(std::string_view seat_id, int version);
   Result<std::vector<CalibrationVersion>> calibration_versions(std::string_view seat_id);
 
   // Audit trail, append-only (the schema refuses UPDATE and DELETE). Returns the audit_id.

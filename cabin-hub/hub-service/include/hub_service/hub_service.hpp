@@ -181,7 +181,7 @@ class Hub {
     std::optional<CommandInfo> last_command;
   };
   struct RecordWrite {
-    storage::MaintenanceRecord record;
+    storage::StoredRecord record;
     bool from_seat = true;  // acknowledge once stored
   };
   struct SeatWrite {
@@ -189,7 +189,7 @@ class Hub {
     TimeMs seen_ms = 0;
   };
   struct CalibrationWrite {
-    storage::CalibrationSet set;
+    storage::StoredCalibrationSet set;
     std::string record_id;  // the procedure's record, for the audit entry
   };
   using Write =

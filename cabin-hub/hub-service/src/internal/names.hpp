@@ -2,7 +2,7 @@
 // and the storage kinds they map to. Private to cabin_hub_service.
 //
 //   detail["faults"] = detail::fault_names(status.faults());  // ["board_link", "leak"]
-//   if (auto kind = detail::parse_procedure("zero")) command.maintenance(*kind);
+//   if (auto kind = detail::parse_procedure("zero_check")) command.maintenance(*kind);
 #pragma once
 
 #include <cstdint>
@@ -20,8 +20,8 @@ nlohmann::json fault_names(std::uint32_t bits);
 std::string_view mode_name(cabin::SeatMode mode);        // "auto", "locked", ...
 std::string_view command_name(cabin::CommandKind kind);  // "assign_passenger", ...
 storage::MaintenanceKind to_storage(cabin::MaintenanceKind kind);
-// A procedure cabin-ctl may start: "precondition", "normalize", "recalibrate", "zero" (or
-// "zero_check"); std::nullopt for anything else, faults and findings included.
+// A procedure cabin-ctl may start: "precondition", "normalize", "recalibrate",
+// "zero_check" (the IDL's names); std::nullopt for anything else, faults and findings included.
 std::optional<cabin::MaintenanceKind> parse_procedure(std::string_view text);
 
 }  // namespace cabin_hub::detail

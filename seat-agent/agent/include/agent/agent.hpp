@@ -132,7 +132,7 @@ struct AgentStatus {
   safety::SafetyState safety_state = safety::SafetyState::kLockout;
   std::uint32_t faults = 0;
   bool adjustments_allowed = false;
-  safety::LockoutState lockout;
+  safety::KnownLockout lockout;
   std::optional<std::uint32_t> acked_lockout_seq;
   bool lockout_compliant = false;
   safety::ActuatorCommand command;             // the last decision sent

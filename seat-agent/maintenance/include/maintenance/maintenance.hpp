@@ -32,7 +32,9 @@ enum class MaintenanceKind : std::uint8_t {
   kRecalibration,
   kZeroCheck
 };
-const char* to_string(MaintenanceKind kind);  // "preconditioning", "normalization", ...
+// The cabin network's names (the IDL's MAINT_* without the prefix), used in records, logs and
+// on every command line: "precondition", "normalize", "recalibrate", "zero_check".
+const char* to_string(MaintenanceKind kind);
 
 // What must press on the mat during the current phase.
 struct RigRequest {
@@ -54,6 +56,8 @@ struct SensorResult {
   std::string note;            // why it failed, or empty
 };
 
+// What a procedure found, on the seat. On the cabin network it travels as cabin::MaintenanceRecord
+// (the IDL's message, bounded text) and the hub stores it as storage::StoredRecord.
 struct MaintenanceRecord {
   MaintenanceKind kind = MaintenanceKind::kZeroCheck;
   double started_ms = 0;    // first frame fed

@@ -57,8 +57,9 @@ enum class LockoutReason : std::uint8_t {
 };
 std::string_view to_string(LockoutReason reason);
 
-// The lockout as the seat knows it (from the hub, or set locally).
-struct LockoutState {
+// The lockout as the seat knows it (from the hub, or set locally); the hub's own order, with its
+// history, is cabin_hub::LockoutState.
+struct KnownLockout {
   bool known = false;  // false at start-up or when the hub has gone silent: treated as locked
   bool active = false;
   LockoutReason reason = LockoutReason::kNone;
@@ -78,7 +79,7 @@ struct SafetyInputs {
   std::optional<std::uint16_t> board_applied_command_seq;
   std::optional<std::uint16_t> last_sent_command_seq;
   bool board_watchdog_tripped = false;
-  LockoutState lockout;
+  KnownLockout lockout;
   bool emergency_stop = false;   // the crew's button or a hub command; latches
   bool reset_requested = false;  // clears latched faults whose cause has gone
   // What the board really does since the last update, when the link cannot say what the
