@@ -1,5 +1,5 @@
-// The seat physics' cost per step (a minute of closed loop in simulated time must stay well under a second):
-// one SeatModel step of 40 ms (a 25 Hz frame) with the contact solved for force and moment
+// The seat physics' cost per step (a minute of closed loop in simulated time must stay well under a
+// second): one SeatModel step of 40 ms (a 25 Hz frame) with the contact solved for force and moment
 // balance, while the air-springs fill and vent. Run with scripts/bench.sh sim_bench.
 #include <benchmark/benchmark.h>
 

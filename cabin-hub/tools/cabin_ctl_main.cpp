@@ -609,7 +609,8 @@ void add_hub_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.clear->add_option("SEAT", a.seat, "seat id")->required();
   s.maintain = app.add_subcommand("maintain", "start a maintenance procedure on a seat");
   s.maintain->add_option("SEAT", a.seat, "seat id")->required();
-  s.maintain->add_option("PROCEDURE", a.procedure, "recalibrate, normalize, precondition or zero_check")
+  s.maintain
+      ->add_option("PROCEDURE", a.procedure, "recalibrate, normalize, precondition or zero_check")
       ->required();
   s.reset = app.add_subcommand("reset", "reset a seat's faults, or the depressurization alarm");
   s.reset->add_option("WHAT", a.seat, "a seat id, or 'depressurization'")->required();

@@ -138,8 +138,7 @@ class Cabin {
   // ---- the database (database_report.cpp) -----------------------------------------------------
   ojson read_database(ojson& checks);
   ojson records_exactly_once(std::size_t stored, int duplicates) const;
-  void maintenance_checks(const std::vector<storage::StoredRecord>& history,
-                          ojson& checks) const;
+  void maintenance_checks(const std::vector<storage::StoredRecord>& history, ojson& checks) const;
   void learned_settings_check(storage::CabinStore& store, ojson& out, ojson& checks) const;
   void drift_check(const std::vector<storage::StoredRecord>& history, ojson& checks) const;
 

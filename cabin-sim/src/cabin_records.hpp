@@ -65,6 +65,6 @@ std::string agent_log_path(const std::string& dir, const std::string& seat_id, i
 // The record a seat made for an ordered procedure (finished after the order, with 1 s for
 // the clocks), or nullptr. The hub's `maintain` kinds are the stored ones but for the zero check.
 const storage::StoredRecord* record_of(const std::vector<storage::StoredRecord>& history,
-                                            const Maintenance& m, const std::string& seat);
+                                       const Maintenance& m, const std::string& seat);
 
 }  // namespace cabin_sim::detail

@@ -45,7 +45,7 @@ bool has_finding(const History& history, const std::string& seat) {
 }  // namespace
 
 const storage::StoredRecord* record_of(const History& history, const Maintenance& m,
-                                            const std::string& seat) {
+                                       const std::string& seat) {
   for (const storage::StoredRecord& r : history) {
     const std::string kind(storage::to_string(r.kind));
     if (r.seat_id == seat && kind == m.kind &&

@@ -1,10 +1,9 @@
-#include "cabin_sim/seat_scenario.hpp"
-
 #include <algorithm>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 
+#include "cabin_sim/seat_scenario.hpp"
 #include "common/files.hpp"
 #include "common/numbers.hpp"
 

@@ -1,7 +1,5 @@
 #include "cabin_sim/process.hpp"
 
-#include "common/exit_status.hpp"
-
 #include <dirent.h>
 #include <fcntl.h>
 #include <sched.h>
@@ -18,6 +16,7 @@
 #include <thread>
 #include <utility>
 
+#include "common/exit_status.hpp"
 #include "common/files.hpp"
 #include "common/numbers.hpp"
 

@@ -3,7 +3,6 @@
 // child that spins is stopped rather than left to take the machine, and a child that died says
 // why (its exit code or signal, and its last log lines).
 #include "cabin_sim/process.hpp"
-#include "common/exit_status.hpp"
 
 #include <gtest/gtest.h>
 #include <sched.h>
@@ -20,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/exit_status.hpp"
 #include "test_support/child_process.hpp"
 
 using namespace std::chrono_literals;

@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
   try {
     if (scenario_path.empty()) {
       o.scenario = cabin_sim::FlightScenario::parse(cabin_sim::kDefaultScenario,
-                                                   "normal-flight.scn (embedded)");
+                                                    "normal-flight.scn (embedded)");
       o.scenario_name = cabin_sim::kDefaultScenarioName;
     } else {
       o.scenario = cabin_sim::FlightScenario::load(scenario_path);

@@ -9,10 +9,10 @@
 #include <fstream>
 #include <functional>
 
-#include "test_support/child_process.hpp"
 #include "firmware_bridge/electrical.hpp"
 #include "firmware_bridge/thesis_protocol.hpp"
 #include "firmware_bridge/v1_protocol.hpp"
+#include "test_support/child_process.hpp"
 
 namespace fb = firmware_bridge;
 using namespace std::chrono_literals;

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "rig_driver.hpp"
 #include "maintenance/maintenance.hpp"
+#include "rig_driver.hpp"
 #include "sensing/metrics.hpp"
 #include "sensing/pressure_pipeline.hpp"
 #include "sim/seat_model.hpp"

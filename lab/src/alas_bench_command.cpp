@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "lab/closed_loop.hpp"
 #include "commands.hpp"
+#include "lab/closed_loop.hpp"
 
 namespace lab {
 namespace {

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "recording/files.hpp"
 #include "maintenance/maintenance.hpp"
+#include "recording/files.hpp"
 #include "recording/recording.hpp"
 
 namespace lab {

@@ -5,9 +5,9 @@
 
 #include "recording/csv_grid.hpp"
 #include "recording/files.hpp"
+#include "recording/recording.hpp"
 #include "sensing/grid_mat.hpp"
 #include "sensing/pressure_pipeline.hpp"
-#include "recording/recording.hpp"
 
 namespace lab {
 namespace {

@@ -1,14 +1,14 @@
 #include "mat/mat_spec.hpp"
 
-#include "common/files.hpp"
-#include "common/json_fields.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
+
+#include "common/files.hpp"
+#include "common/json_fields.hpp"
 
 namespace mat {
 namespace {

@@ -14,10 +14,10 @@
 #include <thread>
 #include <vector>
 
-#include "test_support/child_process.hpp"
 #include "proto/dds.hpp"
 #include "proto/qos_defaults.hpp"
 #include "proto/samples.hpp"
+#include "test_support/child_process.hpp"
 #include "test_support/test_domain.hpp"
 
 namespace {

@@ -13,10 +13,10 @@
 #include <thread>
 #include <vector>
 
-#include "test_support/child_process.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "proto/seat_filter.hpp"
+#include "test_support/child_process.hpp"
 #include "test_support/test_domain.hpp"
 
 namespace {

@@ -376,8 +376,9 @@ void SeatModel::solve_contact() {
 
 void SeatModel::schedule(const SeatScenario& scenario) {
   pending_.insert(pending_.end(), scenario.events.begin(), scenario.events.end());
-  std::stable_sort(pending_.begin() + static_cast<std::ptrdiff_t>(next_event_), pending_.end(),
-                   [](const SeatScenarioEvent& a, const SeatScenarioEvent& b) { return a.t_s < b.t_s; });
+  std::stable_sort(
+      pending_.begin() + static_cast<std::ptrdiff_t>(next_event_), pending_.end(),
+      [](const SeatScenarioEvent& a, const SeatScenarioEvent& b) { return a.t_s < b.t_s; });
 }
 
 void SeatModel::apply(const SeatScenarioEvent& e) {

@@ -136,8 +136,9 @@ SeatScenario SeatScenario::parse(const std::string& text, const std::string& ori
     }
     scenario.events.push_back(std::move(event));
   }
-  std::stable_sort(scenario.events.begin(), scenario.events.end(),
-                   [](const SeatScenarioEvent& a, const SeatScenarioEvent& b) { return a.t_s < b.t_s; });
+  std::stable_sort(
+      scenario.events.begin(), scenario.events.end(),
+      [](const SeatScenarioEvent& a, const SeatScenarioEvent& b) { return a.t_s < b.t_s; });
   return scenario;
 }
 

@@ -6,8 +6,8 @@
 
 #include <fstream>
 
-#include "test_support/child_process.hpp"
 #include "firmware_bridge/electrical.hpp"
+#include "test_support/child_process.hpp"
 
 namespace fb = firmware_bridge;
 

@@ -11,13 +11,13 @@
 
 using storage::AuditEntry;
 using storage::CabinStore;
-using storage::StoredCalibrationSet;
 using storage::ErrorCode;
 using storage::InsertOutcome;
 using storage::kMsPerDay;
 using storage::MaintenanceKind;
 using storage::Profile;
 using storage::ProfileWrite;
+using storage::StoredCalibrationSet;
 using storage_test::kNowMs;
 using storage_test::record;
 using storage_test::TempDb;
@@ -39,13 +39,13 @@ class CabinStoreTest : public ::testing::Test {
   }
 
   StoredCalibrationSet calibration_set(const std::string& id, const std::string& seat,
-                                 const std::string& json) {
+                                       const std::string& json) {
     return StoredCalibrationSet{.set_id = id,
-                          .seat_id = seat,
-                          .format_version = 1,
-                          .mat_name = "thesis",
-                          .created_ms = kNowMs,
-                          .calibration_json = json};
+                                .seat_id = seat,
+                                .format_version = 1,
+                                .mat_name = "thesis",
+                                .created_ms = kNowMs,
+                                .calibration_json = json};
   }
 
   TempDb file_;

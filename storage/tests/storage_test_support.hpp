@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <string>
 
-#include "test_support/child_process.hpp"
 #include "storage/cabin_store.hpp"
 #include "storage/time_text.hpp"
+#include "test_support/child_process.hpp"
 
 // Fails the test with the error's code and message unless `expr` (a Status or Result) is OK.
 #define ASSERT_OK(expr)                                       \
@@ -48,8 +48,8 @@ inline storage::StoreOptions hub_options(std::int64_t now_ms = kNowMs) {
 }
 
 inline storage::StoredRecord record(const std::string& id, const std::string& seat,
-                                         storage::MaintenanceKind kind, std::int64_t finished_ms,
-                                         bool passed = true) {
+                                    storage::MaintenanceKind kind, std::int64_t finished_ms,
+                                    bool passed = true) {
   storage::StoredRecord r;
   r.record_id = id;
   r.seat_id = seat;

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "test_support/child_process.hpp"
 #include "storage/cabin_store.hpp"
+#include "test_support/child_process.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // cabin-hub and cabin-ctl as processes: the hub on loopback DDS with dds-probe and
 // cabin-fake-seat processes as seats, cabin-ctl as the crew. Each test on its own domain id
-// (tests/support/test_support/test_domain.hpp); every wait is bounded; every child is stopped by its PID; the
-// temporary database and socket are removed.
+// (tests/support/test_support/test_domain.hpp); every wait is bounded; every child is stopped by
+// its PID; the temporary database and socket are removed.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -15,8 +15,8 @@
 #include <thread>
 #include <vector>
 
-#include "test_support/test_domain.hpp"
 #include "test_support/child_process.hpp"
+#include "test_support/test_domain.hpp"
 
 namespace {
 

@@ -1,8 +1,8 @@
 // Real seat-agents and the real cabin-hub on loopback DDS: each seat-agent with
 // its own seat-board-sim (v1, 25 Hz) on a pty, cabin-ctl as the crew. Each test on its own
-// domain id (tests/support/test_support/test_domain.hpp, offsets 28..32; the maintenance test 40 + pid % 190,
-// inside 0..232); every wait is bounded; every child is stopped by its PID; temporary files are
-// removed.
+// domain id (tests/support/test_support/test_domain.hpp, offsets 28..32; the maintenance test 40 +
+// pid % 190, inside 0..232); every wait is bounded; every child is stopped by its PID; temporary
+// files are removed.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -20,9 +20,9 @@
 #include <thread>
 #include <vector>
 
-#include "test_support/test_domain.hpp"
-#include "test_support/child_process.hpp"
 #include "control_socket_client.hpp"
+#include "test_support/child_process.hpp"
+#include "test_support/test_domain.hpp"
 
 namespace {
 

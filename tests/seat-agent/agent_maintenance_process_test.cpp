@@ -17,8 +17,8 @@
 #include <sstream>
 #include <thread>
 
-#include "test_support/child_process.hpp"
 #include "control_socket_client.hpp"
+#include "test_support/child_process.hpp"
 
 namespace {
 
@@ -162,8 +162,7 @@ TEST(SeatAgentMaintenanceProcess, zero_check_and_normalization_on_the_simulated_
   EXPECT_EQ(cal["id"], "normalized seat 12C");
   const std::string log = seat.agent->output();
   EXPECT_NE(log.find(R"("event":"calibration")"), std::string::npos) << log;
-  EXPECT_NE(log.find(R"("action":"record","kind":"normalize","passed":true)"),
-            std::string::npos)
+  EXPECT_NE(log.find(R"("action":"record","kind":"normalize","passed":true)"), std::string::npos)
       << log;
   // The simulated rig answered each load once it was reached, and released it at the end.
   const std::string sim_log = seat.sim->output();

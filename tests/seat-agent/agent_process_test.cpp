@@ -15,8 +15,8 @@
 #include <sstream>
 #include <thread>
 
-#include "test_support/child_process.hpp"
 #include "control_socket_client.hpp"
+#include "test_support/child_process.hpp"
 
 namespace {
 

@@ -36,9 +36,9 @@
 #include <thread>
 #include <vector>
 
-#include "test_support/child_process.hpp"
 #include "agent_sim_support.hpp"
 #include "control_socket_client.hpp"
+#include "test_support/child_process.hpp"
 
 namespace {
 

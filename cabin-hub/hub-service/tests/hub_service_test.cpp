@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "test_support/child_process.hpp"
 #include "hub_core/isa.hpp"
 #include "proto/samples.hpp"
 #include "proto/validate.hpp"
 #include "storage/cabin_store.hpp"
+#include "test_support/child_process.hpp"
 
 namespace {
 
@@ -556,10 +556,12 @@ TEST_F(HubTest, InvalidCalibrationMessagesAreDroppedAndCounted) {
 
 TEST_F(HubTest, CommandsForUnknownSeatsAreRefused) {
   Hub& hub = start();
-  EXPECT_EQ(hub.start_maintenance("99K", "zero_check", "tech", kT0).error, RequestError::kUnknownSeat);
+  EXPECT_EQ(hub.start_maintenance("99K", "zero_check", "tech", kT0).error,
+            RequestError::kUnknownSeat);
   EXPECT_EQ(hub.assign_passenger("99K", "p-1", std::nullopt, std::nullopt, "crew", kT0).error,
             RequestError::kUnknownSeat);
-  EXPECT_EQ(hub.start_maintenance("12Z", "zero_check", "tech", kT0).error, RequestError::kBadRequest)
+  EXPECT_EQ(hub.start_maintenance("12Z", "zero_check", "tech", kT0).error,
+            RequestError::kBadRequest)
       << "not a seat id at all";
   const cabin_hub::Reply r =
       hub.handle_request({{"cmd", "maintain"}, {"seat", "99K"}, {"kind", "zero_check"}}, kT0);
@@ -577,7 +579,8 @@ TEST_F(HubTest, MaintenanceStartsOnAKnownSeatButWaitsForTheLockoutToEnd) {
   EXPECT_EQ(r.output.commands[0].maintenance(), cabin::MAINT_RECALIBRATE);
   EXPECT_EQ(hub.start_maintenance("12C", "defrost", "tech", kT0).error, RequestError::kBadRequest);
   ASSERT_TRUE(hub.request_lockout(true, "turbulence", "crew", kT0 + 20).ok());
-  EXPECT_EQ(hub.start_maintenance("12C", "zero_check", "tech", kT0 + 30).error, RequestError::kRefused);
+  EXPECT_EQ(hub.start_maintenance("12C", "zero_check", "tech", kT0 + 30).error,
+            RequestError::kRefused);
 
   cabin::CommandResult result;
   result.seat_id("12C");
@@ -600,7 +603,8 @@ TEST_F(HubTest, InvalidMessagesAreDroppedAndCounted) {
   EXPECT_EQ(hub.counters().rejected, 3U);
   EXPECT_NE(hub.counters().last_rejection.find("record_id"), std::string::npos)
       << hub.counters().last_rejection;
-  EXPECT_EQ(hub.start_maintenance("12C", "zero_check", "tech", kT0).error, RequestError::kUnknownSeat)
+  EXPECT_EQ(hub.start_maintenance("12C", "zero_check", "tech", kT0).error,
+            RequestError::kUnknownSeat)
       << "a rejected status does not register its seat";
   EXPECT_TRUE(logged("message_rejected"));
 }

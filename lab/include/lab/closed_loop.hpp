@@ -13,8 +13,8 @@
 #include <functional>
 #include <string>
 
-#include "safety/safety_supervisor.hpp"
 #include "control/lumbar_controller.hpp"
+#include "safety/safety_supervisor.hpp"
 #include "sensing/metrics.hpp"
 #include "sensing/pressure_pipeline.hpp"
 #include "sim/seat_model.hpp"

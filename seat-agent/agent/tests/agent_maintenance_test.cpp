@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "agent_test_support.hpp"
 #include "agent/agent.hpp"
+#include "agent_test_support.hpp"
 #include "sim/rig.hpp"
 
 namespace {

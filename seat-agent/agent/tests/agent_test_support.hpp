@@ -7,10 +7,10 @@
 #include <optional>
 #include <vector>
 
+#include "agent/agent_config.hpp"
 #include "firmware_bridge/board_frame.hpp"
 #include "firmware_bridge/electrical.hpp"
 #include "firmware_bridge/v1_protocol.hpp"
-#include "agent/agent_config.hpp"
 
 namespace agent_test {
 

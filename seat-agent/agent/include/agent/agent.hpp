@@ -34,12 +34,12 @@
 #include <variant>
 #include <vector>
 
-#include "firmware_bridge/board_frame.hpp"
-#include "firmware_bridge/decoder_stats.hpp"
-#include "safety/safety_supervisor.hpp"
 #include "agent/agent_config.hpp"
 #include "control/lumbar_controller.hpp"
+#include "firmware_bridge/board_frame.hpp"
+#include "firmware_bridge/decoder_stats.hpp"
 #include "maintenance/maintenance.hpp"
+#include "safety/safety_supervisor.hpp"
 #include "sensing/metrics.hpp"
 #include "sensing/pressure_map.hpp"
 #include "sensing/pressure_pipeline.hpp"
