@@ -27,7 +27,8 @@ seat_add_library(seat_physics
     src/seat_scenario.cpp
     src/seat_model.cpp
     src/seat_source.cpp
-  DEPS board_sim mat firmware_bridge_codec Eigen3::Eigen)
+  DEPS board_sim mat firmware_bridge_codec Eigen3::Eigen
+  PRIVATE_DEPS seat_common)
 
 seat_add_executable(seat-board-sim
   SOURCES tools/seat_board_sim_main.cpp

@@ -3,7 +3,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cabin_sim/seat_scenario.hpp"
+#include "cabin_sim/flight_scenario.hpp"
 #include "common/files.hpp"
 #include "common/numbers.hpp"
 

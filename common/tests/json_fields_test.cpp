@@ -32,4 +32,27 @@ TEST(JsonField, SaysWhereAndWhatIsWrongInTheCallersErrorType) {
   EXPECT_EQ(message_of(nlohmann::json::array(), "rows"), "mat.json: missing field 'rows'");
 }
 
+std::string document_error(std::string_view text) {
+  try {
+    (void)common::json_document<FormatError>(text, "mat.json", "seat-mat");
+  } catch (const FormatError& error) {
+    return error.what();
+  }
+  return "no error";
+}
+
+TEST(JsonDocument, GivesTheObjectOfTheRightFormat) {
+  const auto root =
+      common::json_document<FormatError>(R"({"format": "seat-mat", "rows": 2})", "m", "seat-mat");
+  EXPECT_EQ(root.at("rows"), 2);
+}
+
+TEST(JsonDocument, RefusesBrokenTextOtherValuesAndOtherFormats) {
+  EXPECT_EQ(document_error("{").rfind("mat.json: not valid JSON: ", 0), 0u);
+  EXPECT_EQ(document_error("[1]"), "mat.json: expected a JSON object");
+  EXPECT_EQ(document_error(R"({"format": "seat-calibration"})"),
+            "mat.json: field 'format' must be \"seat-mat\"");
+  EXPECT_EQ(document_error("{}"), "mat.json: missing field 'format'");
+}
+
 }  // namespace

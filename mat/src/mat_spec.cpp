@@ -182,16 +182,7 @@ MatSpec MatSpec::load(const std::string& path) {
 }
 
 MatSpec MatSpec::from_json_text(std::string_view text, const std::string& origin) {
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& error) {
-    fail(origin, std::string("not valid JSON: ") + error.what());
-  }
-  if (!root.is_object()) fail(origin, "expected a JSON object");
-  if (field<std::string>(root, "format", origin) != "seat-mat") {
-    fail(origin, "field 'format' must be \"seat-mat\"");
-  }
+  const nlohmann::json root = common::json_document<MatSpecError>(text, origin, "seat-mat");
   if (field<int>(root, "version", origin) != 1) fail(origin, "unsupported 'version' (expected 1)");
   MatSpec spec;
   spec.name = field<std::string>(root, "name", origin);

@@ -6,6 +6,6 @@ seat_add_library(seat_recording
     src/files.cpp
     src/recording.cpp
   DEPS seat_sensing
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json)
 
 seat_add_tests()

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/numbers.hpp"
+
 namespace sim {
 namespace {
 
@@ -51,16 +53,6 @@ std::vector<std::string> split_csv(const std::string& line) {
   std::string field;
   while (std::getline(fields, field, ',')) out.push_back(trim(field));
   return out;
-}
-
-bool parse_number(const std::string& text, double& value) {
-  try {
-    std::size_t used = 0;
-    value = std::stod(text, &used);
-    return used == text.size() && std::isfinite(value);
-  } catch (const std::exception&) {
-    return false;
-  }
 }
 
 using Vector = Eigen::VectorXd;
@@ -194,7 +186,7 @@ CompressionTable parse_compression_csv(const std::string& text, const std::strin
     double probe = 0;
     if (!header_seen) {
       header_seen = true;
-      if (!parse_number(fields[0], probe)) {
+      if (!common::parse_number(common::trim_spaces(fields[0]), probe)) {
         for (std::size_t i = 0; i < fields.size(); ++i) {
           if (fields[i] == "strain") strain_col = static_cast<int>(i);
           if (fields[i] == "stress_kPa" || fields[i] == "stress_kpa")
@@ -225,12 +217,14 @@ CompressionTable parse_compression_csv(const std::string& text, const std::strin
     }
     double strain = 0;
     double stress = 0;
-    if (!parse_number(fields[static_cast<std::size_t>(strain_col)], strain) || strain < 0 ||
-        strain >= 1) {
+    if (!common::parse_number(common::trim_spaces(fields[static_cast<std::size_t>(strain_col)]),
+                              strain) ||
+        strain < 0 || strain >= 1) {
       throw std::runtime_error(where + "strain must be a number in [0, 1), got '" +
                                fields[static_cast<std::size_t>(strain_col)] + "'");
     }
-    if (!parse_number(fields[static_cast<std::size_t>(stress_col)], stress)) {
+    if (!common::parse_number(common::trim_spaces(fields[static_cast<std::size_t>(stress_col)]),
+                              stress)) {
       throw std::runtime_error(where + "stress is not a number: '" +
                                fields[static_cast<std::size_t>(stress_col)] + "'");
     }

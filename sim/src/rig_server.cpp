@@ -6,15 +6,11 @@
 #include <cstdio>
 #include <sstream>
 
+#include "common/numbers.hpp"
+
 namespace sim {
 
 namespace {
-
-bool parse_number(const std::string& text, double& out) {
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, out);
-  return ec == std::errc() && ptr == end && std::isfinite(out);
-}
 
 std::string format_load(double n) {
   char text[32];
@@ -41,19 +37,19 @@ std::optional<RigCommand> parse_rig_line(std::string_view line, std::string& why
   }
   if (what == "UNIFORM" && words.size() == 3) {
     c.kind = RigCommand::Kind::kUniform;
-    if (!parse_number(words[2], c.load_n)) {
+    if (!common::parse_number(words[2], c.load_n)) {
       why = "bad request: load '" + words[2] + "' is not a number";
       return std::nullopt;
     }
   } else if (what == "SENSOR" && words.size() == 4) {
     c.kind = RigCommand::Kind::kSensor;
     double id = 0;
-    if (!parse_number(words[2], id) || id != std::floor(id)) {
+    if (!common::parse_number(words[2], id) || id != std::floor(id)) {
       why = "bad request: sensor id '" + words[2] + "' is not a whole number";
       return std::nullopt;
     }
     c.sensor_id = static_cast<int>(id);
-    if (!parse_number(words[3], c.load_n)) {
+    if (!common::parse_number(words[3], c.load_n)) {
       why = "bad request: load '" + words[3] + "' is not a number";
       return std::nullopt;
     }

@@ -6,20 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/numbers.hpp"
 #include "sim/passenger.hpp"
 
 namespace sim {
 namespace {
-
-bool parse_double(const std::string& text, double& value) {
-  try {
-    std::size_t used = 0;
-    value = std::stod(text, &used);
-    return used == text.size() && std::isfinite(value);
-  } catch (const std::exception&) {
-    return false;
-  }
-}
 
 // Keys whose values are words rather than numbers.
 bool is_text_key(const std::string& key) { return key == "passenger" || key == "posture"; }
@@ -30,7 +21,7 @@ double SeatScenarioEvent::number(const std::string& key, double fallback) const 
   const auto it = params.find(key);
   if (it == params.end()) return fallback;
   double value = fallback;
-  parse_double(it->second, value);
+  common::parse_number(it->second, value);
   return value;
 }
 
@@ -73,7 +64,7 @@ SeatScenario SeatScenario::parse(const std::string& text, const std::string& ori
     const std::string where = origin + ":" + std::to_string(line_number) + ": ";
     SeatScenarioEvent event;
     event.line = line_number;
-    if (!parse_double(time_text, event.t_s) || event.t_s < 0) {
+    if (!common::parse_number(time_text, event.t_s) || event.t_s < 0) {
       throw std::runtime_error(where + "expected a time in seconds >= 0, got '" + time_text + "'");
     }
     if (!(words >> event.name))
@@ -97,7 +88,7 @@ SeatScenario SeatScenario::parse(const std::string& text, const std::string& ori
         throw std::runtime_error(where + "event '" + event.name + "' takes no key '" + key + "'");
       }
       double number = 0;
-      if (!is_text_key(key) && !parse_double(value, number)) {
+      if (!is_text_key(key) && !common::parse_number(value, number)) {
         throw std::runtime_error(where + key + " must be a number, got '" + value + "'");
       }
       if (key == "posture" && value != "upright" && value != "slouched") {

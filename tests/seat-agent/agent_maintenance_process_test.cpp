@@ -29,14 +29,7 @@ using namespace std::chrono_literals;
 using agent_test::status_of;
 using nlohmann::json;
 using test_support::ChildProcess;
-
-int run_tool(std::vector<std::string> argv, std::string* output = nullptr) {
-  ChildProcess tool(std::move(argv));
-  wait_until([&] { return !tool.running(); }, 10s);
-  const int status = tool.stop();
-  if (output != nullptr) *output = tool.output();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test_support::run_tool;
 
 // A pseudo-terminal nobody answers on: the test holds the master and never writes.
 class SilentPty {
@@ -180,7 +173,7 @@ TEST(SeatAgentMaintenanceProcess, a_rig_that_does_not_answer_fails_the_procedure
   ASSERT_EQ(m["records"], 1) << m.dump(2) << seat.agent->output();
   EXPECT_EQ(m["last"]["passed"], false);
   const std::string summary = m["last"]["summary"].get<std::string>();
-  EXPECT_NE(summary.find("normalization aborted: rig not answering on " + silent.path()),
+  EXPECT_NE(summary.find("normalize aborted: rig not answering on " + silent.path()),
             std::string::npos)
       << summary;
   EXPECT_NE(summary.find("no answer to 'LOAD UNIFORM 0.500' within 1500 ms"), std::string::npos)

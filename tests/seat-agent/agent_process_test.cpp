@@ -28,15 +28,7 @@ using agent_test::ask;
 using agent_test::status_of;
 using nlohmann::json;
 using test_support::ChildProcess;
-
-// Runs a short-lived tool to its end (bounded); returns its exit code (-1: killed).
-int run_tool(std::vector<std::string> argv, std::string* output = nullptr) {
-  ChildProcess tool(std::move(argv));
-  wait_until([&] { return !tool.running(); }, 10s);
-  const int status = tool.stop();
-  if (output != nullptr) *output = tool.output();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test_support::run_tool;
 
 // A board simulator and an agent on its pty, with private socket and status paths.
 struct SeatUnderTest {

@@ -20,7 +20,7 @@
 #include <ostream>
 #include <string>
 
-#include "cabin_sim/seat_scenario.hpp"
+#include "cabin_sim/flight_scenario.hpp"
 
 namespace cabin_sim {
 

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 namespace common {
 
@@ -30,6 +31,25 @@ T json_field(const nlohmann::json& object, const char* key, const std::string& w
     json_fail<Error>(where, std::string("field '") + key + "' has the wrong type (" +
                                 object.at(key).type_name() + ")");
   }
+}
+
+// The text of one of the project's JSON file formats as its top-level object, checked to say
+// {"format": `format`, ...}; throws Error("<origin>: not valid JSON: ..."), "<origin>: expected a
+// JSON object" or "<origin>: field 'format' must be \"seat-mat\"".
+template <typename Error>
+nlohmann::json json_document(std::string_view text, const std::string& origin,
+                             const std::string& format) {
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& error) {
+    json_fail<Error>(origin, std::string("not valid JSON: ") + error.what());
+  }
+  if (!root.is_object()) json_fail<Error>(origin, "expected a JSON object");
+  if (json_field<std::string, Error>(root, "format", origin) != format) {
+    json_fail<Error>(origin, "field 'format' must be \"" + format + "\"");
+  }
+  return root;
 }
 
 }  // namespace common

@@ -30,6 +30,15 @@ std::optional<T> parse_number(std::string_view text) {
   return value;
 }
 
+// The same, for parsers that test and assign in one condition: true and `out` set, or false and
+// `out` untouched.
+template <typename T>
+bool parse_number(std::string_view text, T& out) {
+  const std::optional<T> value = parse_number<T>(text);
+  if (value) out = *value;
+  return value.has_value();
+}
+
 // The text without leading and trailing spaces and tabs.
 std::string_view trim_spaces(std::string_view text);
 

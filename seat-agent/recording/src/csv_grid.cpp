@@ -4,6 +4,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "common/numbers.hpp"
+
 namespace seat_agent {
 namespace {
 
@@ -13,13 +15,7 @@ constexpr double kKpaPerMmHg = 0.133322387;
 std::optional<double> parse_number(std::string_view text) {
   while (!text.empty() && (text.front() == ' ' || text.front() == '"')) text.remove_prefix(1);
   while (!text.empty() && (text.back() == ' ' || text.back() == '"')) text.remove_suffix(1);
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  double value = 0;
-  const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || result.ec != std::errc{} || result.ptr != text.data() + text.size()) {
-    return std::nullopt;
-  }
-  return value;
+  return common::parse_number<double>(text);
 }
 
 std::string where(const std::string& path, std::size_t line) {

@@ -115,16 +115,8 @@ double CalibrationSet::force_n(std::size_t sensor_index, double conductance_us) 
 }
 
 CalibrationSet CalibrationSet::from_json_text(std::string_view text, const std::string& origin) {
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& error) {
-    fail(origin, std::string("not valid JSON: ") + error.what());
-  }
-  if (!root.is_object()) fail(origin, "expected a JSON object");
-  if (field<std::string>(root, "format", origin) != "seat-calibration") {
-    fail(origin, "field 'format' must be \"seat-calibration\"");
-  }
+  const nlohmann::json root =
+      common::json_document<CalibrationError>(text, origin, "seat-calibration");
   if (field<int>(root, "version", origin) != kFormatVersion) {
     fail(origin, "unsupported 'version' (expected 1)");
   }

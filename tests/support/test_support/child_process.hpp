@@ -149,6 +149,13 @@ inline RunResult run_to_end(std::vector<std::string> argv, std::chrono::millisec
   return r;
 }
 
+// run_to_end for a short-lived tool (10 s at most): its exit code, and its output if asked for.
+inline int run_tool(std::vector<std::string> argv, std::string* output = nullptr) {
+  RunResult r = run_to_end(std::move(argv), std::chrono::seconds(10));
+  if (output != nullptr) *output = std::move(r.output);
+  return r.code;
+}
+
 inline std::string unique_tmp_path(const std::string& stem) {
   static int n = 0;
   return "/tmp/" + stem + "-" + std::to_string(::getpid()) + "-" + std::to_string(n++);
