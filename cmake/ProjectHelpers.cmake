@@ -57,7 +57,20 @@ function(seat_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} seat_test_support GTest::gtest GTest::gmock
                                         GTest::gtest_main)
   seat_apply_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+  # gtest_discover_tests passes one label only (its PROPERTIES lose a list's separators), so
+  # "threaded" is kept apart: such tests are listed in <build>/threaded-tests.txt, which
+  # scripts/test.sh runs under ThreadSanitizer.
+  set(labels ${ARG_LABELS})
+  list(REMOVE_ITEM labels threaded)
+  list(LENGTH labels count)
+  if(NOT count EQUAL 1)
+    message(FATAL_ERROR "seat_add_test(${name}): one of unit, integration, dds, cabin (+ threaded)")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS ${labels}
+                                                               TIMEOUT ${ARG_TIMEOUT})
+  if("threaded" IN_LIST ARG_LABELS)
+    set_property(GLOBAL APPEND PROPERTY SEAT_THREADED_TESTS $<TARGET_FILE:${name}>)
+  endif()
   seat_test_needs("${ARG_LABELS}" ${name})
 endfunction()
 
@@ -78,6 +91,9 @@ function(seat_add_label_targets)
       add_dependencies(tests-${label} ${targets})
     endif()
   endforeach()
+  get_property(threaded GLOBAL PROPERTY SEAT_THREADED_TESTS)
+  list(JOIN threaded "\n" threaded_lines)
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/threaded-tests.txt CONTENT "${threaded_lines}\n")
 endfunction()
 
 # seat_add_benchmark(NAME SOURCES ... [DEPS ...])
@@ -98,6 +114,10 @@ function(seat_add_fuzzer name)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  # Coverage for libFuzzer in the libraries it exercises, not in the whole build (cheaper).
+  foreach(dep IN LISTS ARG_DEPS)
+    target_compile_options(${dep} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${name}-corpus)

@@ -2,12 +2,11 @@
 # The second command of the README, and what CI runs (.ci/run). Installs what a fresh machine
 # lacks, then:
 #   1. checks that the C++ sources are clang-formatted;
-#   2. builds everything with gcc, warnings as errors (preset dev), and runs the unit, dds and
-#      cabin suites there (the cabin's timing checks want an optimized build);
-#   3. builds with clang under AddressSanitizer + UBSan (preset asan) and runs the unit and
-#      integration suites, then each libFuzzer target for a fixed budget of inputs;
+#   2. builds everything with gcc under AddressSanitizer + UBSan, warnings as errors (preset asan),
+#      and runs every suite there: unit, integration, dds and the simulated cabin;
+#   3. builds the libFuzzer targets with clang (preset fuzz) and runs each for a fixed budget;
 #   4. builds the threaded suites under ThreadSanitizer (preset tsan) and runs them.
-# Usage: scripts/test.sh            the whole suite (about 30 minutes on 2 cores; CONTRIBUTING.md)
+# Usage: scripts/test.sh            the whole suite (CONTRIBUTING.md says how long it takes)
 #        scripts/test.sh --quick    dev build of the unit suite and its run (a few minutes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,24 +29,28 @@ if [[ ${1:-} == --quick ]]; then
 fi
 
 # Sanitizer reports fail the test that triggers them; child processes inherit these.
+# tests/sanitizers/ lists what is not ours to fix (libraries built without the sanitizers).
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1
+export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp
 
 stage "format"
 scripts/check-format.sh
-stage "build (dev: gcc, warnings as errors)"
-scripts/build.sh dev
-stage "tests (dev): unit, dds, cabin"
-run_ctest dev '^(unit|dds|cabin)$'
-stage "build (asan: clang, AddressSanitizer + UBSan)"
-scripts/build.sh asan tests-unit tests-integration tests-fuzz
-stage "tests (asan): unit, integration"
-run_ctest asan '^(unit|integration)$'
-stage "fuzzers (asan, fixed budget)"
-ctest --test-dir build/asan --output-on-failure -L '^fuzz$' --timeout 600
+stage "build (asan: gcc, AddressSanitizer + UBSan, warnings as errors)"
+scripts/build.sh asan tests-unit tests-integration tests-dds tests-cabin
+stage "tests (asan): unit, integration, dds, cabin"
+run_ctest asan '^(unit|integration|dds|cabin)$'
+stage "build (fuzz: clang, libFuzzer)"
+scripts/build.sh fuzz tests-fuzz
+stage "fuzzers (fixed budget)"
+ctest --test-dir build/fuzz --output-on-failure -L '^fuzz$' --timeout 600
 stage "build (tsan: clang, ThreadSanitizer): the threaded suites"
 scripts/build.sh tsan tests-threaded
 stage "tests (tsan): threaded"
-run_ctest tsan '^threaded$'
+while read -r suite; do
+  [[ -n $suite ]] || continue
+  echo "-- $suite"
+  timeout 600 "$suite" --gtest_brief=1
+done <build/tsan/threaded-tests.txt
 stage "done"

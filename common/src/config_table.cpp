@@ -256,7 +256,9 @@ class Reader {
   // Anything else is a typo or a key from another version.
   void refuse_unknown(const std::string& prefix, const json& object,
                       const std::vector<Child>& keys) const {
-    for (const auto& [key, value] : object.items()) {
+    for (const auto& item : object.items()) {
+      // A named copy, not a structured binding: clang 14 cannot capture those in a lambda.
+      const std::string& key = item.key();
       const bool known =
           std::any_of(keys.begin(), keys.end(), [&](const Child& c) { return c.name == key; });
       if (known) continue;

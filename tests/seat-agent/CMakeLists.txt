@@ -16,7 +16,7 @@ add_dependencies(seat_agent_process_test seat-board-sim seat-agent seat-agent-ct
 seat_add_test(agent_sim_test
   SOURCES agent_sim_test.cpp
   DEPS firmware_bridge_codec nlohmann_json::nlohmann_json Threads::Threads
-  LABELS integration threaded)
+  LABELS integration)
 target_compile_definitions(agent_sim_test PRIVATE
   SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
   SEAT_AGENT="$<TARGET_FILE:seat-agent>")
