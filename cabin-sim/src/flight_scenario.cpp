@@ -1,9 +1,10 @@
+#include "cabin_sim/flight_scenario.hpp"
+
 #include <algorithm>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 
-#include "cabin_sim/flight_scenario.hpp"
 #include "common/files.hpp"
 #include "common/numbers.hpp"
 

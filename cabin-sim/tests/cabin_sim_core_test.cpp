@@ -7,8 +7,8 @@
 
 #include "cabin_sim/ack_path.hpp"
 #include "cabin_sim/board_events.hpp"
-#include "cabin_sim/population.hpp"
 #include "cabin_sim/flight_scenario.hpp"
+#include "cabin_sim/population.hpp"
 #include "cabin_sim/stats.hpp"
 
 namespace {
