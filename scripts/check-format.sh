@@ -8,10 +8,10 @@ if [[ ${1:-} == --fix ]]; then
   clang-format -i "${files[@]}"
   exit 0
 fi
-bad=()
-for f in "${files[@]}"; do
-  clang-format --dry-run -Werror "$f" >/dev/null 2>&1 || bad+=("$f")
-done
+# One clang-format per batch of files, in parallel; each names the files it would change.
+mapfile -t bad < <(printf '%s\n' "${files[@]}" |
+  xargs -P "$(nproc)" -n 40 clang-format --dry-run 2>&1 | sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: warning:.*/\1/p' |
+  sort -u)
 if ((${#bad[@]} > 0)); then
   echo "check-format: ${#bad[@]} file(s) not clang-formatted (scripts/check-format.sh --fix):"
   printf '  %s\n' "${bad[@]}"
