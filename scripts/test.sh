@@ -30,7 +30,10 @@ fi
 
 # Sanitizer reports fail the test that triggers them; child processes inherit these.
 # tests/sanitizers/ lists what is not ours to fix (libraries built without the sanitizers).
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1
+# new_delete_type_mismatch=0: Debian's Fast DDS 2.9 frees each RTPSReader with a sized delete of
+# the wrong size (RTPSReader::~RTPSReader, at every participant's removal); a bug in that library,
+# not in this project, which would otherwise fail every test that closes a DDS participant.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:new_delete_type_mismatch=0
 export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp
