@@ -99,6 +99,9 @@ TEST_F(DdsLoopback, ThreeListenerProcessesReceiveTheCabinState) {
     std::remove(outs[i].c_str());
   }
   for (auto& child : children) {
+    // Each listener exits by itself once its file is written; a SIGTERM during its teardown
+    // (slow under the sanitizers) would be a false failure.
+    test_support::wait_until([&] { return !child->running(); }, milliseconds(10'000));
     const int status = child->stop();
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << child->output();
   }
