@@ -248,7 +248,7 @@ TEST(Cabin, AMaintenanceCampaignRecalibratesEverySeatWithOneRecordEach) {
       cabin_sim({"--seats", "2", "--speed", "60", "--scenario", scenario("maintenance-campaign")},
                 19, std::chrono::seconds(360));
   expect_cabin_sound(r);
-  expect_check(r, "maintenance_zero");
+  expect_check(r, "maintenance_zero_check");
   expect_check(r, "maintenance_recalibrate");
   EXPECT_EQ(r.report["database"]["records"].value("recalibrate", 0), 2) << explain(r);
   EXPECT_EQ(r.report["database"]["records"].value("zero_check", 0), 2) << explain(r);
