@@ -186,7 +186,7 @@ struct Participant::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     if (const auto it = topics.find(spec.name); it != topics.end()) return it->second;
     dds::TypeSupport type(spec.make_type());
-    const std::string type_name = type.get_type_name();
+    const std::string& type_name = type.get_type_name();  // type outlives every use
     if (types.count(type_name) == 0) {
       if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
         throw std::runtime_error("cannot register DDS type " + type_name + " on domain " +

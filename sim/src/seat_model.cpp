@@ -20,7 +20,6 @@ constexpr double kMomentArmRefM = 0.3;  // scales the moment residual to newtons
 constexpr int kMaxIterations = 60;
 constexpr double kMaxStepPenetrationM = 0.004;
 constexpr double kMaxStepRotationRad = 0.015;
-constexpr double kMaxStepHeightM = 0.002;
 constexpr double kFirstTouchM = 0.003;
 constexpr double kHoldStepKpa = 0.1;
 constexpr int kMaxSpringIterations = 30;

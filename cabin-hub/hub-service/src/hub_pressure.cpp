@@ -9,7 +9,6 @@
 namespace cabin_hub {
 namespace {
 
-using nlohmann::json;
 using Level = LogEvent::Level;
 using detail::failure;
 using detail::kHubActor;
@@ -27,9 +26,11 @@ storage::StoredRecord drift_record(const DriftFinding& f, double threshold_kpa) 
   r.summary = "cabin-pressure sensor drifts: " + std::to_string(f.offset_kpa) +
               " kPa from the cabin median for " +
               std::to_string((r.finished_ms - r.started_ms) / 1000) + " s";
-  r.details_json =
-      json{{"offset_kpa", f.offset_kpa}, {"threshold_kpa", threshold_kpa}, {"since_ms", f.since_ms}}
-          .dump();
+  r.details_json = nlohmann::json{
+      {"offset_kpa", f.offset_kpa},
+      {"threshold_kpa", threshold_kpa},
+      {"since_ms",
+       f.since_ms}}.dump();
   r.duration_ms = r.finished_ms - r.started_ms;
   return r;
 }
