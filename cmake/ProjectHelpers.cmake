@@ -39,8 +39,10 @@ macro(seat_add_tests)
   endif()
 endmacro()
 
-# seat_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT S]) (default 120 s per test case)
-# Every test links the shared test support (tests/support/test_support/*.hpp). Labels:
+# seat_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT S] [PREFIX P])
+# (default 120 s per test case). PREFIX starts every ctest name, e.g. "pki." so that
+# `ctest -R pki` selects a part's tests. Every test links the shared test support
+# (tests/support/test_support/*.hpp). Labels:
 #   unit         pure, no processes or sockets; seconds
 #   integration  real child processes, pseudo-terminals, files, sockets; no DDS
 #   dds          DDS participants on loopback
@@ -49,7 +51,7 @@ endmacro()
 # Each label L has a build target tests-L that builds its tests and the processes they start,
 # so CI and scripts/test.sh build only what they run.
 function(seat_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;PREFIX" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
@@ -66,8 +68,12 @@ function(seat_add_test name)
   if(NOT count EQUAL 1)
     message(FATAL_ERROR "seat_add_test(${name}): one of unit, integration, dds, cabin (+ threaded)")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS ${labels}
-                                                               TIMEOUT ${ARG_TIMEOUT})
+  set(prefix)
+  if(ARG_PREFIX)
+    set(prefix TEST_PREFIX ${ARG_PREFIX})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 ${prefix}
+                       PROPERTIES LABELS ${labels} TIMEOUT ${ARG_TIMEOUT})
   if("threaded" IN_LIST ARG_LABELS)
     set_property(GLOBAL APPEND PROPERTY SEAT_THREADED_TESTS $<TARGET_FILE:${name}>)
   endif()
