@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libboost-dev                       # Boost.Asio (header-only): serial ports, timers, signals
   libfastrtps-dev libfastcdr-dev fastddsgen   # eProsima Fast DDS 2.9 and its IDL generator
+  libssl-dev libtinyxml2-dev openssl # cabin-pki: OpenSSL 3, the XML parser Fast DDS uses; CLI
   libeigen3-dev                      # linear algebra: Ogden fits, splines, set-point search
   libsqlite3-dev sqlite3             # storage
   libcli11-dev                       # command-line parsing
