@@ -3,7 +3,8 @@ project(smart_seat VERSION 0.1.0 LANGUAGES CXX)
 
 # Data flow, in build order: shared helpers (common) -> board bytes (firmware-bridge) -> the mat
 # and the simulated boards (mat, sim) -> pressure map, metrics, set-point, command, safety
-# (seat-agent) -> the engineer's bench (lab) -> cabin (proto, storage, cabin-hub, cabin-sim).
+# (seat-agent) -> the engineer's bench (lab) -> the cabin's DDS Security files (pki) -> cabin
+# (proto, storage, cabin-hub, cabin-sim).
 # Each part's tests sit beside it; tests/ holds the suites that cross parts.
 
 set(CMAKE_CXX_STANDARD 20)
@@ -42,6 +43,7 @@ add_subdirectory(mat)
 add_subdirectory(sim)
 add_subdirectory(seat-agent)
 add_subdirectory(lab)
+add_subdirectory(pki)
 add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(cabin-hub)
