@@ -1,6 +1,6 @@
 # pki: names, validity, CAs, signatures and documents (unit); the PKI directory and the node
 # check on real files under /tmp (unit: files, no processes); the cabin-pki tool cross-checked
-# with the openssl command (integration).
+# with the openssl command (integration); the files given to Fast DDS's security plugins (dds).
 # Every test's ctest name starts with "pki.": `ctest -R pki` runs them all.
 find_program(OPENSSL_CLI openssl REQUIRED)
 
@@ -32,3 +32,8 @@ target_compile_definitions(cabin_pki_tool_test PRIVATE
 add_dependencies(cabin_pki_tool_test cabin-pki)
 seat_test_needs(integration cabin-pki)
 
+seat_add_test(pki_dds_test
+  SOURCES pki_dds_test.cpp
+  DEPS seat_pki cabin_dds
+  LABELS dds
+  PREFIX pki.)
