@@ -21,7 +21,7 @@ set(CABIN_HUB_DDS_PROFILES ${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml)
 # as an option.
 seat_add_executable(cabin-hub
   SOURCES tools/cabin_hub_main.cpp
-  DEPS cabin_hub_runtime seat_common CLI11::CLI11)
+  DEPS cabin_hub_runtime seat_common seat_pki CLI11::CLI11)
 target_compile_definitions(cabin-hub PRIVATE CABIN_DDS_PROFILES="${CABIN_HUB_DDS_PROFILES}")
 
 seat_add_executable(cabin-ctl

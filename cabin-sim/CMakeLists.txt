@@ -50,8 +50,9 @@ target_compile_definitions(cabin-sim PRIVATE
   CABIN_SIM_HUB="$<TARGET_FILE:cabin-hub>"
   CABIN_SIM_AGENT="$<TARGET_FILE:seat-agent>"
   CABIN_SIM_BOARD="$<TARGET_FILE:seat-board-sim>"
+  CABIN_SIM_PKI="$<TARGET_FILE:cabin-pki>"
   CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml"
   CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
-add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim)
+add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki)
 
 seat_add_tests()

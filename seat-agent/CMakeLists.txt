@@ -21,7 +21,7 @@ add_subdirectory(agent-runtime)
 
 seat_add_executable(seat-agent
   SOURCES tools/seat_agent_main.cpp
-  DEPS seat_agent_runtime CLI11::CLI11)
+  DEPS seat_agent_runtime cabin_dds CLI11::CLI11)
 
 seat_add_executable(seat-agent-ctl
   SOURCES tools/seat_agent_ctl_main.cpp

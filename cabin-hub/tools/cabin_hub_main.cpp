@@ -1,7 +1,8 @@
 // cabin-hub: the cabin server's hub process (docs/cabin-hub.md).
 //
 //   cabin-hub --db /var/lib/cabin/hub.db --domain 3 --config /etc/cabin/hub.json
-//   cabin-hub --db /tmp/hub.db --dds-profile loopback --control-socket /tmp/hub.sock
+//   cabin-hub --db /tmp/hub.db --security /etc/cabin/pki/cabin-hub
+//   cabin-hub --db /tmp/hub.db --insecure --dds-profile loopback --control-socket /tmp/hub.sock
 //   cabin-hub --print-config | --print-config-reference   # the defaults; every key as Markdown
 //
 // Reads the command line and the configuration, then runs cabin_hub::HubRuntime: the Hub wired
@@ -9,7 +10,8 @@
 //
 // Exit codes: 0 stopped by SIGINT/SIGTERM; 1 DDS or another runtime failure; 2 bad arguments or
 // configuration; 3 the database cannot be used (locked, corrupt, newer schema, in use by another
-// hub); 4 the control socket is in use or cannot be made.
+// hub); 4 the control socket is in use or cannot be made; 5 neither --security nor --insecure,
+// or the security files are unusable (missing, expired, foreign, another node's).
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <exception>
@@ -22,6 +24,9 @@
 #include "hub_runtime/hub_log.hpp"
 #include "hub_runtime/hub_runtime.hpp"
 #include "hub_service/hub_config.hpp"
+#include "pki/error.hpp"
+#include "pki/names.hpp"
+#include "proto/dds.hpp"
 
 namespace {
 
@@ -31,6 +36,7 @@ constexpr int kExitRuntime = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitDatabase = 3;
 constexpr int kExitSocket = 4;
+constexpr int kExitSecurity = 5;  // no --security and no --insecure, or unusable security files
 
 // $CABIN_DOMAIN: 0 when unset or empty, -1 when not an integer in 0..232.
 int env_domain() {
@@ -47,6 +53,9 @@ struct Arguments {
   std::string dds_profile;
   std::string profiles_file;
   std::string socket_path;
+  std::string security_dir;
+  std::string seat_map;
+  bool insecure = false;
   std::string log_level = "info";
 };
 
@@ -63,6 +72,13 @@ void add_options(CLI::App& app, Arguments& a) {
                  "else the source tree's)");
   app.add_option("--control-socket", a.socket_path,
                  "control socket (default: the config's, else /tmp/cabin-hub-<domain>.sock)");
+  app.add_option("--security", a.security_dir,
+                 "the hub's node directory made by cabin-pki (default: the config's)");
+  app.add_option("--seat-map", a.seat_map,
+                 "the cabin's seats, one id per line (default: the config's seat_map)")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--insecure", a.insecure,
+               "join the cabin network without DDS Security (tests and comparisons only)");
   app.add_option("--log-level", a.log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   // Callbacks run before --db is required: print and exit 0 as --help does.
@@ -83,13 +99,23 @@ void add_options(CLI::App& app, Arguments& a) {
 }
 
 // The configuration file's settings (or the defaults), with the command line's over them.
-// Throws HubConfigError.
+// Throws HubConfigError (a seat map that cannot be read or parsed, too).
 cabin_hub::HubConfig load_config(const Arguments& a) {
   cabin_hub::HubConfig config;
   if (!a.config_path.empty()) config = cabin_hub::load_hub_config(a.config_path);
   if (!a.dds_profile.empty()) config.dds_profile = a.dds_profile;
   if (!a.profiles_file.empty()) config.dds_profiles_file = a.profiles_file;
   if (!a.socket_path.empty()) config.control_socket = a.socket_path;
+  if (!a.security_dir.empty()) config.dds_security_dir = a.security_dir;
+  if (a.insecure) config.dds_security_dir.clear();
+  if (!a.seat_map.empty()) config.seat_map_file = a.seat_map;
+  if (!config.seat_map_file.empty()) {
+    try {
+      config.seats = pki::read_seat_map(config.seat_map_file);
+    } catch (const pki::PkiError& e) {
+      throw cabin_hub::HubConfigError(std::string("seat_map: ") + e.what());
+    }
+  }
   return config;
 }
 
@@ -120,6 +146,14 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
 
+  if (config.dds_security_dir.empty() && !args.insecure) {
+    log.event(Level::kError, "security_missing",
+              {{"error",
+                "the cabin network needs --security DIR (the hub's node directory from "
+                "cabin-pki) or dds.security_dir; --insecure only for tests and comparisons"}});
+    return kExitSecurity;
+  }
+
   cabin_hub::HubRuntime runtime(
       std::move(config),
       {.db_path = args.db_path, .domain = args.domain, .fallback_dds_profiles = CABIN_DDS_PROFILES},
@@ -130,6 +164,9 @@ int main(int argc, char** argv) {
   } catch (const cabin_hub::HubRuntimeError& e) {
     // Logged by the runtime. The hub never ran, so there is no "stopped" line.
     return e.failure() == cabin_hub::HubFailure::kDatabase ? kExitDatabase : kExitSocket;
+  } catch (const proto::SecurityError& e) {
+    log.event(Level::kError, "security_refused", {{"error", e.what()}});
+    return kExitSecurity;
   } catch (const std::exception& e) {
     log.event(Level::kError, "failed", {{"error", e.what()}});
     rc = kExitRuntime;

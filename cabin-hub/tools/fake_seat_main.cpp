@@ -55,6 +55,7 @@ struct SeatOptions {
   std::string acked_path;
   std::string record_id;
   std::string passenger;
+  std::string security_dir;  // a seat's node directory from cabin-pki; empty: no DDS Security
   double pressure_kpa = 0.0;
 };
 
@@ -62,8 +63,13 @@ class FakeSeat {
  public:
   explicit FakeSeat(SeatOptions options)
       : o_(std::move(options)),
-        participant_(
-            {o_.domain, proto::Network::kLoopback, "fake-seat-" + o_.seat_id, o_.profiles}),
+        participant_({.domain_id = o_.domain,
+                      .network = proto::Network::kLoopback,
+                      .name = "fake-seat-" + o_.seat_id,
+                      .profiles_file = o_.profiles,
+                      .role = proto::Role::kSeat,
+                      .seat_id = o_.seat_id,
+                      .security_dir = o_.security_dir}),
         status_pub_(participant_),
         result_pub_(participant_),
         record_pub_(participant_),
@@ -210,6 +216,7 @@ int main(int argc, char** argv) {
   app.add_option("--record-id", o.record_id, "maintenance record published on SIGUSR1");
   app.add_option("--acked", o.acked_path, "acks received for the record are counted here");
   app.add_option("--passenger", o.passenger, "passenger id reported at start");
+  app.add_option("--security", o.security_dir, "the seat's node directory from cabin-pki");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
@@ -222,6 +229,9 @@ int main(int argc, char** argv) {
   try {
     FakeSeat seat(std::move(o));
     seat.run();
+  } catch (const proto::SecurityError& e) {
+    std::cerr << "cabin-fake-seat: " << e.what() << "\n";
+    return 5;
   } catch (const std::exception& e) {
     std::cerr << "cabin-fake-seat: " << e.what() << "\n";
     return 1;

@@ -1,11 +1,14 @@
 #include "cabin.hpp"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "common/files.hpp"
 #include "hub_runtime/control_socket.hpp"
@@ -24,17 +27,22 @@ void write_file(const std::string& path, const std::string& text) {
 // The flight is compressed by speed: the hub's thresholds that are rates or durations of flight
 // (not of the seat's physics or the network) scale with it, so a compressed climb is not taken
 // for a decompression and a compressed cruise still counts as time in auto.
-json hub_config(double speed, const std::string& dds_profiles, const std::string& socket) {
-  return {{"depressurization",
-           {{"rate_limit_fpm", 2000.0 * speed},
-            {"rate_window_ms", std::llround(std::max(1000.0, 10000.0 / speed))}}},
-          {"pressure", {{"drift_duration_ms", std::llround(std::max(3000.0, 30000.0 / speed))}}},
-          {"profiles", {{"min_auto_s", std::llround(std::max(1.0, 300.0 / speed))}}},
-          {"dds", {{"profile", "loopback"}, {"profiles_file", dds_profiles}}},
-          {"control_socket", socket}};
+json hub_config(double speed, const std::string& dds_profiles, const std::string& socket,
+                const std::string& security_dir, const std::string& seat_map) {
+  return {
+      {"depressurization",
+       {{"rate_limit_fpm", 2000.0 * speed},
+        {"rate_window_ms", std::llround(std::max(1000.0, 10000.0 / speed))}}},
+      {"pressure", {{"drift_duration_ms", std::llround(std::max(3000.0, 30000.0 / speed))}}},
+      {"profiles", {{"min_auto_s", std::llround(std::max(1.0, 300.0 / speed))}}},
+      {"dds",
+       {{"profile", "loopback"}, {"profiles_file", dds_profiles}, {"security_dir", security_dir}}},
+      {"seat_map", seat_map},
+      {"control_socket", socket}};
 }
 
-json agent_config(const RunOptions& o, const SeatRun& s, int domain) {
+json agent_config(const RunOptions& o, const SeatRun& s, int domain,
+                  const std::string& security_dir) {
   return {{"rate_hz", o.rate_hz},
           {"controller", {{"mode", "auto"}}},
           {"lockout", {{"source", "hub"}}},
@@ -43,6 +51,7 @@ json agent_config(const RunOptions& o, const SeatRun& s, int domain) {
            {{"domain_id", domain},
             {"dds_profile", "loopback"},
             {"profiles_file", o.binaries.dds_profiles},
+            {"security_dir", security_dir},
             {"outbox", s.outbox}}},
           // The technician's rig for the maintenance campaign: the board simulator serves it.
           // Shorter holds than a technician's defaults, so a campaign fits in a test.
@@ -82,13 +91,46 @@ void Cabin::prepare() {
   db_ = dir_ + "/cabin.db";
   hub_socket_ = dir_ + "/hub.sock";
   hub_config_ = dir_ + "/hub.json";
+  write_seat_map();
+  if (!o_.insecure) make_pki();
   write_hub_config();
   for (const SeatPlan& p : plan_) seats_.push_back(make_seat(p));
 }
 
+// The cabin's layout, for the hub (seat_map) and cabin-pki alike.
+void Cabin::write_seat_map() {
+  seat_map_ = dir_ + "/seats.txt";
+  std::string text = "# the simulated cabin's seats\n";
+  for (const SeatPlan& p : plan_) text += p.seat_id + "\n";
+  write_file(seat_map_, text);
+}
+
+// A throwaway PKI for this flight: a cabin authority, an identity per node, the signed
+// governance and permissions (cabin-pki init). Bounded: key generation takes milliseconds.
+void Cabin::make_pki() {
+  pki_dir_ = dir_ + "/pki";
+  Process pki({o_.binaries.cabin_pki, "init", "--out", pki_dir_, "--seat-map", seat_map_, "--cabin",
+               "cabin-sim"},
+              dir_ + "/cabin-pki.log");
+  const auto deadline = Clock::now() + std::chrono::seconds(60);
+  while (pki.running() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  if (pki.running() || !pki.exit_status() || !WIFEXITED(*pki.exit_status()) ||
+      WEXITSTATUS(*pki.exit_status()) != 0) {
+    throw std::runtime_error("cabin-pki could not make the flight's PKI: " + death_of(pki));
+  }
+}
+
+std::string Cabin::security_dir_of(const std::string& node) const {
+  return o_.insecure ? std::string{} : pki_dir_ + "/" + node;
+}
+
 void Cabin::check_binaries() const {
-  for (const std::string* bin : {&o_.binaries.cabin_hub, &o_.binaries.seat_agent,
-                                 &o_.binaries.seat_board_sim, &o_.binaries.dds_profiles}) {
+  std::vector<const std::string*> needed = {&o_.binaries.cabin_hub, &o_.binaries.seat_agent,
+                                            &o_.binaries.seat_board_sim, &o_.binaries.dds_profiles};
+  if (!o_.insecure) needed.push_back(&o_.binaries.cabin_pki);
+  for (const std::string* bin : needed) {
     if (bin->empty() || ::access(bin->c_str(), R_OK) != 0) {
       throw std::runtime_error("missing: '" + *bin + "' (build the project, or --bin-dir)");
     }
@@ -108,7 +150,9 @@ void Cabin::make_work_dir() {
 }
 
 void Cabin::write_hub_config() {
-  write_file(hub_config_, hub_config(o_.speed, o_.binaries.dds_profiles, hub_socket_).dump(2));
+  write_file(hub_config_, hub_config(o_.speed, o_.binaries.dds_profiles, hub_socket_,
+                                     security_dir_of("cabin-hub"), seat_map_)
+                              .dump(2));
 }
 
 std::unique_ptr<SeatRun> Cabin::make_seat(const SeatPlan& p) {
@@ -123,7 +167,8 @@ std::unique_ptr<SeatRun> Cabin::make_seat(const SeatPlan& p) {
   s->agent_socket = stem + ".sock";
   s->status_file = stem + ".status.json";
   s->outbox = stem + ".outbox.json";
-  write_file(s->agent_config, agent_config(o_, *s, domain_).dump(2));
+  write_file(s->agent_config,
+             agent_config(o_, *s, domain_, security_dir_of("seat-" + p.seat_id)).dump(2));
   return s;
 }
 

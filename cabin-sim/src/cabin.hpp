@@ -52,6 +52,10 @@ class Cabin {
   void check_binaries() const;
   void make_work_dir();
   void write_hub_config();
+  void write_seat_map();
+  void make_pki();
+  // A node's directory in the flight's PKI ("cabin-hub", "seat-12C"); empty when --insecure.
+  std::string security_dir_of(const std::string& node) const;
   std::unique_ptr<SeatRun> make_seat(const SeatPlan& p);
 
   // ---- talking to the hub and the seats (cabin.cpp) -------------------------------------------
@@ -165,6 +169,7 @@ class Cabin {
   std::set<pid_t> deaths_reported_;
   int domain_ = 0;
   std::string dir_, db_, hub_socket_, hub_config_;
+  std::string seat_map_, pki_dir_;  // pki_dir_ empty: --insecure
   bool made_dir_ = false;
   bool keep_dir_ = false;  // a process died: its logs are what explains it
   Clock::time_point started_ = Clock::now();

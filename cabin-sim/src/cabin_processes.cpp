@@ -108,12 +108,21 @@ void Cabin::note_usage_start() {
 }
 
 void Cabin::start_hub() {
-  hub_ = std::make_unique<Process>(
-      std::vector<std::string>{o_.binaries.cabin_hub, "--db", db_, "--domain",
-                               std::to_string(domain_), "--config", hub_config_, "--profiles",
-                               o_.binaries.dds_profiles, "--control-socket", hub_socket_},
-      dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log", /*stdin_pipe=*/false,
-      cabin_scheduling());
+  std::vector<std::string> argv{o_.binaries.cabin_hub,
+                                "--db",
+                                db_,
+                                "--domain",
+                                std::to_string(domain_),
+                                "--config",
+                                hub_config_,
+                                "--profiles",
+                                o_.binaries.dds_profiles,
+                                "--control-socket",
+                                hub_socket_};
+  if (o_.insecure) argv.emplace_back("--insecure");
+  hub_ = std::make_unique<Process>(std::move(argv),
+                                   dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log",
+                                   /*stdin_pipe=*/false, cabin_scheduling());
   pids_.push_back(hub_->pid());
   const auto deadline = Clock::now() + std::chrono::seconds(20);
   while (Clock::now() < deadline) {
@@ -148,11 +157,13 @@ void Cabin::start_board(SeatRun& s) {
 }
 
 void Cabin::start_agent(SeatRun& s) {
-  s.agent = std::make_unique<Process>(
-      std::vector<std::string>{o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",
-                               s.pty, "--protocol", "v1", "--config", s.agent_config},
-      agent_log_path(dir_, s.plan.seat_id, ++s.agent_starts), /*stdin_pipe=*/false,
-      cabin_scheduling());
+  std::vector<std::string> argv{
+      o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",    s.pty,
+      "--protocol",           "v1",        "--config",     s.agent_config};
+  if (o_.insecure) argv.emplace_back("--insecure");
+  s.agent = std::make_unique<Process>(std::move(argv),
+                                      agent_log_path(dir_, s.plan.seat_id, ++s.agent_starts),
+                                      /*stdin_pipe=*/false, cabin_scheduling());
   pids_.push_back(s.agent->pid());
 }
 

@@ -165,6 +165,8 @@ ojson Cabin::run_fields() const {
   report["speed"] = o_.speed;
   report["seed"] = o_.seed;
   report["domain"] = domain_;
+  // The flight's throwaway PKI: DDS Security's builtin plugins on every node.
+  report["security"] = o_.insecure ? "insecure" : "dds-security";
   report["startup_s"] = round1(startup_s_);
   report["flight_wall_s"] = round1(wall_s());
   return report;

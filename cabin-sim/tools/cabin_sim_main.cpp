@@ -152,6 +152,8 @@ int main(int argc, char** argv) {
   app.add_option("--work-dir", o.work_dir, "logs, configurations, database (default: a temp dir)");
   app.add_flag("--keep", o.keep_work_dir, "keep the work directory even when every check passed");
   app.add_option("--bin-dir", bin_dir, "where cabin-hub, seat-agent and seat-board-sim are");
+  app.add_flag("--insecure", o.insecure,
+               "no DDS Security (default: a throwaway PKI in the work directory), to compare");
   app.add_flag("--json", json_out, "print the report as one JSON object");
   app.add_option("--report", report_path, "also write the JSON report to this file");
   app.add_flag("--quiet", quiet, "no progress display");
@@ -160,7 +162,8 @@ int main(int argc, char** argv) {
   o.progress = !quiet;
   o.binaries = {locate(bin_dir, "cabin-hub", CABIN_SIM_HUB),
                 locate(bin_dir, "seat-agent", CABIN_SIM_AGENT),
-                locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES};
+                locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES,
+                locate(bin_dir, "cabin-pki", CABIN_SIM_PKI)};
   try {
     if (scenario_path.empty()) {
       o.scenario = cabin_sim::FlightScenario::parse(cabin_sim::kDefaultScenario,

@@ -2,9 +2,12 @@
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -14,11 +17,14 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
 
+#include "pki/node_check.hpp"
+#include "pki/node_files.hpp"
 #include "proto/qos_defaults.hpp"
 #include "proto/seat_filter.hpp"
 
@@ -170,6 +176,69 @@ std::string load_profiles_file(const std::string& path) {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+
+using Guid = std::array<std::uint8_t, 16>;
+
+Guid guid_bytes(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  Guid out{};
+  std::memcpy(out.data(), guid.guidPrefix.value, 12);
+  std::memcpy(out.data() + 12, guid.entityId.value, 4);
+  return out;
+}
+
+// Checks the node's files before Fast DDS sees them (its own refusal says only "failed"), then
+// names them in the properties its builtin plugins read.
+void apply_security(const ParticipantOptions& options, dds::DomainParticipantQos& qos,
+                    const std::string& where) {
+  const std::filesystem::path dir = options.security_dir;
+  if (std::string problem = pki::check_node(dir, std::chrono::system_clock::now());
+      !problem.empty()) {
+    throw SecurityError(where + "security files unusable: " + problem);
+  }
+  const std::string node = pki::node_name(dir);
+  if (!node_fits_role(node, options.role, options.seat_id)) {
+    throw SecurityError(where + "the identity in " + dir.string() + " is " + node + ", not " +
+                        node_name(options.role, options.seat_id));
+  }
+  auto& properties = qos.properties().properties();
+  for (auto& [name, value] : pki::security_properties(pki::node_files(dir))) {
+    properties.emplace_back(name, value);
+  }
+}
+
+// Where each discovered writer writes: the partition a sample's writer announced, so a reader
+// can check it against its role (roles.hpp). Discovery reports a writer before it is matched.
+class WriterDirectory : public dds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(dds::DomainParticipant* /*participant*/,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    const Guid guid = guid_bytes(info.info.guid());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::REMOVED_WRITER) {
+      partitions_.erase(guid);
+      return;
+    }
+    const auto& names = info.info.m_qos.m_partition.getNames();
+    partitions_[guid] = names.empty() ? std::string{} : names.front();
+  }
+
+  bool find(const Guid& guid, std::string* partition) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = partitions_.find(guid);
+    if (it == partitions_.end()) return false;
+    *partition = it->second;
+    return true;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<Guid, std::string> partitions_;
+};
+
+}  // namespace
+
 struct Participant::Impl {
   std::shared_ptr<dds::DomainParticipantFactory> factory;
   dds::DomainParticipant* participant = nullptr;
@@ -181,6 +250,22 @@ struct Participant::Impl {
   int domain_id = 0;
   bool qos_from_xml = false;
   bool profiles = false;
+  bool secured = false;
+  Role role = Role::kOpen;
+  Partitions partitions;
+  std::array<std::uint8_t, 12> own_prefix{};
+  WriterDirectory writers;
+
+  void describe_writer(const eprosima::fastrtps::rtps::GUID_t& guid, SampleMeta& meta) const {
+    meta.writer_guid = guid_bytes(guid);
+    if (std::memcmp(guid.guidPrefix.value, own_prefix.data(), own_prefix.size()) == 0) {
+      meta.writer_known = true;  // our own writer: discovery never reports it
+      meta.writer_partition = partitions.publish;
+      return;
+    }
+    meta.writer_known = writers.find(meta.writer_guid, &meta.writer_partition);
+    if (!meta.writer_known) meta.writer_partition.clear();
+  }
 
   dds::Topic* topic(const detail::TopicSpec& spec) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -236,6 +321,11 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   }
   impl_->factory = dds::DomainParticipantFactory::get_shared_instance();
   impl_->domain_id = options.domain_id;
+  impl_->role = options.role;
+  impl_->partitions = partitions_of(options.role, options.seat_id);
+  if (options.role == Role::kSeat && !is_valid_seat_id(options.seat_id)) {
+    throw std::runtime_error(where + "'" + options.seat_id + "' is not a seat id");
+  }
 
   // An explicit file must load; the environment's file is Fast DDS's own default, so a broken
   // one falls back to code defaults (Fast DDS has logged why).
@@ -257,12 +347,21 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
     qos = default_participant_qos(options.network);
   }
   qos.name(options.name);
+  impl_->secured = !options.security_dir.empty();
+  if (impl_->secured) apply_security(options, qos, where);
   impl_->participant =
-      impl_->factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos);
+      impl_->factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos,
+                                         &impl_->writers, dds::StatusMask::none());
+  if (impl_->participant == nullptr && impl_->secured) {
+    throw SecurityError(where + "Fast DDS refused the security files in " + options.security_dir +
+                        " (its log says why)");
+  }
   if (impl_->participant == nullptr) {
     throw std::runtime_error(where + "Fast DDS refused it (its log says why: ports in use, " +
                              "a bad transport, ...)");
   }
+  std::memcpy(impl_->own_prefix.data(), impl_->participant->guid().guidPrefix.value,
+              impl_->own_prefix.size());
   // Every participant knows the seat filter: a seat's readers use it, the hub's writers apply it.
   static SeatFilterFactory seat_filter_factory;
   if (impl_->participant->register_content_filter_factory(kSeatFilterClass, &seat_filter_factory) !=
@@ -270,8 +369,16 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
     impl_->factory->delete_participant(impl_->participant);
     throw std::runtime_error(where + "cannot register the seat filter");
   }
-  impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  dds::PublisherQos publisher_qos = dds::PUBLISHER_QOS_DEFAULT;
+  if (!impl_->partitions.publish.empty()) {
+    publisher_qos.partition().push_back(impl_->partitions.publish.c_str());
+  }
+  dds::SubscriberQos subscriber_qos = dds::SUBSCRIBER_QOS_DEFAULT;
+  for (const std::string& name : impl_->partitions.subscribe) {
+    subscriber_qos.partition().push_back(name.c_str());
+  }
+  impl_->publisher = impl_->participant->create_publisher(publisher_qos);
+  impl_->subscriber = impl_->participant->create_subscriber(subscriber_qos);
   if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
     impl_->participant->delete_contained_entities();
     impl_->factory->delete_participant(impl_->participant);
@@ -287,6 +394,8 @@ Participant::~Participant() {
 }
 
 int Participant::domain_id() const { return impl_->domain_id; }
+Role Participant::role() const { return impl_->role; }
+bool Participant::secured() const { return impl_->secured; }
 bool Participant::qos_from_xml() const { return impl_->qos_from_xml; }
 dds::DomainParticipant& Participant::native() { return *impl_->participant; }
 
@@ -342,6 +451,7 @@ std::size_t WriterCore::matched() const {
 bool WriterCore::qos_from_xml() const { return impl_->qos_from_xml; }
 
 struct ReaderCore::Impl : public dds::DataReaderListener {
+  const Participant::Impl* participant = nullptr;
   dds::Subscriber* subscriber = nullptr;
   dds::DataReader* reader = nullptr;
   std::function<void()> on_data;
@@ -366,6 +476,7 @@ ReaderCore::ReaderCore(Participant& participant, const TopicSpec& spec,
   } else {
     qos = default_reader_qos(spec.qos, spec.memory);
   }
+  impl_->participant = &p;
   impl_->subscriber = p.subscriber;
   impl_->on_data = std::move(on_data);
   dds::DataReaderListener* listener = impl_->on_data ? impl_.get() : nullptr;
@@ -395,6 +506,7 @@ bool ReaderCore::take_next(void* sample, SampleMeta* meta) {
       meta->source_time_ns =
           static_cast<std::int64_t>(info.source_timestamp.seconds()) * 1'000'000'000 +
           info.source_timestamp.nanosec();
+      impl_->participant->describe_writer(info.sample_identity.writer_guid(), *meta);
     }
     return true;
   }
@@ -410,6 +522,11 @@ std::size_t ReaderCore::matched() const {
 }
 
 bool ReaderCore::qos_from_xml() const { return impl_->qos_from_xml; }
+
+std::string ReaderCore::why_refused(std::string_view sample_seat_id, const SampleMeta& meta) const {
+  return proto::why_refused(impl_->participant->role, meta.writer_known, meta.writer_partition,
+                            sample_seat_id);
+}
 
 }  // namespace detail
 }  // namespace proto

@@ -218,7 +218,10 @@ std::string validate(const cabin::SeatCommand& m) {
       .token("command_id", m.command_id().c_str())
       .enumerator("kind", m.kind(), cabin::CMD_RESET_FAULT)
       .time("issued_ms", m.issued_ms())
-      .that(m.valid_until_ms() >= m.issued_ms(), "valid_until_ms is before issued_ms");
+      .that(m.valid_until_ms() >= m.issued_ms(), "valid_until_ms is before issued_ms")
+      // A command without a near expiry could be replayed at any later time.
+      .that(m.valid_until_ms() - m.issued_ms() <= kMaxCommandLifetimeMs,
+            "valid_until_ms is more than an hour after issued_ms (a command must expire)");
   switch (m.kind()) {
     case cabin::CMD_ASSIGN_PASSENGER:
       if (std::string why = validate(m.profile()); !why.empty()) c.that(false, why);

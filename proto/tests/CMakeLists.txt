@@ -8,6 +8,11 @@ seat_add_test(proto_types_test
   DEPS cabin_proto
   LABELS unit)
 
+seat_add_test(proto_roles_test
+  SOURCES roles_test.cpp
+  DEPS cabin_proto
+  LABELS unit)
+
 seat_add_test(proto_validate_test
   SOURCES validate_test.cpp
   DEPS cabin_proto seat_storage

@@ -48,7 +48,13 @@ class DdsLoopback : public ::testing::Test {
 
   proto::ParticipantOptions hub_options(int offset) {
     domain_ = proto_test::test_domain(offset);
-    return {domain_, proto::Network::kLoopback, "test-hub", CABIN_DDS_PROFILES};
+    return {.domain_id = domain_,
+            .network = proto::Network::kLoopback,
+            .name = "test-hub",
+            .profiles_file = CABIN_DDS_PROFILES,
+            .role = proto::Role::kHub,
+            .seat_id = {},
+            .security_dir = {}};
   }
   std::vector<std::string> probe(std::vector<std::string> args) const {
     std::vector<std::string> argv = {DDS_PROBE, "--domain", std::to_string(domain_), "--profiles",

@@ -63,15 +63,23 @@ struct Options {
   std::string reply_from = "callback";
 };
 
-proto::ParticipantOptions participant_options(const Options& o, const std::string& name) {
-  return {o.domain, o.network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback, name,
-          o.profiles};
+// The writer plays the hub, each reader a seat: the partitions the cabin really uses.
+proto::ParticipantOptions participant_options(const Options& o, const std::string& name,
+                                              proto::Role role, const std::string& seat = {}) {
+  return {.domain_id = o.domain,
+          .network = o.network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback,
+          .name = name,
+          .profiles_file = o.profiles,
+          .role = role,
+          .seat_id = seat,
+          .security_dir = {}};
 }
 
 std::string seat_name(int i) { return std::to_string(1 + i / 6) + static_cast<char>('A' + i % 6); }
 
 int run_reader(const Options& o) {
-  proto::Participant participant(participant_options(o, "fanout-reader-" + o.seat));
+  proto::Participant participant(
+      participant_options(o, "fanout-reader-" + o.seat, proto::Role::kSeat, o.seat));
   proto::Publisher<cabin::SeatStatus> status(participant);
   std::mutex mutex;
   std::uint64_t sample_seq = 0;
@@ -245,7 +253,7 @@ nlohmann::json cpu_summary(std::vector<double> v) {
 
 int run_writer(const Options& o, const std::string& self) {
   const auto started = Clock::now();
-  proto::Participant participant(participant_options(o, "fanout-writer"));
+  proto::Participant participant(participant_options(o, "fanout-writer", proto::Role::kHub));
   proto::Publisher<cabin::CabinState> state(participant);
   std::mutex mutex;
   std::condition_variable cv;

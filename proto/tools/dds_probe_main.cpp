@@ -48,16 +48,24 @@ struct Common {
   int domain = 0;
   std::string profiles = CABIN_DDS_PROFILES;
   std::string network = "loopback";
-  proto::ParticipantOptions options(const std::string& name) const {
-    return {domain, network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback, name,
-            profiles};
+  std::string security_dir;  // a node directory from cabin-pki; empty: no DDS Security
+  // listen plays a crew display (an observer); seat and acks play seats.
+  proto::ParticipantOptions options(const std::string& name, proto::Role role,
+                                    const std::string& seat_id = {}) const {
+    return {.domain_id = domain,
+            .network = network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback,
+            .name = name,
+            .profiles_file = profiles,
+            .role = role,
+            .seat_id = seat_id,
+            .security_dir = security_dir};
   }
 };
 
 int run_listen(const Common& common, std::uint32_t min_seq, const std::string& out_path,
                int timeout_ms) {
   const auto start = Clock::now();
-  proto::Participant participant(common.options("dds-probe-listen"));
+  proto::Participant participant(common.options("dds-probe-listen", proto::Role::kObserver));
   std::mutex mutex;
   std::condition_variable cv;
   std::optional<cabin::CabinState> got;
@@ -101,7 +109,8 @@ int run_listen(const Common& common, std::uint32_t min_seq, const std::string& o
 }
 
 int run_seat(const Common& common, const std::string& seat_id, const std::string& ready_path) {
-  proto::Participant participant(common.options("dds-probe-seat-" + seat_id));
+  proto::Participant participant(
+      common.options("dds-probe-seat-" + seat_id, proto::Role::kSeat, seat_id));
   proto::Publisher<cabin::SeatStatus> status(participant);
   std::mutex mutex;  // Fast DDS may call back from more than one thread
   std::uint64_t sequence = 0;
@@ -126,7 +135,8 @@ int run_seat(const Common& common, const std::string& seat_id, const std::string
 
 int run_acks(const Common& common, const std::string& seat_id, const std::string& last,
              const std::string& ready_path, const std::string& out_path, int timeout_ms) {
-  proto::Participant participant(common.options("dds-probe-acks-" + seat_id));
+  proto::Participant participant(
+      common.options("dds-probe-acks-" + seat_id, proto::Role::kSeat, seat_id));
   std::mutex mutex;
   std::vector<std::string> records;
   bool done = false;
@@ -173,6 +183,7 @@ int main(int argc, char** argv) {
   Common common;
   app.add_option("--domain", common.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--profiles", common.profiles, "Fast DDS XML profiles file");
+  app.add_option("--security", common.security_dir, "node directory from cabin-pki");
   app.add_option("--network", common.network, "participant profile")
       ->check(CLI::IsMember({"loopback", "cabin"}));
 

@@ -15,3 +15,5 @@ seat_add_library(seat_cabin_link
     src/dds_status.cpp
   DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads
   PRIVATE_DEPS spdlog::spdlog cabin_dds seat_common)
+
+seat_add_tests()

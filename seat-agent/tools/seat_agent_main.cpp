@@ -4,12 +4,14 @@
 //
 //   seat-agent --seat-id 12C --device /dev/ttyUSB0 --protocol v1 [--config FILE]
 //              [--baud N] [--control-socket PATH] [--status-file PATH] [--domain N]
+//              [--security DIR | --insecure]
 //   seat-agent --print-config            # the built-in defaults as a config file
 //   seat-agent --print-config-reference  # every key as a Markdown table (docs/seat-agent.md)
 //   seat-agent --check-config FILE ...   # validate (with the other options) and exit
 //
 // Exit codes: 0 stopped cleanly (SIGINT/SIGTERM), 1 bad configuration or start-up failure,
-// CLI11's codes for bad arguments.
+// 5 the security files are unusable (missing, expired, foreign, another seat's), CLI11's codes
+// for bad arguments.
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <csignal>
@@ -19,12 +21,14 @@
 #include "agent/agent_config.hpp"
 #include "agent_runtime/agent_log.hpp"
 #include "agent_runtime/agent_runtime.hpp"
+#include "proto/dds.hpp"
 
 int main(int argc, char** argv) {
   namespace fb = firmware_bridge;
   CLI::App app{"seat-agent: the seat's sensing, lumbar control and safety loop"};
   std::string config_file, seat_id, device, protocol_name, control_socket, status_file;
-  std::string log_format, log_level;
+  std::string log_format, log_level, security_dir;
+  bool insecure = false;
   std::uint32_t baud = 0;
   int domain = -1;
   bool print_config = false, print_reference = false, check_config = false;
@@ -37,6 +41,10 @@ int main(int argc, char** argv) {
   app.add_option("--control-socket", control_socket, "overrides paths.control_socket");
   app.add_option("--domain", domain, "DDS domain id of the cabin (overrides cabin.domain_id)")
       ->check(CLI::Range(0, 232));
+  app.add_option("--security", security_dir,
+                 "the seat's node directory from cabin-pki (overrides cabin.security_dir)");
+  app.add_flag("--insecure", insecure,
+               "join the cabin network without DDS Security (tests and comparisons only)");
   app.add_option("--status-file", status_file, "overrides paths.status_file ('' for none)");
   app.add_option("--log-format", log_format, "json or text (overrides logging.format)")
       ->check(CLI::IsMember({"json", "text"}));
@@ -66,6 +74,8 @@ int main(int argc, char** argv) {
     if (baud != 0) config.baud = baud;
     if (!control_socket.empty()) config.paths.control_socket = control_socket;
     if (domain >= 0) config.cabin.domain_id = domain;
+    if (!security_dir.empty()) config.cabin.security_dir = security_dir;
+    config.cabin.insecure = insecure;
     if (app.count("--status-file") != 0) config.paths.status_file = status_file;
     if (!log_format.empty()) {
       config.logging.format =
@@ -85,6 +95,9 @@ int main(int argc, char** argv) {
     runtime.start();
     io.run();
     return 0;
+  } catch (const proto::SecurityError& error) {
+    std::fprintf(stderr, "seat-agent: refused to join the cabin: %s\n", error.what());
+    return 5;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "seat-agent: %s\n", error.what());
     return 1;

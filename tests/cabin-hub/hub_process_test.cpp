@@ -69,7 +69,8 @@ class HubProcess : public ::testing::Test {
             "--profiles",
             CABIN_DDS_PROFILES,
             "--control-socket",
-            socket_};
+            socket_,
+            "--insecure"};
   }
   ChildProcess& start_hub() {
     hub_ = spawn(hub_args());

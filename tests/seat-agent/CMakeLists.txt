@@ -33,8 +33,9 @@ target_compile_definitions(seat_agent_dds_test PRIVATE
   SEAT_AGENT="$<TARGET_FILE:seat-agent>"
   CABIN_HUB="$<TARGET_FILE:cabin-hub>"
   CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
+  CABIN_PKI="$<TARGET_FILE:cabin-pki>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
-add_dependencies(seat_agent_dds_test seat-board-sim seat-agent cabin-hub cabin-ctl)
+add_dependencies(seat_agent_dds_test seat-board-sim seat-agent cabin-hub cabin-ctl cabin-pki)
 
 # Maintenance through the processes: seat-board-sim --rig-pty + seat-agent + seat-agent-ctl.
 seat_add_test(seat_agent_maintenance_process_test

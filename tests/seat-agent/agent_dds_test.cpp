@@ -20,8 +20,9 @@
 #include <thread>
 #include <vector>
 
-#include "control_socket_client.hpp"
+#include "test_support/agent_socket.hpp"
 #include "test_support/child_process.hpp"
+#include "test_support/live_cabin.hpp"
 #include "test_support/test_domain.hpp"
 
 namespace {
@@ -36,223 +37,19 @@ using std::chrono::milliseconds;
 using test_support::ChildProcess;
 using Clock = std::chrono::steady_clock;
 
-constexpr milliseconds kStartLimit{15'000};
-constexpr milliseconds kDiscoveryLimit{20'000};
+using test_support::poll_until;
+using test_support::Seat;
+using test_support::kDiscoveryLimit;
+using test_support::kStartLimit;
 
-// Polls every 100 ms: a check often runs cabin-ctl.
-template <typename Pred>
-bool wait_until(Pred pred, std::chrono::milliseconds limit) {
-  return test_support::wait_until(pred, limit, std::chrono::milliseconds(100));
-}
-
-struct Seat {
-  std::string id;
-  std::string link, socket, status_file, config, outbox;
-  ChildProcess* sim = nullptr;
-  ChildProcess* agent = nullptr;
-};
-
-class AgentDds : public ::testing::Test {
- protected:
-  void SetUp() override { proto_test::ignore_profiles_from_environment(); }
-  void TearDown() override {
-    // Agents before their boards, then the hub.
-    for (auto it = children_.rbegin(); it != children_.rend(); ++it) (*it)->stop();
-    children_.clear();
-    for (const std::string& p : files_) {
-      std::remove(p.c_str());
-      std::remove((p + ".tmp").c_str());
-    }
-  }
-
-  void use_domain(int offset) { use_domain_id(proto_test::test_domain(offset)); }
-  void use_domain_id(int id) {
-    domain_ = id;
-    db_ = tmp("agent-dds-hub", ".db");
-    hub_socket_ = tmp("agent-dds-hub", ".sock");
-    for (const char* suffix : {"-wal", "-shm"}) files_.push_back(db_ + suffix);
-  }
-  std::string tmp(const std::string& stem, const std::string& suffix = "") {
-    files_.push_back(test_support::unique_tmp_path(stem) + suffix);
-    return files_.back();
-  }
-  ChildProcess* spawn(std::vector<std::string> argv) {
-    children_.push_back(std::make_unique<ChildProcess>(std::move(argv)));
-    return children_.back().get();
-  }
-
-  // Starts the hub and waits until cabin-ctl reaches it (a killed hub leaves its socket file).
-  void start_hub() {
-    hub_ = spawn({CABIN_HUB, "--db", db_, "--domain", std::to_string(domain_), "--profiles",
-                  CABIN_DDS_PROFILES, "--control-socket", hub_socket_});
-    ASSERT_TRUE(wait_until([&] { return ctl({"status"}).code == 0; }, kStartLimit))
-        << hub_->output();
-  }
-
-  // A board simulator on a pty and a seat-agent on it with lockout.source "hub". config_patch is
-  // merged into the agent's configuration (RFC 7386).
-  Seat& add_seat(const std::string& id, std::vector<std::string> sim_extra = {},
-                 const json& maintenance = nullptr, const json& config_patch = nullptr) {
-    Seat& s = new_agent_files(id, maintenance, config_patch);
-    s.link = tmp("agent-dds-pty-" + id);
-    std::vector<std::string> sim_argv{SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link",
-                                      s.link,         "--rate",     "25"};
-    sim_argv.insert(sim_argv.end(), sim_extra.begin(), sim_extra.end());
-    s.sim = spawn(sim_argv);
-    EXPECT_TRUE(test_support::wait_for_path(s.link, 5s)) << s.sim->output();
-    start_agent(s);
-    return s;
-  }
-  // Another seat computer for the same seat: a new agent (its own files, nothing carried over) on
-  // the boards of `board`, whose agent must be stopped first.
-  Seat& replace_agent(const Seat& board, const json& maintenance, const json& config_patch) {
-    Seat& s = new_agent_files(board.id, maintenance, config_patch);
-    s.link = board.link;
-    s.sim = board.sim;
-    start_agent(s);
-    return s;
-  }
-  Seat& new_agent_files(const std::string& id, const json& maintenance, const json& config_patch) {
-    seats_.push_back(std::make_unique<Seat>());
-    Seat& s = *seats_.back();
-    s.id = id;
-    s.socket = tmp("agent-dds-" + id, ".sock");
-    s.status_file = tmp("agent-dds-" + id, ".status.json");
-    s.config = tmp("agent-dds-" + id, ".json");
-    s.outbox = tmp("agent-dds-" + id, ".outbox.json");
-    files_.push_back(s.outbox + ".bad");
-    json config{{"lockout", {{"source", "hub"}}},
-                {"cabin",
-                 {{"dds_profile", "loopback"},
-                  {"profiles_file", CABIN_DDS_PROFILES},
-                  {"hub_silence_ms", 3000},
-                  {"outbox", s.outbox}}}};
-    if (!maintenance.is_null()) config["maintenance"] = maintenance;
-    if (!config_patch.is_null()) config.merge_patch(config_patch);
-    std::ofstream(s.config) << config.dump();
-    return s;
-  }
-  // Maintenance on the simulated rig (seat-board-sim --rig-pty rig) with short timings; a new
-  // calibration is saved to calibration_out.
-  static json rig_maintenance(const std::string& rig, const std::string& calibration_out) {
-    return {{"rig_device", rig},
-            {"rig_timeout_ms", 1500},
-            {"calibration_out", calibration_out},
-            {"normalization", {{"settle_ms", 400}, {"measure_ms", 400}}}};
-  }
-  // The seat's stored calibration-set versions (cabin-ctl calibration SEAT --json).
-  json calibration_versions(const std::string& seat_id) const {
-    return ctl_json({"calibration", seat_id, "--db", db_});
-  }
-  // The hub heard the seat in auto, and the seat's own status shows an empty mat and a normal
-  // supervisor: a procedure can start.
-  void wait_ready_for_maintenance(const Seat& seat) {
-    json s;
-    ASSERT_TRUE(wait_until(
-        [&] {
-          s = hub_status();
-          const json* one = seat_in(s, seat.id);
-          return one != nullptr && one->value("heard", false) && one->value("mode", "") == "auto";
-        },
-        kDiscoveryLimit))
-        << s.dump(2) << agent_logs();
-    ASSERT_TRUE(wait_until(
-        [&] {
-          const json a = status_of(seat.socket);
-          return a.contains("metrics") && a["metrics"]["has_contact"] == false &&
-                 a["safety"]["state"] == "normal";
-        },
-        10s))
-        << agent_logs();
-  }
-  // Waits (bounded) until the seat's outbox holds no record and no calibration set.
-  bool outbox_empty(const Seat& seat, std::chrono::milliseconds limit) {
-    return wait_until(
-        [&] {
-          const json box = json::parse(read_file(seat.outbox), nullptr, false);
-          return box.is_object() && box["records"].empty() && box["calibration_sets"].empty();
-        },
-        limit);
-  }
-  void start_agent(Seat& s) {
-    s.agent = spawn({SEAT_AGENT, "--seat-id", s.id, "--device", s.link, "--protocol", "v1",
-                     "--config", s.config, "--control-socket", s.socket, "--status-file",
-                     s.status_file, "--domain", std::to_string(domain_)});
-    EXPECT_TRUE(test_support::wait_for_path(s.socket, kStartLimit)) << s.agent->output();
-  }
-
-  using Run = test_support::RunResult;
-  Run ctl(std::vector<std::string> args) const {
-    std::vector<std::string> argv = {CABIN_CTL, "--control-socket", hub_socket_};
-    argv.insert(argv.end(), args.begin(), args.end());
-    return test_support::run_to_end(std::move(argv), 15s);
-  }
-  json ctl_json(std::vector<std::string> args) const {
-    args.push_back("--json");
-    const Run r = ctl(std::move(args));
-    if (r.code != 0) return json();
-    return json::parse(r.output, nullptr, false);
-  }
-  json hub_status() const { return ctl_json({"status"}); }
-
-  // Waits (bounded) until the hub's ack has emptied the seat's outbox, then checks, 2 s later,
-  // that record_id is stored exactly once. Returns the seat's history.
-  json expect_delivered_once(const Seat& seat, const std::string& seat_id,
-                             const std::string& record_id) {
-    json box;
-    EXPECT_TRUE(wait_until(
-        [&] {
-          box = json::parse(read_file(seat.outbox), nullptr, false);
-          return box.is_object() && box["records"].empty();
-        },
-        10s))
-        << read_file(seat.outbox) << agent_logs();
-    std::this_thread::sleep_for(2000ms);
-    const json history = ctl_json({"history", seat_id, "--db", db_});
-    EXPECT_TRUE(history.is_array()) << history.dump();
-    std::size_t ours = 0;
-    for (const json& r : history) ours += r["record_id"] == record_id ? 1 : 0;
-    EXPECT_EQ(ours, 1U) << history.dump(2);
-    return history;
-  }
-
-  static const json* seat_in(const json& status, const std::string& id) {
-    if (!status.is_object() || !status.contains("seats")) return nullptr;
-    for (const json& s : status["seats"]) {
-      if (s.value("seat", "") == id) return &s;
-    }
-    return nullptr;
-  }
-  // Every seat heard and acknowledging seq with the given mode.
-  bool all_seats(const json& status, std::uint32_t seq, const std::string& mode) const {
-    for (const auto& seat : seats_) {
-      const json* s = seat_in(status, seat->id);
-      if (s == nullptr || !s->value("heard", false)) return false;
-      if (s->value("acked_lockout_seq", -1) != static_cast<int>(seq)) return false;
-      if (s->value("mode", "") != mode) return false;
-    }
-    return true;
-  }
-  std::string agent_logs() const {
-    std::string out;
-    for (const auto& s : seats_) out += "--- " + s->id + "\n" + s->agent->output();
-    return out;
-  }
-
-  int domain_ = 0;
-  std::string db_, hub_socket_;
-  ChildProcess* hub_ = nullptr;
-  std::vector<std::unique_ptr<Seat>> seats_;
-  std::vector<std::unique_ptr<ChildProcess>> children_;
-  std::vector<std::string> files_;
-};
+class AgentDds : public test_support::LiveCabin {};
 
 TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
   use_domain(28);
   start_hub();
   for (const char* id : {"12A", "12B", "12C"}) add_seat(id);
   json s;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         return s.is_object() && all_seats(s, s["lockout"]["seq"].get<std::uint32_t>(), "auto");
@@ -266,7 +63,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
   const auto ordered = Clock::now();
   // Acknowledged (the seq applied, compressor off) at once; compliant (air-springs vented to
   // the take-off/landing state) once the sim's air-springs have emptied.
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         if (!s.is_object() || !all_seats(s, seq, "locked")) return false;
@@ -278,7 +75,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
       3s))
       << s.dump(2) << agent_logs();
   const auto acked_ms = std::chrono::duration_cast<milliseconds>(Clock::now() - ordered).count();
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         return s.is_object() && all_seats(s, seq, "locked") &&
@@ -306,7 +103,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
   ASSERT_EQ(off.code, 0) << off.output;
   const std::uint32_t seq_off = json::parse(off.output)["seq"].get<std::uint32_t>();
   EXPECT_GT(seq_off, seq);
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         return s.is_object() && all_seats(s, seq_off, "auto");
@@ -323,7 +120,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
   // the seat cannot run (no rig) is refused with a clear message, never pretended.
   const Run assign = ctl({"assign", "12B", "--passenger", "p-7f3a"});
   ASSERT_EQ(assign.code, 0) << assign.output;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         const json* seat = seat_in(s, "12B");
@@ -334,7 +131,7 @@ TEST_F(AgentDds, ThreeSeatAgentsAcknowledgeTheHubsLockoutAndResumeAfterIt) {
       << s.dump(2) << agent_logs();
   const Run maintain = ctl({"maintain", "12A", "recalibrate"});
   ASSERT_EQ(maintain.code, 0) << maintain.output;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         const json* seat = seat_in(s, "12A");
@@ -352,7 +149,7 @@ TEST_F(AgentDds, AFaultLatchedWhileTheHubIsDownIsStoredExactlyOnce) {
   use_domain(29);
   start_hub();
   Seat& seat = add_seat("14A");
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         const json status = hub_status();
         const json* s = seat_in(status, "14A");
@@ -362,11 +159,11 @@ TEST_F(AgentDds, AFaultLatchedWhileTheHubIsDownIsStoredExactlyOnce) {
       << agent_logs();
 
   hub_->signal(SIGKILL);
-  ASSERT_TRUE(wait_until([&] { return !hub_->running(); }, 5s));
+  ASSERT_TRUE(poll_until([&] { return !hub_->running(); }, 5s));
   const json estop = ask(seat.socket, {{"cmd", "estop"}});
   ASSERT_EQ(estop["ok"], true) << estop.dump();
   json box;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         box = json::parse(read_file(seat.outbox), nullptr, false);
         return box.is_object() && box["records"].size() == 1;
@@ -386,7 +183,7 @@ TEST_F(AgentDds, AFaultLatchedWhileTheHubIsDownIsStoredExactlyOnce) {
 
   start_hub();  // same database
   json history;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         history = ctl_json({"history", "14A", "--db", db_});
         return history.is_array() && !history.empty();
@@ -410,7 +207,7 @@ TEST_F(AgentDds, ASeatStartedAfterTheLockoutGetsItAtOnce) {
   Seat& seat = add_seat("3C");
   const auto started = Clock::now();
   json a;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         a = status_of(seat.socket);
         return a.contains("lockout") && a["lockout"]["known"] == true &&
@@ -425,7 +222,7 @@ TEST_F(AgentDds, ASeatStartedAfterTheLockoutGetsItAtOnce) {
   // 10 s wait ran out, is the behaviour; how fast is the system benchmark's to measure.
   EXPECT_EQ(a["lockout"]["reason"], "turbulence");
   json s;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         return s.is_object() && all_seats(s, seq, "locked") &&
@@ -445,7 +242,7 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
 
   const Run maintain = ctl({"maintain", "15A", "zero_check"});
   ASSERT_EQ(maintain.code, 0) << maintain.output;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         s = hub_status();
         const json* one = seat_in(s, "15A");
@@ -457,7 +254,7 @@ TEST_F(AgentDds, AZeroCheckStartedByTheHubIsStoredExactlyOnce) {
   EXPECT_EQ(started["ok"], true) << started.dump();
 
   json history;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         history = ctl_json({"history", "15A", "--db", db_});
         return history.is_array() && !history.empty();
@@ -494,7 +291,7 @@ TEST_F(AgentDds, ANormalizedSetIsStoredOnceAndAReplacedSeatComputerGetsItBack) {
   const Run maintain = ctl({"maintain", "12C", "normalize"});
   ASSERT_EQ(maintain.code, 0) << maintain.output;
   json versions;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         versions = calibration_versions("12C");
         return versions.is_array() && !versions.empty();
@@ -534,7 +331,7 @@ TEST_F(AgentDds, ANormalizedSetIsStoredOnceAndAReplacedSeatComputerGetsItBack) {
   Seat& second = replace_agent(first, {{"calibration_out", cal_b}}, {{"calibration", cal_b}});
   const auto started = Clock::now();
   json c;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         c = status_of(second.socket)["calibration"];
         return c.is_object() && c["source"] == "hub";
@@ -548,7 +345,7 @@ TEST_F(AgentDds, ANormalizedSetIsStoredOnceAndAReplacedSeatComputerGetsItBack) {
   EXPECT_EQ(c["hub_version"], 1) << c.dump();
   EXPECT_EQ(c["id"], "normalized seat 12C") << c.dump();
   ASSERT_TRUE(
-      wait_until([&] { return json::parse(read_file(cal_b), nullptr, false).is_object(); }, 5s))
+      poll_until([&] { return json::parse(read_file(cal_b), nullptr, false).is_object(); }, 5s))
       << second.agent->output();
   EXPECT_EQ(json::parse(read_file(cal_b)), stored_set)
       << "saved as the stored set, value for value";
@@ -567,7 +364,7 @@ TEST_F(AgentDds, ANormalizedSetIsStoredOnceAndAReplacedSeatComputerGetsItBack) {
   bench["id"] = "bench set 12C";
   std::ofstream(cal_c) << bench.dump(2);
   Seat& third = replace_agent(first, {{"calibration_out", cal_c}}, {{"calibration", cal_c}});
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         c = status_of(third.socket)["calibration"];
         return c.is_object() && c["source"] == "file";
@@ -595,11 +392,11 @@ TEST_F(AgentDds, ASetMadeWhileTheHubIsDownIsStoredOnceWhenItReturns) {
   ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(seat));
 
   hub_->signal(SIGKILL);
-  ASSERT_TRUE(wait_until([&] { return !hub_->running(); }, 5s));
+  ASSERT_TRUE(poll_until([&] { return !hub_->running(); }, 5s));
   const json started = ask(seat.socket, {{"cmd", "maintain"}, {"kind", "normalize"}});
   ASSERT_EQ(started["ok"], true) << started.dump() << agent_logs();
   json box;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         box = json::parse(read_file(seat.outbox), nullptr, false);
         return box.is_object() && box["calibration_sets"].size() == 1;
@@ -614,14 +411,14 @@ TEST_F(AgentDds, ASetMadeWhileTheHubIsDownIsStoredOnceWhenItReturns) {
   // agent now loads its own calibration file (so it asks the hub for nothing).
   ASSERT_TRUE(WIFEXITED(seat.agent->stop(5000ms))) << seat.agent->output();
   start_agent(seat);
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] { return seat.agent->output().find("1 calibration set(s)") != std::string::npos; }, 10s))
       << seat.agent->output();
   std::this_thread::sleep_for(1500ms);  // it re-publishes to nobody
 
   start_hub();  // same database
   json versions;
-  ASSERT_TRUE(wait_until(
+  ASSERT_TRUE(poll_until(
       [&] {
         versions = calibration_versions("14C");
         return versions.is_array() && !versions.empty();

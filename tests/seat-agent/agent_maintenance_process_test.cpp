@@ -17,7 +17,7 @@
 #include <sstream>
 #include <thread>
 
-#include "control_socket_client.hpp"
+#include "test_support/agent_socket.hpp"
 #include "test_support/child_process.hpp"
 
 namespace {

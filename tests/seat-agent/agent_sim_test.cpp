@@ -37,7 +37,7 @@
 #include <vector>
 
 #include "agent_sim_support.hpp"
-#include "control_socket_client.hpp"
+#include "test_support/agent_socket.hpp"
 #include "test_support/child_process.hpp"
 
 namespace {

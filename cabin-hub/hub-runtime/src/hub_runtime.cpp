@@ -137,7 +137,13 @@ bool HubRuntime::run() {
   }
   hub_.emplace(config_, *store_, now_ms(), log_.sink());
   dds_ = std::make_unique<detail::HubDds>(
-      proto::ParticipantOptions{options_.domain, network, "cabin-hub", config_.dds_profiles_file},
+      proto::ParticipantOptions{.domain_id = options_.domain,
+                                .network = network,
+                                .name = "cabin-hub",
+                                .profiles_file = config_.dds_profiles_file,
+                                .role = proto::Role::kHub,
+                                .seat_id = {},
+                                .security_dir = config_.dds_security_dir},
       *queue_, log_);
   open_control_socket();
   dds_->publish(hub_->start(now_ms()));
@@ -146,6 +152,8 @@ bool HubRuntime::run() {
               {"db", options_.db_path},
               {"control_socket", config_.control_socket},
               {"dds_profile", config_.dds_profile},
+              {"dds_security",
+               config_.dds_security_dir.empty() ? "off (--insecure)" : config_.dds_security_dir},
               {"qos_from_xml", dds_->qos_from_xml()}});
   loop();
   return stop_and_flush();
@@ -216,6 +224,9 @@ std::string HubRuntime::answer_control(const std::string& line) {
                                                  {"domain", options_.domain},
                                                  {"pid", ::getpid()},
                                                  {"dds_profile", config_.dds_profile},
+                                                 {"dds_security", config_.dds_security_dir.empty()
+                                                                      ? "off (--insecure)"
+                                                                      : config_.dds_security_dir},
                                                  {"socket", config_.control_socket}}});
   }
   auto answer = std::make_shared<std::promise<std::string>>();

@@ -116,6 +116,12 @@ Table make_table() {
           Table::path("dds.profiles_file", &HubConfig::dds_profiles_file,
                       "Fast DDS XML profiles; empty: `$FASTRTPS_DEFAULT_PROFILES_FILE`, else the "
                       "source tree's `proto/config/cabin-dds.xml`; `--profiles` overrides"),
+          Table::path("dds.security_dir", &HubConfig::dds_security_dir,
+                      "the hub's node directory made by `cabin-pki` (DDS Security); empty: the "
+                      "hub refuses to start unless `--insecure`; `--security` overrides"),
+          Table::path("seat_map", &HubConfig::seat_map_file,
+                      "the cabin's seats, one id per line (`#` comments); a seat not in it is "
+                      "never registered; empty: every seat the PKI admits is"),
           Table::path("control_socket", &HubConfig::control_socket,
                       "empty: `/tmp/cabin-hub-<domain>.sock`; `--control-socket` overrides"),
       },

@@ -90,6 +90,7 @@ HubOutput Hub::on_maintenance_record(const cabin::MaintenanceRecord& record, Tim
     reject(std::move(why), now_ms);
     return out;
   }
+  if (outside_seat_map(record.seat_id().to_string(), "MaintenanceRecord")) return out;
   register_seat(record.seat_id().to_string(), now_ms);  // a record may precede the first status
   writes_.push_back(RecordWrite{to_storage(record), true});
   flush(now_ms, out, false);
@@ -103,6 +104,7 @@ HubOutput Hub::on_calibration_set(const cabin::CalibrationSetMsg& set, TimeMs no
     reject(std::move(why), now_ms);
     return out;
   }
+  if (outside_seat_map(set.seat_id().to_string(), "CalibrationSetMsg")) return out;
   register_seat(set.seat_id().to_string(), now_ms);  // queued first: the set's foreign key
   writes_.push_back(CalibrationWrite{to_storage(set), set.record_id().to_string()});
   flush(now_ms, out, false);
@@ -116,6 +118,7 @@ HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, 
     return out;
   }
   const std::string id = request.seat_id().to_string();
+  if (outside_seat_map(id, "CalibrationRequest")) return out;
   ++counters_.calibration_requests;
   storage::Result<storage::StoredCalibrationSet> latest = store_.latest_calibration(id);
   const bool none_stored = !latest.ok() && latest.code() == storage::ErrorCode::kNotFound;

@@ -47,6 +47,21 @@ Hub::SeatEntry& Hub::register_seat(const std::string& seat_id, TimeMs now_ms) {
   return it->second;
 }
 
+// A seat outside the configured seat map is never registered: a message from one is a finding
+// (the first few ids logged, every message counted), whatever it says.
+bool Hub::outside_seat_map(const std::string& seat_id, std::string_view type) {
+  if (seat_map_.empty() || seat_map_.count(seat_id) > 0) return false;
+  ++counters_.unknown_seat;
+  constexpr std::size_t kMaxLoggedUnknownSeats = 64;
+  if (unknown_seats_.size() < kMaxLoggedUnknownSeats && unknown_seats_.insert(seat_id).second) {
+    log(Level::kWarn, "unknown_seat",
+        {{"seat", seat_id},
+         {"type", type},
+         {"why", "not in the seat map: not registered, its messages are dropped"}});
+  }
+  return true;
+}
+
 std::optional<Reply> Hub::check_seat(std::string_view seat_id) const {
   if (storage::Status s = storage::validate_seat_id(seat_id); !s.ok()) {
     return detail::failure(RequestError::kBadRequest, s.error().message);
@@ -67,6 +82,7 @@ HubOutput Hub::on_seat_status(const cabin::SeatStatus& status, TimeMs now_ms) {
     return out;
   }
   const std::string id = status.seat_id().to_string();
+  if (outside_seat_map(id, "SeatStatus")) return out;
   SeatEntry& seat = register_seat(id, now_ms);
   if (seat.silent_logged) log(Level::kInfo, "seat_heard_again", {{"seat", id}});
   seat.silent_logged = false;

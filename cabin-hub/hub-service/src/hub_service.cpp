@@ -43,7 +43,8 @@ Hub::Hub(HubConfig config, storage::CabinStore& store, TimeMs now_ms, LogSink lo
       fsm_(config_.phases, FlightPhase::kBoarding, now_ms),
       compliance_(config_.compliance),
       aggregator_(config_.pressure),
-      depressurization_(config_.depressurization) {}
+      depressurization_(config_.depressurization),
+      seat_map_(config_.seats.begin(), config_.seats.end()) {}
 
 void Hub::log(Level level, std::string event, json fields) const {
   if (!log_) return;

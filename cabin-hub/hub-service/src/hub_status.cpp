@@ -58,6 +58,7 @@ json counters_json(const HubCounters& c, std::size_t pending_writes) {
                    {"calibrations_restored", c.calibrations_restored},
                    {"write_retries", c.write_retries},
                    {"write_failures", c.write_failures},
+                   {"unknown_seat", c.unknown_seat},
                    {"pending_writes", pending_writes}};
   if (!c.last_rejection.empty()) counters["last_rejection"] = c.last_rejection;
   return counters;

@@ -29,6 +29,7 @@ struct Binaries {
   std::string seat_agent;
   std::string seat_board_sim;
   std::string dds_profiles;  // Fast DDS XML profiles (loopback)
+  std::string cabin_pki;     // makes the flight's throwaway PKI
 };
 
 struct RunOptions {
@@ -46,6 +47,9 @@ struct RunOptions {
   // > 0: the hub and the seat agents run SCHED_FIFO at this priority (docs/cabin-sim.md,
   // "Scheduling"); 0: normal priority.
   int realtime_priority = 0;
+  // false: a throwaway PKI in the work directory (cabin-pki), every process with --security;
+  // true: no DDS Security (--insecure), for the comparison in the system benchmark.
+  bool insecure = false;
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state

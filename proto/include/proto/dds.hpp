@@ -5,10 +5,17 @@
 // named by FASTRTPS_DEFAULT_PROFILES_FILE (the 2.x name; 3.x renamed it), else code defaults that
 // equal the file. The domain id is always the caller's, never the file's.
 //
+// Security: with security_dir set (a node directory made by cabin-pki), the participant joins
+// with DDS Security's builtin plugins (PKI-DH authentication, signed governance and permissions,
+// AES-GCM): it talks only to nodes of the same cabin authority, and the permissions say which
+// topics and partitions it may use (roles.hpp, docs/security.md).
+//
 // Errors: constructors throw std::runtime_error saying what failed ("cannot create DDS
-// participant on domain 42: ..."); write(), take() and the callbacks never throw and report with
-// bools and counters. Every received sample is checked with proto::validate(); a bad one is
-// dropped, counted and its reason kept (rejected(), last_rejection()).
+// participant on domain 42: ..."), SecurityError when the node's security files are unusable
+// (missing, expired, foreign, another node's); write(), take() and the callbacks never throw and
+// report with bools and counters. Every received sample is checked with proto::validate() and
+// against the writer's partition for the reader's role (why_refused); a bad one is dropped,
+// counted and its reason kept (rejected(), last_rejection()).
 //
 // Callbacks run on a Fast DDS thread (the transport's receive thread, for the lowest latency):
 // keep them short and thread-safe, and destroy the Subscriber before what its callback uses.
@@ -25,16 +32,19 @@
 //   statuses.matched();                                    // writers matched so far
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "proto/roles.hpp"
 #include "proto/topics.hpp"
 #include "proto/validate.hpp"
 
@@ -57,6 +67,17 @@ struct ParticipantOptions {
   std::string name = "cabin";  // participant name, shown by DDS tools
   // XML profiles to load; empty: FASTRTPS_DEFAULT_PROFILES_FILE if set, else code defaults.
   std::string profiles_file;
+  Role role = Role::kOpen;  // which partitions it writes and reads (roles.hpp)
+  std::string seat_id;      // Role::kSeat: the seat it speaks for
+  // A node directory made by cabin-pki (cert, key, CAs, governance, permissions); empty: no DDS
+  // Security (the --insecure comparison and tests off the cabin's roles).
+  std::string security_dir;
+};
+
+// The node's security files are unusable, or Fast DDS refused them: the process must not join.
+class SecurityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 // Loads an XML profiles file into Fast DDS (once per process and file). Empty string when
@@ -65,6 +86,11 @@ std::string load_profiles_file(const std::string& path);
 
 struct SampleMeta {
   std::int64_t source_time_ns = 0;  // writer's timestamp, ns since epoch
+  // The writer: its GUID (a restarted process is a new writer) and the partition it writes in,
+  // as discovery announced it (the permissions bound it to the writer's identity).
+  std::array<std::uint8_t, 16> writer_guid{};
+  bool writer_known = false;
+  std::string writer_partition;
 };
 
 namespace detail {
@@ -99,6 +125,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   int domain_id() const;
+  Role role() const;
+  bool secured() const;  // joined with DDS Security
   // True when the participant's QoS came from the XML profile, false for code defaults.
   bool qos_from_xml() const;
   eprosima::fastdds::dds::DomainParticipant& native();
@@ -138,6 +166,8 @@ class ReaderCore {
   ReaderCore& operator=(const ReaderCore&) = delete;
   // Takes the next sample with data into *sample (a T of the topic's type); false when none.
   bool take_next(void* sample, SampleMeta* meta);
+  // Why this participant's role refuses a sample of sample_seat_id from meta's writer ("" = ok).
+  std::string why_refused(std::string_view sample_seat_id, const SampleMeta& meta) const;
   std::size_t matched() const;
   bool qos_from_xml() const;
 
@@ -199,7 +229,7 @@ class Subscriber {
     T sample;
     SampleMeta meta;
     while (out.size() < max && core_.take_next(&sample, &meta)) {
-      if (accept(sample)) out.push_back(sample);
+      if (accept(sample, meta)) out.push_back(sample);
     }
     return out;
   }
@@ -213,9 +243,17 @@ class Subscriber {
   }
 
  private:
-  bool accept(const T& sample) {
+  static std::string seat_id_of(const T& sample) {
+    if constexpr (requires { sample.seat_id(); }) {
+      return sample.seat_id().to_string();
+    } else {
+      return {};
+    }
+  }
+  bool accept(const T& sample, const SampleMeta& meta) {
     ++received_;
     std::string why = validate(sample);
+    if (why.empty()) why = core_.why_refused(seat_id_of(sample), meta);
     if (why.empty()) return true;
     ++rejected_;
     {
@@ -229,7 +267,7 @@ class Subscriber {
     T sample;
     SampleMeta meta;
     while (core_.take_next(&sample, &meta)) {
-      if (accept(sample)) on_sample_(sample, meta);
+      if (accept(sample, meta)) on_sample_(sample, meta);
     }
   }
 

@@ -12,6 +12,7 @@
 // not garbage), contact pressure 0..1000 kPa (the FSR saturates near 689 kPa).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -27,6 +28,8 @@ inline constexpr double kAirSpringSettableMaxKpa = 6.0;  // what a command or pr
 inline constexpr double kContactPressureMaxKpa = 1000.0;
 inline constexpr double kCabinAltitudeMinFt = -2000.0;
 inline constexpr double kCabinAltitudeMaxFt = 60000.0;
+// A SeatCommand expires at most this long after it is issued (the hub's command_valid_ms range).
+inline constexpr std::int64_t kMaxCommandLifetimeMs = 3'600'000;
 
 // A row 1..999 (no leading zero) and a seat letter A..K ("1A", "12C", "101K"): the cabin's one
 // rule, the same as storage::validate_seat_id's.

@@ -295,6 +295,10 @@ Table make_table() {
           Table::path("cabin.outbox", cabin(&CabinConfig::outbox),
                       "the outbox of maintenance records and calibration sets; `{seat}` is the "
                       "seat id; on persistent storage in a cabin"),
+          Table::path("cabin.security_dir", cabin(&CabinConfig::security_dir),
+                      "the seat's node directory made by `cabin-pki` (DDS Security; `{seat}` is "
+                      "the seat id; `--security` overrides); needed with `lockout.source` `hub` "
+                      "unless `--insecure`"),
           Table::path("maintenance.rig_device", maintenance(&MaintenanceConfig::rig_device),
                       "the technician's rig's serial line (see \"Maintenance\"); empty: no rig, "
                       "only the zero check runs; not `device`"),
@@ -502,6 +506,7 @@ std::string AgentConfig::control_socket_path() const {
   return replace_seat(paths.control_socket, seat_id);
 }
 std::string AgentConfig::outbox_path() const { return replace_seat(cabin.outbox, seat_id); }
+std::string AgentConfig::security_dir() const { return replace_seat(cabin.security_dir, seat_id); }
 std::string AgentConfig::calibration_out_path() const {
   return replace_seat(maintenance.calibration_out, seat_id);
 }
@@ -546,6 +551,11 @@ void AgentConfig::validate(const std::string& where) const {
            "speaks");
     }
     if (cabin.outbox.empty()) fail("cabin.outbox", "must not be empty with lockout.source \"hub\"");
+    if (cabin.security_dir.empty() && !cabin.insecure) {
+      fail("cabin.security_dir",
+           "missing: the cabin network needs the seat's node directory from cabin-pki "
+           "(--security DIR), or --insecure for tests and comparisons");
+    }
   }
   // sockaddr_un::sun_path holds 108 bytes including the terminating NUL.
   if (control_socket_path().size() > 107) {

@@ -120,8 +120,14 @@ struct DdsCabinLink::Impl {
     const proto::Network network =
         options.profile == DdsProfile::kCabin ? proto::Network::kCabin : proto::Network::kLoopback;
     if (network == proto::Network::kCabin) (void)proto::remove_stale_fastdds_shm();
-    participant = std::make_unique<proto::Participant>(proto::ParticipantOptions{
-        options.domain_id, network, "seat-agent-" + options.seat_id, options.profiles_file});
+    participant = std::make_unique<proto::Participant>(
+        proto::ParticipantOptions{.domain_id = options.domain_id,
+                                  .network = network,
+                                  .name = "seat-agent-" + options.seat_id,
+                                  .profiles_file = options.profiles_file,
+                                  .role = proto::Role::kSeat,
+                                  .seat_id = options.seat_id,
+                                  .security_dir = options.security_dir});
     make_writers();
     make_readers();
     log_started();
@@ -157,7 +163,8 @@ struct DdsCabinLink::Impl {
     state_sub = std::make_unique<proto::Subscriber<cabin::CabinState>>(
         *participant,
         [this](const cabin::CabinState& s, const proto::SampleMeta& meta) {
-          const dds_link::Arrival arrival{meta.source_time_ns, dds_link::wall_clock_ns()};
+          const dds_link::Arrival arrival{meta.source_time_ns, dds_link::wall_clock_ns(),
+                                          meta.writer_guid};
           post_to_agent([this, s, arrival](AgentPort& a) { lockout.on_state(a, s, arrival); });
         },
         [this](const std::string& why) { post_rejected(why); });

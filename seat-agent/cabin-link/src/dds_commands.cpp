@@ -44,7 +44,11 @@ CommandDispatch::CommandDispatch(Options options, Passenger& passenger,
 
 void CommandDispatch::on_command(AgentPort& agent, const cabin::SeatCommand& c) {
   if (seen_before(c.command_id().to_string())) return;
-  if (c.valid_until_ms() > 0 && proto::wall_clock_ms() > c.valid_until_ms()) {
+  if (c.valid_until_ms() <= 0) {
+    answer(c, false, "refused: no expiry (valid_until_ms must be set)");
+    return;
+  }
+  if (proto::wall_clock_ms() > c.valid_until_ms()) {
     answer(c, false, "expired: valid until " + std::to_string(c.valid_until_ms()) + " ms");
     return;
   }

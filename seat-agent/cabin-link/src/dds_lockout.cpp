@@ -17,6 +17,12 @@ HubLockout::HubLockout(std::int64_t hub_silence_ms, std::function<void()> acknow
 
 void HubLockout::on_state(AgentPort& agent, const cabin::CabinState& s, const Arrival& arrival) {
   const std::int64_t picked_ns = wall_clock_ns();  // this loop got to it
+  if (writer_ == arrival.writer && s.lockout_seq() < seq_) {
+    log_(EventLevel::kWarn, "cabin",
+         "lockout seq " + std::to_string(s.lockout_seq()) + " is below " + std::to_string(seq_) +
+             ", already applied from this hub run: ignored (a replay or a forgery)");
+    return;
+  }
   const bool was_silent = last_state_at_.has_value() && !applied_;
   last_state_at_ = Clock::now();
   if (holds(s)) return;
@@ -27,6 +33,7 @@ void HubLockout::on_state(AgentPort& agent, const cabin::CabinState& s, const Ar
   }
   applied_ = true;
   seq_ = s.lockout_seq();
+  writer_ = arrival.writer;
   active_ = s.lockout_active();
   reason_ = s.lockout_reason();
   if (was_silent) log_(EventLevel::kInfo, "cabin", "the hub is heard again");

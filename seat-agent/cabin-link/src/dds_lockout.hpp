@@ -1,6 +1,8 @@
 // The DDS link's lockout from the hub: each CabinState's lockout goes to the agent (origin "hub")
 // unless the agent holds it already; no CabinState for hub_silence_ms makes the lockout unknown,
-// and the seat is held locked until the hub is heard again. Every applied lockout is acknowledged
+// and the seat is held locked until the hub is heard again. A lockout_seq below one already
+// applied from the same hub writer (the same hub run) is a replay: ignored, logged, and it does
+// not count as hearing the hub. Every applied lockout is acknowledged
 // at once (a status sample with its seq) and its timing logged ("lockout_ack"; cabin-sim reads
 // these lines).
 //
@@ -9,6 +11,7 @@
 //   lockout.on_tick(agent, Clock::now());  // hub silence
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -27,6 +30,7 @@ std::int64_t wall_clock_ns();
 struct Arrival {
   std::int64_t written_ns = 0;
   std::int64_t arrived_ns = 0;
+  std::array<std::uint8_t, 16> writer{};  // the hub's writer: a restarted hub is a new one
 };
 
 class HubLockout {
@@ -49,6 +53,7 @@ class HubLockout {
   bool active_ = false;
   cabin::LockoutReason reason_ = cabin::LOCKOUT_NONE;
   std::uint32_t seq_ = 0;
+  std::optional<std::array<std::uint8_t, 16>> writer_;  // who seq_ came from
 };
 
 }  // namespace seat_agent::dds_link

@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hub_core/cabin_pressure.hpp"
 #include "hub_core/compliance.hpp"
@@ -40,7 +41,14 @@ struct HubConfig {
   // Process settings (cabin_hub_main); command-line options override them.
   std::string dds_profile = "loopback";  // "loopback" or "cabin"
   std::string dds_profiles_file{};       // Fast DDS XML profiles; empty: the built-in default
-  std::string control_socket{};          // empty: /tmp/cabin-hub-<domain>.sock
+  // The hub's node directory from cabin-pki; empty: the hub starts only with --insecure.
+  std::string dds_security_dir{};
+  // The cabin's layout: a seat-map file (one seat id per line, the format cabin-pki reads).
+  std::string seat_map_file{};
+  // Its seats, read by the process from seat_map_file (not a key of the file). Not empty: a seat
+  // outside it is never registered, whatever it sends (a logged finding, counted).
+  std::vector<std::string> seats{};
+  std::string control_socket{};  // empty: /tmp/cabin-hub-<domain>.sock
   // The process writes the database after publishing (Hub::write_queued), not inside each call.
   // Set by cabin_hub_main, not read from the file; off, each call writes before it returns.
   bool write_behind = false;

@@ -96,6 +96,7 @@ struct HubCounters {
   std::uint64_t calibrations_restored = 0;   // ... with a stored set (found = true)
   std::uint64_t write_retries = 0;           // busy writes retried
   std::uint64_t write_failures = 0;          // writes dropped on a non-busy error (logged)
+  std::uint64_t unknown_seat = 0;            // messages from seats outside the seat map
   std::string last_rejection{};
 };
 
@@ -209,6 +210,7 @@ class Hub {
   // hub_seats.cpp: the seat registry
   SeatEntry& register_seat(const std::string& seat_id, TimeMs now_ms);
   bool known_seat(std::string_view seat_id) const;
+  bool outside_seat_map(const std::string& seat_id, std::string_view type);
   std::optional<Reply> check_seat(std::string_view seat_id) const;
   void check_silence(TimeMs now_ms);
 
@@ -273,6 +275,8 @@ class Hub {
   CabinPressureEstimate estimate_{};
   std::map<std::string, SeatEntry, SeatOrder> seats_;
   std::set<std::string, std::less<>> seats_in_db_;
+  std::set<std::string, std::less<>> seat_map_;       // empty: no seat map configured
+  std::set<std::string, std::less<>> unknown_seats_;  // logged once each (bounded)
   std::map<std::string, std::pair<std::string, cabin::CommandKind>, std::less<>> open_commands_;
   std::map<std::string, storage::Profile, std::less<>> profiles_;  // cache of stored + queued
   std::deque<Write> writes_;

@@ -72,6 +72,9 @@ struct CabinConfig {
                                        // the code defaults (equal to the XML)
   std::int64_t hub_silence_ms = 3000;  // no CabinState for this long: locked
   std::string outbox = "/tmp/seat-agent-{seat}.outbox.json";  // "{seat}" is the seat id
+  // The seat's node directory from cabin-pki ("{seat}" is the seat id); DDS Security with it.
+  std::string security_dir;
+  bool insecure = false;  // --insecure only, never from a file: join without DDS Security
 };
 
 // Maintenance procedures (docs/seat-agent.md "Maintenance"): the technician's rig on its own
@@ -130,6 +133,7 @@ struct AgentConfig {
   std::string status_file_path() const;
   std::string control_socket_path() const;
   std::string outbox_path() const;
+  std::string security_dir() const;  // cabin.security_dir with the seat id in
   std::string calibration_out_path() const;
   // After command-line overrides: the seat id and device are there, every key is in its range
   // (the file's checks), and the cross-field checks: the file's, then stale time and watchdog

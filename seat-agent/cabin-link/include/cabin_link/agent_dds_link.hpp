@@ -50,6 +50,7 @@ struct DdsLinkOptions {
   int domain_id = 0;
   DdsProfile profile = DdsProfile::kLoopback;
   std::string profiles_file;  // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else code defaults
+  std::string security_dir;   // the seat's node directory from cabin-pki; empty: no DDS Security
   std::int64_t hub_silence_ms = 3000;
   std::string outbox_path;  // JSON file of unacknowledged maintenance records and calibration sets
   std::string mat_name;     // the seat's mat, named in a calibration request

@@ -1,0 +1,6 @@
+# The DDS link's parts, without DDS: what the seat checks of the hub's samples.
+seat_add_test(cabin_link_checks_test
+  SOURCES dds_link_checks_test.cpp
+  DEPS seat_cabin_link cabin_dds
+  LABELS unit)
+target_include_directories(cabin_link_checks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
