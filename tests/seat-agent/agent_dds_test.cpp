@@ -37,10 +37,10 @@ using std::chrono::milliseconds;
 using test_support::ChildProcess;
 using Clock = std::chrono::steady_clock;
 
-using test_support::poll_until;
-using test_support::Seat;
 using test_support::kDiscoveryLimit;
 using test_support::kStartLimit;
+using test_support::poll_until;
+using test_support::Seat;
 
 class AgentDds : public test_support::LiveCabin {};
 

@@ -1,7 +1,8 @@
 // Domain ids for the DDS tests: each test on its own domain, so tests running at the same time
 // (ctest -j, several engineers on one machine) never hear each other. ctest runs every test in
-// its own process, so the process id spreads them: getpid() % 200 plus a per-test offset below
-// 32 stays within the RTPS port formula's 0..232.
+// its own process, so the process id spreads them: getpid() % 150 plus a per-test offset below
+// 83 stays within the RTPS port formula's 0..232. Offsets in use: proto 0..13, pki 4..9 (its
+// own suite), cabin-hub 20..26, seat-agent 28..32, security 40..51.
 #pragma once
 
 #include <unistd.h>
@@ -11,7 +12,7 @@
 namespace proto_test {
 
 inline int test_domain(int offset) {
-  return static_cast<int>(::getpid() % 200) + offset;  // offset: 0..32, distinct per test
+  return static_cast<int>(::getpid() % 150) + offset;  // offset: 0..82, distinct per test
 }
 
 // The DDS tests choose their profiles explicitly; a profiles file from the environment would
