@@ -43,6 +43,8 @@
 
 namespace {
 
+namespace fb = firmware_bridge;
+
 volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_unplug = 0;
 volatile std::sig_atomic_t g_replug = 0;
@@ -102,16 +104,12 @@ std::string format(const char* fmt, auto... args) {
   return buffer;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  namespace fb = firmware_bridge;
-  CLI::App app{"Simulated seat boards (MC1 + MC2) on a pseudo-terminal"};
+struct Options {
   std::string protocol_name;
   std::string link_path;
   std::string pattern_path;
   double rate_hz = 25.0;
-  std::uint32_t baud = 0;
+  std::uint32_t baud = 0;  // 0: the protocol's
   std::uint64_t max_frames = 0;
   std::string passenger_name = "m50";
   double recline_deg = 100.0;
@@ -121,248 +119,113 @@ int main(int argc, char** argv) {
   std::string events_path;
   std::string rig_path;
   bool events_stdin = false;
-  app.add_option("--protocol", protocol_name, "thesis or v1")
+};
+
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("--protocol", o.protocol_name, "thesis or v1")
       ->required()
       ->check(CLI::IsMember({"thesis", "v1"}));
-  app.add_option("--pty-link", link_path, "publish the pty's path as this symlink");
-  app.add_option("--rate", rate_hz, "frames per second (capped by what the line carries)")
+  app.add_option("--pty-link", o.link_path, "publish the pty's path as this symlink");
+  app.add_option("--rate", o.rate_hz, "frames per second (capped by what the line carries)")
       ->check(CLI::Range(0.1, 1000.0));
-  app.add_option("--baud", baud, "line rate used to pace frames (default: the protocol's)");
-  app.add_option("--pattern", pattern_path, "CSV pattern file (default: a fixed back imprint)")
+  app.add_option("--baud", o.baud, "line rate used to pace frames (default: the protocol's)");
+  app.add_option("--pattern", o.pattern_path, "CSV pattern file (default: a fixed back imprint)")
       ->check(CLI::ExistingFile);
-  app.add_option("--frames", max_frames, "stop after this many frames (0: run until stopped)");
-  app.add_option("--passenger", passenger_name,
+  app.add_option("--frames", o.max_frames, "stop after this many frames (0: run until stopped)");
+  app.add_option("--passenger", o.passenger_name,
                  "seated passenger: f05, m50, m95, ... (sex, percentile)");
-  app.add_flag("--empty", empty_seat, "start with nobody in the seat");
-  app.add_option("--recline", recline_deg, "backrest recline, deg")->check(CLI::Range(90.0, 125.0));
-  app.add_option("--seed", seed, "noise seed (the same seed gives the same run)");
-  app.add_option("--scenario", scenario_path, "timed events (docs/simulator.md)")
+  app.add_flag("--empty", o.empty_seat, "start with nobody in the seat");
+  app.add_option("--recline", o.recline_deg, "backrest recline, deg")
+      ->check(CLI::Range(90.0, 125.0));
+  app.add_option("--seed", o.seed, "noise seed (the same seed gives the same run)");
+  app.add_option("--scenario", o.scenario_path, "timed events (docs/simulator.md)")
       ->check(CLI::ExistingFile);
-  app.add_option("--events", events_path,
+  app.add_option("--events", o.events_path,
                  "append what the board applies and the ground truth "
                  "here, as JSON Lines");
-  app.add_flag("--events-stdin", events_stdin,
+  app.add_flag("--events-stdin", o.events_stdin,
                "apply scenario events read from stdin (one per line, no time) at once");
-  app.add_option("--rig-pty", rig_path,
+  app.add_option("--rig-pty", o.rig_path,
                  "serve the calibration rig on a second pty, published as this symlink");
-  CLI11_PARSE(app, argc, argv);
+}
 
-  const fb::Protocol protocol = *fb::parse_protocol(protocol_name);
-  if (baud == 0) baud = fb::default_baud(protocol);
+// The readings: the seat physics (seat_source set to them), or the --pattern file.
+std::unique_ptr<sim::FrameSource> make_source(const Options& o, sim::SeatSource*& seat_source) {
+  seat_source = nullptr;
+  if (!o.pattern_path.empty()) return sim::PatternSource::from_file(o.pattern_path);
+  sim::SeatConfig config;
+  config.recline_deg = o.recline_deg;
+  if (o.empty_seat) {
+    config.passenger.reset();
+  } else {
+    config.passenger = sim::Passenger::preset(o.passenger_name);
+  }
+  auto seat = std::make_unique<sim::SeatSource>(std::move(config), o.seed);
+  if (!o.scenario_path.empty()) seat->model().schedule(sim::SeatScenario::load(o.scenario_path));
+  seat_source = seat.get();
+  return seat;
+}
 
-  try {
-    install_handlers();
-    std::unique_ptr<sim::FrameSource> source;
-    sim::SeatSource* seat_source = nullptr;  // the physics, when they are the source
-    if (pattern_path.empty()) {
-      sim::SeatConfig config;
-      config.recline_deg = recline_deg;
-      if (empty_seat) {
-        config.passenger.reset();
-      } else {
-        config.passenger = sim::Passenger::preset(passenger_name);
-      }
-      auto seat = std::make_unique<sim::SeatSource>(std::move(config), seed);
-      if (!scenario_path.empty()) seat->model().schedule(sim::SeatScenario::load(scenario_path));
-      seat_source = seat.get();
-      source = std::move(seat);
-    } else {
-      source = sim::PatternSource::from_file(pattern_path);
-    }
-    sim::BoardFirmware board({.protocol = protocol});
-    sim::PtyPort port(link_path);
-    std::printf("seat-board-sim: %s at %.1f Hz, %u baud, on %s%s%s\n",
-                std::string(fb::to_string(protocol)).c_str(), rate_hz, baud,
-                port.slave_path().c_str(), link_path.empty() ? "" : " via ", link_path.c_str());
-    std::fflush(stdout);
-    EventLog events(events_path);
-    // The calibration rig on its own line, pressing on the seat physics' mat. Read without
-    // polling: the loop wakes at least every 50 ms, well within the agent's rig timeout.
-    std::unique_ptr<sim::PtyPort> rig_port;
-    std::unique_ptr<sim::RigServer> rig;
-    if (!rig_path.empty()) {
-      if (seat_source == nullptr) throw std::runtime_error("--rig-pty needs the seat physics");
-      rig_port = std::make_unique<sim::PtyPort>(rig_path);
-      rig = std::make_unique<sim::RigServer>(seat_source->model());
-      std::printf("seat-board-sim: calibration rig on %s via %s\n", rig_port->slave_path().c_str(),
-                  rig_path.c_str());
-      std::fflush(stdout);
-    }
-    const auto rig_answer = [&](const std::string& line) {
-      rig_port->write({reinterpret_cast<const std::uint8_t*>(line.data()), line.size()});
-      std::string text = line.substr(0, line.size() - 1);
-      for (char& ch : text) ch = ch == '"' || ch == '\\' ? '\'' : ch;  // stays a JSON string
-      events.write(
-          "rig", format("\"answer\":\"%s\",\"load\":\"%s\"", text.c_str(), rig->current().c_str()));
-    };
-    events.write("start",
-                 format("\"pid\":%d,\"protocol\":\"%s\",\"rate_hz\":%.2f,\"pty\":\"%s\"",
-                        static_cast<int>(::getpid()), std::string(fb::to_string(protocol)).c_str(),
-                        rate_hz, port.slave_path().c_str()));
-    sim::ActuatorState applied = board.actuators();
-    std::uint64_t frames_sent = 0;  // written while plugged in
-    // Written while plugged in since the first command arrived: the agent was there to read them
-    // (it answers every frame), so each one should reach its pipeline.
-    std::uint64_t frames_sent_commanded = 0;
-    const auto log_actuators = [&] {
-      const sim::ActuatorState& a = board.actuators();
-      if (a.valves == applied.valves && a.compressor_volts == applied.compressor_volts &&
-          a.watchdog_tripped == applied.watchdog_tripped) {
-        return;
-      }
-      applied = a;
-      events.write("actuators",
-                   format("\"valves\":%u,\"volts\":%u,\"watchdog_tripped\":%s", a.valves,
-                          a.compressor_volts, a.watchdog_tripped ? "true" : "false"));
-    };
-    // The true cabin pressure of the last two samples, to place the threshold crossing between
-    // them (the board samples it once per frame; the crossing falls in between).
-    std::optional<std::pair<double, double>> last_cabin;  // wall ms, kPa
-    double next_truth_wall_ms = 0;
-    const auto log_truth = [&] {
-      if (seat_source == nullptr || !events.enabled()) return;
-      const sim::GroundTruth& t = seat_source->model().truth();
-      const double now = wall_ms();
-      if (last_cabin && last_cabin->second >= kDepressurizationKpa &&
-          t.cabin_kpa < kDepressurizationKpa) {
-        const double fraction =
-            (last_cabin->second - kDepressurizationKpa) / (last_cabin->second - t.cabin_kpa);
-        events.write("cabin_below_threshold",
-                     format("\"threshold_kpa\":%.1f,\"sampled_wall_ms\":%.3f,\"kpa\":%.3f",
-                            kDepressurizationKpa, now, t.cabin_kpa),
-                     last_cabin->first + fraction * (now - last_cabin->first));
-      }
-      last_cabin = {now, t.cabin_kpa};
-      if (now < next_truth_wall_ms) return;
-      next_truth_wall_ms = now + 1000.0;
-      events.write(
-          "truth",
-          format("\"cabin_kpa\":%.3f,\"gauge_kpa\":[%.3f,%.3f],\"valves\":%u,"
-                 "\"volts\":%u,\"frames_sent\":%llu,\"occupied\":%s,\"brd_pct\":%.2f",
-                 t.cabin_kpa, t.air_springs[0].gauge_kpa, t.air_springs[1].gauge_kpa,
-                 board.actuators().valves, board.actuators().compressor_volts,
-                 static_cast<unsigned long long>(frames_sent),
-                 seat_source->model().passenger() ? "true" : "false", t.metrics.brd_percent));
-    };
+// The calibration rig on its own line, pressing on the seat physics' mat.
+struct RigLine {
+  RigLine(const std::string& path, sim::SeatModel& model) : port(path), server(model) {}
+  sim::PtyPort port;
+  sim::RigServer server;
+};
 
-    bool stdin_open = true;
-    std::string stdin_line;
-    const auto apply_stdin_event = [&](const std::string& line) {
-      if (line.find_first_not_of(" \t\r") == std::string::npos) return;
-      try {
-        const sim::SeatScenario one = sim::SeatScenario::parse("0 " + line, "stdin");
-        for (const sim::SeatScenarioEvent& e : one.events) seat_source->model().apply(e);
-        events.write(
-            "scenario_event",
-            format("\"line\":\"%s\"", one.events.empty() ? "" : one.events[0].name.c_str()));
-      } catch (const std::exception& error) {
-        std::fprintf(stderr, "seat-board-sim: stdin event ignored: %s\n", error.what());
-      }
-    };
+// The rig if --rig-pty asks for it. Read without polling: the loop wakes at least every 50 ms,
+// well within the agent's rig timeout.
+std::unique_ptr<RigLine> open_rig(const Options& o, sim::SeatSource* seat_source) {
+  if (o.rig_path.empty()) return nullptr;
+  if (seat_source == nullptr) throw std::runtime_error("--rig-pty needs the seat physics");
+  auto rig = std::make_unique<RigLine>(o.rig_path, seat_source->model());
+  std::printf("seat-board-sim: calibration rig on %s via %s\n", rig->port.slave_path().c_str(),
+              o.rig_path.c_str());
+  std::fflush(stdout);
+  return rig;
+}
 
-    using clock = std::chrono::steady_clock;
-    const auto start = clock::now();
-    const auto now_ms = [&] {
-      return static_cast<std::uint32_t>(
-          std::chrono::duration_cast<std::chrono::milliseconds>(clock::now() - start).count());
-    };
-    const auto frame_period = std::chrono::duration<double>(1.0 / rate_hz);
-    auto next_frame = clock::now();
-    bool warned_line_limit = false;
-    // A master with no slave open polls as hung up at once, every time: left in the poll set it
-    // spins the loop until the next frame. So after a hang-up it sits out until then.
-    bool peer_hung_up = false;
-    std::uint64_t loop_wakeups = 0;  // in the stop event: a spinning loop shows here
-    std::array<std::uint8_t, 512> rx{};
+// The real-time loop: commands in, frames out at the rate the line allows, events logged.
+class BoardLoop {
+ public:
+  BoardLoop(const Options& o, sim::FrameSource& source, sim::SeatSource* seat_source,
+            sim::BoardFirmware& board, sim::PtyPort& port, EventLog& events, RigLine* rig)
+      : o_(o),
+        source_(source),
+        seat_source_(seat_source),
+        board_(board),
+        port_(port),
+        events_(events),
+        rig_(rig),
+        applied_(board.actuators()),
+        frame_period_(1.0 / o.rate_hz) {}
 
-    while (!g_stop && (max_frames == 0 || board.counters().frames < max_frames)) {
-      ++loop_wakeups;
-      if (g_unplug) {
-        g_unplug = 0;
-        port.unplug();
-        std::fprintf(stderr, "seat-board-sim: unplugged\n");
-        events.write("unplugged",
-                     format("\"frames_sent\":%llu", static_cast<unsigned long long>(frames_sent)));
-      }
-      if (g_replug) {
-        g_replug = 0;
-        port.replug();
-        std::fprintf(stderr, "seat-board-sim: plugged back in on %s\n", port.slave_path().c_str());
-        events.write("plugged", format("\"pty\":\"%s\"", port.slave_path().c_str()));
-      }
-      // Rounded up: poll's whole milliseconds rounded down would spin the last one away.
-      const auto wait = std::chrono::ceil<std::chrono::milliseconds>(next_frame - clock::now());
-      std::array<pollfd, 2> fds{};
-      nfds_t nfds = 0;
-      const bool poll_port = port.plugged() && !peer_hung_up;
-      if (poll_port) fds[nfds++] = {port.master_fd(), POLLIN, 0};
-      const bool read_stdin = events_stdin && stdin_open && seat_source != nullptr;
-      if (read_stdin) fds[nfds++] = {STDIN_FILENO, POLLIN, 0};
-      ::poll(fds.data(), nfds, static_cast<int>(std::clamp<long>(wait.count(), 0, 50)));
-      if (poll_port) peer_hung_up = (fds[0].revents & (POLLHUP | POLLERR)) != 0;
-      if (read_stdin && (fds[nfds - 1].revents & (POLLIN | POLLHUP)) != 0) {
-        char buffer[1024];
-        const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
-        if (n <= 0) {
-          stdin_open = false;  // the director is gone; keep running what we have
-        } else {
-          stdin_line.append(buffer, static_cast<std::size_t>(n));
-          for (std::size_t eol; (eol = stdin_line.find('\n')) != std::string::npos;) {
-            const std::string line = stdin_line.substr(0, eol);
-            stdin_line.erase(0, eol + 1);
-            apply_stdin_event(line);
-          }
-        }
-      }
-      if (port.plugged()) {
-        while (const std::size_t n = port.read(rx)) board.receive({rx.data(), n}, now_ms());
-      }
-      if (rig_port) {
-        while (const std::size_t n = rig_port->read(rx)) {
-          for (const std::string& answer : rig->receive({rx.data(), n})) rig_answer(answer);
-        }
-      }
-      board.tick(now_ms());
+  void run() {
+    while (!g_stop && (o_.max_frames == 0 || board_.counters().frames < o_.max_frames)) {
+      ++loop_wakeups_;
+      handle_plug_signals();
+      if (wait_for_input()) read_stdin();
+      read_commands();
+      board_.tick(now_ms());
       log_actuators();
-      if (clock::now() < next_frame) continue;
-
-      const std::vector<std::uint8_t> wire =
-          board.frame(source->sample(now_ms(), board.actuators()), now_ms());
-      log_truth();
-      if (rig) {
-        for (const std::string& answer : rig->poll()) rig_answer(answer);
-      }
-      if (port.plugged()) {
-        ++frames_sent;
-        if (!board.actuators().never_commanded) ++frames_sent_commanded;
-      }
-      port.write(wire);
-      // A frame takes 10 bits per byte on an 8N1 line: the next one cannot start sooner.
-      const auto line_time =
-          std::chrono::duration<double>(static_cast<double>(wire.size()) * 10.0 / baud);
-      if (line_time > frame_period && !warned_line_limit) {
-        warned_line_limit = true;
-        std::fprintf(stderr,
-                     "seat-board-sim: a %zu-byte frame takes %.0f ms at %u baud: rate limited to "
-                     "%.2f Hz\n",
-                     wire.size(), line_time.count() * 1000.0, baud, 1.0 / line_time.count());
-      }
-      peer_hung_up = false;  // look again at the next frame
-      next_frame += std::chrono::duration_cast<clock::duration>(std::max(frame_period, line_time));
-      if (next_frame < clock::now()) next_frame = clock::now();  // never burst to catch up
+      if (clock::now() < next_frame_) continue;
+      send_frame();
     }
-    const auto& c = board.counters();
-    events.write("stop",
-                 format("\"frames\":%llu,\"frames_sent\":%llu,\"frames_sent_commanded\":%llu,"
-                        "\"commands_applied\":%llu,\"commands_rejected\":%llu,"
-                        "\"watchdog_trips\":%llu,\"loop_wakeups\":%llu",
-                        static_cast<unsigned long long>(c.frames),
-                        static_cast<unsigned long long>(frames_sent),
-                        static_cast<unsigned long long>(frames_sent_commanded),
-                        static_cast<unsigned long long>(c.commands_applied),
-                        static_cast<unsigned long long>(c.commands_rejected),
-                        static_cast<unsigned long long>(c.watchdog_trips),
-                        static_cast<unsigned long long>(loop_wakeups)));
+  }
+
+  void report_stop() {
+    const auto& c = board_.counters();
+    events_.write("stop",
+                  format("\"frames\":%llu,\"frames_sent\":%llu,\"frames_sent_commanded\":%llu,"
+                         "\"commands_applied\":%llu,\"commands_rejected\":%llu,"
+                         "\"watchdog_trips\":%llu,\"loop_wakeups\":%llu",
+                         static_cast<unsigned long long>(c.frames),
+                         static_cast<unsigned long long>(frames_sent_),
+                         static_cast<unsigned long long>(frames_sent_commanded_),
+                         static_cast<unsigned long long>(c.commands_applied),
+                         static_cast<unsigned long long>(c.commands_rejected),
+                         static_cast<unsigned long long>(c.watchdog_trips),
+                         static_cast<unsigned long long>(loop_wakeups_)));
     std::fprintf(stderr,
                  "seat-board-sim: stopped after %llu frames; commands applied %llu, rejected %llu, "
                  "watchdog trips %llu\n",
@@ -370,9 +233,234 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(c.commands_applied),
                  static_cast<unsigned long long>(c.commands_rejected),
                  static_cast<unsigned long long>(c.watchdog_trips));
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+
+  std::uint32_t now_ms() const {
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(clock::now() - start_).count());
+  }
+
+  // SIGUSR1 / SIGUSR2 since the last wake-up.
+  void handle_plug_signals() {
+    if (g_unplug) {
+      g_unplug = 0;
+      port_.unplug();
+      std::fprintf(stderr, "seat-board-sim: unplugged\n");
+      events_.write("unplugged",
+                    format("\"frames_sent\":%llu", static_cast<unsigned long long>(frames_sent_)));
+    }
+    if (g_replug) {
+      g_replug = 0;
+      port_.replug();
+      std::fprintf(stderr, "seat-board-sim: plugged back in on %s\n", port_.slave_path().c_str());
+      events_.write("plugged", format("\"pty\":\"%s\"", port_.slave_path().c_str()));
+    }
+  }
+
+  // Sleeps until a command, a stdin line or the next frame is due (at most 50 ms); true when
+  // stdin has something to read.
+  bool wait_for_input() {
+    // Rounded up: poll's whole milliseconds rounded down would spin the last one away.
+    const auto wait = std::chrono::ceil<std::chrono::milliseconds>(next_frame_ - clock::now());
+    std::array<pollfd, 2> fds{};
+    nfds_t nfds = 0;
+    const bool poll_port = port_.plugged() && !peer_hung_up_;
+    if (poll_port) fds[nfds++] = {port_.master_fd(), POLLIN, 0};
+    const bool read_stdin = o_.events_stdin && stdin_open_ && seat_source_ != nullptr;
+    if (read_stdin) fds[nfds++] = {STDIN_FILENO, POLLIN, 0};
+    ::poll(fds.data(), nfds, static_cast<int>(std::clamp<long>(wait.count(), 0, 50)));
+    if (poll_port) peer_hung_up_ = (fds[0].revents & (POLLHUP | POLLERR)) != 0;
+    return read_stdin && (fds[nfds - 1].revents & (POLLIN | POLLHUP)) != 0;
+  }
+
+  void read_stdin() {
+    char buffer[1024];
+    const ssize_t n = ::read(STDIN_FILENO, buffer, sizeof buffer);
+    if (n <= 0) {
+      stdin_open_ = false;  // the director is gone; keep running what we have
+      return;
+    }
+    stdin_line_.append(buffer, static_cast<std::size_t>(n));
+    for (std::size_t eol; (eol = stdin_line_.find('\n')) != std::string::npos;) {
+      const std::string line = stdin_line_.substr(0, eol);
+      stdin_line_.erase(0, eol + 1);
+      apply_stdin_event(line);
+    }
+  }
+
+  void apply_stdin_event(const std::string& line) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) return;
+    try {
+      const sim::SeatScenario one = sim::SeatScenario::parse("0 " + line, "stdin");
+      for (const sim::SeatScenarioEvent& e : one.events) seat_source_->model().apply(e);
+      events_.write("scenario_event", format("\"line\":\"%s\"",
+                                             one.events.empty() ? "" : one.events[0].name.c_str()));
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "seat-board-sim: stdin event ignored: %s\n", error.what());
+    }
+  }
+
+  // What the agent sent the board, and the rig its requests.
+  void read_commands() {
+    if (port_.plugged()) {
+      while (const std::size_t n = port_.read(rx_)) board_.receive({rx_.data(), n}, now_ms());
+    }
+    if (rig_) {
+      while (const std::size_t n = rig_->port.read(rx_)) {
+        for (const std::string& answer : rig_->server.receive({rx_.data(), n})) answer_rig(answer);
+      }
+    }
+  }
+
+  void answer_rig(const std::string& line) {
+    rig_->port.write({reinterpret_cast<const std::uint8_t*>(line.data()), line.size()});
+    std::string text = line.substr(0, line.size() - 1);
+    for (char& ch : text) ch = ch == '"' || ch == '\\' ? '\'' : ch;  // stays a JSON string
+    events_.write("rig", format("\"answer\":\"%s\",\"load\":\"%s\"", text.c_str(),
+                                rig_->server.current().c_str()));
+  }
+
+  void log_actuators() {
+    const sim::ActuatorState& a = board_.actuators();
+    if (a.valves == applied_.valves && a.compressor_volts == applied_.compressor_volts &&
+        a.watchdog_tripped == applied_.watchdog_tripped) {
+      return;
+    }
+    applied_ = a;
+    events_.write("actuators",
+                  format("\"valves\":%u,\"volts\":%u,\"watchdog_tripped\":%s", a.valves,
+                         a.compressor_volts, a.watchdog_tripped ? "true" : "false"));
+  }
+
+  void log_truth() {
+    if (seat_source_ == nullptr || !events_.enabled()) return;
+    const sim::GroundTruth& t = seat_source_->model().truth();
+    const double now = wall_ms();
+    log_cabin_crossing(t.cabin_kpa, now);
+    if (now < next_truth_wall_ms_) return;
+    next_truth_wall_ms_ = now + 1000.0;
+    events_.write(
+        "truth",
+        format("\"cabin_kpa\":%.3f,\"gauge_kpa\":[%.3f,%.3f],\"valves\":%u,"
+               "\"volts\":%u,\"frames_sent\":%llu,\"occupied\":%s,\"brd_pct\":%.2f",
+               t.cabin_kpa, t.air_springs[0].gauge_kpa, t.air_springs[1].gauge_kpa,
+               board_.actuators().valves, board_.actuators().compressor_volts,
+               static_cast<unsigned long long>(frames_sent_),
+               seat_source_->model().passenger() ? "true" : "false", t.metrics.brd_percent));
+  }
+
+  // The board samples the cabin pressure once per frame; a crossing of the threshold is placed
+  // between the last two samples.
+  void log_cabin_crossing(double cabin_kpa, double now_wall_ms) {
+    if (last_cabin_ && last_cabin_->second >= kDepressurizationKpa &&
+        cabin_kpa < kDepressurizationKpa) {
+      const double fraction =
+          (last_cabin_->second - kDepressurizationKpa) / (last_cabin_->second - cabin_kpa);
+      events_.write("cabin_below_threshold",
+                    format("\"threshold_kpa\":%.1f,\"sampled_wall_ms\":%.3f,\"kpa\":%.3f",
+                           kDepressurizationKpa, now_wall_ms, cabin_kpa),
+                    last_cabin_->first + fraction * (now_wall_ms - last_cabin_->first));
+    }
+    last_cabin_ = {now_wall_ms, cabin_kpa};
+  }
+
+  void send_frame() {
+    const std::vector<std::uint8_t> wire =
+        board_.frame(source_.sample(now_ms(), board_.actuators()), now_ms());
+    log_truth();
+    if (rig_) {
+      for (const std::string& answer : rig_->server.poll()) answer_rig(answer);
+    }
+    if (port_.plugged()) {
+      ++frames_sent_;
+      if (!board_.actuators().never_commanded) ++frames_sent_commanded_;
+    }
+    port_.write(wire);
+    schedule_next_frame(wire.size());
+  }
+
+  void schedule_next_frame(std::size_t wire_bytes) {
+    // A frame takes 10 bits per byte on an 8N1 line: the next one cannot start sooner.
+    const auto line_time =
+        std::chrono::duration<double>(static_cast<double>(wire_bytes) * 10.0 / o_.baud);
+    if (line_time > frame_period_ && !warned_line_limit_) {
+      warned_line_limit_ = true;
+      std::fprintf(stderr,
+                   "seat-board-sim: a %zu-byte frame takes %.0f ms at %u baud: rate limited to "
+                   "%.2f Hz\n",
+                   wire_bytes, line_time.count() * 1000.0, o_.baud, 1.0 / line_time.count());
+    }
+    peer_hung_up_ = false;  // look again at the next frame
+    next_frame_ += std::chrono::duration_cast<clock::duration>(std::max(frame_period_, line_time));
+    if (next_frame_ < clock::now()) next_frame_ = clock::now();  // never burst to catch up
+  }
+
+  const Options& o_;
+  sim::FrameSource& source_;
+  sim::SeatSource* seat_source_;  // the physics, when they are the source
+  sim::BoardFirmware& board_;
+  sim::PtyPort& port_;
+  EventLog& events_;
+  RigLine* rig_;
+  sim::ActuatorState applied_;
+  std::uint64_t frames_sent_ = 0;  // written while plugged in
+  // Written while plugged in since the first command arrived: the agent was there to read them
+  // (it answers every frame), so each one should reach its pipeline.
+  std::uint64_t frames_sent_commanded_ = 0;
+  // The true cabin pressure of the last sample: wall ms, kPa.
+  std::optional<std::pair<double, double>> last_cabin_;
+  double next_truth_wall_ms_ = 0;
+  bool stdin_open_ = true;
+  std::string stdin_line_;
+  const clock::time_point start_ = clock::now();
+  const std::chrono::duration<double> frame_period_;
+  clock::time_point next_frame_ = clock::now();
+  bool warned_line_limit_ = false;
+  // A master with no slave open polls as hung up at once, every time: left in the poll set it
+  // spins the loop until the next frame. So after a hang-up it sits out until then.
+  bool peer_hung_up_ = false;
+  std::uint64_t loop_wakeups_ = 0;  // in the stop event: a spinning loop shows here
+  std::array<std::uint8_t, 512> rx_{};
+};
+
+int run_board_sim(const Options& o, fb::Protocol protocol) {
+  install_handlers();
+  sim::SeatSource* seat_source = nullptr;
+  const std::unique_ptr<sim::FrameSource> source = make_source(o, seat_source);
+  sim::BoardFirmware board({.protocol = protocol});
+  sim::PtyPort port(o.link_path);
+  const std::string protocol_text(fb::to_string(protocol));
+  std::printf("seat-board-sim: %s at %.1f Hz, %u baud, on %s%s%s\n", protocol_text.c_str(),
+              o.rate_hz, o.baud, port.slave_path().c_str(), o.link_path.empty() ? "" : " via ",
+              o.link_path.c_str());
+  std::fflush(stdout);
+  EventLog events(o.events_path);
+  const std::unique_ptr<RigLine> rig = open_rig(o, seat_source);
+  events.write("start", format("\"pid\":%d,\"protocol\":\"%s\",\"rate_hz\":%.2f,\"pty\":\"%s\"",
+                               static_cast<int>(::getpid()), protocol_text.c_str(), o.rate_hz,
+                               port.slave_path().c_str()));
+  BoardLoop loop(o, *source, seat_source, board, port, events, rig.get());
+  loop.run();
+  loop.report_stop();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Simulated seat boards (MC1 + MC2) on a pseudo-terminal"};
+  Options o;
+  add_options(app, o);
+  CLI11_PARSE(app, argc, argv);
+  const fb::Protocol protocol = *fb::parse_protocol(o.protocol_name);
+  if (o.baud == 0) o.baud = fb::default_baud(protocol);
+  try {
+    return run_board_sim(o, protocol);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "seat-board-sim: %s\n", error.what());
     return 1;
   }
-  return 0;
 }
