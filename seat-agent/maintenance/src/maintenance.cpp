@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <span>
 #include <sstream>
 
 #include "firmware_bridge/electrical.hpp"
@@ -462,6 +463,200 @@ CurveCalibration fit_cubic_curve(const std::vector<double>& g, const std::vector
   return out;
 }
 
+namespace {
+
+// Per phase, every sensor's mean conductance (uS): a run of consecutive phases' PhaseData.
+using PhaseMeans = std::vector<std::span<const double>>;
+
+// One reference curve fitted on its ramp.
+struct ReferenceFit {
+  bool taken = false;  // good enough to replace the base's curve
+  double rms_n = 0, max_error_percent = 0;
+  std::string note;  // why it was not taken
+  json details;      // its entry in details_json "curves"
+};
+
+// The ramp's (G, F) points at the reference sensor: valid readings, up to where the conductance
+// stops rising (the curve's end: beyond it the polymer barely responds).
+void ramp_points(const PhaseMeans& ramp_us, std::size_t ref, const RecalibrationOptions& options,
+                 std::vector<double>& g, std::vector<double>& f) {
+  double last_g = 0;
+  for (std::size_t p = 0; p < ramp_us.size(); ++p) {
+    const double gp = ramp_us[p][ref];
+    if (!std::isfinite(gp) || gp <= 0) continue;
+    if (!g.empty() && gp < last_g * (1.0 + options.min_rise_fraction)) break;  // saturated
+    g.push_back(gp);
+    f.push_back(options.ramp_loads_n[p]);
+    last_g = gp;
+  }
+}
+
+// Fits the cubic through the reference sensor's ramp; curve becomes the fit if it is taken.
+ReferenceFit fit_reference_curve(const PhaseMeans& ramp_us, int reference_id,
+                                 const RecalibrationOptions& options, CurveCalibration& curve) {
+  std::vector<double> g, f;
+  ramp_points(ramp_us, static_cast<std::size_t>(reference_id - 1), options, g, f);
+  ReferenceFit fit;
+  try {
+    CurveCalibration c = fit_cubic_curve(g, f, options.fit_intercept, curve.name);
+    double sq = 0, mx = 0;
+    for (std::size_t p = 0; p < g.size(); ++p) {
+      const double e = c.force_n(g[p]) - f[p];
+      sq += e * e;
+      mx = std::max(mx, std::abs(e) / f[p] * 100.0);
+    }
+    fit.rms_n = std::sqrt(sq / static_cast<double>(g.size()));
+    fit.max_error_percent = mx;
+    if (!(mx <= options.max_fit_error_percent) || !(c.valid_max_conductance_us > 0)) {
+      fit.note = "fit max error " + fmt(mx) + " %";
+    } else {
+      fit.taken = true;
+      curve = c;
+    }
+    fit.details = {{"curve", curve_json(c)},
+                   {"reference_sensor", reference_id},
+                   {"points", g.size()},
+                   {"rms_n", fit.rms_n},
+                   {"max_error_percent", mx}};
+  } catch (const CalibrationError& e) {
+    fit.note = e.what();
+    fit.details = {{"reference_sensor", reference_id}, {"error", e.what()}};
+  }
+  return fit;
+}
+
+// The uniform loads sensor i is compared on: those where it is inside every curve's range (a
+// curve is not judged where another one is clamped); fewer than 3 such loads: all of them, each
+// curve on its own range, a missing point costing 100 %.
+std::vector<std::size_t> comparison_loads(const PhaseMeans& uniform_us, std::size_t i,
+                                          double common_max_us) {
+  std::vector<std::size_t> loads;
+  for (std::size_t k = 0; k < uniform_us.size(); ++k) {
+    const double gk = uniform_us[k][i];
+    if (std::isfinite(gk) && gk > 0 && gk < common_max_us) loads.push_back(k);
+  }
+  if (loads.size() < 3) {
+    loads.clear();
+    for (std::size_t k = 0; k < uniform_us.size(); ++k) loads.push_back(k);
+  }
+  return loads;
+}
+
+// Eq. 4-10's D for sensor i on one curve: the largest spread (percent) of the gains F / curve(G)
+// over the loads around their log mean; infinite when too few points are on the curve.
+double curve_deviation_percent(const PhaseMeans& uniform_us, std::size_t i,
+                               const std::vector<std::size_t>& loads,
+                               const std::vector<double>& uniform_loads_n,
+                               const CurveCalibration& curve) {
+  std::vector<double> q;
+  for (std::size_t k : loads) {
+    const double gk = uniform_us[k][i];
+    bool sat = false;
+    const double fk = std::isfinite(gk) ? curve_force(curve, gk, &sat) : 0.0;
+    if (fk > 0 && !sat) q.push_back(uniform_loads_n[k] / fk);
+  }
+  if (q.size() < std::min<std::size_t>(loads.size(), 2)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  if (q.empty()) return std::numeric_limits<double>::infinity();
+  double log_mean = 0;
+  for (double v : q) log_mean += std::log(v);
+  log_mean = std::exp(log_mean / static_cast<double>(q.size()));
+  double dev = 0;
+  for (double v : q) dev = std::max(dev, std::abs(v / log_mean - 1.0) * 100.0);
+  dev += 100.0 * static_cast<double>(loads.size() - q.size());
+  return dev;
+}
+
+// Eq. 4-10 assignment: each sensor to the curve of least D (out.curve_of_sensor). Returns each
+// sensor's D, percent (infinite: no curve fits).
+std::vector<double> assign_curves(const PhaseMeans& uniform_us,
+                                  const std::vector<double>& uniform_loads_n,
+                                  const CalibrationSet& base, double keep_margin_percent,
+                                  CalibrationSet& out) {
+  const std::size_t n = out.sensor_count();
+  std::vector<double> best_dev(n, std::numeric_limits<double>::infinity());
+  double common_max_us = std::numeric_limits<double>::infinity();
+  for (const auto& c : out.curves) {
+    common_max_us = std::min(common_max_us, c.valid_max_conductance_us);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<std::size_t> loads = comparison_loads(uniform_us, i, common_max_us);
+    int best = out.curve_of_sensor[i];
+    std::vector<double> devs(out.curves.size(), std::numeric_limits<double>::infinity());
+    for (std::size_t j = 0; j < out.curves.size(); ++j) {
+      devs[j] = curve_deviation_percent(uniform_us, i, loads, uniform_loads_n, out.curves[j]);
+      if (devs[j] < best_dev[i]) {
+        best_dev[i] = devs[j];
+        best = static_cast<int>(j);
+      }
+    }
+    // Curves of nearly the same shape are interchangeable: keep the current one unless another
+    // is clearly better.
+    const auto current = static_cast<std::size_t>(base.curve_of_sensor[i]);
+    if (current < devs.size() && devs[current] <= best_dev[i] + keep_margin_percent) {
+      best = static_cast<int>(current);
+      best_dev[i] = devs[current];
+    }
+    out.curve_of_sensor[i] = best;
+  }
+  return best_dev;
+}
+
+// Gains at the base's load points for the assigned curves (those points are among the uniform
+// loads).
+void set_gains(const PhaseMeans& uniform_us, const std::vector<double>& uniform_loads_n,
+               const CalibrationSet& base, CalibrationSet& out) {
+  const std::size_t r = base.load_points_n.size();
+  for (std::size_t i = 0; i < out.sensor_count(); ++i) {
+    const auto& curve = out.curves[static_cast<std::size_t>(out.curve_of_sensor[i])];
+    for (std::size_t k = 0; k < r; ++k) {
+      const auto it = std::find_if(uniform_loads_n.begin(), uniform_loads_n.end(), [&](double v) {
+        return std::abs(v - base.load_points_n[k]) < 1e-9;
+      });
+      const double gk = uniform_us[static_cast<std::size_t>(it - uniform_loads_n.begin())][i];
+      const double fk = std::isfinite(gk) ? curve_force(curve, gk) : 0.0;
+      const double gain = fk > 0 ? base.load_points_n[k] / fk : base.gain(i, k);
+      out.gains[i * r + k] = std::clamp(gain, 0.1, 10.0);
+    }
+  }
+}
+
+// Per sensor: [curve, D %, previous curve, fit RMS N, fit max error %] (the fit values on
+// reference sensors only); fails where no curve fits or the sensor's reference fit was not taken.
+std::vector<SensorResult> recalibration_results(const CalibrationSet& base,
+                                                const CalibrationSet& out,
+                                                const std::vector<int>& reference_ids,
+                                                const std::vector<ReferenceFit>& fits,
+                                                const std::vector<double>& best_dev) {
+  std::vector<SensorResult> results;
+  for (std::size_t i = 0; i < out.sensor_count(); ++i) {
+    SensorResult s;
+    s.id = static_cast<int>(i) + 1;
+    s.values = {static_cast<double>(out.curve_of_sensor[i]), best_dev[i],
+                static_cast<double>(base.curve_of_sensor[i]),
+                std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    if (!std::isfinite(best_dev[i])) {
+      s.passed = false;
+      s.note = "no curve fits the response";
+    }
+    for (std::size_t j = 0; j < reference_ids.size(); ++j) {
+      if (reference_ids[j] == s.id) {
+        s.values[3] = fits[j].rms_n;
+        s.values[4] = fits[j].max_error_percent;
+        if (!fits[j].note.empty()) {
+          s.passed = false;
+          s.note = "reference of " + base.curves[j].name + ": " + fits[j].note;
+        }
+      }
+    }
+    results.push_back(std::move(s));
+  }
+  return results;
+}
+
+}  // namespace
+
 std::vector<int> RecalibrationProcedure::reference_sensors(const mat::MatSpec& spec) {
   // Table 4-4 prints 25 as F6's sensor, but sensor 25 uses F1 (Table 4-5) and §4.2.2.2's list of
   // calibration sensors names 65, which uses F6. Rule: the printed reference if it uses the curve,
@@ -531,150 +726,33 @@ RecalibrationProcedure::RecalibrationProcedure(CalibrationSet base,
 }
 
 void RecalibrationProcedure::finish(const std::vector<PhaseData>& data) {
-  const std::size_t n = sensor_count_;
+  // The constructor's phases: per reference curve its ramp and a release, then the uniform loads.
   const std::size_t ramp = options_.ramp_loads_n.size();
+  const auto means_of = [&](std::size_t first, std::size_t count) {
+    PhaseMeans means;
+    for (std::size_t k = 0; k < count; ++k) means.emplace_back(data[first + k].mean_us);
+    return means;
+  };
   CalibrationSet out = base_;
   out.id = options_.id;
-  std::vector<double> fit_rms(base_.curves.size(), 0.0), fit_max(base_.curves.size(), 0.0);
-  std::vector<std::string> curve_notes(base_.curves.size());
-  json curves_j = json::array();
-  bool ok = true;
-  // (1) fit each reference curve.
+  std::vector<ReferenceFit> fits;
   for (std::size_t j = 0; j < base_.curves.size(); ++j) {
-    const std::size_t ref = static_cast<std::size_t>(reference_ids_[j] - 1);
-    std::vector<double> g, f;
-    double last_g = 0;
-    for (std::size_t p = 0; p < ramp; ++p) {
-      const double gp = data[j * (ramp + 1) + p].mean_us[ref];
-      if (!std::isfinite(gp) || gp <= 0) continue;
-      if (!g.empty() && gp < last_g * (1.0 + options_.min_rise_fraction)) break;  // saturated
-      g.push_back(gp);
-      f.push_back(options_.ramp_loads_n[p]);
-      last_g = gp;
-    }
-    try {
-      CurveCalibration c = fit_cubic_curve(g, f, options_.fit_intercept, base_.curves[j].name);
-      double sq = 0, mx = 0;
-      for (std::size_t p = 0; p < g.size(); ++p) {
-        const double e = c.force_n(g[p]) - f[p];
-        sq += e * e;
-        mx = std::max(mx, std::abs(e) / f[p] * 100.0);
-      }
-      fit_rms[j] = std::sqrt(sq / static_cast<double>(g.size()));
-      fit_max[j] = mx;
-      if (!(mx <= options_.max_fit_error_percent) || !(c.valid_max_conductance_us > 0)) {
-        curve_notes[j] = "fit max error " + fmt(mx) + " %";
-        ok = false;
-      } else {
-        out.curves[j] = c;
-      }
-      curves_j.push_back({{"curve", curve_json(c)},
-                          {"reference_sensor", reference_ids_[j]},
-                          {"points", g.size()},
-                          {"rms_n", fit_rms[j]},
-                          {"max_error_percent", mx}});
-    } catch (const CalibrationError& e) {
-      curve_notes[j] = e.what();
-      ok = false;
-      curves_j.push_back({{"reference_sensor", reference_ids_[j]}, {"error", e.what()}});
-    }
+    fits.push_back(fit_reference_curve(means_of(j * (ramp + 1), ramp), reference_ids_[j], options_,
+                                       out.curves[j]));
   }
-  // (2) Eq. 4-10 assignment from the uniform loads.
-  const std::size_t first_uniform = base_.curves.size() * (ramp + 1);
-  const std::size_t u = uniform_loads_.size();
-  std::vector<double> best_dev(n, std::numeric_limits<double>::infinity());
-  double common_max_us = std::numeric_limits<double>::infinity();
-  for (const auto& c : out.curves)
-    common_max_us = std::min(common_max_us, c.valid_max_conductance_us);
-  for (std::size_t i = 0; i < n; ++i) {
-    // Compare the curves on the loads where the sensor is inside every curve's range (a curve is
-    // not judged where another one is clamped); fewer than 3 such loads: each curve on its own
-    // range, a missing point costing 100 %.
-    std::vector<std::size_t> loads;
-    for (std::size_t k = 0; k < u; ++k) {
-      const double gk = data[first_uniform + k].mean_us[i];
-      if (std::isfinite(gk) && gk > 0 && gk < common_max_us) loads.push_back(k);
-    }
-    const bool common = loads.size() >= 3;
-    if (!common) {
-      loads.clear();
-      for (std::size_t k = 0; k < u; ++k) loads.push_back(k);
-    }
-    int best = out.curve_of_sensor[i];
-    std::vector<double> devs(out.curves.size(), std::numeric_limits<double>::infinity());
-    for (std::size_t j = 0; j < out.curves.size(); ++j) {
-      std::vector<double> q;
-      for (std::size_t k : loads) {
-        const double gk = data[first_uniform + k].mean_us[i];
-        bool sat = false;
-        const double fk = std::isfinite(gk) ? curve_force(out.curves[j], gk, &sat) : 0.0;
-        if (fk > 0 && !sat) q.push_back(uniform_loads_[k] / fk);
-      }
-      if (q.size() < std::min<std::size_t>(loads.size(), 2)) continue;
-      if (q.empty()) continue;
-      double log_mean = 0;
-      for (double v : q) log_mean += std::log(v);
-      log_mean = std::exp(log_mean / static_cast<double>(q.size()));
-      double dev = 0;
-      for (double v : q) dev = std::max(dev, std::abs(v / log_mean - 1.0) * 100.0);
-      dev += 100.0 * static_cast<double>(loads.size() - q.size());
-      devs[j] = dev;
-      if (dev < best_dev[i]) {
-        best_dev[i] = dev;
-        best = static_cast<int>(j);
-      }
-    }
-    // Curves of nearly the same shape are interchangeable: keep the current one unless another
-    // is clearly better.
-    const auto current = static_cast<std::size_t>(base_.curve_of_sensor[i]);
-    if (current < devs.size() && devs[current] <= best_dev[i] + options_.keep_margin_percent) {
-      best = static_cast<int>(current);
-      best_dev[i] = devs[current];
-    }
-    out.curve_of_sensor[i] = best;
-  }
-  // (3) gains at the base's load points for the assigned curves.
-  const std::size_t r = base_.load_points_n.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& curve = out.curves[static_cast<std::size_t>(out.curve_of_sensor[i])];
-    for (std::size_t k = 0; k < r; ++k) {
-      const auto it = std::find_if(uniform_loads_.begin(), uniform_loads_.end(), [&](double v) {
-        return std::abs(v - base_.load_points_n[k]) < 1e-9;
-      });
-      const double gk =
-          data[first_uniform + static_cast<std::size_t>(it - uniform_loads_.begin())].mean_us[i];
-      const double fk = std::isfinite(gk) ? curve_force(curve, gk) : 0.0;
-      const double gain = fk > 0 ? base_.load_points_n[k] / fk : base_.gain(i, k);
-      out.gains[i * r + k] = std::clamp(gain, 0.1, 10.0);
-    }
-  }
-  record_.sensors.clear();
+  const PhaseMeans uniform_us = means_of(base_.curves.size() * (ramp + 1), uniform_loads_.size());
+  const std::vector<double> best_dev =
+      assign_curves(uniform_us, uniform_loads_, base_, options_.keep_margin_percent, out);
+  set_gains(uniform_us, uniform_loads_, base_, out);
+
+  record_.sensors = recalibration_results(base_, out, reference_ids_, fits, best_dev);
   int moved = 0, failed = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    SensorResult s;
-    s.id = static_cast<int>(i) + 1;
-    s.values = {static_cast<double>(out.curve_of_sensor[i]), best_dev[i],
-                static_cast<double>(base_.curve_of_sensor[i]),
-                std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-    if (!std::isfinite(best_dev[i])) {
-      s.passed = false;
-      s.note = "no curve fits the response";
-    }
-    for (std::size_t j = 0; j < reference_ids_.size(); ++j) {
-      if (reference_ids_[j] == s.id) {
-        s.values[3] = fit_rms[j];
-        s.values[4] = fit_max[j];
-        if (!curve_notes[j].empty()) {
-          s.passed = false;
-          s.note = "reference of " + base_.curves[j].name + ": " + curve_notes[j];
-        }
-      }
-    }
+  for (std::size_t i = 0; i < sensor_count_; ++i) {
     if (out.curve_of_sensor[i] != base_.curve_of_sensor[i]) ++moved;
-    if (!s.passed) ++failed;
-    record_.sensors.push_back(std::move(s));
+    if (!record_.sensors[i].passed) ++failed;
   }
-  record_.passed = ok && failed == 0;
+  const bool fitted = std::all_of(fits.begin(), fits.end(), [](const auto& f) { return f.taken; });
+  record_.passed = fitted && failed == 0;
   if (record_.passed) {
     out.validate("recalibration");
     result_ = out;
@@ -683,6 +761,8 @@ void RecalibrationProcedure::finish(const std::vector<PhaseData>& data) {
                     " reference curves: " +
                     (record_.passed ? "fitted" : std::to_string(failed) + " sensors failed") +
                     ", " + std::to_string(moved) + " sensors re-assigned";
+  json curves_j = json::array();
+  for (const ReferenceFit& fit : fits) curves_j.push_back(fit.details);
   json d;
   d["curves"] = curves_j;
   d["reassigned"] = moved;
