@@ -243,29 +243,47 @@ nlohmann::json cpu_summary(std::vector<double> v) {
           {"count", v.size()}};
 }
 
-int run_writer(const Options& o, const std::string& self) {
-  const auto started = Clock::now();
-  proto::Participant participant(participant_options(o, "fanout-writer"));
-  proto::Publisher<cabin::CabinState> state(participant);
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::uint32_t current = 0;
-  std::set<std::string> acked;
-  Clock::time_point all_acked_at;
-  const auto expected = static_cast<std::size_t>(o.readers);
-  proto::Subscriber<cabin::SeatStatus> statuses(
-      participant, [&](const cabin::SeatStatus& s, const proto::SampleMeta&) {
-        const auto now = Clock::now();
-        std::lock_guard<std::mutex> lock(mutex);
-        if (s.acked_lockout_seq() != current || acked.size() == expected) return;
-        acked.insert(s.seat_id().to_string());
-        if (acked.size() == expected) {
-          all_acked_at = now;
-          cv.notify_all();
-        }
-      });
+// Which readers have acknowledged the current round's lockout_seq; fed by the DDS callback.
+class AckTracker {
+ public:
+  explicit AckTracker(std::size_t expected) : expected_(expected) {}
 
-  Readers readers(o, self);
+  void on_status(const cabin::SeatStatus& s) {
+    const auto now = Clock::now();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (s.acked_lockout_seq() != current_ || acked_.size() == expected_) return;
+    acked_.insert(s.seat_id().to_string());
+    if (acked_.size() == expected_) {
+      all_acked_at_ = now;
+      cv_.notify_all();
+    }
+  }
+  void start_round(std::uint32_t lockout_seq) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    current_ = lockout_seq;
+    acked_.clear();
+  }
+  std::unique_lock<std::mutex> lock() { return std::unique_lock<std::mutex>(mutex_); }
+  // With lock() held: true once every reader answered, false after timeout.
+  bool wait_all(std::unique_lock<std::mutex>& lock, milliseconds timeout) {
+    return cv_.wait_for(lock, timeout, [&] { return acked_.size() == expected_; });
+  }
+  Clock::time_point all_acked_at() const { return all_acked_at_; }  // with lock() held
+
+ private:
+  const std::size_t expected_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint32_t current_ = 0;
+  std::set<std::string> acked_;
+  Clock::time_point all_acked_at_;
+};
+
+// Until the writer and every reader have matched both topics; false (and why, on stderr) once
+// the discovery timeout has passed or the bench is stopped.
+bool wait_for_discovery(const Options& o, const proto::Publisher<cabin::CabinState>& state,
+                        const proto::Subscriber<cabin::SeatStatus>& statuses, Readers& readers) {
+  const auto expected = static_cast<std::size_t>(o.readers);
   const auto discovery_deadline = Clock::now() + milliseconds(o.discovery_timeout_ms);
   while (!(state.matched() == expected && statuses.matched() == expected)) {
     if (Clock::now() > discovery_deadline || g_stop) {
@@ -273,52 +291,66 @@ int run_writer(const Options& o, const std::string& self) {
                 << " ms: state matched " << state.matched() << ", status matched "
                 << statuses.matched() << " of " << expected << "\n";
       for (const std::string& end : readers.ended()) std::cerr << "  " << end << "\n";
-      return 3;
+      return false;
     }
     std::this_thread::sleep_for(milliseconds(10));
   }
-  const auto discovery_ms =
-      std::chrono::duration_cast<milliseconds>(Clock::now() - started).count();
+  return true;
+}
 
+// cpu_ns(pids), adding to reading_ns what the reading cost this thread (taken off again).
+std::int64_t read_cpu_ns(const std::vector<pid_t>& pids, std::int64_t& reading_ns) {
+  const std::int64_t from_ns = this_thread_cpu_ns();
+  const std::int64_t total_ns = cpu_ns(pids);
+  reading_ns += this_thread_cpu_ns() - from_ns;
+  return total_ns;
+}
+
+// Round lockout_seq's CabinState: the lockout toggles every round.
+void set_round(cabin::CabinState& sample, std::uint32_t lockout_seq) {
+  sample.sample_seq(static_cast<std::uint64_t>(lockout_seq));
+  sample.lockout_seq(lockout_seq);
+  sample.lockout_active(lockout_seq % 2 == 1);
+  sample.lockout_reason(lockout_seq % 2 == 1 ? cabin::LOCKOUT_TURBULENCE : cabin::LOCKOUT_NONE);
+  sample.hub_time_ms(proto::wall_clock_ms());
+}
+
+struct RoundStats {
   std::vector<double> latencies_ms;
   std::vector<double> cpu_ms;  // per measured round: the writer's and every reader's threads
+  int timeouts = 0;
+};
+
+// The warm-up and measured rounds. A round that times out because a reader died ends the run.
+RoundStats run_rounds(const Options& o, proto::Publisher<cabin::CabinState>& state,
+                      AckTracker& acks, Readers& readers) {
+  RoundStats stats;
   std::vector<pid_t> everyone = readers.pids();
   everyone.push_back(::getpid());
-  int timeouts = 0;
   cabin::CabinState sample = proto::make_cabin_state(0);
   sample.phase(cabin::PHASE_CRUISE);
   for (int round = 0; round < o.warmup + o.rounds && !g_stop; ++round) {
-    std::unique_lock<std::mutex> lock(mutex);
-    current = static_cast<std::uint32_t>(round + 1);
-    acked.clear();
-    sample.sample_seq(static_cast<std::uint64_t>(round + 1));
-    sample.lockout_seq(current);
-    sample.lockout_active(current % 2 == 1);
-    sample.lockout_reason(current % 2 == 1 ? cabin::LOCKOUT_TURBULENCE : cabin::LOCKOUT_NONE);
-    sample.hub_time_ms(proto::wall_clock_ms());
-    lock.unlock();
-    // Reading /proc costs this thread some CPU: that part is taken off again.
-    std::int64_t reading_ns = this_thread_cpu_ns();
-    const std::int64_t cpu_before_ns = cpu_ns(everyone);
-    reading_ns = this_thread_cpu_ns() - reading_ns;
+    const auto lockout_seq = static_cast<std::uint32_t>(round + 1);
+    acks.start_round(lockout_seq);
+    set_round(sample, lockout_seq);
+    std::int64_t reading_ns = 0;
+    const std::int64_t cpu_before_ns = read_cpu_ns(everyone, reading_ns);
     const auto t0 = Clock::now();
     if (!state.write(sample)) {
-      ++timeouts;
+      ++stats.timeouts;
       continue;
     }
-    lock.lock();
-    const bool done = cv.wait_for(lock, milliseconds(o.round_timeout_ms),
-                                  [&] { return acked.size() == expected; });
+    std::unique_lock<std::mutex> lock = acks.lock();
+    const bool done = acks.wait_all(lock, milliseconds(o.round_timeout_ms));
     if (round >= o.warmup) {
       if (done) {
-        latencies_ms.push_back(
-            std::chrono::duration<double, std::milli>(all_acked_at - t0).count());
-        const std::int64_t read_from_ns = this_thread_cpu_ns();
-        const std::int64_t cpu_after_ns = cpu_ns(everyone);
-        reading_ns += this_thread_cpu_ns() - read_from_ns;
-        cpu_ms.push_back(static_cast<double>(cpu_after_ns - cpu_before_ns - reading_ns) / 1e6);
+        stats.latencies_ms.push_back(
+            std::chrono::duration<double, std::milli>(acks.all_acked_at() - t0).count());
+        const std::int64_t cpu_after_ns = read_cpu_ns(everyone, reading_ns);
+        stats.cpu_ms.push_back(static_cast<double>(cpu_after_ns - cpu_before_ns - reading_ns) /
+                               1e6);
       } else {
-        ++timeouts;
+        ++stats.timeouts;
       }
     }
     lock.unlock();
@@ -329,35 +361,56 @@ int run_writer(const Options& o, const std::string& self) {
     }
     std::this_thread::sleep_for(milliseconds(o.gap_ms));
   }
-  readers.stop();
+  return stats;
+}
 
-  std::vector<double> sorted = latencies_ms;
+nlohmann::json latency_summary(std::vector<double> sorted) {
   std::sort(sorted.begin(), sorted.end());
   double sum = 0.0;
   for (double v : sorted) sum += v;
-  nlohmann::json out = {
+  return {{"min", sorted.empty() ? 0.0 : sorted.front()},
+          {"p50", percentile(sorted, 0.50)},
+          {"p90", percentile(sorted, 0.90)},
+          {"p99", percentile(sorted, 0.99)},
+          {"max", sorted.empty() ? 0.0 : sorted.back()},
+          {"mean", sorted.empty() ? 0.0 : sum / static_cast<double>(sorted.size())}};
+}
+
+nlohmann::json report(const Options& o, const proto::Participant& participant,
+                      std::int64_t discovery_ms, const RoundStats& stats) {
+  return {
       {"benchmark", "dds_fanout"},
       {"readers", o.readers},
       {"rounds", o.rounds},
-      {"completed", sorted.size()},
-      {"timeouts", timeouts},
+      {"completed", stats.latencies_ms.size()},
+      {"timeouts", stats.timeouts},
       {"profile", std::string(participant_profile(
                       o.network == "cabin" ? proto::Network::kCabin : proto::Network::kLoopback))},
       {"qos_from_xml", participant.qos_from_xml()},
       {"domain", o.domain},
       {"reply_from", o.reply_from},
       {"discovery_ms", discovery_ms},
-      {"cpu_per_round_ms", cpu_summary(cpu_ms)},
-      {"latency_ms",
-       {{"min", sorted.empty() ? 0.0 : sorted.front()},
-        {"p50", percentile(sorted, 0.50)},
-        {"p90", percentile(sorted, 0.90)},
-        {"p99", percentile(sorted, 0.99)},
-        {"max", sorted.empty() ? 0.0 : sorted.back()},
-        {"mean", sorted.empty() ? 0.0 : sum / static_cast<double>(sorted.size())}}},
+      {"cpu_per_round_ms", cpu_summary(stats.cpu_ms)},
+      {"latency_ms", latency_summary(stats.latencies_ms)},
   };
-  std::cout << out.dump() << "\n";
-  return timeouts == 0 ? 0 : 4;
+}
+
+int run_writer(const Options& o, const std::string& self) {
+  const auto started = Clock::now();
+  proto::Participant participant(participant_options(o, "fanout-writer"));
+  proto::Publisher<cabin::CabinState> state(participant);
+  AckTracker acks(static_cast<std::size_t>(o.readers));
+  proto::Subscriber<cabin::SeatStatus> statuses(
+      participant,
+      [&](const cabin::SeatStatus& s, const proto::SampleMeta&) { acks.on_status(s); });
+  Readers readers(o, self);
+  if (!wait_for_discovery(o, state, statuses, readers)) return 3;
+  const std::int64_t discovery_ms =
+      std::chrono::duration_cast<milliseconds>(Clock::now() - started).count();
+  const RoundStats stats = run_rounds(o, state, acks, readers);
+  readers.stop();
+  std::cout << report(o, participant, discovery_ms, stats).dump() << "\n";
+  return stats.timeouts == 0 ? 0 : 4;
 }
 
 }  // namespace
