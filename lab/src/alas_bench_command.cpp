@@ -227,21 +227,112 @@ nlohmann::json to_json(const CaseResult& r) {
           {"searches", r.searches}};
 }
 
+struct Options {
+  bool json = false;
+  int seeds = 0;            // 0: 3, or 1 with --wide
+  double control_s = 40.0;  // the simulated pump needs ~17 s from empty to 5.5 kPa
+  bool quick = false;
+  bool wide = false;
+  bool trace = false;
+  std::string passenger, posture, controller;
+  double recline_deg = 0;
+  int seed = 0;
+  double pump_l_per_min = 0;
+};
+
+// The cases swept: passengers x reclines x postures x seeds.
+struct Population {
+  std::vector<std::string> passengers{"f05", "m50", "m95"};
+  std::vector<double> reclines{90, 100, 110, 120};
+  std::vector<sim::Posture> postures{sim::Posture::kUpright, sim::Posture::kSlouched};
+  int seeds = 3;
+};
+
+Population population_of(const Options& o) {
+  Population pop;
+  pop.seeds = o.seeds > 0 ? o.seeds : (o.wide ? 1 : 3);
+  if (o.wide) {
+    pop.passengers = {"f05", "f25", "f50", "f75", "f95", "m05", "m25", "m50", "m75", "m95"};
+    pop.reclines = {90, 100, 105, 110, 115, 120};
+  }
+  if (o.quick) {
+    pop.passengers = {"m50"};
+    pop.reclines = {100};
+    pop.postures = {sim::Posture::kUpright};
+    pop.seeds = 1;
+  }
+  // One passenger or recline asked for: any preset and angle, not only the population's (a seat
+  // from the main job, say).
+  if (!o.passenger.empty()) pop.passengers = {o.passenger};
+  if (o.recline_deg > 0) pop.reclines = {o.recline_deg};
+  return pop;
+}
+
+// Whether --passenger, --recline, --posture and --seed leave this case in.
+bool case_selected(const Options& o, const std::string& passenger, double recline,
+                   sim::Posture posture, int seed) {
+  return !(
+      (!o.passenger.empty() && o.passenger != passenger) ||
+      (o.recline_deg > 0 && o.recline_deg != recline) ||
+      (!o.posture.empty() && (o.posture == "upright") != (posture == sim::Posture::kUpright)) ||
+      (o.seed > 0 && o.seed != seed));
+}
+
+bool controller_selected(const Options& o, ControlMode mode) {
+  return o.controller.empty() || (o.controller == "alas") == (mode == ControlMode::kAuto);
+}
+
+// Every selected case, each with ALAS then the thesis P controller.
+std::vector<CaseResult> run_population(const Options& o, const Population& pop) {
+  std::vector<CaseResult> results;
+  for (const auto& passenger : pop.passengers) {
+    for (const double recline : pop.reclines) {
+      for (const auto posture : pop.postures) {
+        for (int s = 1; s <= pop.seeds; ++s) {
+          if (!case_selected(o, passenger, recline, posture, s)) continue;
+          const ClosedLoopCase c{passenger, recline, posture, 25.0, o.pump_l_per_min};
+          for (const ControlMode mode : {ControlMode::kAuto, ControlMode::kThesisP}) {
+            if (!controller_selected(o, mode)) continue;
+            results.push_back(
+                run_case(c, static_cast<std::uint64_t>(s), mode, o.control_s, o.trace));
+          }
+        }
+      }
+    }
+  }
+  return results;
+}
+
+void print_table(const std::vector<CaseResult>& results, const nlohmann::json& summary) {
+  std::printf("%-5s %5s %-8s %4s %-8s %7s %7s %7s %6s %6s %6s %5s %4s\n", "pass", "recl", "posture",
+              "seed", "ctrl", "brd0", "brd1", "red%", "peak1", "settle", "osc", "box", "on_s");
+  for (const auto& r : results) {
+    std::printf("%-5s %5.0f %-8s %4llu %-8s %7.2f %7.2f %7.1f %6.2f %6.1f %6d %5s %4.1f\n",
+                r.passenger.c_str(), r.recline_deg, r.posture.c_str(),
+                static_cast<unsigned long long>(r.seed), r.controller.c_str(), r.brd_before,
+                r.brd_after, r.brd_reduction_pct, r.peak_after, r.settling_s,
+                r.crossings_after_settling, r.in_box_after ? "in" : "out", r.compressor_on_s);
+  }
+  std::printf("\nsummary\n%s\n", summary.dump(2).c_str());
+}
+
+int run_alas_bench(const Options& o) {
+  const std::vector<CaseResult> results = run_population(o, population_of(o));
+  nlohmann::json summary = {{"alas", summary_of(results, "alas")},
+                            {"thesis_p", summary_of(results, "thesis_p")}};
+  if (o.json) {
+    nlohmann::json cases = nlohmann::json::array();
+    for (const auto& r : results) cases.push_back(to_json(r));
+    std::cout << nlohmann::json{{"cases", cases}, {"summary", summary}}.dump() << '\n';
+    return 0;
+  }
+  print_table(results, summary);
+  return 0;
+}
+
 }  // namespace
 
 std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
-  struct Options {
-    bool json = false;
-    int seeds = 0;            // 0: 3, or 1 with --wide
-    double control_s = 40.0;  // the simulated pump needs ~17 s from empty to 5.5 kPa
-    bool quick = false;
-    bool wide = false;
-    bool trace = false;
-    std::string passenger, posture, controller;
-    double recline_deg = 0;
-    int seed = 0;
-    double pump_l_per_min = 0;
-  };
   auto options = std::make_shared<Options>();
   CLI::App* command =
       app.add_subcommand("alas-bench", "ALAS vs the thesis P controller over a population");
@@ -273,73 +364,7 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
       ->check(CLI::Range(1.0, 200.0));
   command->add_flag("--trace", options->trace,
                     "print each case's loop every 0.2 s (phase, set-points, pressures, cost)");
-  return {command, [options] {
-            std::vector<std::string> passengers{"f05", "m50", "m95"};
-            std::vector<double> reclines{90, 100, 110, 120};
-            std::vector<sim::Posture> postures{sim::Posture::kUpright, sim::Posture::kSlouched};
-            int seeds = options->seeds > 0 ? options->seeds : (options->wide ? 1 : 3);
-            if (options->wide) {
-              passengers = {"f05", "f25", "f50", "f75", "f95", "m05", "m25", "m50", "m75", "m95"};
-              reclines = {90, 100, 105, 110, 115, 120};
-            }
-            if (options->quick) {
-              passengers = {"m50"};
-              reclines = {100};
-              postures = {sim::Posture::kUpright};
-              seeds = 1;
-            }
-            // One passenger or recline asked for: any preset and angle, not only the population's
-            // (a seat from the main job, say).
-            if (!options->passenger.empty()) passengers = {options->passenger};
-            if (options->recline_deg > 0) reclines = {options->recline_deg};
-            std::vector<CaseResult> results;
-            for (const auto& passenger : passengers) {
-              for (const double recline : reclines) {
-                for (const auto posture : postures) {
-                  for (int s = 1; s <= seeds; ++s) {
-                    const Options& o = *options;
-                    if ((!o.passenger.empty() && o.passenger != passenger) ||
-                        (o.recline_deg > 0 && o.recline_deg != recline) ||
-                        (!o.posture.empty() &&
-                         (o.posture == "upright") != (posture == sim::Posture::kUpright)) ||
-                        (o.seed > 0 && o.seed != s)) {
-                      continue;
-                    }
-                    const ClosedLoopCase c{passenger, recline, posture, 25.0, o.pump_l_per_min};
-                    for (const ControlMode mode : {ControlMode::kAuto, ControlMode::kThesisP}) {
-                      if (!o.controller.empty() &&
-                          (o.controller == "alas") != (mode == ControlMode::kAuto)) {
-                        continue;
-                      }
-                      results.push_back(
-                          run_case(c, static_cast<std::uint64_t>(s), mode, o.control_s, o.trace));
-                    }
-                  }
-                }
-              }
-            }
-            nlohmann::json summary = {{"alas", summary_of(results, "alas")},
-                                      {"thesis_p", summary_of(results, "thesis_p")}};
-            if (options->json) {
-              nlohmann::json cases = nlohmann::json::array();
-              for (const auto& r : results) cases.push_back(to_json(r));
-              std::cout << nlohmann::json{{"cases", cases}, {"summary", summary}}.dump() << '\n';
-              return 0;
-            }
-            std::printf("%-5s %5s %-8s %4s %-8s %7s %7s %7s %6s %6s %6s %5s %4s\n", "pass", "recl",
-                        "posture", "seed", "ctrl", "brd0", "brd1", "red%", "peak1", "settle", "osc",
-                        "box", "on_s");
-            for (const auto& r : results) {
-              std::printf(
-                  "%-5s %5.0f %-8s %4llu %-8s %7.2f %7.2f %7.1f %6.2f %6.1f %6d %5s %4.1f\n",
-                  r.passenger.c_str(), r.recline_deg, r.posture.c_str(),
-                  static_cast<unsigned long long>(r.seed), r.controller.c_str(), r.brd_before,
-                  r.brd_after, r.brd_reduction_pct, r.peak_after, r.settling_s,
-                  r.crossings_after_settling, r.in_box_after ? "in" : "out", r.compressor_on_s);
-            }
-            std::printf("\nsummary\n%s\n", summary.dump(2).c_str());
-            return 0;
-          }};
+  return {command, [options] { return run_alas_bench(*options); }};
 }
 
 }  // namespace lab
