@@ -116,89 +116,92 @@ void print_table(const nlohmann::json& s) {
               get("metrics", "contact_area_m2").c_str());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"seat-agent-ctl: control and status of a running seat-agent"};
-  app.require_subcommand(1);
+// What the command line asked for, filled by CLI11.
+struct Options {
   std::string socket_path, seat_id;
-  app.add_option("--socket", socket_path, "the agent's control socket");
-  app.add_option("--seat-id", seat_id, "use the default socket /tmp/seat-agent-<seat>.sock");
-
   bool table = false;
-  auto* status = app.add_subcommand("status", "print the agent's status");
-  status->add_flag("--table", table, "a short table instead of JSON");
-
   std::string lockout_state, reason = "crew";
   std::optional<std::uint32_t> seq;
-  auto* lockout = app.add_subcommand("lockout", "set the local lockout");
-  lockout->add_option("state", lockout_state, "on, off or unknown")
-      ->required()
-      ->check(CLI::IsMember({"on", "off", "unknown"}));
-  lockout->add_option("--reason", reason, "taxi, takeoff, landing, turbulence, emergency, crew");
-  lockout->add_option("--seq", seq, "lockout sequence number (default: the agent counts)");
-
   std::string mode;
   std::optional<int> mode_level;
-  auto* mode_cmd = app.add_subcommand("mode", "set the control mode");
-  mode_cmd->add_option("mode", mode, "off, auto, manual or thesis-p")
+  int level = 0;
+  std::string record_path;
+  std::string procedure;
+};
+
+struct Subcommands {
+  CLI::App *status, *lockout, *mode, *level, *estop, *reset, *record, *record_stop, *maintain;
+};
+
+Subcommands add_subcommands(CLI::App& app, Options& o) {
+  Subcommands c{};
+  c.status = app.add_subcommand("status", "print the agent's status");
+  c.status->add_flag("--table", o.table, "a short table instead of JSON");
+
+  c.lockout = app.add_subcommand("lockout", "set the local lockout");
+  c.lockout->add_option("state", o.lockout_state, "on, off or unknown")
+      ->required()
+      ->check(CLI::IsMember({"on", "off", "unknown"}));
+  c.lockout->add_option("--reason", o.reason,
+                        "taxi, takeoff, landing, turbulence, emergency, crew");
+  c.lockout->add_option("--seq", o.seq, "lockout sequence number (default: the agent counts)");
+
+  c.mode = app.add_subcommand("mode", "set the control mode");
+  c.mode->add_option("mode", o.mode, "off, auto, manual or thesis-p")
       ->required()
       ->check(CLI::IsMember({"off", "auto", "manual", "thesis-p"}));
-  mode_cmd->add_option("--level", mode_level, "manual lumbar level (0..10 by default)");
+  c.mode->add_option("--level", o.mode_level, "manual lumbar level (0..10 by default)");
 
-  int level = 0;
-  auto* level_cmd = app.add_subcommand("level", "manual mode at this lumbar level");
-  level_cmd->add_option("level", level, "0..10 by default")->required();
+  c.level = app.add_subcommand("level", "manual mode at this lumbar level");
+  c.level->add_option("level", o.level, "0..10 by default")->required();
 
-  auto* estop = app.add_subcommand("estop", "emergency stop (vent, latched until reset)");
-  auto* reset = app.add_subcommand("reset", "clear latched faults whose cause has gone");
-  std::string record_path;
-  auto* record = app.add_subcommand("record", "record raw frames and pressures (JSON Lines)");
-  record->add_option("path", record_path, "output file")->required();
-  auto* record_stop = app.add_subcommand("record-stop", "stop recording");
-  std::string procedure;
-  auto* maintain = app.add_subcommand(
+  c.estop = app.add_subcommand("estop", "emergency stop (vent, latched until reset)");
+  c.reset = app.add_subcommand("reset", "clear latched faults whose cause has gone");
+  c.record = app.add_subcommand("record", "record raw frames and pressures (JSON Lines)");
+  c.record->add_option("path", o.record_path, "output file")->required();
+  c.record_stop = app.add_subcommand("record-stop", "stop recording");
+  c.maintain = app.add_subcommand(
       "maintain", "start a maintenance procedure (its record: status.maintenance, the log)");
-  maintain->add_option("procedure", procedure, "zero_check, precondition, normalize or recalibrate")
+  c.maintain
+      ->add_option("procedure", o.procedure, "zero_check, precondition, normalize or recalibrate")
       ->required()
       ->check(CLI::IsMember({"zero_check", "precondition", "normalize", "recalibrate"}));
-  CLI11_PARSE(app, argc, argv);
+  return c;
+}
 
-  if (socket_path.empty()) {
-    if (seat_id.empty()) {
-      std::fprintf(stderr, "seat-agent-ctl: give --socket PATH or --seat-id SEAT\n");
-      return kExitNoAgent;
-    }
-    socket_path = "/tmp/seat-agent-" + seat_id + ".sock";
-  }
-
+// The request line for the subcommand given.
+nlohmann::json make_request(const Subcommands& c, const Options& o) {
   nlohmann::json request;
-  if (status->parsed()) {
+  if (c.status->parsed()) {
     request = {{"cmd", "status"}};
-  } else if (lockout->parsed()) {
-    if (lockout_state == "unknown") {
+  } else if (c.lockout->parsed()) {
+    if (o.lockout_state == "unknown") {
       request = {{"cmd", "lockout-unknown"}};
     } else {
-      request = {{"cmd", "lockout"}, {"active", lockout_state == "on"}, {"reason", reason}};
-      if (seq) request["seq"] = *seq;
+      request = {{"cmd", "lockout"}, {"active", o.lockout_state == "on"}, {"reason", o.reason}};
+      if (o.seq) request["seq"] = *o.seq;
     }
-  } else if (mode_cmd->parsed()) {
-    request = {{"cmd", "mode"}, {"mode", mode}};
-    if (mode_level) request["level"] = *mode_level;
-  } else if (level_cmd->parsed()) {
-    request = {{"cmd", "level"}, {"level", level}};
-  } else if (estop->parsed()) {
+  } else if (c.mode->parsed()) {
+    request = {{"cmd", "mode"}, {"mode", o.mode}};
+    if (o.mode_level) request["level"] = *o.mode_level;
+  } else if (c.level->parsed()) {
+    request = {{"cmd", "level"}, {"level", o.level}};
+  } else if (c.estop->parsed()) {
     request = {{"cmd", "estop"}};
-  } else if (reset->parsed()) {
+  } else if (c.reset->parsed()) {
     request = {{"cmd", "reset"}};
-  } else if (record->parsed()) {
-    request = {{"cmd", "record"}, {"path", record_path}};
-  } else if (record_stop->parsed()) {
+  } else if (c.record->parsed()) {
+    request = {{"cmd", "record"}, {"path", o.record_path}};
+  } else if (c.record_stop->parsed()) {
     request = {{"cmd", "record-stop"}};
-  } else if (maintain->parsed()) {
-    request = {{"cmd", "maintain"}, {"kind", procedure}};
+  } else if (c.maintain->parsed()) {
+    request = {{"cmd", "maintain"}, {"kind", o.procedure}};
   }
+  return request;
+}
 
+// Sends the request, prints the answer; returns the exit code.
+int ask_agent(const std::string& socket_path, const nlohmann::json& request, bool table) {
   try {
     const std::string reply_text = round_trip(socket_path, request.dump());
     nlohmann::json reply;
@@ -228,4 +231,25 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "seat-agent-ctl: %s\n", error.what());
     return kExitNoAgent;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"seat-agent-ctl: control and status of a running seat-agent"};
+  app.require_subcommand(1);
+  Options o;
+  app.add_option("--socket", o.socket_path, "the agent's control socket");
+  app.add_option("--seat-id", o.seat_id, "use the default socket /tmp/seat-agent-<seat>.sock");
+  const Subcommands subcommands = add_subcommands(app, o);
+  CLI11_PARSE(app, argc, argv);
+
+  if (o.socket_path.empty()) {
+    if (o.seat_id.empty()) {
+      std::fprintf(stderr, "seat-agent-ctl: give --socket PATH or --seat-id SEAT\n");
+      return kExitNoAgent;
+    }
+    o.socket_path = "/tmp/seat-agent-" + o.seat_id + ".sock";
+  }
+  return ask_agent(o.socket_path, make_request(subcommands, o), o.table);
 }
