@@ -264,6 +264,23 @@ int SeatModel::solve_springs(std::array<double, 4>& q, double normal_n, double m
   return evaluations;
 }
 
+namespace {
+
+// The torso's residuals (force, moment / kMomentArmRefM), N: what its Newton drives to zero.
+double torso_residual_n(const std::array<double, 4>& r) {
+  return std::max(std::abs(r[0]), std::abs(r[1]));
+}
+
+// Empty seat: done once each membrane is at equilibrium or pinned at a bound.
+bool membranes_settled(const std::array<double, 4>& q, const std::array<double, 4>& r,
+                       double tolerance, double c_max) {
+  bool settled = std::abs(r[2]) < tolerance || q[2] <= 0 || q[2] >= c_max;
+  settled = settled && (std::abs(r[3]) < tolerance || q[3] <= 0 || q[3] >= c_max);
+  return settled;
+}
+
+}  // namespace
+
 void SeatModel::solve_contact() {
   const bool seated = passenger_.has_value() && load_fraction_ > 0;
   BackrestLoad load;
@@ -275,81 +292,8 @@ void SeatModel::solve_contact() {
     q[0] = -1.0;  // the torso is away: nothing of it reaches the foam
     q[1] = 0.0;
   }
-  const double c_max = 0.995 * config_.pneumatics.max_height_m;
-  const double tolerance = 1e-3 * std::max(normal, 10.0) + 0.005;
-  Sums s;
-  std::array<double, 4> r{};
   int iterations = 0;
-  bool converged = false;
-  auto torso_norm = [](const std::array<double, 4>& res) {
-    return std::max(std::abs(res[0]), std::abs(res[1]));
-  };
-  auto first_touch = [&](std::array<double, 4>& x) {
-    double reach = -1e9;
-    for (const Cell& c : cells_) {
-      if (c.protrusion_m <= kOffBody) continue;
-      reach = std::max(reach,
-                       c.protrusion_m + x[1] * c.lever_m + x[2] * c.shape[0] + x[3] * c.shape[1]);
-    }
-    x[0] = -reach + kFirstTouchM;
-  };
-  for (; iterations < kMaxIterations; ++iterations) {
-    solve_springs(q, normal, moment, s, r);
-    if (!seated) {
-      converged = std::abs(r[2]) < tolerance || q[2] <= 0 || q[2] >= c_max;
-      converged = converged && (std::abs(r[3]) < tolerance || q[3] <= 0 || q[3] >= c_max);
-      break;
-    }
-    if (s.touching == 0) {
-      first_touch(q);
-      continue;
-    }
-    const double current = torso_norm(r);
-    if (current < tolerance) {
-      converged = true;
-      break;
-    }
-    // Torso Newton on the reduced problem (membranes at equilibrium): the Schur complement
-    // J_tt - J_tb J_bb^-1 J_bt, with pinned membranes left out.
-    Eigen::Matrix2d jtt;
-    jtt << s.k, s.k_lever, s.k_lever / kMomentArmRefM, s.k_lever2 / kMomentArmRefM;
-    Eigen::Matrix2d jtb;
-    jtb << s.k_shape[0], s.k_shape[1], s.k_lever_shape[0] / kMomentArmRefM,
-        s.k_lever_shape[1] / kMomentArmRefM;
-    Eigen::Matrix2d jbt;
-    jbt << -s.k_shape[0], -s.k_lever_shape[0], -s.k_shape[1], -s.k_lever_shape[1];
-    Eigen::Matrix2d jbb;
-    jbb << spring_slope(0, q[2], s), -s.k_shape2[0][1], -s.k_shape2[1][0], spring_slope(1, q[3], s);
-    for (int k = 0; k < 2; ++k) {
-      const bool pinned = (q[2 + k] <= 0 && r[2 + k] <= 0) || (q[2 + k] >= c_max && r[2 + k] >= 0);
-      if (pinned) {
-        jtb.col(k).setZero();
-        jbt.row(k).setZero();
-        jbb.row(k).setZero();
-        jbb.col(k).setZero();
-        jbb(k, k) = 1.0;
-      }
-    }
-    const Eigen::Matrix2d reduced = jtt - jtb * jbb.inverse() * jbt;
-    const Eigen::Vector2d delta = reduced.fullPivLu().solve(Eigen::Vector2d(-r[0], -r[1]));
-    if (!delta.allFinite()) break;
-    std::array<double, 4> step{std::clamp(delta[0], -kMaxStepPenetrationM, kMaxStepPenetrationM),
-                               std::clamp(delta[1], -kMaxStepRotationRad, kMaxStepRotationRad), 0,
-                               0};
-    double scale = 1.0;
-    std::array<double, 4> trial = q;
-    Sums trial_sums;
-    std::array<double, 4> trial_r{};
-    for (int attempt = 0; attempt < 8; ++attempt) {
-      trial = q;
-      trial[0] += scale * step[0];
-      trial[1] += scale * step[1];
-      solve_springs(trial, normal, moment, trial_sums, trial_r);
-      if (trial_sums.touching > 0 && torso_norm(trial_r) < current) break;
-      scale *= 0.5;
-    }
-    q = trial;
-  }
+  const bool converged = solve_torso(q, seated, normal, moment, iterations);
   q_ = q;
   if (!seated) {
     q_[0] = 0.0;
@@ -359,7 +303,94 @@ void SeatModel::solve_contact() {
   air_.set_height_m(1, q[3]);
   truth_.solver_iterations = iterations;
   truth_.solver_converged = converged;
-  // Cell pressures for the truth and the sensors.
+  set_cell_pressures(q, seated);
+}
+
+bool SeatModel::solve_torso(std::array<double, 4>& q, bool seated, double normal_n,
+                            double moment_nm, int& iterations) const {
+  const double c_max = 0.995 * config_.pneumatics.max_height_m;
+  const double tolerance = 1e-3 * std::max(normal_n, 10.0) + 0.005;
+  Sums s;
+  std::array<double, 4> r{};
+  for (iterations = 0; iterations < kMaxIterations; ++iterations) {
+    solve_springs(q, normal_n, moment_nm, s, r);
+    if (!seated) return membranes_settled(q, r, tolerance, c_max);
+    if (s.touching == 0) {
+      place_first_touch(q);
+      continue;
+    }
+    if (torso_residual_n(r) < tolerance) return true;
+    if (!torso_newton_step(q, s, r, normal_n, moment_nm)) return false;
+  }
+  return false;
+}
+
+void SeatModel::place_first_touch(std::array<double, 4>& q) const {
+  double reach = -1e9;
+  for (const Cell& c : cells_) {
+    if (c.protrusion_m <= kOffBody) continue;
+    reach =
+        std::max(reach, c.protrusion_m + q[1] * c.lever_m + q[2] * c.shape[0] + q[3] * c.shape[1]);
+  }
+  q[0] = -reach + kFirstTouchM;
+}
+
+bool SeatModel::torso_newton_step(std::array<double, 4>& q, const Sums& s,
+                                  const std::array<double, 4>& r, double normal_n,
+                                  double moment_nm) const {
+  const double c_max = 0.995 * config_.pneumatics.max_height_m;
+  // Torso Newton on the reduced problem (membranes at equilibrium): the Schur complement
+  // J_tt - J_tb J_bb^-1 J_bt, with pinned membranes left out.
+  Eigen::Matrix2d jtt;
+  jtt << s.k, s.k_lever, s.k_lever / kMomentArmRefM, s.k_lever2 / kMomentArmRefM;
+  Eigen::Matrix2d jtb;
+  jtb << s.k_shape[0], s.k_shape[1], s.k_lever_shape[0] / kMomentArmRefM,
+      s.k_lever_shape[1] / kMomentArmRefM;
+  Eigen::Matrix2d jbt;
+  jbt << -s.k_shape[0], -s.k_lever_shape[0], -s.k_shape[1], -s.k_lever_shape[1];
+  Eigen::Matrix2d jbb;
+  jbb << spring_slope(0, q[2], s), -s.k_shape2[0][1], -s.k_shape2[1][0], spring_slope(1, q[3], s);
+  for (int k = 0; k < 2; ++k) {
+    const bool pinned = (q[2 + k] <= 0 && r[2 + k] <= 0) || (q[2 + k] >= c_max && r[2 + k] >= 0);
+    if (pinned) {
+      jtb.col(k).setZero();
+      jbt.row(k).setZero();
+      jbb.row(k).setZero();
+      jbb.col(k).setZero();
+      jbb(k, k) = 1.0;
+    }
+  }
+  const Eigen::Matrix2d reduced = jtt - jtb * jbb.inverse() * jbt;
+  const Eigen::Vector2d delta = reduced.fullPivLu().solve(Eigen::Vector2d(-r[0], -r[1]));
+  if (!delta.allFinite()) return false;
+  const std::array<double, 2> step{
+      std::clamp(delta[0], -kMaxStepPenetrationM, kMaxStepPenetrationM),
+      std::clamp(delta[1], -kMaxStepRotationRad, kMaxStepRotationRad)};
+  q = damped_torso_step(q, step, normal_n, moment_nm, torso_residual_n(r));
+  return true;
+}
+
+std::array<double, 4> SeatModel::damped_torso_step(const std::array<double, 4>& q,
+                                                   const std::array<double, 2>& step,
+                                                   double normal_n, double moment_nm,
+                                                   double residual_n) const {
+  double scale = 1.0;
+  std::array<double, 4> trial = q;
+  Sums trial_sums;
+  std::array<double, 4> trial_r{};
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    trial = q;
+    trial[0] += scale * step[0];
+    trial[1] += scale * step[1];
+    solve_springs(trial, normal_n, moment_nm, trial_sums, trial_r);
+    if (trial_sums.touching > 0 && torso_residual_n(trial_r) < residual_n) break;
+    scale *= 0.5;
+  }
+  return trial;
+}
+
+// Cell pressures for the truth and the sensors.
+void SeatModel::set_cell_pressures(const std::array<double, 4>& q, bool seated) {
   const double h0 = config_.foam_thickness_m;
   for (std::size_t n = 0; n < cells_.size(); ++n) {
     const Cell& c = cells_[n];

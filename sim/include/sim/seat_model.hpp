@@ -143,6 +143,20 @@ class SeatModel {
   void evaluate(const std::array<double, 4>& q, double normal_n, double moment_nm, Sums& sums,
                 std::array<double, 4>& residual) const;
   void solve_contact();
+  // Newton on the torso's penetration and rotation, the membranes at equilibrium at each
+  // iterate; true once the residuals are within tolerance.
+  bool solve_torso(std::array<double, 4>& q, bool seated, double normal_n, double moment_nm,
+                   int& iterations) const;
+  // The torso's penetration where the first cell just touches the foam.
+  void place_first_touch(std::array<double, 4>& q) const;
+  // One Newton step of the torso, damped; false when the step is not finite.
+  bool torso_newton_step(std::array<double, 4>& q, const Sums& s, const std::array<double, 4>& r,
+                         double normal_n, double moment_nm) const;
+  // The step halved until the torso residual falls below residual_n (at most 8 times).
+  std::array<double, 4> damped_torso_step(const std::array<double, 4>& q,
+                                          const std::array<double, 2>& step, double normal_n,
+                                          double moment_nm, double residual_n) const;
+  void set_cell_pressures(const std::array<double, 4>& q, bool seated);
   int solve_springs(std::array<double, 4>& q, double normal_n, double moment_nm, Sums& s,
                     std::array<double, 4>& r) const;
   double spring_slope(int k, double height_m, const Sums& s) const;
