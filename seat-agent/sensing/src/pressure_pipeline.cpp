@@ -13,6 +13,32 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Sensor i's normalized force from the conductance the creep gate let through: its curve (clamped
+// at the curve's valid end, which flags saturation), the hysteresis correction, then its gains.
+// Internal linkage and one caller, so the per-sensor loop keeps it inline.
+double sensor_force_n(const CalibrationSet& calibration, std::size_t i,
+                      std::span<const double> slopes, const HysteresisConfig& hysteresis,
+                      double conductance_us, std::uint8_t& flags) {
+  const CurveCalibration& curve =
+      calibration.curves[static_cast<std::size_t>(calibration.curve_of_sensor[i])];
+  double g_used = conductance_us;
+  if (conductance_us > curve.valid_max_conductance_us) {
+    g_used = curve.valid_max_conductance_us;
+    flags |= kFlagSaturated;
+  }
+  double raw_force_n = std::max(0.0, curve.force_n(g_used));
+  if (hysteresis.enabled) {
+    const double v = divider_volts_from_conductance_us(conductance_us);
+    const auto& b = hysteresis.b_n;
+    raw_force_n =
+        std::max(0.0, raw_force_n + b[0] + v * (b[1] + v * (b[2] + v * (b[3] + v * b[4]))));
+  }
+  const std::size_t r = calibration.load_point_count();
+  return normalized_force_n(calibration.load_points_n,
+                            std::span<const double>(calibration.gains.data() + i * r, r), slopes,
+                            raw_force_n);
+}
+
 }  // namespace
 
 double divider_volts_from_conductance_us(double conductance_us) {
@@ -162,29 +188,8 @@ void PressurePipeline::update_faults(std::size_t i, double t_ms, bool have_prev)
 
 const PressureMap& PressurePipeline::run(double t_ms) {
   const CreepGateConfig& cg = config_.creep;
-  map_.t_ms = t_ms;
-  map_.status = FrameStatus::kOk;
-  bool have_prev = have_last_;
-  if (have_last_ && (!(t_ms > last_t_ms_) || t_ms - last_t_ms_ > cg.max_gap_ms)) {
-    map_.status = FrameStatus::kTimeReset;
-    ring_head_ = ring_size_ = 0;
-    for (SensorState& st : state_) {
-      if (st.dead_since_ms >= 0 && !(t_ms - st.dead_since_ms >= config_.faults.dead_min_ms)) {
-        st.dead_since_ms = -1;
-      }
-    }
-    have_prev = false;
-  }
-
-  // The creep gate's reference sample: the newest one at least window_ms old, else the oldest.
-  std::size_t ref = kRingCapacity;  // none
-  if (cg.enabled && ring_size_ > 0) {
-    for (std::size_t back = 1; back <= ring_size_; ++back) {
-      const std::size_t k = (ring_head_ + kRingCapacity - back) % kRingCapacity;
-      ref = k;
-      if (t_ms - ring_t_ms_[k] >= cg.window_ms) break;
-    }
-  }
+  const bool have_prev = begin_frame(t_ms);
+  const std::size_t ref = creep_reference(t_ms);
   const double ref_dt_s = ref < kRingCapacity ? (t_ms - ring_t_ms_[ref]) * 1e-3 : 0.0;
 
   const double area_m2 = spec_.active_area_m2;
@@ -218,24 +223,9 @@ const PressureMap& PressurePipeline::run(double t_ms) {
       flags |= kFlagCreepHeld;
       ++held;
     }
-    const double g = st.accepted_conductance_us;
-    const CurveCalibration& curve =
-        calibration_.curves[static_cast<std::size_t>(calibration_.curve_of_sensor[i])];
-    double g_used = g;
-    if (g > curve.valid_max_conductance_us) {
-      g_used = curve.valid_max_conductance_us;
-      flags |= kFlagSaturated;
-    }
-    double raw_force_n = std::max(0.0, curve.force_n(g_used));
-    if (config_.hysteresis.enabled) {
-      const double v = divider_volts_from_conductance_us(g);
-      const auto& b = config_.hysteresis.b_n;
-      raw_force_n =
-          std::max(0.0, raw_force_n + b[0] + v * (b[1] + v * (b[2] + v * (b[3] + v * b[4]))));
-    }
-    const double force_n = normalized_force_n(
-        calibration_.load_points_n, std::span<const double>(calibration_.gains.data() + i * r_, r_),
-        std::span<const double>(slopes_.data() + i * r_, r_), raw_force_n);
+    const double force_n =
+        sensor_force_n(calibration_, i, std::span<const double>(slopes_.data() + i * r_, r_),
+                       config_.hysteresis, st.accepted_conductance_us, flags);
     const double pressure_kpa = force_n / area_m2 * 1e-3;  // Eq. 3-12
     if (pressure_kpa > config_.saturation.saturation_pressure_kpa) flags |= kFlagSaturated;
     saturated += (flags & kFlagSaturated) != 0;
@@ -245,12 +235,48 @@ const PressureMap& PressurePipeline::run(double t_ms) {
   map_.excluded_count = excluded;
   map_.saturated_count = saturated;
   map_.creep_held_count = held;
+  end_frame(t_ms);
+  return map_;
+}
 
+bool PressurePipeline::begin_frame(double t_ms) {
+  const CreepGateConfig& cg = config_.creep;
+  map_.t_ms = t_ms;
+  map_.status = FrameStatus::kOk;
+  bool have_prev = have_last_;
+  if (have_last_ && (!(t_ms > last_t_ms_) || t_ms - last_t_ms_ > cg.max_gap_ms)) {
+    map_.status = FrameStatus::kTimeReset;
+    ring_head_ = ring_size_ = 0;
+    for (SensorState& st : state_) {
+      if (st.dead_since_ms >= 0 && !(t_ms - st.dead_since_ms >= config_.faults.dead_min_ms)) {
+        st.dead_since_ms = -1;
+      }
+    }
+    have_prev = false;
+  }
+  return have_prev;
+}
+
+std::size_t PressurePipeline::creep_reference(double t_ms) const {
+  const CreepGateConfig& cg = config_.creep;
+  // The newest sample at least window_ms old, else the oldest.
+  std::size_t ref = kRingCapacity;  // none
+  if (cg.enabled && ring_size_ > 0) {
+    for (std::size_t back = 1; back <= ring_size_; ++back) {
+      const std::size_t k = (ring_head_ + kRingCapacity - back) % kRingCapacity;
+      ref = k;
+      if (t_ms - ring_t_ms_[k] >= cg.window_ms) break;
+    }
+  }
+  return ref;
+}
+
+void PressurePipeline::end_frame(double t_ms) {
   for (std::size_t i = 0; i < n_; ++i) {
     state_[i].prev_volts = volts_[i];
     state_[i].raw_bits_prev = raw_[i];
   }
-  if (cg.enabled) {
+  if (config_.creep.enabled) {
     ring_t_ms_[ring_head_] = t_ms;
     std::copy(volts_.begin(), volts_.end(),
               ring_v_.begin() + static_cast<std::ptrdiff_t>(ring_head_ * n_));
@@ -259,7 +285,6 @@ const PressureMap& PressurePipeline::run(double t_ms) {
   }
   last_t_ms_ = t_ms;
   have_last_ = true;
-  return map_;
 }
 
 }  // namespace seat_agent

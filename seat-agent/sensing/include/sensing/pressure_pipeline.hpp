@@ -60,7 +60,14 @@ class PressurePipeline {
     double dead_since_ms = -1;  // < 0: not a dead candidate
   };
   const PressureMap& run(double t_ms);
+  // Starts the frame at t_ms; a time reset (time went back, or a gap) drops the history. Returns
+  // whether the previous frame still counts.
+  bool begin_frame(double t_ms);
   void update_faults(std::size_t i, double t_ms, bool have_prev);
+  // The creep gate's reference: a ring slot, kRingCapacity when there is none.
+  std::size_t creep_reference(double t_ms) const;
+  // Keeps this frame's readings for the next one (stuck test, creep ring).
+  void end_frame(double t_ms);
 
   mat::MatSpec spec_;
   CalibrationSet calibration_;
