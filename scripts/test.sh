@@ -41,9 +41,9 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/te
 stage "format"
 scripts/check-format.sh
 stage "build (asan: gcc, AddressSanitizer + UBSan, warnings as errors)"
-scripts/build.sh asan tests-unit tests-integration tests-dds tests-cabin
-stage "tests (asan): unit, integration, dds, cabin"
-run_ctest asan '^(unit|integration|dds|cabin)$'
+scripts/build.sh asan tests-unit tests-integration tests-dds tests-cabin tests-security
+stage "tests (asan): unit, integration, dds, cabin, security"
+run_ctest asan '^(unit|integration|dds|cabin|security)$'
 stage "build (fuzz: clang, libFuzzer)"
 scripts/build.sh fuzz tests-fuzz
 stage "fuzzers (fixed budget)"

@@ -181,6 +181,7 @@ class Cabin {
   std::multimap<Clock::time_point, std::function<void()>> timed_;
   std::vector<LockoutWatch> watches_;
   std::string pending_cause_;
+  static constexpr const char* kHubRestartCause = "hub restart";
   bool pending_bench_ = false;
   std::optional<json> last_hub_;
   std::optional<double> decompression_wall_ms_;

@@ -32,7 +32,12 @@ struct LockoutWatch {
   std::map<std::string, double> seat_compliant_ms;
   std::size_t expected_seats = 0;
   bool initial = false;  // the state the hub was in when the flight started: not a change
+  // The restored state a restarted hub publishes: its seats must first find and authenticate
+  // the new hub, so it is held to kRejoinBoundMs, not to the acknowledgement bound.
+  bool rejoin = false;
 };
+
+inline constexpr double kRejoinBoundMs = 10'000;
 
 // A maintenance procedure ordered on seats, to find its records afterwards.
 struct Maintenance {

@@ -240,6 +240,7 @@ void Cabin::kill_hub(const FlightAction&) {
 }
 
 void Cabin::restart_hub(const FlightAction&) {
+  pending_cause_ = kHubRestartCause;
   start_hub();
   hub_down_ = false;
   event("cabin-hub restarted on the same database");

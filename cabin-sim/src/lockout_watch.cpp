@@ -60,6 +60,7 @@ void Cabin::begin_watch(const json& lockout, double wall) {
   w.active = lockout.value("active", false);
   w.reason = lockout.value("reason", "");
   w.cause = pending_cause_.empty() ? "hub (" + w.reason + ")" : pending_cause_;
+  w.rejoin = pending_cause_ == kHubRestartCause;
   w.bench = pending_bench_;
   pending_cause_.clear();
   w.issued_wall_ms = lockout.value("since_ms", wall);

@@ -55,7 +55,9 @@ void lockout_checks(const LockoutSection& l, const RunOptions& o, ojson& checks)
       {"passed", l.unacked == 0},
       {"detail", std::to_string(l.unacked) +
                      " lockout changes not acknowledged by every seat within " +
-                     std::to_string(static_cast<int>(o.ack_bound_ms)) + " ms"}};
+                     std::to_string(static_cast<int>(o.ack_bound_ms)) + " ms (" +
+                     std::to_string(static_cast<int>(kRejoinBoundMs)) +
+                     " ms for a restarted hub's restored state)"}};
   checks["lockouts_compliant"] = {
       {"passed", l.noncompliant.empty()},
       {"detail",
@@ -77,6 +79,7 @@ void lockout_fields(const LockoutSection& l, ojson& report) {
   report["lockout_ack_ms_per_seat"] = summary_json(l.ack_seat);
   report["lockout_ack_path_ms"] = l.path_all.json();
   report["lockout_compliance_ms"] = summary_json(l.compliance_all);
+  if (!l.rejoin_all.empty()) report["hub_rejoin_ack_ms"] = summary_json(l.rejoin_all);
 }
 
 ojson benchmark_json(const LockoutSection& l, const std::vector<ToggleAndQuiet>& toggle_cpu) {
@@ -193,9 +196,12 @@ LockoutSection Cabin::lockout_section() const {
     add_ack_parts(w, timings, l.path_all, w.bench ? &l.path_bench : nullptr,
                   w.bench ? &l.path_bench_slowest : nullptr);
     if (w.bench) add_bench(w, l);
-    if (w.all_acked_ms) l.ack_all.push_back(*w.all_acked_ms);
-    for (const auto& [id, ms] : w.seat_ack_ms) l.ack_seat.push_back(ms);
-    const bool acked_in_bound = w.all_acked_ms && *w.all_acked_ms <= o_.ack_bound_ms;
+    if (w.all_acked_ms) (w.rejoin ? l.rejoin_all : l.ack_all).push_back(*w.all_acked_ms);
+    if (!w.rejoin) {
+      for (const auto& [id, ms] : w.seat_ack_ms) l.ack_seat.push_back(ms);
+    }
+    const double bound_ms = w.rejoin ? kRejoinBoundMs : o_.ack_bound_ms;
+    const bool acked_in_bound = w.all_acked_ms && *w.all_acked_ms <= bound_ms;
     if (!acked_in_bound && w.expected_seats > 0) ++l.unacked;
     if (w.active && !w.bench) judge_compliance(w, o_, seats_, l);
     if (!w.bench) l.lockouts.push_back(lockout_entry(w));

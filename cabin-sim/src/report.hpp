@@ -14,6 +14,7 @@ namespace cabin_sim::detail {
 
 struct LockoutSection {
   std::vector<double> ack_all, ack_seat, compliance_all;
+  std::vector<double> rejoin_all;   // a restarted hub's restored state, every seat acknowledging
   ojson lockouts = ojson::array();  // the scenario's changes (not the benchmark's)
   std::set<std::string> noncompliant;
   int unacked = 0;
