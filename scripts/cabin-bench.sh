@@ -3,7 +3,8 @@
 # lockout takes to reach every seat, against what the transport alone costs. The raw Fast DDS
 # fan-out of one sample to N reader processes (the floor), then the simulated cabin of N seats on
 # config/cabin-scenarios/lockout-bench.scn (100 lockout toggles, then a rapid decompression), then
-# the fan-out again, and once more while a second cabin cruises beside it
+# the fan-out again, the same cabin without DDS Security (--insecure: what security costs), and
+# once more while a second cabin cruises beside it
 # (config/cabin-scenarios/cabin-load.scn: the floor under the cabin's own load on this machine);
 # a table of medians and tails side by side.
 # The hub and the seat agents run SCHED_FIFO at priority 10, as on board (docs/cabin-sim.md,
@@ -39,6 +40,10 @@ echo "== cabin-sim, $seats seats, lockout-bench.scn, --realtime-priority $rt"
   --realtime-priority "$rt" --quiet --report "$out/cabin.json" >"$out/cabin.txt" || true
 echo "== raw Fast DDS fan-out (after)"
 fanout "$out/fanout-after.json"
+echo "== the same cabin without DDS Security (--insecure), --realtime-priority $rt"
+"$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/lockout-bench.scn \
+  --realtime-priority "$rt" --insecure --quiet --report "$out/cabin-insecure.json" \
+  >"$out/cabin-insecure.txt" || true
 echo "== the same cabin at normal priority (for comparison)"
 "$bin/cabin-sim/cabin-sim" --seats "$seats" --scenario config/cabin-scenarios/lockout-bench.scn \
   --quiet --report "$out/cabin-normal.json" >"$out/cabin-normal.txt" || true
@@ -51,6 +56,20 @@ sleep 35  # start-up and climb; the cruise lasts about 30 s
 fanout "$out/fanout-loaded.json" --domain 171
 wait "$load_pid" || true
 
+jq -r -n --slurpfile c "$out/cabin.json" --slurpfile i "$out/cabin-insecure.json" '
+  def f: if . == null then "-" else (. * 10 | round / 10 | tostring) end;
+  def ratio($a; $b): if $a == null or $b == null or $b == 0 then "-" else (($a / $b) * 100 | round / 100 | tostring) + "x" end;
+  ($c[0].benchmark.all_seats_ack_ms) as $s | ($i[0].benchmark.all_seats_ack_ms) as $n |
+  ($c[0].resources.agent) as $sa | ($i[0].resources.agent) as $na |
+  "",
+  "| what DDS Security costs, \($c[0].seats) seats, same run | secured (\($c[0].security)) | --insecure | ratio |",
+  "| --- | --- | --- | --- |",
+  "| lockout acknowledged by every seat, p50 ms | \($s.p50|f) | \($n.p50|f) | \(ratio($s.p50; $n.p50)) |",
+  "| lockout acknowledged by every seat, p99 ms | \($s.p99|f) | \($n.p99|f) | \(ratio($s.p99; $n.p99)) |",
+  "| seat agent PSS, median MB (max) | \($sa.pss_mb.p50|f) (\($sa.pss_mb.max|f)) | \($na.pss_mb.p50|f) (\($na.pss_mb.max|f)) | \(ratio($sa.pss_mb.p50; $na.pss_mb.p50)) |",
+  "| seat agent CPU, median % of one core | \($sa.cpu_pct.p50|f) | \($na.cpu_pct.p50|f) | \(ratio($sa.cpu_pct.p50; $na.cpu_pct.p50)) |",
+  "| every seat heard by the hub after start, s | \($c[0].startup_s|f) | \($i[0].startup_s|f) | \(ratio($c[0].startup_s; $i[0].startup_s)) |"
+'
 jq -r -n --slurpfile b "$out/fanout-before.json" --slurpfile c "$out/cabin.json" \
   --slurpfile a "$out/fanout-after.json" --slurpfile l "$out/fanout-loaded.json" \
   --slurpfile n "$out/cabin-normal.json" '

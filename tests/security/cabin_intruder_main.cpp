@@ -113,9 +113,8 @@ class Intruder {
     write_type_.register_type(participant_);
     status_type_.register_type(participant_);
     using Traits = proto::TopicTraits<T>;
-    dds::Topic* topic = participant_->create_topic(std::string(Traits::kName),
-                                                   write_type_.get_type_name(),
-                                                   dds::TOPIC_QOS_DEFAULT);
+    dds::Topic* topic = participant_->create_topic(
+        std::string(Traits::kName), write_type_.get_type_name(), dds::TOPIC_QOS_DEFAULT);
     dds::PublisherQos pq = dds::PUBLISHER_QOS_DEFAULT;
     if (!partition.empty()) pq.partition().push_back(partition.c_str());
     dds::Publisher* publisher = participant_->create_publisher(pq);
@@ -123,8 +122,8 @@ class Intruder {
       out_.error = "DDS refused the topic or the publisher";
       return;
     }
-    writer_ = publisher->create_datawriter(topic, proto::default_writer_qos(Traits::kQos,
-                                                                            Traits::kMemory));
+    writer_ = publisher->create_datawriter(
+        topic, proto::default_writer_qos(Traits::kQos, Traits::kMemory));
     if (writer_ == nullptr) {
       out_.error = "DDS refused a writer of " + std::string(Traits::kName) + " in partition '" +
                    partition + "'";
@@ -169,17 +168,17 @@ class Intruder {
     return static_cast<std::size_t>(status.current_count);
   }
   void listen_to_statuses() {
-    dds::Topic* topic = participant_->create_topic(
-        std::string(proto::TopicTraits<cabin::SeatStatus>::kName), status_type_.get_type_name(),
-        dds::TOPIC_QOS_DEFAULT);
+    dds::Topic* topic =
+        participant_->create_topic(std::string(proto::TopicTraits<cabin::SeatStatus>::kName),
+                                   status_type_.get_type_name(), dds::TOPIC_QOS_DEFAULT);
     dds::SubscriberQos sq = dds::SUBSCRIBER_QOS_DEFAULT;
     sq.partition().push_back("seat-*");
     dds::Subscriber* subscriber = participant_->create_subscriber(sq);
     if (topic == nullptr || subscriber == nullptr) return;
     // A reader may be refused by the permissions; the writer's attack goes on without it.
-    reader_ = subscriber->create_datareader(
-        topic, proto::default_reader_qos(proto::QosClass::kState), &counter_,
-        dds::StatusMask::data_available());
+    reader_ =
+        subscriber->create_datareader(topic, proto::default_reader_qos(proto::QosClass::kState),
+                                      &counter_, dds::StatusMask::data_available());
   }
 
   Outcome& out_;

@@ -11,13 +11,12 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
-
 #include <chrono>
 #include <csignal>
-#include <sys/wait.h>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -36,8 +35,8 @@ using agent_test::status_of;
 using nlohmann::json;
 using test_support::poll_until;
 using test_support::read_file;
-using test_support::RunResult;
 using test_support::run_to_end;
+using test_support::RunResult;
 using test_support::Seat;
 
 // Whether the cabin under attack runs with DDS Security.
@@ -88,8 +87,8 @@ class Attack : public test_support::LiveCabin, public ::testing::WithParamInterf
   };
   template <typename Watch>
   Attempt intrude_watching(std::vector<std::string> args, const std::string& node, Watch watch) {
-    std::vector<std::string> argv{CABIN_INTRUDER, "--domain", std::to_string(domain_),
-                                  "--wait-ms", "8000"};
+    std::vector<std::string> argv{CABIN_INTRUDER, "--domain", std::to_string(domain_), "--wait-ms",
+                                  "8000"};
     if (!node.empty()) {
       argv.push_back("--security");
       argv.push_back(node_dir(node));
@@ -195,7 +194,8 @@ using SeatImpersonation = Attack;
 TEST_P(SeatImpersonation, AnotherSeatsSamplesAreRefused) {
   start_cabin(43);
   if (insecure()) {
-    const RunResult r = intrude({"--repeat", "5", "status", "--seat", "1B", "--pressure-kpa", "50"});
+    const RunResult r =
+        intrude({"--repeat", "5", "status", "--seat", "1B", "--pressure-kpa", "50"});
     EXPECT_EQ(r.code, 0) << r.output;
     ASSERT_TRUE(poll_until([&] { return seat_in(hub_status(), "1B") != nullptr; }, 10s))
         << "the forged seat joined: " << hub_status().dump(2);
@@ -204,9 +204,9 @@ TEST_P(SeatImpersonation, AnotherSeatsSamplesAreRefused) {
   const RunResult other_partition = intrude(
       {"--partition", "seat-1B", "status", "--seat", "1B", "--pressure-kpa", "50"}, "seat-1A");
   EXPECT_EQ(other_partition.code, 4) << other_partition.output;
-  const RunResult own_partition = intrude({"--partition", "seat-1A", "--repeat", "5", "status",
-                                           "--seat", "1B", "--pressure-kpa", "50"},
-                                          "seat-1A");
+  const RunResult own_partition = intrude(
+      {"--partition", "seat-1A", "--repeat", "5", "status", "--seat", "1B", "--pressure-kpa", "50"},
+      "seat-1A");
   EXPECT_EQ(own_partition.code, 0) << own_partition.output;
   std::this_thread::sleep_for(1s);
   EXPECT_EQ(seat_in(hub_status(), "1B"), nullptr) << hub_status().dump(2);
@@ -406,8 +406,8 @@ TEST_P(Traffic, ShowsNoSeatPassengerOrRecordOnlyWhenSecured) {
   (void)seat;
   if (insecure()) {
     EXPECT_TRUE(seat_seen && passenger_seen && record_seen)
-        << "plaintext expected: seat " << seat_seen << " passenger " << passenger_seen
-        << " record " << record_seen;
+        << "plaintext expected: seat " << seat_seen << " passenger " << passenger_seen << " record "
+        << record_seen;
     return;
   }
   EXPECT_FALSE(seat_seen) << "the seat id in a sample";
@@ -453,16 +453,15 @@ TEST_F(BadIdentity, AnotherSeatsIdentityIsRefusedAtStart) {
 
 TEST_F(BadIdentity, AForeignCabinsCertificateCannotJoin) {
   const std::string foreign = test_support::unique_tmp_path("security-foreign-pki");
-  const RunResult made =
-      run_to_end({CABIN_PKI, "init", "--out", foreign, "--seats", "1A-1B"}, 30s);
+  const RunResult made = run_to_end({CABIN_PKI, "init", "--out", foreign, "--seats", "1A-1B"}, 30s);
   ASSERT_EQ(made.code, 0) << made.output;
   // A seat of the other cabin talks to no one here: its CA is not this cabin's.
   use_domain(46);
   start_hub();
-  const RunResult r = run_to_end({CABIN_INTRUDER, "--domain", std::to_string(domain_),
-                                  "--wait-ms", "8000", "--security", foreign + "/seat-1A",
-                                  "status", "--seat", "1A"},
-                                 60s);
+  const RunResult r =
+      run_to_end({CABIN_INTRUDER, "--domain", std::to_string(domain_), "--wait-ms", "8000",
+                  "--security", foreign + "/seat-1A", "status", "--seat", "1A"},
+                 60s);
   std::filesystem::remove_all(foreign);
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_EQ(seat_in(hub_status(), "1A"), nullptr) << hub_status().dump(2);

@@ -114,10 +114,14 @@ class LiveCabin : public ::testing::Test {
 
   // Starts the hub and waits until cabin-ctl reaches it (a killed hub leaves its socket file).
   void start_hub() {
-    std::vector<std::string> argv{CABIN_HUB,          "--db",
-                                  db_,                "--domain",
-                                  std::to_string(domain_), "--profiles",
-                                  CABIN_DDS_PROFILES, "--control-socket",
+    std::vector<std::string> argv{CABIN_HUB,
+                                  "--db",
+                                  db_,
+                                  "--domain",
+                                  std::to_string(domain_),
+                                  "--profiles",
+                                  CABIN_DDS_PROFILES,
+                                  "--control-socket",
                                   hub_socket_};
     for (std::string& a : security_args("cabin-hub")) argv.push_back(std::move(a));
     argv.insert(argv.end(), hub_extra_args_.begin(), hub_extra_args_.end());
@@ -212,10 +216,21 @@ class LiveCabin : public ::testing::Test {
         limit);
   }
   void start_agent(Seat& s) {
-    std::vector<std::string> argv{SEAT_AGENT, "--seat-id",        s.id,      "--device",
-                                  s.link,     "--protocol",       "v1",      "--config",
-                                  s.config,   "--control-socket", s.socket,  "--status-file",
-                                  s.status_file, "--domain", std::to_string(domain_)};
+    std::vector<std::string> argv{SEAT_AGENT,
+                                  "--seat-id",
+                                  s.id,
+                                  "--device",
+                                  s.link,
+                                  "--protocol",
+                                  "v1",
+                                  "--config",
+                                  s.config,
+                                  "--control-socket",
+                                  s.socket,
+                                  "--status-file",
+                                  s.status_file,
+                                  "--domain",
+                                  std::to_string(domain_)};
     for (std::string& a : security_args("seat-" + s.id)) argv.push_back(std::move(a));
     s.agent = spawn(std::move(argv));
     EXPECT_TRUE(test_support::wait_for_path(s.socket, kStartLimit)) << s.agent->output();
