@@ -78,21 +78,37 @@ json lockout_json(const LockoutState& l) {
   return {{"active", l.active}, {"reason", to_string(l.reason)}, {"seq", l.seq}};
 }
 
+// The saved state wins over the trail, which is written behind publishing and may lag it.
+RestoredFlight choose_restored(const RestoredFlight& trail, const FlightRestore& restore) {
+  RestoredFlight out = trail;
+  if (restore.saved) {
+    out.phase = restore.saved->phase;
+    out.crew = restore.saved->crew;
+    out.seq = std::max(trail.seq, restore.saved->lockout_seq);
+  } else if (restore.saved_damaged && out.crew == LockoutReason::kNone) {
+    out.crew = LockoutReason::kCrew;  // unsure what the seats were told: keep them locked out
+  }
+  return out;
+}
+
 }  // namespace
 
-HubOutput Hub::start(TimeMs now_ms) {
+HubOutput Hub::start(TimeMs now_ms, const FlightRestore& restore) {
   if (auto seats = store_.seats(); seats.ok()) {
     for (const storage::Seat& s : *seats) seats_in_db_.insert(s.seat_id);
   } else {
     log(Level::kError, "seats_unreadable", {{"error", seats.error().message}});
   }
-  const RestoredFlight restored = read_restored_flight(store_);
+  const RestoredFlight restored = choose_restored(read_restored_flight(store_), restore);
   fsm_ = FlightPhaseMachine(config_.phases, restored.phase, now_ms, restored.seq);
   if (restored.crew != LockoutReason::kNone) (void)fsm_.crew_lockout(restored.crew, now_ms);
   log(Level::kInfo, "hub_started",
       {{"phase", to_string(restored.phase)},
        {"crew_lockout", to_string(restored.crew)},
        {"lockout_seq", fsm_.lockout().seq},
+       {"restored_from", restore.saved           ? "state_file"
+                         : restore.saved_damaged ? "audit_log_state_file_damaged"
+                                                 : "audit_log"},
        {"known_seats", seats_in_db_.size()},
        {"db", store_.path()}});
   // The restored machine starts at a new lockout seq, which every seat must acknowledge.
@@ -101,6 +117,15 @@ HubOutput Hub::start(TimeMs now_ms) {
   flush(now_ms, out, true);
   out.states.push_back(make_state(now_ms));
   return out;
+}
+
+FlightState Hub::flight_state() const {
+  const LockoutState& l = fsm_.lockout();
+  return FlightState{.phase = fsm_.phase(),
+                     .crew = fsm_.crew_demand(),
+                     .lockout_seq = l.seq,
+                     .lockout_active = l.active,
+                     .lockout_reason = l.reason};
 }
 
 void Hub::lockout_changed(std::string_view actor, TimeMs now_ms) {

@@ -49,11 +49,11 @@ class HubTest : public ::testing::Test {
     for (const char* suffix : {"", "-wal", "-shm"}) std::remove((path_ + suffix).c_str());
   }
 
-  Hub& start(HubConfig config = {}) {
+  Hub& start(HubConfig config = {}, const cabin_hub::FlightRestore& restore = {}) {
     hub_.reset();
     hub_ = std::make_unique<Hub>(
         config, *store_, kT0, [this](const cabin_hub::LogEvent& e) { events_.push_back(e.event); });
-    first_ = hub_->start(kT0);
+    first_ = hub_->start(kT0, restore);
     return *hub_;
   }
 
@@ -637,6 +637,93 @@ TEST_F(HubTest, ARestartedHubGoesOnFromItsPhaseCrewLockoutAndSeq) {
   EXPECT_TRUE(again.lockout().active);
   EXPECT_EQ(again.lockout().reason, cabin_hub::LockoutReason::kTurbulence);
   EXPECT_GT(again.lockout().seq, before) << "a new order every seat must acknowledge";
+}
+
+// The tester's case: the lockout went out while the database was write-locked, so its audit row
+// was still queued when the hub died. The saved flight state has it.
+TEST_F(HubTest, TheSavedFlightStateWinsOverAnAuditLogThatLags) {
+  HubConfig config;
+  config.write_behind = true;
+  cabin_hub::FlightState seen;
+  {
+    Hub& hub = start(config);
+    (void)hub.write_queued(kT0);
+    hold_write_lock();
+    const cabin_hub::Reply on = hub.request_lockout(true, "emergency", "crew", kT0 + 1);
+    ASSERT_TRUE(on.ok()) << on.message;
+    (void)hub.write_queued(kT0 + 2);
+    EXPECT_GT(hub.pending_writes(), 0U) << "the audit row waits for the lock";
+    seen = hub.flight_state();
+    EXPECT_EQ(seen.crew, cabin_hub::LockoutReason::kEmergency);
+    EXPECT_TRUE(seen.lockout_active);
+    hub_.reset();  // killed: the queued rows are lost
+    release_write_lock();
+  }
+  Hub& from_trail = start();
+  EXPECT_FALSE(from_trail.lockout().active) << "the audit log alone lost the lockout";
+
+  Hub& again = start({}, {.saved = seen, .saved_damaged = false});
+  EXPECT_TRUE(again.lockout().active);
+  EXPECT_EQ(again.lockout().reason, cabin_hub::LockoutReason::kEmergency);
+  EXPECT_GT(again.lockout().seq, seen.lockout_seq);
+  ASSERT_EQ(first_.states.size(), 1U);
+  EXPECT_TRUE(first_.states[0].lockout_active());
+  EXPECT_EQ(first_.states[0].lockout_reason(), cabin::LOCKOUT_EMERGENCY);
+}
+
+TEST_F(HubTest, ASavedStateWithoutALockoutReleasesOneTheAuditLogStillHas) {
+  cabin_hub::FlightState released;
+  {
+    Hub& hub = start();
+    ASSERT_TRUE(hub.request_lockout(true, "turbulence", "crew", kT0 + 1).ok());
+    hold_write_lock();
+    ASSERT_TRUE(hub.request_lockout(false, "", "crew", kT0 + 2).ok());
+    released = hub.flight_state();
+    hub_.reset();
+    release_write_lock();
+  }
+  Hub& again = start({}, {.saved = released, .saved_damaged = false});
+  EXPECT_FALSE(again.lockout().active) << "the seats were last told: no lockout";
+  EXPECT_EQ(again.phase(), cabin_hub::FlightPhase::kBoarding);
+}
+
+TEST_F(HubTest, ADamagedSavedStateStartsFromTheAuditLogWithACrewLockout) {
+  {
+    Hub& hub = start();
+    ASSERT_TRUE(hub.request_phase("taxi_out", "crew", kT0 + 1).ok());
+    ASSERT_TRUE(hub.request_phase("takeoff", "crew", kT0 + 2).ok());
+    ASSERT_TRUE(hub.request_phase("climb", "crew", kT0 + 3).ok());
+  }
+  Hub& again = start({}, {.saved = std::nullopt, .saved_damaged = true});
+  EXPECT_EQ(again.phase(), cabin_hub::FlightPhase::kClimb);
+  EXPECT_TRUE(again.lockout().active) << "unsure what the seats saw: locked out";
+  EXPECT_EQ(again.lockout().reason, cabin_hub::LockoutReason::kCrew);
+  EXPECT_TRUE(again.request_lockout(false, "", "crew", kT0 + 4).ok()) << "the crew can release it";
+}
+
+TEST(FlightStateText, RoundTripsAndRefusesWhatIsNotAState) {
+  const cabin_hub::FlightState state{.phase = cabin_hub::FlightPhase::kCruise,
+                                     .crew = cabin_hub::LockoutReason::kTurbulence,
+                                     .lockout_seq = 4'000'000'000U,
+                                     .lockout_active = true,
+                                     .lockout_reason = cabin_hub::LockoutReason::kTurbulence};
+  const cabin_hub::FlightStateRead back =
+      cabin_hub::parse_flight_state(cabin_hub::flight_state_json(state));
+  ASSERT_TRUE(back.state.has_value()) << back.error;
+  EXPECT_EQ(*back.state, state);
+  for (const char* bad :
+       {"", "{", "[]", R"({"format":2})",
+        R"({"format":1,"phase":"orbit","crew_lockout":"none","lockout_seq":1,)"
+        R"("lockout_active":false,"lockout_reason":"none"})",
+        R"({"format":1,"phase":"cruise","crew_lockout":"taxi","lockout_seq":1,)"
+        R"("lockout_active":true,"lockout_reason":"taxi"})",
+        R"({"format":1,"phase":"cruise","crew_lockout":"none","lockout_seq":-1,)"
+        R"("lockout_active":false,"lockout_reason":"none"})",
+        R"({"format":1,"phase":"cruise","crew_lockout":"none","lockout_seq":1})"}) {
+    const cabin_hub::FlightStateRead read = cabin_hub::parse_flight_state(bad);
+    EXPECT_FALSE(read.state.has_value()) << bad;
+    EXPECT_FALSE(read.error.empty()) << bad;
+  }
 }
 
 TEST_F(HubTest, ControlRequestsAreCheckedBeforeAnythingHappens) {

@@ -6,7 +6,7 @@
 //
 //   storage::CabinStore store = ...;
 //   cabin_hub::Hub hub(config, store, now_ms);
-//   publish(hub.start(now_ms));                       // the first CabinState (restored phase)
+//   publish(hub.start(now_ms, restore));              // the first CabinState (restored phase)
 //   publish(hub.on_seat_status(status, now_ms));      // validated; registers the seat
 //   publish(hub.on_maintenance_record(rec, now_ms));  // stored once, then acknowledged
 //   publish(hub.on_calibration_set(set, now_ms));     // the same for a seat's calibration set
@@ -43,6 +43,7 @@
 #include "hub_core/compliance.hpp"
 #include "hub_core/flight_phase.hpp"
 #include "hub_core/profile_book.hpp"
+#include "hub_service/flight_state.hpp"
 #include "hub_service/hub_config.hpp"
 #include "storage/cabin_store.hpp"
 
@@ -113,10 +114,12 @@ class Hub {
   // The store must outlive the hub. now_ms: the hub's boot time (UTC ms), part of command ids.
   Hub(HubConfig config, storage::CabinStore& store, TimeMs now_ms, LogSink log = {});
 
-  // Restores the flight phase, the crew lockout and the lockout seq from the audit trail (a
-  // restarted hub goes on where it was, with a new seq every seat must acknowledge) and the
-  // known seats from the seats table. Returns the first CabinState.
-  HubOutput start(TimeMs now_ms);
+  // Restores the flight phase, the crew lockout and the lockout seq (a restarted hub goes on
+  // where it was, with a new seq every seat must acknowledge) and the known seats from the seats
+  // table. The phase and crew lockout come from restore.saved when there is one (the audit trail
+  // may lag it), else from the audit trail; the seq is above both. A damaged saved state adds a
+  // crew lockout (reason crew) unless the trail has one. Returns the first CabinState.
+  HubOutput start(TimeMs now_ms, const FlightRestore& restore = {});
 
   HubOutput on_seat_status(const cabin::SeatStatus& status, TimeMs now_ms);
   HubOutput on_maintenance_record(const cabin::MaintenanceRecord& record, TimeMs now_ms);
@@ -160,6 +163,8 @@ class Hub {
   std::size_t pending_writes() const { return writes_.size(); }
   const HubCounters& counters() const { return counters_; }
   FlightPhase phase() const { return fsm_.phase(); }
+  // What the seats are told now; the process saves it before publishing a change of it.
+  FlightState flight_state() const;
   const LockoutState& lockout() const { return fsm_.lockout(); }
   const DepressurizationState& depressurization() const { return depressurization_.state(); }
   const CabinPressureEstimate& pressure() const { return estimate_; }
