@@ -14,6 +14,6 @@ seat_add_library(cabin_hub_runtime
     src/hub_log.cpp
     src/hub_runtime.cpp
   DEPS cabin_hub_service cabin_hub_control cabin_dds
-  PRIVATE_DEPS spdlog::spdlog)
+  PRIVATE_DEPS seat_common spdlog::spdlog)
 
 seat_add_tests()

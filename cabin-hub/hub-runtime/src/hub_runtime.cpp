@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <future>
 #include <thread>
 #include <utility>
 #include <variant>
 
+#include "common/files.hpp"
 #include "internal/hub_dds.hpp"
 #include "internal/hub_events.hpp"
 #include "proto/samples.hpp"
@@ -69,30 +71,31 @@ struct Overloaded : F... {
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
-// One event handed to the Hub at time t, and what it produced published.
-void dispatch(detail::Event& event, TimeMs t, Hub& hub, detail::HubDds& dds) {
+// One event handed to the Hub at time t, and what it produced published (the reply to a
+// control call after that, so "ok" means the seats have been sent it).
+template <class Publish>
+void dispatch(detail::Event& event, TimeMs t, Hub& hub, const detail::HubDds& dds,
+              Publish&& publish) {
   std::visit(
       Overloaded{
-          [&](const detail::ReceivedStatus& s) { dds.publish(hub.on_seat_status(s.status, t)); },
-          [&](const cabin::MaintenanceRecord& r) { dds.publish(hub.on_maintenance_record(r, t)); },
-          [&](const cabin::CommandResult& r) { dds.publish(hub.on_command_result(r, t)); },
-          [&](const detail::CalibrationSetBox& set) {
-            dds.publish(hub.on_calibration_set(*set, t));
-          },
-          [&](const cabin::CalibrationRequest& q) {
-            dds.publish(hub.on_calibration_request(q, t));
-          },
+          [&](const detail::ReceivedStatus& s) { publish(hub.on_seat_status(s.status, t)); },
+          [&](const cabin::MaintenanceRecord& r) { publish(hub.on_maintenance_record(r, t)); },
+          [&](const cabin::CommandResult& r) { publish(hub.on_command_result(r, t)); },
+          [&](const detail::CalibrationSetBox& set) { publish(hub.on_calibration_set(*set, t)); },
+          [&](const cabin::CalibrationRequest& q) { publish(hub.on_calibration_request(q, t)); },
           [&](detail::ControlCall& call) {
             Reply reply = hub.handle_request(call.request, t);
             // The Hub cannot see what the DDS readers dropped before it; the status shows it.
             if (reply.ok() && call.request.value("cmd", "") == "status") {
               reply.result["counters"]["dds_rejected"] = dds.rejected();
             }
-            dds.publish(reply.output);
+            publish(reply.output);
             call.answer->set_value(answer_line(call.request, reply));
           }},
       event);
 }
+
+bool file_exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 
 }  // namespace
 
@@ -135,6 +138,8 @@ bool HubRuntime::run() {
       log_.event(Level::kInfo, "shm_cleaned", {{"removed", cleaned.removed}});
     }
   }
+  flight_state_path_ = options_.db_path + ".flight-state.json";
+  const FlightRestore restore = read_flight_state();
   hub_.emplace(config_, *store_, now_ms(), log_.sink());
   dds_ = std::make_unique<detail::HubDds>(
       proto::ParticipantOptions{.domain_id = options_.domain,
@@ -146,7 +151,7 @@ bool HubRuntime::run() {
                                 .security_dir = config_.dds_security_dir},
       *queue_, log_);
   open_control_socket();
-  dds_->publish(hub_->start(now_ms()));
+  publish(hub_->start(now_ms(), restore));
   log_.event(Level::kInfo, "ready",
              {{"domain", options_.domain},
               {"db", options_.db_path},
@@ -238,20 +243,61 @@ std::string HubRuntime::answer_control(const std::string& line) {
   return future.get();
 }
 
+// No file: a first start (or one before the file existed), the audit log decides. A file that
+// cannot be read or parsed is reported and kept aside as "<file>.bad-<ms>" for inspection.
+FlightRestore HubRuntime::read_flight_state() {
+  if (!file_exists(flight_state_path_)) {
+    log_.event(Level::kInfo, "flight_state_missing", {{"path", flight_state_path_}});
+    return {};
+  }
+  const std::optional<std::string> text = common::read_file(flight_state_path_);
+  const FlightStateRead read =
+      text ? parse_flight_state(*text) : FlightStateRead{std::nullopt, "cannot be read"};
+  if (!read.state) {
+    const std::string kept = flight_state_path_ + ".bad-" + std::to_string(now_ms());
+    const bool moved = std::rename(flight_state_path_.c_str(), kept.c_str()) == 0;
+    log_.event(Level::kError, "flight_state_damaged",
+               {{"path", flight_state_path_},
+                {"error", read.error},
+                {"kept_as", moved ? kept : "(not moved)"},
+                {"then", "the audit log's state with a crew lockout"}});
+    return {.saved = std::nullopt, .saved_damaged = true};
+  }
+  saved_flight_ = read.state;
+  return {.saved = read.state, .saved_damaged = false};
+}
+
+// The file first: a seat must never have seen a state the hub could forget. A failed save is
+// logged and tried again with the next output; the seats are told all the same, since holding a
+// lockout back is worse than a restart that may not remember it.
+void HubRuntime::publish(const HubOutput& out) {
+  const FlightState now = hub_->flight_state();
+  if (!saved_flight_ || *saved_flight_ != now) {
+    if (auto error = common::write_file_atomically(flight_state_path_, flight_state_json(now),
+                                                   common::Sync::kYes)) {
+      log_.event(Level::kError, "flight_state_write_failed",
+                 {{"path", flight_state_path_}, {"error", *error}});
+    } else {
+      saved_flight_ = now;
+    }
+  }
+  dds_->publish(out);
+}
+
 void HubRuntime::loop() {
   auto next_tick = Clock::now();
   TimeMs last_event_ms = 0;  // the hub's clock never steps back between events
   while (!stop_) {
     for (detail::Event& event : queue_->wait(next_tick)) {
       last_event_ms = std::max(event_time(event), last_event_ms);
-      dispatch(event, last_event_ms, *hub_, *dds_);
+      dispatch(event, last_event_ms, *hub_, *dds_, [this](const HubOutput& out) { publish(out); });
     }
     if (Clock::now() >= next_tick) {
-      dds_->publish(hub_->tick(now_ms()));
+      publish(hub_->tick(now_ms()));
       next_tick = Clock::now() + kTickPeriod;
     }
     // What this round's events published is out; now the database (write-behind).
-    dds_->publish(hub_->write_queued(now_ms()));
+    publish(hub_->write_queued(now_ms()));
   }
 }
 
@@ -271,7 +317,7 @@ bool HubRuntime::stop_and_flush() {
   while (!hub_->flush_now(now_ms(), last) && now_ms() < flush_until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  dds_->publish(last);
+  publish(last);
   const bool all_written = hub_->pending_writes() == 0;
   if (!all_written) {
     log_.event(Level::kError, "writes_lost_at_stop", {{"pending_writes", hub_->pending_writes()}});

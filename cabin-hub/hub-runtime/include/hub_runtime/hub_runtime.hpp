@@ -2,8 +2,11 @@
 // process alone), the cabin network (proto's DDS adapter), the control socket cabin-ctl talks to,
 // and one loop. Fast DDS listeners and the socket's thread only queue events; the loop's thread
 // alone touches the Hub and the database: it hands the Hub each event, ticks it every 100 ms,
-// publishes what comes out, then writes the database (write-behind). SIGINT or SIGTERM stops
-// it: requests still queued are refused, queued writes get up to 3 s more.
+// publishes what comes out, then writes the database (write-behind). A change of the flight
+// state (phase, crew lockout, lockout seq) is first synced to "<db>.flight-state.json", then
+// published: what a seat saw survives a kill or a power cut however busy the database is.
+// SIGINT or SIGTERM stops it: requests still queued are refused, queued writes get up to 3 s
+// more.
 //
 //   cabin_hub::HubLog log("info");
 //   cabin_hub::HubRuntime runtime(config, {.db_path = "/var/lib/cabin/hub.db", .domain = 3}, log);
@@ -81,6 +84,9 @@ class HubRuntime {
   void install_signal_handlers();
   void open_control_socket();
   std::string answer_control(const std::string& line);  // on the socket's thread
+  FlightRestore read_flight_state();
+  // Saves a changed flight state (synced), then publishes: every HubOutput goes out this way.
+  void publish(const HubOutput& out);
   void loop();
   bool stop_and_flush();
 
@@ -91,6 +97,8 @@ class HubRuntime {
   std::optional<storage::CabinStore> store_;
   int lock_fd_ = -1;  // flock: one hub per database
   std::unique_ptr<detail::EventQueue> queue_;
+  std::string flight_state_path_;            // "<db>.flight-state.json"
+  std::optional<FlightState> saved_flight_;  // what the file holds
   std::optional<Hub> hub_;
   std::unique_ptr<detail::HubDds> dds_;
   std::unique_ptr<ControlServer> control_;
