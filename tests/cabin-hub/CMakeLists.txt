@@ -2,7 +2,7 @@
 # its own domain id (test_support/test_domain.hpp).
 seat_add_test(hub_process_test
   SOURCES hub_process_test.cpp
-  DEPS nlohmann_json::nlohmann_json
+  DEPS cabin_dds seat_storage nlohmann_json::nlohmann_json
   LABELS dds)
 target_compile_definitions(hub_process_test PRIVATE
   CABIN_HUB="$<TARGET_FILE:cabin-hub>"

@@ -6,15 +6,23 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "proto/dds.hpp"
+#include "storage/database.hpp"
 #include "test_support/child_process.hpp"
 #include "test_support/test_domain.hpp"
 
@@ -45,7 +53,20 @@ class HubProcess : public ::testing::Test {
   void TearDown() override {
     children_.clear();  // stops them by PID
     for (const std::string& p : files_) std::remove(p.c_str());
+    remove_kept_flight_states();
   }
+  // A damaged state file is kept aside as "<file>.bad-<ms>".
+  void remove_kept_flight_states() const {
+    if (db_.empty()) return;
+    const std::filesystem::path state(flight_state());
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(state.parent_path(), ec)) {
+      if (entry.path().filename().string().starts_with(state.filename().string() + ".bad-")) {
+        std::filesystem::remove(entry.path(), ec);
+      }
+    }
+  }
+  std::string flight_state() const { return db_ + ".flight-state.json"; }
 
   void use_domain(int offset) {
     domain_ = proto_test::test_domain(offset);
@@ -55,6 +76,8 @@ class HubProcess : public ::testing::Test {
     files_.push_back(socket_);
     files_.push_back(db_ + "-wal");
     files_.push_back(db_ + "-shm");
+    files_.push_back(flight_state());
+    files_.push_back(flight_state() + ".tmp");
   }
   std::string tmp(const std::string& stem) {
     files_.push_back(test_support::unique_tmp_path(stem));
@@ -302,6 +325,141 @@ TEST_F(HubProcess, TheHubRefusesABadConfigACorruptDatabaseAndASecondHub) {
   const CtlRun broken = run(on_corrupt);
   EXPECT_EQ(broken.code, 3) << broken.output;
   EXPECT_NE(broken.output.find("db_unusable"), std::string::npos) << broken.output;
+}
+
+// A crew display in the test's own process: the last CabinState it heard.
+class StateListener {
+ public:
+  explicit StateListener(int domain)
+      : participant_(proto::ParticipantOptions{.domain_id = domain,
+                                               .network = proto::Network::kLoopback,
+                                               .name = "hub-kill-listener",
+                                               .profiles_file = CABIN_DDS_PROFILES,
+                                               .role = proto::Role::kObserver,
+                                               .seat_id = {},
+                                               .security_dir = {}}),
+        sub_(participant_, [this](const cabin::CabinState& s, const proto::SampleMeta&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          last_ = s;
+        }) {}
+  std::optional<cabin::CabinState> last() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::optional<cabin::CabinState> last_;
+  proto::Participant participant_;
+  proto::Subscriber<cabin::CabinState> sub_;  // last: no callback outlives the members
+};
+
+std::string reason_name(cabin::LockoutReason r) {
+  static const char* const kNames[] = {"none",       "taxi",      "takeoff", "landing",
+                                       "turbulence", "emergency", "crew"};
+  const auto i = static_cast<std::size_t>(r);
+  return i < std::size(kNames) ? kNames[i] : "?";
+}
+
+// The crew toggles the lockout; the hub is killed (SIGKILL) at pseudo-random moments, half the
+// time with the database write-locked by another connection, so the audit rows are still queued.
+// After each restart the hub's lockout is the one the listener last heard before the kill.
+TEST_F(HubProcess, AfterKillNineTheHubHasTheLockoutTheSeatsLastHeard) {
+  use_domain(27);
+  constexpr int kToggleLimit = 100;
+  constexpr int kKills = 5;
+  constexpr auto kToggleTimeLimit = std::chrono::seconds(40);
+  std::mt19937 random(20261213);  // fixed: the same moments on every run
+  std::set<int> kill_after;
+  while (kill_after.size() < kKills) {
+    kill_after.insert(std::uniform_int_distribution<int>(3, kToggleLimit - 1)(random));
+  }
+
+  start_hub();
+  StateListener listener(domain_);
+  ASSERT_TRUE(wait_until([&] { return listener.last().has_value(); }, kDiscoveryLimit))
+      << hub_->output();
+
+  std::optional<storage::Database> other;
+  std::optional<storage::Transaction> write_lock;  // after other: ends first
+  bool locked_segment = true;
+  bool on = false;
+  int kills = 0;
+  const auto deadline = Clock::now() + kToggleTimeLimit;
+  for (int toggle = 0; toggle < kToggleLimit && Clock::now() < deadline; ++toggle) {
+    if (locked_segment && !write_lock) {
+      auto db = storage::Database::open(db_);
+      ASSERT_TRUE(db.ok()) << db.error().message;
+      other.emplace(std::move(*db));
+      auto txn = storage::Transaction::begin(*other);  // BEGIN IMMEDIATE, held
+      ASSERT_TRUE(txn.ok()) << txn.error().message;
+      write_lock.emplace(std::move(*txn));
+    }
+    on = !on;
+    const json reply =
+        on ? ctl_json({"lockout", "on", "--reason", "emergency"}) : ctl_json({"lockout", "off"});
+    ASSERT_TRUE(reply.is_object()) << "toggle " << toggle << "\n" << hub_->output();
+    const std::uint32_t seq = reply["seq"].get<std::uint32_t>();
+    ASSERT_TRUE(wait_until(
+        [&] {
+          const auto last = listener.last();
+          return last && last->lockout_seq() >= seq;
+        },
+        milliseconds(5000)))
+        << "toggle " << toggle;
+    if (!kill_after.contains(toggle)) continue;
+
+    std::this_thread::sleep_for(milliseconds(std::uniform_int_distribution<int>(0, 50)(random)));
+    hub_->signal(SIGKILL);
+    ASSERT_TRUE(wait_until([&] { return !hub_->running(); }, milliseconds(5000)));
+    std::this_thread::sleep_for(milliseconds(300));  // what was on the wire has arrived
+    const cabin::CabinState seen = *listener.last();
+    write_lock.reset();  // rolled back: the hub must find the database free at start
+    other.reset();
+    ++kills;
+
+    std::remove(socket_.c_str());  // the killed hub's socket file
+    start_hub();
+    json s;
+    ASSERT_TRUE(wait_until(
+        [&] {
+          s = status();
+          return s.is_object();
+        },
+        kStartLimit))
+        << hub_->output();
+    EXPECT_EQ(s["lockout"]["active"], seen.lockout_active())
+        << "kill " << kills << (locked_segment ? " (database locked)" : "") << ": " << s.dump();
+    EXPECT_EQ(s["lockout"]["reason"], reason_name(seen.lockout_reason())) << s.dump();
+    EXPECT_EQ(s["lockout"]["crew_demand"], seen.lockout_active() ? "emergency" : "none");
+    EXPECT_GT(s["lockout"]["seq"].get<std::uint32_t>(), seen.lockout_seq());
+    on = seen.lockout_active();
+    locked_segment = !locked_segment;
+  }
+  EXPECT_EQ(kills, kKills) << "the time limit came first";
+}
+
+TEST_F(HubProcess, ADamagedFlightStateFileIsKeptAsideAndTheHubStartsLockedOut) {
+  use_domain(19);
+  {
+    std::ofstream out(flight_state());
+    out << R"({"format":1,"phase":"cruise","crew_lo)";
+  }
+  start_hub();
+  json s;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = status();
+        return s.is_object();
+      },
+      kStartLimit))
+      << hub_->output();
+  EXPECT_EQ(s["lockout"]["active"], true) << s.dump();
+  EXPECT_EQ(s["lockout"]["crew_demand"], "crew") << s.dump();
+  EXPECT_NE(hub_->output().find("flight_state_damaged"), std::string::npos) << hub_->output();
+  ASSERT_TRUE(wait_until([&] { return std::ifstream(flight_state()).good(); }, kStartLimit));
+  EXPECT_NE(read_file(flight_state()).find(R"("crew_lockout":"crew")"), std::string::npos)
+      << "replaced by the state the seats were sent";
 }
 
 }  // namespace
