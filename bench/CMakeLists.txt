@@ -9,3 +9,7 @@ seat_add_benchmark(sensing_bench
 seat_add_benchmark(sim_bench
   SOURCES sim_bench.cpp
   DEPS seat_physics)
+
+seat_add_benchmark(storage_bench
+  SOURCES storage_bench.cpp
+  DEPS seat_storage)

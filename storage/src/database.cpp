@@ -244,8 +244,10 @@ Result<Database> Database::open(const std::string& path, const OpenOptions& opti
                                        "needs it)"};
     }
   }
-  if (Status s = db.exec_script("PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;", "open");
-      !s.ok()) {
+  const char* const pragmas = options.durability == Durability::kPowerLoss
+                                  ? "PRAGMA foreign_keys=ON; PRAGMA synchronous=FULL;"
+                                  : "PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;";
+  if (Status s = db.exec_script(pragmas, "open"); !s.ok()) {
     return s.error();
   }
   {

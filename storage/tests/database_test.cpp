@@ -45,14 +45,21 @@ void write_garbage(const std::string& path, std::size_t offset, std::size_t byte
 
 }  // namespace
 
-TEST(Database, OpensInWalModeWithForeignKeysNormalSyncAndTheBusyTimeout) {
+TEST(Database, OpensInWalModeWithForeignKeysFullSyncAndTheBusyTimeout) {
   TempDb file;
   auto db = Database::open(file.path(), {.busy_timeout_ms = 1234});
   ASSERT_OK(db);
   EXPECT_EQ(pragma(*db, "PRAGMA journal_mode"), "wal");
   EXPECT_EQ(pragma(*db, "PRAGMA foreign_keys"), "1");
-  EXPECT_EQ(pragma(*db, "PRAGMA synchronous"), "1");  // NORMAL
+  EXPECT_EQ(pragma(*db, "PRAGMA synchronous"), "2");  // FULL: a commit outlives a power cut
   EXPECT_EQ(pragma(*db, "PRAGMA busy_timeout"), "1234");
+}
+
+TEST(Database, ProcessCrashDurabilityIsNormalSync) {
+  TempDb file;
+  auto db = Database::open(file.path(), {.durability = storage::Durability::kProcessCrash});
+  ASSERT_OK(db);
+  EXPECT_EQ(pragma(*db, "PRAGMA synchronous"), "1");  // NORMAL
 }
 
 TEST(Database, DefaultsToATwoSecondBusyTimeout) {

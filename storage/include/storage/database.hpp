@@ -36,7 +36,15 @@ namespace storage {
 
 inline constexpr int kDefaultBusyTimeoutMs = 2000;
 
+// What a committed transaction survives once the commit call has returned (WAL mode).
+enum class Durability : std::uint8_t {
+  kProcessCrash,  // synchronous=NORMAL: a kill or crash keeps it; a power cut may lose it
+  kPowerLoss,     // synchronous=FULL: the WAL is fsynced at every commit
+};
+
 struct OpenOptions {
+  // The hub acknowledges what it stored, so a commit must outlive a power cut.
+  Durability durability = Durability::kPowerLoss;
   // How long a statement waits for another connection's write lock before kBusy.
   int busy_timeout_ms = kDefaultBusyTimeoutMs;
   // Run PRAGMA quick_check after opening (O(file size)); damage -> kCorrupt.
@@ -120,9 +128,9 @@ class CachedStatement {
 
 class Database {
  public:
-  // Opens (read-write: creating if missing) and sets WAL, foreign_keys=ON, synchronous=NORMAL and
-  // the busy timeout. A file that is not a database, or fails quick_check, gives kCorrupt. It does
-  // not migrate: see storage/schema.hpp.
+  // Opens (read-write: creating if missing) and sets WAL, foreign_keys=ON, synchronous (FULL or
+  // NORMAL: options.durability) and the busy timeout. A file that is not a database, or fails
+  // quick_check, gives kCorrupt. It does not migrate: see storage/schema.hpp.
   static Result<Database> open(const std::string& path, const OpenOptions& options = {});
 
   Database(Database&& other) noexcept;
