@@ -120,18 +120,18 @@ void Outbox::load() {
 
 void Outbox::add(const cabin::MaintenanceRecord& record) {
   records_.push_back(record);
-  save();
+  save(common::Sync::kYes);
 }
 
 void Outbox::add(const cabin::CalibrationSetMsg& set) {
   sets_.push_back(set);
-  save();
+  save(common::Sync::kYes);
 }
 
 void Outbox::acknowledge(const cabin::MaintenanceAck& ack) {
   const std::string id = ack.record_id().to_string();
   if (!erase_entry(records_, id, [](const auto& r) { return r.record_id().to_string(); })) return;
-  save();
+  save(common::Sync::kNo);  // lost at a power cut: one resend, which the hub stores once
   if (ack.stored()) {
     log_(EventLevel::kInfo, "cabin", "record " + id + " stored by the hub");
   } else {
@@ -143,7 +143,7 @@ void Outbox::acknowledge(const cabin::MaintenanceAck& ack) {
 void Outbox::acknowledge(const cabin::CalibrationAck& ack) {
   const std::string id = ack.set_id().to_string();
   if (!erase_entry(sets_, id, [](const auto& c) { return c.set_id().to_string(); })) return;
-  save();
+  save(common::Sync::kNo);
   if (ack.stored()) {
     log_(
         EventLevel::kInfo, "cabin",
@@ -154,14 +154,14 @@ void Outbox::acknowledge(const cabin::CalibrationAck& ack) {
   }
 }
 
-void Outbox::save() {
+void Outbox::save(common::Sync sync) {
   json records = json::array();
   for (const auto& r : records_) records.push_back(record_to_json(r));
   json sets = json::array();
   for (const auto& c : sets_) sets.push_back(set_to_json(c));
   const json doc = {{"seat_id", seat_id_}, {"records", records}, {"calibration_sets", sets}};
   const std::optional<std::string> error = common::write_file_atomically(
-      path_, doc.dump(2, ' ', false, json::error_handler_t::replace) + "\n", common::Sync::kNo);
+      path_, doc.dump(2, ' ', false, json::error_handler_t::replace) + "\n", sync);
   if (error && !error_logged_) {
     error_logged_ = true;
     log_(EventLevel::kError, "cabin",

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cabinPubSubTypes.h"
+#include "common/files.hpp"
 #include "dds_link_parts.hpp"
 
 namespace seat_agent::dds_link {
@@ -29,6 +30,8 @@ class Outbox {
   // Reads the file; none yet is an empty outbox. Entries for another seat are skipped, invalid
   // ones dropped with a warning; a file that cannot be parsed is moved aside to "<path>.bad".
   void load();
+  // Synced to disk before it returns (and so before the record is published): a record the
+  // seat made survives a power cut until the hub acknowledges it.
   void add(const cabin::MaintenanceRecord& record);
   void add(const cabin::CalibrationSetMsg& set);
   // Drops the named entry and logs what the hub did with it; a repeated ack does nothing.
@@ -40,7 +43,7 @@ class Outbox {
   const std::string& path() const { return path_; }
 
  private:
-  void save();
+  void save(common::Sync sync);
 
   std::string path_;
   std::string seat_id_;
