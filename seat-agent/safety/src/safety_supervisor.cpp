@@ -14,13 +14,28 @@ std::string format(const char* fmt, double a, double b = 0) {
   return buffer;
 }
 
-constexpr std::array<const char*, 18> kFaultNames = {
-    "overvoltage",     "emergency_stop",   "depressurization",
-    "stale_mat",       "stale_pneumatics", "board_not_answering",
-    "overpressure_1",  "overpressure_2",   "fill_no_rise_1",
-    "fill_no_rise_2",  "vent_no_fall_1",   "vent_no_fall_2",
-    "leak_1",          "leak_2",           "duty_limit",
-    "lockout_unknown", "board_watchdog",   "request_invalid"};
+constexpr std::array<const char*, 22> kFaultNames = {"overvoltage",
+                                                     "emergency_stop",
+                                                     "depressurization",
+                                                     "stale_mat",
+                                                     "stale_pneumatics",
+                                                     "board_not_answering",
+                                                     "overpressure_1",
+                                                     "overpressure_2",
+                                                     "fill_no_rise_1",
+                                                     "fill_no_rise_2",
+                                                     "vent_no_fall_1",
+                                                     "vent_no_fall_2",
+                                                     "leak_1",
+                                                     "leak_2",
+                                                     "duty_limit",
+                                                     "lockout_unknown",
+                                                     "board_watchdog",
+                                                     "request_invalid",
+                                                     "cabin_sensor_range",
+                                                     "cabin_sensor_stuck",
+                                                     "mat_sensor",
+                                                     "calibration"};
 
 }  // namespace
 
@@ -85,6 +100,12 @@ std::vector<std::string> SafetyConfig::validate() const {
        "depressurization_kpa must be between 15 and 101.325");
   need(repressurized_kpa >= depressurization_kpa,
        "repressurized_kpa must not be below depressurization_kpa");
+  need(cabin_sensor_min_kpa >= 0 && cabin_sensor_min_kpa < depressurization_kpa &&
+           cabin_sensor_max_kpa > repressurized_kpa,
+       "the cabin sensor's range must hold depressurization_kpa and repressurized_kpa");
+  need(cabin_stuck_after_ms > 0, "cabin_stuck_after_ms must be > 0");
+  need(cabin_stuck_band_kpa >= 0 && cabin_stuck_band_kpa < 1.0,
+       "cabin_stuck_band_kpa must be in [0, 1) kPa");
   need(overvoltage_v > 0 && overvoltage_v <= 24.0, "overvoltage_v must be in (0, 24] V");
   need(overpressure_gauge_kpa > 0 && overpressure_gauge_kpa <= 6.0,
        "overpressure_gauge_kpa must be in (0, 6] kPa (the air-springs' limit)");
@@ -140,14 +161,44 @@ void SafetySupervisor::handle_reset(const SafetyInputs& in) {
       note("reset refused: emergency stop still pressed");
     }
   }
+  // The sensor first: a depressurization is only unmasked by a reading the seat trusts.
+  if ((faults_ & kFaultCabinSensorRange) != 0) {
+    if (pneumatics_fresh && cabin_in_range(in.cabin_pressure_kpa)) {
+      clear(kFaultCabinSensorRange, [&] {
+        return std::string(
+            format("reset: cabin sensor reads %.2f kPa, in range", in.cabin_pressure_kpa));
+      });
+    } else {
+      note(format("reset refused: cabin sensor %.2f kPa still outside its range (or stale)",
+                  in.cabin_pressure_kpa));
+    }
+  }
+  if ((faults_ & kFaultCabinSensorStuck) != 0) {
+    if (pneumatics_fresh &&
+        std::abs(in.cabin_pressure_kpa - cabin_run_kpa_) > config_.cabin_stuck_band_kpa) {
+      clear(kFaultCabinSensorStuck, [&] {
+        return std::string(format("reset: cabin sensor moved from %.3f to %.3f kPa", cabin_run_kpa_,
+                                  in.cabin_pressure_kpa));
+      });
+      cabin_run_since_ms_ = -1;
+    } else {
+      note(
+          format("reset refused: cabin sensor still stuck at %.3f kPa (or stale)", cabin_run_kpa_));
+    }
+  }
+  // This very reading is judged by check_cabin_sensor after the reset: its range counts here too.
+  const bool cabin_trusted = pneumatics_fresh && cabin_in_range(in.cabin_pressure_kpa) &&
+                             (faults_ & (kFaultCabinSensorRange | kFaultCabinSensorStuck)) == 0;
   if ((faults_ & kFaultDepressurization) != 0) {
-    if (pneumatics_fresh && in.cabin_pressure_kpa >= config_.repressurized_kpa) {
+    if (in.hub_depressurized) {
+      note("reset refused: the hub still reports the cabin depressurized");
+    } else if (cabin_trusted && in.cabin_pressure_kpa >= config_.repressurized_kpa) {
       clear(kFaultDepressurization, [&] {
         return std::string(format("reset: cabin %.1f kPa is at or above %.1f kPa",
                                   in.cabin_pressure_kpa, config_.repressurized_kpa));
       });
     } else {
-      note(format("reset refused: cabin %.1f kPa below %.1f kPa (or unknown)",
+      note(format("reset refused: cabin %.1f kPa is no trusted reading at or above %.1f kPa",
                   in.cabin_pressure_kpa, config_.repressurized_kpa));
     }
   }
@@ -174,12 +225,62 @@ void SafetySupervisor::check_supply_and_cabin(const SafetyInputs& in) {
           format("supply %.2f V above %.1f V", *in.supply_volts, config_.overvoltage_v));
     });
   }
-  if ((faults_ & kFaultStalePneumatics) == 0 &&
-      in.cabin_pressure_kpa < config_.depressurization_kpa) {
+  // Only a reading that is fresh, in range and alive may latch; the hub's word latches always.
+  constexpr std::uint32_t kUntrusted =
+      kFaultStalePneumatics | kFaultCabinSensorRange | kFaultCabinSensorStuck;
+  if ((faults_ & kUntrusted) == 0 && in.cabin_pressure_kpa < config_.depressurization_kpa) {
     raise(kFaultDepressurization, [&] {
       return std::string(format("cabin pressure %.2f kPa below %.1f kPa", in.cabin_pressure_kpa,
                                 config_.depressurization_kpa));
     });
+  }
+  if (in.hub_depressurized) {
+    raise(kFaultDepressurization,
+          [&] { return std::string("the hub reports the cabin depressurized"); });
+  }
+}
+
+bool SafetySupervisor::cabin_in_range(double kpa) const {
+  return kpa >= config_.cabin_sensor_min_kpa && kpa <= config_.cabin_sensor_max_kpa;
+}
+
+// Judged only on fresh readings: a stale one is the freshness check's, and a run of identical
+// readings broken by a gap restarts (the board may have restarted its sampling).
+void SafetySupervisor::check_cabin_sensor(const SafetyInputs& in) {
+  if ((faults_ & kFaultStalePneumatics) != 0) {
+    cabin_run_since_ms_ = -1;
+    return;
+  }
+  const double kpa = in.cabin_pressure_kpa;
+  if (!cabin_in_range(kpa)) {
+    raise(kFaultCabinSensorRange, [&] {
+      return std::string(
+          format("cabin sensor reads %.2f kPa, outside %.0f..", kpa, config_.cabin_sensor_min_kpa) +
+          format("%.0f kPa: not used", config_.cabin_sensor_max_kpa));
+    });
+  }
+  if (cabin_run_since_ms_ < 0 || std::abs(kpa - cabin_run_kpa_) > config_.cabin_stuck_band_kpa) {
+    cabin_run_kpa_ = kpa;
+    cabin_run_since_ms_ = in.now_ms;
+  } else if (in.now_ms - cabin_run_since_ms_ >= config_.cabin_stuck_after_ms) {
+    raise(kFaultCabinSensorStuck, [&] {
+      return std::string(format("cabin sensor stuck at %.3f kPa for %.0f s: not used",
+                                cabin_run_kpa_,
+                                static_cast<double>(in.now_ms - cabin_run_since_ms_) / 1000.0));
+    });
+  }
+}
+
+void SafetySupervisor::check_sensing(const SafetyInputs& in) {
+  if (in.mat_sensor_fault) {
+    raise(kFaultMatSensor, [&] { return std::string("mat cells shorted or saturated"); });
+  } else {
+    clear(kFaultMatSensor, [&] { return std::string("mat cells read again"); });
+  }
+  if (in.calibration_fault) {
+    raise(kFaultCalibration, [&] { return std::string("calibration missing or failed"); });
+  } else {
+    clear(kFaultCalibration, [&] { return std::string("calibration in order"); });
   }
 }
 
@@ -392,8 +493,11 @@ SafetyState SafetySupervisor::choose_state(const SafetyInputs& in) const {
   if ((faults_ & (kFaultStaleMat | kFaultStalePneumatics | kFaultBoardNotAnswering)) != 0) {
     return SafetyState::kStaleData;
   }
+  // A bad cabin sensor also spoils both gauge pressures (channel - cabin): vent, like an
+  // actuator fault.
   if ((faults_ & (kFaultFillNoRise1 | kFaultFillNoRise2 | kFaultVentNoFall1 | kFaultVentNoFall2 |
-                  kFaultLeak1 | kFaultLeak2)) != 0) {
+                  kFaultLeak1 | kFaultLeak2 | kFaultCabinSensorRange | kFaultCabinSensorStuck)) !=
+      0) {
     return SafetyState::kFaultSafe;
   }
   if (!in.lockout.known || in.lockout.active) return SafetyState::kLockout;
@@ -436,7 +540,9 @@ const SafetyDecision& SafetySupervisor::update(const SafetyInputs& in,
 
   handle_reset(in);
   check_freshness(in);
+  check_cabin_sensor(in);
   check_supply_and_cabin(in);
+  check_sensing(in);
   check_springs(in);
   check_duty(in);
   const ActuatorCommand requested = sanitise(request);

@@ -13,13 +13,17 @@
 // safety requirements in docs/seat-agent.md):
 //   supply above 23 V ............ everything off, latched until reset
 //   emergency stop ................ compressor off, vent, latched until reset
-//   cabin below 55.2 kPa .......... compressor off, vent, latched until reset
+//   cabin below 55.2 kPa .......... compressor off, vent, latched until reset; from a plausible
+//                                   reading of the seat's own sensor or the hub's word
+//   cabin sensor out of range ..... (15..130 kPa) or stuck: the reading neither latches nor
+//                                   resets a depressurization; vent (safe mode), latched
 //   stale data / board silent ..... compressor off, valves closed, until data is fresh again
 //   sensor or actuator fault ...... compressor off, vent (safe mode), latched until reset
 //   lockout active or unknown ..... controller ignored; vent to the take-off/landing state, then
 //                                   hold closed; compliant once there
 //   an air-spring above 6 kPa ..... vent that air-spring (in every state that can power valves)
 //   compressor duty limit ......... compressor off until it has cooled down
+//   mat sensor, calibration ....... reported only: sensing copes (excludes cells, factory curves)
 #pragma once
 
 #include <array>
@@ -72,7 +76,14 @@ struct SafetyInputs {
   // protocols today; kept apart so a board that stops sampling one is caught).
   std::optional<std::int64_t> mat_frame_ms;
   std::optional<std::int64_t> pneumatic_ms;
-  double cabin_pressure_kpa = 101.325;           // absolute
+  double cabin_pressure_kpa = 101.325;  // absolute, the seat's own MPXHZ6130A
+  // The hub's CabinState.depressurized: the cabin's verdict from every seat's sensor. Latches a
+  // depressurization even when this seat's own reading is stale or implausible.
+  bool hub_depressurized = false;
+  // Reported by sensing, judged elsewhere: mat cells shorted or saturated for a while, and a
+  // calibration that is missing (the factory default where a file was expected) or failed.
+  bool mat_sensor_fault = false;
+  bool calibration_fault = false;
   std::array<double, 2> air_spring_gauge_kpa{};  // 0 = lower (1), 1 = upper (2)
   std::optional<double> supply_volts;            // thesis boards have no supply monitor
   // v1 boards echo the last command they applied; nullopt for the thesis protocol.
@@ -124,18 +135,31 @@ enum Fault : std::uint32_t {
   kFaultLeak2 = 1u << 13,
   kFaultDutyLimit = 1u << 14,  // compressor resting after too much on-time
   kFaultLockoutUnknown = 1u << 15,
-  kFaultBoardWatchdog = 1u << 16,   // the board reports its own watchdog trip
-  kFaultRequestInvalid = 1u << 17,  // the controller asked for fill and vent together, or > 15 V
+  kFaultBoardWatchdog = 1u << 16,     // the board reports its own watchdog trip
+  kFaultRequestInvalid = 1u << 17,    // the controller asked for fill and vent together, or > 15 V
+  kFaultCabinSensorRange = 1u << 18,  // cabin reading outside the MPXHZ6130A's 15..130 kPa
+  kFaultCabinSensorStuck = 1u << 19,  // cabin reading unchanged for cabin_stuck_after_ms
+  kFaultMatSensor = 1u << 20,         // mat cells shorted or saturated (SafetyInputs)
+  kFaultCalibration = 1u << 21,       // calibration missing or failed (SafetyInputs)
 };
 // Names of the set bits, comma-separated ("stale_mat,overpressure_1").
 std::string fault_names(std::uint32_t faults);
 inline constexpr std::uint32_t kLatchedFaults =
     kFaultOvervoltage | kFaultEmergencyStop | kFaultDepressurization | kFaultFillNoRise1 |
-    kFaultFillNoRise2 | kFaultVentNoFall1 | kFaultVentNoFall2 | kFaultLeak1 | kFaultLeak2;
+    kFaultFillNoRise2 | kFaultVentNoFall1 | kFaultVentNoFall2 | kFaultLeak1 | kFaultLeak2 |
+    kFaultCabinSensorRange | kFaultCabinSensorStuck;
 
 struct SafetyConfig {
-  double depressurization_kpa = 55.2;         // thesis §6.3.1
-  double repressurized_kpa = 60.0;            // a reset is refused below this
+  double depressurization_kpa = 55.2;  // thesis §6.3.1
+  double repressurized_kpa = 60.0;     // a reset is refused below this
+  // The MPXHZ6130A's range (proto::kCabinPressureMinKpa/MaxKpa): beyond it the reading is a
+  // wiring or sensor fault, not a pressure.
+  double cabin_sensor_min_kpa = 15.0;
+  double cabin_sensor_max_kpa = 130.0;
+  // A live sensor's reading moves (noise, the pressure controller's hunting, climb and descent);
+  // one that stays within cabin_stuck_band_kpa (0: bit for bit) this long is stuck.
+  std::int64_t cabin_stuck_after_ms = 600'000;
+  double cabin_stuck_band_kpa = 0.0;
   double overvoltage_v = 23.0;                // thesis §6.3.1 (24 V absolute maximum)
   double overpressure_gauge_kpa = 6.0;        // air-spring limit (thesis: 0 to 6 kPa)
   double overpressure_clear_kpa = 5.5;        // hysteresis before filling is allowed again
@@ -216,6 +240,9 @@ class SafetySupervisor {
   }
   void note(const std::string& cause);
   void check_supply_and_cabin(const SafetyInputs& in);
+  void check_cabin_sensor(const SafetyInputs& in);
+  void check_sensing(const SafetyInputs& in);
+  bool cabin_in_range(double kpa) const;
   void check_freshness(const SafetyInputs& in);
   void check_springs(const SafetyInputs& in);
   void check_duty(const SafetyInputs& in);
@@ -245,6 +272,9 @@ class SafetySupervisor {
   std::int64_t duty_head_s_ = 0;
   std::int64_t duty_total_ms_ = 0;
   std::int64_t board_seq_mismatch_since_ms_ = -1;
+  // Stuck cabin sensor: the reading the current run started at, and since when (-1: none).
+  double cabin_run_kpa_ = 0;
+  std::int64_t cabin_run_since_ms_ = -1;
 };
 
 }  // namespace safety
