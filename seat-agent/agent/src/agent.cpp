@@ -28,6 +28,11 @@ constexpr int kThesisLinesToConfirmStop = 2;
 // the polymer's recovery); contact on the mat before this is not a passenger.
 constexpr std::int64_t kContactCheckAfterReleaseMs = 1000;
 
+// A shorted or saturated cell is a mat fault once it lasts this long, and over once it has been
+// gone this long: one frame of a cell at full scale is no broken mat, and the fault should not
+// flicker with a passenger's weight shifting over a failing cell.
+constexpr std::int64_t kMatFaultHoldMs = 1000;
+
 bool needs_rig(MaintenanceKind kind) { return kind != MaintenanceKind::kZeroCheck; }
 
 std::string rig_text(const RigRequest& r) {
@@ -134,6 +139,24 @@ SeatAgent::SeatAgent(const AgentConfig& config, EventSink events)
   calibration_status_.source =
       config_.calibration ? CalibrationSource::kFile : CalibrationSource::kFactory;
   calibration_status_.id = pipeline_.calibration().id;
+  // A calibration file was configured but is not there: the seat measures on factory curves.
+  calibration_missing_ = config_.calibration_file_absent;
+}
+
+// What sensing knows of the mat: a cell at full scale or beyond its curve has no measurement.
+void SeatAgent::judge_mat(std::int64_t t_ms) {
+  const PressureMap& map = pipeline_.map();
+  bool bad = false;
+  for (const std::uint8_t f : map.flags) bad = bad || (f & (kFlagShorted | kFlagSaturated)) != 0;
+  if (bad == mat_fault_) {
+    mat_fault_change_since_ms_.reset();
+    return;
+  }
+  if (!mat_fault_change_since_ms_) mat_fault_change_since_ms_ = t_ms;
+  if (t_ms - *mat_fault_change_since_ms_ >= kMatFaultHoldMs) {
+    mat_fault_ = bad;
+    mat_fault_change_since_ms_.reset();
+  }
 }
 
 void SeatAgent::emit(std::int64_t t_ms, EventLevel level, std::string name,
@@ -161,6 +184,7 @@ void SeatAgent::step(std::int64_t t_ms, const fb::BoardFrame* frame) {
     inputs_.mat_frame_ms = t_ms;
     metrics_ = compute_metrics(pipeline_.spec(), config_.sensing.metrics,
                                pipeline_.process(*frame, static_cast<double>(t_ms)));
+    judge_mat(t_ms);
     if (frame->pneumatic_channels >= kMinPneumaticChannels) {
       const auto kpa = [&](fb::PneumaticChannel channel) {
         return fb::pressure_kpa_from_adc(frame->pressure_adc[static_cast<std::size_t>(channel)]);
@@ -206,6 +230,8 @@ void SeatAgent::step(std::int64_t t_ms, const fb::BoardFrame* frame) {
   inputs_.applied_command = thesis_applied_;  // thesis only: both air-springs move together
   inputs_.emergency_stop = emergency_pulse_;
   inputs_.reset_requested = reset_pulse_;
+  inputs_.mat_sensor_fault = mat_fault_;
+  inputs_.calibration_fault = calibration_missing_ || calibration_failed_;
   const safety::SafetyDecision& decision = supervisor_.update(inputs_, request);
   emergency_pulse_ = false;  // the supervisor latches it
   reset_pulse_ = false;
@@ -566,6 +592,7 @@ CommandResult SeatAgent::restore_calibration(const StoredCalibration& stored, st
   controller_.restart();  // its search was on the factory default's pressures
   calibration_status_ = CalibrationStatus{CalibrationSource::kHub, set.id, stored.set_id,
                                           stored.version, stored.created_ms};
+  calibration_missing_ = false;
   emit(t_ms, EventLevel::kInfo, "calibration",
        {{"action", std::string("restored")},
         {"source", std::string("hub")},
@@ -657,10 +684,17 @@ void SeatAgent::end_maintenance(std::int64_t t_ms, const std::optional<std::stri
       out.calibration = fitted;
       calibration_status_ =
           CalibrationStatus{CalibrationSource::kMaintenance, fitted.id, {}, {}, {}};
+      calibration_missing_ = false;
+      calibration_failed_ = false;
     } catch (const std::exception& error) {
       r.passed = false;
       r.summary += std::string("; the new calibration was not applied: ") + error.what();
     }
+  }
+  // A calibration that ran to its end and failed leaves the mat uncalibrated as far as anyone
+  // knows (the old set may be why it failed); an aborted one says nothing about the mat.
+  if (!aborted && !r.passed && (normalization_ != nullptr || recalibration_ != nullptr)) {
+    calibration_failed_ = true;
   }
   procedure_.reset();
   normalization_ = nullptr;

@@ -3,6 +3,7 @@ seat_add_test(seat_agent_test
   SOURCES
     agent_test.cpp
     agent_config_test.cpp
+    agent_sensor_faults_test.cpp
   DEPS seat_agent_core nlohmann_json::nlohmann_json
   LABELS unit)
 target_compile_definitions(seat_agent_test PRIVATE SEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

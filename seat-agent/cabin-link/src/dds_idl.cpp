@@ -128,7 +128,11 @@ std::uint32_t to_idl_faults(std::uint32_t faults) {
   map(safety::kFaultBoardWatchdog, cabin::FAULT_BOARD_WATCHDOG);
   map(safety::kFaultOverpressure1 | safety::kFaultOverpressure2,
       cabin::FAULT_AIR_SPRING_OVERPRESSURE);
-  map(safety::kFaultVentNoFall1 | safety::kFaultVentNoFall2, cabin::FAULT_PNEUMATIC_SENSOR);
+  map(safety::kFaultVentNoFall1 | safety::kFaultVentNoFall2 | safety::kFaultCabinSensorRange |
+          safety::kFaultCabinSensorStuck,
+      cabin::FAULT_PNEUMATIC_SENSOR);
+  map(safety::kFaultMatSensor, cabin::FAULT_MAT_SENSOR);
+  map(safety::kFaultCalibration, cabin::FAULT_CALIBRATION);
   map(safety::kFaultLeak1 | safety::kFaultLeak2 | safety::kFaultFillNoRise1 |
           safety::kFaultFillNoRise2,
       cabin::FAULT_LEAK);

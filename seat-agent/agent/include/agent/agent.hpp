@@ -210,6 +210,9 @@ class SeatAgent {
   CommandResult set_preference(const PassengerPreference& preference,
                                std::string_view origin = "local");
   CommandResult emergency_stop(std::string_view origin = "local");
+  // The hub's CabinState.depressurized (origin "hub"): the supervisor latches a depressurization
+  // on it, whatever this seat's own readings, and refuses a reset while it is set.
+  void set_hub_depressurized(bool depressurized) { inputs_.hub_depressurized = depressurized; }
   CommandResult reset(std::string_view origin = "local");
 
   // Maintenance (docs/seat-agent.md "Maintenance"). Starts a procedure now, or says why not:
@@ -269,6 +272,7 @@ class SeatAgent {
   void check_maintenance(std::int64_t t_ms, const firmware_bridge::BoardFrame* frame,
                          const safety::SafetyDecision& decision);
   void end_maintenance(std::int64_t t_ms, const std::optional<std::string>& aborted);
+  void judge_mat(std::int64_t t_ms);
 
   AgentConfig config_;
   EventSink events_;
@@ -299,6 +303,13 @@ class SeatAgent {
   std::int64_t rig_confirmed_ms_ = 0;
   std::optional<MaintenanceOutcome> outcome_;
   CalibrationStatus calibration_status_;
+  // FAULT_CALIBRATION: a configured file absent (until a set of the seat's own arrives), or a
+  // normalization / recalibration that failed (until one passes).
+  bool calibration_missing_ = false;
+  bool calibration_failed_ = false;
+  // FAULT_MAT_SENSOR: shorted or saturated cells, held kMatFaultHoldMs either way.
+  bool mat_fault_ = false;
+  std::optional<std::int64_t> mat_fault_change_since_ms_;
   // Clean stop.
   bool stopping_ = false;
   bool stop_confirmed_ = false;
