@@ -480,6 +480,7 @@ void AgentRuntime::apply(const AgentRequest& r, std::string_view origin, AgentRe
     case K::kStatus:
       break;
     case K::kLockout:
+      if (r.hub_depressurized) agent_.set_hub_depressurized(*r.hub_depressurized);
       reply.result = agent_.set_lockout(r.active, r.reason, r.seq, origin);
       break;
     case K::kLockoutUnknown:

@@ -641,11 +641,11 @@ void SeatAgent::check_maintenance(std::int64_t t_ms, const fb::BoardFrame* frame
   } else if (inputs_.lockout.active) {
     end_maintenance(t_ms,
                     "lockout on (" + std::string(safety::to_string(inputs_.lockout.reason)) + ")");
-  } else if (decision.state != safety::SafetyState::kNormal || decision.faults != 0) {
+  } else if (const std::uint32_t faults = decision.faults & ~safety::kReportedOnlyFaults;
+             decision.state != safety::SafetyState::kNormal || faults != 0) {
     end_maintenance(
         t_ms, "safety state " + std::string(safety::to_string(decision.state)) +
-                  (decision.faults != 0 ? " with fault(s) " + safety::fault_names(decision.faults)
-                                        : std::string()));
+                  (faults != 0 ? " with fault(s) " + safety::fault_names(faults) : std::string()));
   } else if (frame != nullptr) {
     const RigRequest wanted = procedure_->request();
     const bool confirmed = rig_confirmed_ && *rig_confirmed_ == wanted;

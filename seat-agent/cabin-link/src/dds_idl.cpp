@@ -169,6 +169,7 @@ AgentRequest lockout_request(const cabin::CabinState& s) {
   r.reason = s.lockout_active() ? from_idl(s.lockout_reason()) : safety::LockoutReason::kNone;
   if (r.active && r.reason == safety::LockoutReason::kNone) r.reason = safety::LockoutReason::kCrew;
   r.seq = s.lockout_seq();
+  r.hub_depressurized = s.depressurized();
   return r;
 }
 

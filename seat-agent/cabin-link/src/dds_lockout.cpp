@@ -36,6 +36,7 @@ void HubLockout::on_state(AgentPort& agent, const cabin::CabinState& s, const Ar
   writer_ = arrival.writer;
   active_ = s.lockout_active();
   reason_ = s.lockout_reason();
+  depressurized_ = s.depressurized();
   if (was_silent) log_(EventLevel::kInfo, "cabin", "the hub is heard again");
   // The agent has stepped on it already (AgentRuntime::handle): acknowledge now.
   acknowledge_();
@@ -59,7 +60,7 @@ void HubLockout::on_tick(AgentPort& agent, Clock::time_point now) {
 // The agent holds this lockout already: a repeated CabinState changes nothing.
 bool HubLockout::holds(const cabin::CabinState& s) const {
   return applied_ && s.lockout_seq() == seq_ && s.lockout_active() == active_ &&
-         s.lockout_reason() == reason_;
+         s.lockout_reason() == reason_ && s.depressurized() == depressurized_;
 }
 
 // Where a slow acknowledgement's time went: on the way here, or in this seat (waiting for this

@@ -52,6 +52,7 @@ class HubLockout {
   bool applied_ = false;  // the agent holds the hub's lockout (not unknown)
   bool active_ = false;
   cabin::LockoutReason reason_ = cabin::LOCKOUT_NONE;
+  bool depressurized_ = false;  // the hub's CabinState.depressurized, passed to the supervisor
   std::uint32_t seq_ = 0;
   std::optional<std::array<std::uint8_t, 16>> writer_;  // who seq_ came from
 };

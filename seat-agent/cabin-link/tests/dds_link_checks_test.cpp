@@ -72,6 +72,16 @@ TEST_F(LockoutChecks, AHigherSeqAndANewHubRunAreApplied) {
   EXPECT_TRUE(agent.requests[2].active);
 }
 
+TEST_F(LockoutChecks, TheHubsDepressurizationReachesTheAgentEvenWithTheSameLockout) {
+  cabin::CabinState s = lockout(true, 7);
+  hub_lockout.on_state(agent, s, from(1));
+  s.depressurized(true);
+  hub_lockout.on_state(agent, s, from(1));
+  ASSERT_EQ(agent.requests.size(), 2U);
+  EXPECT_EQ(agent.requests[0].hub_depressurized, false);
+  EXPECT_EQ(agent.requests[1].hub_depressurized, true);
+}
+
 TEST(CommandChecks, ACommandWithoutExpiryIsRefused) {
   dds_link::Passenger passenger;
   std::vector<cabin::CommandResult> results;

@@ -52,6 +52,9 @@ struct AgentRequest {
   bool active = false;
   safety::LockoutReason reason = safety::LockoutReason::kCrew;
   std::optional<std::uint32_t> seq;
+  // kLockout from the hub: whether the hub's CabinState says the cabin is depressurized (the
+  // supervisor vents on it whatever the seat's own readings say).
+  std::optional<bool> hub_depressurized;
   ControlMode mode = ControlMode::kAuto;
   std::optional<int> level;
   PassengerPreference preference;

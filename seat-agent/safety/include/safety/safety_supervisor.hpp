@@ -142,6 +142,9 @@ enum Fault : std::uint32_t {
   kFaultMatSensor = 1u << 20,         // mat cells shorted or saturated (SafetyInputs)
   kFaultCalibration = 1u << 21,       // calibration missing or failed (SafetyInputs)
 };
+// Reported only, the state unchanged (sensing copes): a maintenance procedure runs through them,
+// and a missing or failed calibration is what normalization and recalibration repair.
+inline constexpr std::uint32_t kReportedOnlyFaults = kFaultMatSensor | kFaultCalibration;
 // Names of the set bits, comma-separated ("stale_mat,overpressure_1").
 std::string fault_names(std::uint32_t faults);
 inline constexpr std::uint32_t kLatchedFaults =
