@@ -17,6 +17,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -300,6 +301,9 @@ int main(int argc, char** argv) {
       "{\"created\":%s,\"matched\":%zu,\"written\":%d,\"statuses_heard\":%d,\"error\":\"%s\"}\n",
       out.created ? "true" : "false", out.matched, out.written, out.statuses_heard.load(),
       out.error.c_str());
-  if (!out.created) return 4;
-  return out.matched > 0 ? 0 : 3;
+  std::fflush(stdout);
+  // Without the exit handlers: Fast DDS 2.9's PKI-DH leaks its OpenSSL handshake objects when an
+  // authentication fails (a foreign certificate), and this attacker's leak report would take
+  // the place of its exit code under LeakSanitizer.
+  std::_Exit(!out.created ? 4 : out.matched > 0 ? 0 : 3);
 }
