@@ -19,7 +19,7 @@ seat_add_library(seat_pki
     src/pki_dir.cpp
     src/signing.cpp
     src/validity.cpp
-  PRIVATE_DEPS seat_common OpenSSL::Crypto tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS cabin_roles seat_common OpenSSL::Crypto tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
 
 seat_add_executable(cabin-pki
   SOURCES tools/cabin_pki_main.cpp

@@ -9,6 +9,7 @@
 
 #include "pki/error.hpp"
 #include "pki/names.hpp"
+#include "proto/roles.hpp"
 
 namespace pki {
 namespace {
@@ -39,8 +40,8 @@ AllowRule subscribing(Topics topics, Partitions partitions) {
 }
 
 std::vector<AllowRule> rules_of(std::string_view node) {
-  const std::string hub(kHubPartition);
-  const std::string any_seat(kAnySeatPartition);
+  const std::string hub(proto::kHubPartition);
+  const std::string any_seat(proto::kAnySeatPartition);
   switch (*node_kind(node)) {
     case NodeKind::kHub: {
       AllowRule rule = publishing(all(kHubTopics), {hub});
@@ -48,7 +49,7 @@ std::vector<AllowRule> rules_of(std::string_view node) {
       return {rule};
     }
     case NodeKind::kSeat: {
-      AllowRule rule = publishing(all(kSeatTopics), {seat_partition(seat_of_node(node))});
+      AllowRule rule = publishing(all(kSeatTopics), {proto::seat_partition(seat_of_node(node))});
       rule.subscribe = subscribing(all(kHubTopics), {hub}).subscribe;
       return {rule};
     }
@@ -93,8 +94,6 @@ std::string text_of(const tinyxml2::XMLElement* e) {
 }
 
 }  // namespace
-
-std::string seat_partition(std::string_view seat_id) { return "seat-" + std::string(seat_id); }
 
 std::string governance_xml() {
   std::ostringstream out;

@@ -10,7 +10,7 @@ seat_add_test(proto_types_test
 
 seat_add_test(proto_roles_test
   SOURCES roles_test.cpp
-  DEPS cabin_proto
+  DEPS cabin_roles
   LABELS unit)
 
 seat_add_test(proto_validate_test

@@ -43,9 +43,8 @@ inline constexpr std::array<std::string_view, 6> kSeatTopics = {
     "cabin/v1/seat_status",        "cabin/v1/seat_map",        "cabin/v1/command_result",
     "cabin/v1/maintenance_record", "cabin/v1/calibration_set", "cabin/v1/calibration_request"};
 
-inline constexpr std::string_view kHubPartition = "hub";
-inline constexpr std::string_view kAnySeatPartition = "seat-*";
-std::string seat_partition(std::string_view seat_id);  // "12C" -> "seat-12C"
+// The partitions the grants name are the cabin roles' (proto/roles.hpp): "hub", "seat-<id>",
+// "seat-*".
 
 std::string governance_xml();
 
