@@ -55,8 +55,8 @@ std::vector<AllowRule> rules_of(std::string_view node) {
     }
     case NodeKind::kCrew:
       // Two rules, as one rule's partitions would apply to all of its topics.
-      return {subscribing({"cabin/v1/cabin_state"}, {hub}),
-              subscribing({"cabin/v1/seat_status", "cabin/v1/seat_map"}, {any_seat})};
+      return {subscribing({"cabin/v2/cabin_state"}, {hub}),
+              subscribing({"cabin/v2/seat_status", "cabin/v2/seat_map"}, {any_seat})};
     case NodeKind::kTech: {
       Topics every = all(kHubTopics);
       every.insert(every.end(), kSeatTopics.begin(), kSeatTopics.end());

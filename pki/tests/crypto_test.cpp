@@ -251,9 +251,9 @@ TEST_F(Documents, CrewReadsStateStatusAndMapsAndPublishesNothing) {
       rules(pki::permissions_xml("crew-1", "CN=crew-1,O=cabin", ten_years_));
   ASSERT_EQ(r.size(), 2U);  // one rule per partition list: Fast DDS mixes a rule's lists
   EXPECT_TRUE(r[0].publish.empty() && r[1].publish.empty());
-  EXPECT_EQ(r[0].subscribe, (std::vector<Criteria>{{{"cabin/v1/cabin_state"}, {"hub"}}}));
+  EXPECT_EQ(r[0].subscribe, (std::vector<Criteria>{{{"cabin/v2/cabin_state"}, {"hub"}}}));
   EXPECT_EQ(r[1].subscribe,
-            (std::vector<Criteria>{{{"cabin/v1/seat_status", "cabin/v1/seat_map"}, {"seat-*"}}}));
+            (std::vector<Criteria>{{{"cabin/v2/seat_status", "cabin/v2/seat_map"}, {"seat-*"}}}));
 }
 
 TEST_F(Documents, TechReadsEveryTopicAndPublishesNothing) {

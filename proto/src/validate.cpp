@@ -150,6 +150,8 @@ std::string validate(const cabin::CabinState& m) {
       .enumerator("lockout_reason", m.lockout_reason(), cabin::LOCKOUT_CREW)
       .that(m.lockout_active() == (m.lockout_reason() != cabin::LOCKOUT_NONE),
             "lockout_active and lockout_reason disagree")
+      .that((m.hub_alarms() & ~cabin::HUB_ALARM_ALL) == 0,
+            "hub_alarms has unknown bits " + std::to_string(m.hub_alarms() & ~cabin::HUB_ALARM_ALL))
       .time("hub_time_ms", m.hub_time_ms());
   if (m.cabin_pressure_valid()) {
     c.range("cabin_pressure_kpa", m.cabin_pressure_kpa(), kCabinPressureMinKpa,

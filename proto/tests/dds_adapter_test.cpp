@@ -249,7 +249,7 @@ TEST(DdsAdapter, ConstructionErrorsSayWhatFailed) {
     FAIL() << "a seat filter on a malformed seat id accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_STREQ(e.what(),
-                 "cannot filter DDS topic cabin/v1/maintenance_ack on seat id '1A' OR '1'='1': "
+                 "cannot filter DDS topic cabin/v2/maintenance_ack on seat id '1A' OR '1'='1': "
                  "not a seat id (12C: a row 1..999 and a letter A..K)");
   }
 }

@@ -61,7 +61,7 @@ cabin::SeatStatus busy_status() {
   return s;
 }
 
-TEST(CabinTypes, VersionConstantIsOne) { EXPECT_EQ(cabin::CABIN_PROTO_VERSION, 1); }
+TEST(CabinTypes, VersionConstantIsTwo) { EXPECT_EQ(cabin::CABIN_PROTO_VERSION, 2); }
 
 TEST(CabinTypes, CabinStateRoundTrips) {
   cabin::CabinState s = proto::make_cabin_state(1'700'000'000'000);

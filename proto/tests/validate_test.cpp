@@ -62,8 +62,13 @@ TEST(ValidateCabinState, UnknownEnumAndInconsistentLockoutAreRefused) {
   s.lockout_active(true);
   EXPECT_EQ(proto::validate(s), "CabinState: lockout_active and lockout_reason disagree");
   s = proto::make_cabin_state(0);
-  s.proto_version(2);
-  EXPECT_EQ(proto::validate(s), "CabinState: proto_version 2 is not 1");
+  s.proto_version(1);
+  EXPECT_EQ(proto::validate(s), "CabinState: proto_version 1 is not 2");
+  s = proto::make_cabin_state(0);
+  s.hub_alarms(cabin::HUB_ALARM_ALL);
+  EXPECT_EQ(proto::validate(s), "");
+  s.hub_alarms(cabin::HUB_ALARM_STORAGE | 0x100U);
+  EXPECT_EQ(proto::validate(s), "CabinState: hub_alarms has unknown bits 256");
 }
 
 TEST(ValidateSeatStatus, NaNAirSpringIsRefusedWithTheField) {

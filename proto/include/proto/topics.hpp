@@ -3,7 +3,7 @@
 // same facts for people; tests check the two agree with the XML.
 //
 //   using T = proto::TopicTraits<cabin::SeatStatus>;
-//   T::kName;            // "cabin/v1/seat_status"
+//   T::kName;            // "cabin/v2/seat_status"
 //   T::kWriterProfile;   // "seat_status_writer"
 #pragma once
 
@@ -34,11 +34,14 @@ enum class PayloadMemory : std::uint8_t { kPreallocated, kPerSample };
 template <typename T>
 struct TopicTraits;
 
+// Topic names carry the protocol version (cabin.idl's header).
+static_assert(cabin::CABIN_PROTO_VERSION == 2, "rename the topics: cabin/v<version>/...");
+
 #define CABIN_TOPIC_WITH(TYPE, NAME, QOS, MEMORY)                       \
   template <>                                                           \
   struct TopicTraits<cabin::TYPE> {                                     \
     using PubSubType = cabin::TYPE##PubSubType;                         \
-    static constexpr std::string_view kName = "cabin/v1/" #NAME;        \
+    static constexpr std::string_view kName = "cabin/v2/" #NAME;        \
     static constexpr std::string_view kWriterProfile = #NAME "_writer"; \
     static constexpr std::string_view kReaderProfile = #NAME "_reader"; \
     static constexpr QosClass kQos = QosClass::QOS;                     \
