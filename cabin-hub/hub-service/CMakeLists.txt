@@ -3,6 +3,7 @@
 # split by job, one source file each; src/internal/ holds what those files share.
 seat_add_library(cabin_hub_service
   SOURCES
+    src/hub_alarms.cpp
     src/hub_cabin_state.cpp
     src/hub_commands.cpp
     src/hub_config.cpp

@@ -264,7 +264,19 @@ void print_seat_map(const json& s) {
   std::cout << (c.value("depressurized", false)
                     ? "  DEPRESSURIZED (" + c.value("depressurization_cause", "?") + ")"
                     : "")
-            << "\n\n";
+            << "\n";
+  // The hub's own trouble first, above the seat map: the technician's reason to look.
+  const std::int64_t now_ms = s.value("hub_time_ms", std::int64_t{0});
+  for (const json& a : s.value("alarms", json::array())) {
+    std::cout << "ALARM    " << a.value("alarm", "?") << " for "
+              << seconds(now_ms - a.value("since_ms", now_ms)) << ": " << a.value("cause", "")
+              << "\n";
+  }
+  if (const json& k = s["counters"]; k.value("pending_writes", 0) > 0) {
+    std::cout << "storage  " << k.value("pending_writes", 0) << " writes queued, "
+              << k.value("records_deferred", 0) << " records left with the seats\n";
+  }
+  std::cout << "\n";
 
   std::map<int, std::map<std::string, const json*>> rows;
   std::set<std::string> letters;

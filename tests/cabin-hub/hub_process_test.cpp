@@ -3,11 +3,15 @@
 // (tests/support/test_support/test_domain.hpp); every wait is bounded; every child is stopped by
 // its PID; the temporary database and socket are removed.
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -463,3 +467,113 @@ TEST_F(HubProcess, ADamagedFlightStateFileIsKeptAsideAndTheHubStartsLockedOut) {
 }
 
 }  // namespace
+
+namespace {
+
+// A file system of its own for the hub's database: a small tmpfs mounted in a mount namespace
+// private to this test process (the hub and cabin-ctl, its children, share it), so nothing is
+// left mounted if the test dies. Needs CAP_SYS_ADMIN (root, as in CI).
+class SmallDisk {
+ public:
+  explicit SmallDisk(std::string dir) : dir_(std::move(dir)) {
+    if (::unshare(CLONE_NEWNS) != 0 ||
+        ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0) {
+      why_not_ = std::string("no private mount namespace: ") + std::strerror(errno);
+      return;
+    }
+    std::filesystem::create_directories(dir_);
+    if (::mount("tmpfs", dir_.c_str(), "tmpfs", 0, "size=4m,mode=0700") != 0) {
+      why_not_ = std::string("cannot mount a tmpfs: ") + std::strerror(errno);
+      return;
+    }
+    mounted_ = true;
+  }
+  ~SmallDisk() {
+    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  const std::string& why_not() const { return why_not_; }
+  // Writes a filler file until the file system is full (bounded by its size).
+  void fill() {
+    std::ofstream out(filler(), std::ios::binary);
+    const std::string block(4096, 'f');
+    for (int i = 0; i < 2048 && out.write(block.data(), block.size()); ++i) out.flush();
+  }
+  void free() { std::filesystem::remove(filler()); }
+
+ private:
+  std::string filler() const { return dir_ + "/filler"; }
+  std::string dir_;
+  std::string why_not_;
+  bool mounted_ = false;
+};
+
+bool has_alarm(const json& status, const std::string& name) {
+  if (!status.is_object()) return false;
+  for (const json& a : status.value("alarms", json::array())) {
+    if (a.value("alarm", "") == name) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+// The disk under the database fills up while a seat has a record to store and the crew orders a
+// lockout: the lockout goes out at once, the record is not refused (the seat keeps it), the
+// alarm shows in the CabinState and in cabin-ctl status; once there is room again the record is
+// stored exactly once and the alarms clear.
+TEST_F(HubProcess, AFullDiskLosesNothingDelaysNoLockoutAndShowsTheAlarm) {
+  use_domain(26);
+  const std::string dir = test_support::unique_tmp_path("hub-small-disk");
+  SmallDisk disk(dir);
+  if (!disk.why_not().empty()) GTEST_SKIP() << disk.why_not() << " (run as root)";
+  db_ = dir + "/hub.db";  // the files in dir go with it
+  start_hub();
+  StateListener listener(domain_);
+  const std::string ready = tmp("hub-fake-ready");
+  const std::string acked = tmp("hub-fake-acked");
+  ChildProcess* seat =
+      fake_seat({"--seat", "14A", "--ready", ready, "--record-id", "14A-88-1", "--acked", acked});
+  ASSERT_TRUE(test_support::wait_for_path(ready, kDiscoveryLimit)) << seat->output();
+  ASSERT_TRUE(wait_until([&] { return heard(status()) == 1; }, kDiscoveryLimit));
+
+  disk.fill();
+  seat->signal(SIGUSR1);  // the record, republished every second until acknowledged
+  const json lockout = ctl_json({"lockout", "on", "--reason", "crew"});
+  ASSERT_TRUE(lockout.is_object()) << hub_->output();
+  json s;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = status();
+        return has_alarm(s, "storage") && s["lockout"]["acknowledged"] == 1;
+      },
+      milliseconds(20'000)))
+      << s.dump(2) << hub_->output();
+  EXPECT_TRUE(s["lockout"]["active"].get<bool>()) << "a full disk holds back no lockout";
+  EXPECT_TRUE(has_alarm(s, "state_file")) << s.dump(2);
+  const auto heard_state = listener.last();
+  ASSERT_TRUE(heard_state.has_value());
+  EXPECT_NE(heard_state->hub_alarms() & cabin::HUB_ALARM_STORAGE, 0U)
+      << "the displays hear the alarm";
+  const CtlRun text = ctl({"status"});
+  EXPECT_NE(text.output.find("ALARM    storage"), std::string::npos) << text.output;
+  std::this_thread::sleep_for(milliseconds(2000));  // resends meanwhile
+  EXPECT_FALSE(test_support::wait_for_path(acked, milliseconds(10)))
+      << "nothing acknowledged (or refused) while the disk is full";
+
+  disk.free();
+  ASSERT_TRUE(test_support::wait_for_path(acked, milliseconds(30'000))) << hub_->output();
+  ASSERT_TRUE(wait_until(
+      [&] {
+        s = status();
+        return s.is_object() && s["alarms"].empty();
+      },
+      milliseconds(15'000)))
+      << s.dump(2);
+  EXPECT_EQ(s["counters"]["records_refused"], 0) << s.dump(2);
+  const json history = ctl_json({"history", "14A", "--db", db_});
+  ASSERT_TRUE(history.is_array()) << history.dump();
+  EXPECT_EQ(history.size(), 1U) << history.dump(2);
+  children_.clear();  // stopped before the disk goes
+}

@@ -31,7 +31,7 @@ std::unique_ptr<proto::Subscriber<T>> reader(proto::Participant& participant, Ev
   return std::make_unique<proto::Subscriber<T>>(
       participant,
       [&queue, to_event](const T& sample, const proto::SampleMeta&) {
-        queue.push(to_event(sample));
+        (void)queue.push(to_event(sample));  // a full queue counts it; the loop logs the count
       },
       [&log](const std::string& why) {
         log.event(Level::kWarn, "message_rejected", {{"why", why}, {"by", "dds"}});

@@ -236,7 +236,9 @@ std::string HubRuntime::answer_control(const std::string& line) {
   }
   auto answer = std::make_shared<std::promise<std::string>>();
   std::future<std::string> future = answer->get_future();
-  queue_->push(detail::ControlCall{std::move(request), answer});
+  if (!queue_->push(detail::ControlCall{std::move(request), answer})) {
+    return error_line("busy", "the hub's event queue is full; try again");
+  }
   if (future.wait_for(kControlAnswerLimit) != std::future_status::ready) {
     return error_line("internal", "the hub did not answer in time");
   }
@@ -277,8 +279,10 @@ void HubRuntime::publish(const HubOutput& out) {
                                                    common::Sync::kYes)) {
       log_.event(Level::kError, "flight_state_write_failed",
                  {{"path", flight_state_path_}, {"error", *error}});
+      hub_->raise_alarm(cabin::HUB_ALARM_STATE_FILE, flight_state_path_ + ": " + *error, now_ms());
     } else {
       saved_flight_ = now;
+      hub_->clear_alarm(cabin::HUB_ALARM_STATE_FILE, now_ms());
     }
   }
   dds_->publish(out);
@@ -295,6 +299,11 @@ void HubRuntime::loop() {
     if (Clock::now() >= next_tick) {
       publish(hub_->tick(now_ms()));
       next_tick = Clock::now() + kTickPeriod;
+      if (const std::uint64_t dropped = queue_->dropped(); dropped != dropped_logged_) {
+        log_.event(Level::kWarn, "events_dropped",
+                   {{"since_last", dropped - dropped_logged_}, {"total", dropped}});
+        dropped_logged_ = dropped;
+      }
     }
     // What this round's events published is out; now the database (write-behind).
     publish(hub_->write_queued(now_ms()));

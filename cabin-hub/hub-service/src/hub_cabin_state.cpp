@@ -19,10 +19,11 @@ std::string urgent_signature_of(const cabin::CabinState& s) {
          std::to_string(s.lockout_active()) + "/" + std::to_string(s.depressurized());
 }
 
-// Plus the counts for the displays, which change with every seat's acknowledgement.
+// Plus the counts and alarms for the displays, which change with every seat's acknowledgement.
 std::string signature_of(const cabin::CabinState& s) {
   return urgent_signature_of(s) + "/" + std::to_string(s.cabin_pressure_valid()) + "/" +
-         std::to_string(s.seats_reporting()) + "/" + std::to_string(s.seats_pending());
+         std::to_string(s.seats_reporting()) + "/" + std::to_string(s.seats_pending()) + "/" +
+         std::to_string(s.hub_alarms());
 }
 
 std::uint16_t clamp_count(std::size_t n) {
@@ -55,6 +56,7 @@ cabin::CabinState Hub::build_state(TimeMs now_ms) const {
   }
   s.seats_reporting(clamp_count(reporting));
   s.seats_pending(clamp_count(report.pending.size()));
+  s.hub_alarms(alarm_bits());
   return s;
 }
 

@@ -108,6 +108,14 @@ Table make_table() {
                         "the first back-off of a retried write; it doubles up to `retry_max_ms`"),
           Table::number("storage.retry_max_ms", &HubConfig::retry_max_ms, closed(10, 600'000), "ms",
                         "the longest back-off; not below `retry_min_ms`"),
+          Table::number("storage.max_queued_writes", &HubConfig::max_queued_writes,
+                        closed(100, 1'000'000), "",
+                        "writes queued at most; beyond it a seat's record waits on the seat, "
+                        "which sends it again"),
+          Table::number("storage.alarm_after_ms", &HubConfig::storage_alarm_after_ms,
+                        closed(100, 600'000), "ms",
+                        "a database busy this long raises the storage alarm (any other failure "
+                        "raises it at once)"),
           Table::number("storage.seat_seen_write_ms", &HubConfig::seat_seen_write_ms,
                         closed(1000, 86'400'000), "ms",
                         "how often a seat's `last_seen_ms` is written to the database"),

@@ -91,6 +91,7 @@ HubOutput Hub::on_maintenance_record(const cabin::MaintenanceRecord& record, Tim
     return out;
   }
   if (outside_seat_map(record.seat_id().to_string(), "MaintenanceRecord")) return out;
+  if (!take_seat_write(record.record_id().to_string(), "record", now_ms)) return out;
   register_seat(record.seat_id().to_string(), now_ms);  // a record may precede the first status
   writes_.push_back(RecordWrite{to_storage(record), true});
   flush(now_ms, out, false);
@@ -105,6 +106,7 @@ HubOutput Hub::on_calibration_set(const cabin::CalibrationSetMsg& set, TimeMs no
     return out;
   }
   if (outside_seat_map(set.seat_id().to_string(), "CalibrationSetMsg")) return out;
+  if (!take_seat_write(set.set_id().to_string(), "calibration set", now_ms)) return out;
   register_seat(set.seat_id().to_string(), now_ms);  // queued first: the set's foreign key
   writes_.push_back(CalibrationWrite{to_storage(set), set.record_id().to_string()});
   flush(now_ms, out, false);
@@ -148,11 +150,12 @@ HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, 
 
 // Stored (kInserted) or stored before (kDuplicate): acknowledged as stored. Refused (a conflict:
 // the same id with other content; or invalid): acknowledged as not stored, so the seat stops
-// resending; a conflict is audited as a finding. Drift findings are the hub's own: no ack.
-bool Hub::apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out) {
+// resending; a conflict is audited as a finding. A storage fault acknowledges nothing: the
+// write stays queued and the seat keeps its copy. Drift findings are the hub's own: no ack.
+Hub::Kept Hub::apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out) {
   const storage::StoredRecord& r = write.record;
   storage::Result<storage::InsertOutcome> stored = store_.record_maintenance(r);
-  if (!stored.ok() && detail::retryable(stored.code())) return false;
+  if (!stored.ok() && detail::storage_fault(stored.code())) return stored.error();
   cabin::MaintenanceAck ack;
   ack.seat_id(r.seat_id);
   ack.record_id(r.record_id);
@@ -175,16 +178,16 @@ bool Hub::apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out) 
     }
   }
   if (write.from_seat) out.acks.push_back(std::move(ack));
-  return true;
+  return std::nullopt;
 }
 
 // Stored (a new version, or a resend of a stored one): acknowledged as stored with its version.
 // The same id with other content, or a set the store refuses: acknowledged as not stored, so the
 // seat drops it (resending cannot help); a conflict is audited as a finding.
-bool Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out) {
+Hub::Kept Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out) {
   const storage::StoredCalibrationSet& set = write.set;
   storage::Result<storage::CalibrationSaved> saved = store_.save_calibration(set);
-  if (!saved.ok() && detail::retryable(saved.code())) return false;
+  if (!saved.ok() && detail::storage_fault(saved.code())) return saved.error();
   cabin::CalibrationAck ack;
   ack.seat_id(set.seat_id);
   ack.set_id(set.set_id);
@@ -225,7 +228,7 @@ bool Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOut
     }
   }
   out.calibration_acks.push_back(std::move(ack));
-  return true;
+  return std::nullopt;
 }
 
 }  // namespace cabin_hub

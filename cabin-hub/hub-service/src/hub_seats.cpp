@@ -41,7 +41,11 @@ Hub::SeatEntry& Hub::register_seat(const std::string& seat_id, TimeMs now_ms) {
     writes_.push_back(SeatWrite{seat_id, now_ms});
     it->second.stored_seen_ms = now_ms;
   } else if (now_ms - it->second.stored_seen_ms >= config_.seat_seen_write_ms) {
-    writes_.push_back(SeatWrite{seat_id, now_ms});
+    // A refresh of last_seen_ms may be dropped when the queue is long; the first row may not
+    // (a record's foreign key), and there is at most one per seat of the seat map.
+    if (take_own_write("seat_seen", {{"seat", seat_id}, {"seen_ms", now_ms}})) {
+      writes_.push_back(SeatWrite{seat_id, now_ms});
+    }
     it->second.stored_seen_ms = now_ms;
   }
   return it->second;

@@ -20,9 +20,25 @@ Reply failure(RequestError error, std::string message) {
   return r;
 }
 
-bool retryable(storage::ErrorCode code) {
-  return code == storage::ErrorCode::kBusy || code == storage::ErrorCode::kLocked ||
-         code == storage::ErrorCode::kIo;
+bool storage_fault(storage::ErrorCode code) {
+  using storage::ErrorCode;
+  switch (code) {
+    case ErrorCode::kBusy:
+    case ErrorCode::kLocked:
+    case ErrorCode::kIo:
+    case ErrorCode::kCorrupt:
+    case ErrorCode::kSchemaTooNew:
+    case ErrorCode::kSchemaTooOld:
+    case ErrorCode::kInternal:
+      return true;
+    case ErrorCode::kConstraint:
+    case ErrorCode::kNotFound:
+    case ErrorCode::kInvalidArgument:
+    case ErrorCode::kDuplicate:
+    case ErrorCode::kConflict:
+      return false;
+  }
+  return true;  // an unknown code: keep the write
 }
 
 }  // namespace detail

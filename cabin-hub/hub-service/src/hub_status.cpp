@@ -42,6 +42,15 @@ json cabin_json(const CabinPressureEstimate& estimate, const DepressurizationSta
   return cabin;
 }
 
+json alarms_json(const std::map<std::uint32_t, HubAlarm>& alarms) {
+  json out = json::array();
+  for (const auto& [bit, alarm] : alarms) {
+    out.push_back(
+        {{"alarm", alarm_name(bit)}, {"cause", alarm.cause}, {"since_ms", alarm.since_ms}});
+  }
+  return out;
+}
+
 json counters_json(const HubCounters& c, std::size_t pending_writes) {
   json counters = {{"statuses", c.statuses},
                    {"records", c.records},
@@ -59,6 +68,8 @@ json counters_json(const HubCounters& c, std::size_t pending_writes) {
                    {"write_retries", c.write_retries},
                    {"write_failures", c.write_failures},
                    {"unknown_seat", c.unknown_seat},
+                   {"records_deferred", c.records_deferred},
+                   {"writes_dropped", c.writes_dropped},
                    {"pending_writes", pending_writes}};
   if (!c.last_rejection.empty()) counters["last_rejection"] = c.last_rejection;
   return counters;
@@ -110,6 +121,7 @@ json Hub::status(TimeMs now_ms) const {
           {"phase_since_ms", fsm_.phase_since_ms()},
           {"lockout", lockout_json(fsm_, compliance_.report(now_ms))},
           {"cabin", cabin_json(estimate_, depressurization_.state())},
+          {"alarms", alarms_json(alarms_)},
           {"seats", seats},
           {"counters", counters_json(counters_, writes_.size())}};
 }

@@ -1,6 +1,9 @@
 // The database writes, in one ordered queue: seats, records, calibration sets, profiles and audit
-// entries. A busy database leaves the write at the front, retried with a doubling back-off, so
-// nothing is lost or reordered; any other error drops that one write (logged, counted).
+// entries. A write the storage cannot take now (busy, disk full, read-only, damaged: a storage
+// fault) stays at the front, retried with a doubling back-off, so nothing is lost or reordered;
+// a busy database raises the storage alarm after storage.alarm_after_ms, any other fault at
+// once. A write refused for its own fault is dropped (logged, counted). The queue is bounded:
+// beyond max_queued_writes a seat's record is left with the seat, which sends it again.
 #include <algorithm>
 #include <utility>
 
@@ -12,10 +15,13 @@ namespace {
 
 using nlohmann::json;
 using Level = LogEvent::Level;
-using detail::retryable;
+using detail::storage_fault;
 
 constexpr std::string_view kUnknownMat = "unknown";  // SeatStatus carries no mat name
-constexpr std::size_t kQueueWarnSize = 1000;         // queued writes worth a warning
+
+bool busy(storage::ErrorCode code) {
+  return code == storage::ErrorCode::kBusy || code == storage::ErrorCode::kLocked;
+}
 
 }  // namespace
 
@@ -27,7 +33,35 @@ void Hub::audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
   e.kind = std::string(kind);
   e.seat_id = std::move(seat_id);
   e.detail = detail.dump();
+  if (!take_own_write("audit", {{"actor", e.actor}, {"kind", e.kind}, {"detail", e.detail}})) {
+    return;
+  }
   writes_.push_back(std::move(e));
+}
+
+bool Hub::take_seat_write(const std::string& id, std::string_view what, TimeMs now_ms) {
+  if (queued_seat_writes_.count(id) > 0) return false;  // a resend of one waiting its turn
+  if (writes_.size() >= config_.max_queued_writes) {
+    ++counters_.records_deferred;
+    if (alarms_.count(cabin::HUB_ALARM_WRITE_QUEUE) == 0) {
+      log(Level::kError, "write_queue_full",
+          {{"queued", writes_.size()}, {"deferred", std::string(what) + " " + id}});
+    }
+    raise_alarm(cabin::HUB_ALARM_WRITE_QUEUE,
+                std::to_string(writes_.size()) + " writes queued; seats keep their records",
+                now_ms);
+    return false;
+  }
+  queued_seat_writes_.insert(id);
+  return true;
+}
+
+// Dropped only where memory would otherwise grow without bound; the log line keeps the content.
+bool Hub::take_own_write(std::string_view what, const json& content) {
+  if (writes_.size() < 2 * config_.max_queued_writes) return true;
+  ++counters_.writes_dropped;
+  log(Level::kError, "write_dropped", {{"what", what}, {"content", content}});
+  return false;
 }
 
 bool Hub::flush_now(TimeMs now_ms, HubOutput& out) {
@@ -49,25 +83,48 @@ void Hub::flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff) {
 void Hub::write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff) {
   if (!ignore_backoff && now_ms < retry_at_ms_) return;
   while (!writes_.empty()) {
-    Write write = std::move(writes_.front());
-    writes_.pop_front();
-    if (!apply(write, now_ms, out)) {
-      writes_.push_front(std::move(write));
-      ++counters_.write_retries;
-      backoff_ms_ =
-          backoff_ms_ == 0 ? config_.retry_min_ms : std::min(2 * backoff_ms_, config_.retry_max_ms);
-      retry_at_ms_ = now_ms + backoff_ms_;
-      log(Level::kWarn, "db_busy", {{"queued", writes_.size()}, {"retry_in_ms", backoff_ms_}});
-      if (writes_.size() > kQueueWarnSize) {
-        log(Level::kError, "db_queue_long", {{"queued", writes_.size()}});
-      }
+    if (Kept kept = apply(writes_.front(), now_ms, out)) {
+      write_kept(*kept, now_ms);
       return;
     }
+    if (const auto* record = std::get_if<RecordWrite>(&writes_.front())) {
+      queued_seat_writes_.erase(record->record.record_id);
+    } else if (const auto* set = std::get_if<CalibrationWrite>(&writes_.front())) {
+      queued_seat_writes_.erase(set->set.set_id);
+    }
+    writes_.pop_front();
     backoff_ms_ = 0;
+    if (failing_since_ms_) {
+      log(Level::kInfo, "storage_recovered",
+          {{"failing_for_ms", now_ms - *failing_since_ms_}, {"queued", writes_.size()}});
+      failing_since_ms_.reset();
+      clear_alarm(cabin::HUB_ALARM_STORAGE, now_ms);
+    }
+  }
+  if (writes_.size() < config_.max_queued_writes / 2) {
+    clear_alarm(cabin::HUB_ALARM_WRITE_QUEUE, now_ms);
   }
 }
 
-bool Hub::apply(const Write& write, TimeMs now_ms, HubOutput& out) {
+void Hub::write_kept(const storage::Error& error, TimeMs now_ms) {
+  ++counters_.write_retries;
+  if (!failing_since_ms_) failing_since_ms_ = now_ms;
+  backoff_ms_ =
+      backoff_ms_ == 0 ? config_.retry_min_ms : std::min(2 * backoff_ms_, config_.retry_max_ms);
+  retry_at_ms_ = now_ms + backoff_ms_;
+  const bool only_busy = busy(error.code);
+  log(only_busy ? Level::kWarn : Level::kError, only_busy ? "db_busy" : "db_write_kept",
+      {{"code", storage::to_string(error.code)},
+       {"error", error.message},
+       {"queued", writes_.size()},
+       {"retry_in_ms", backoff_ms_}});
+  if (!only_busy || now_ms - *failing_since_ms_ >= config_.storage_alarm_after_ms) {
+    raise_alarm(cabin::HUB_ALARM_STORAGE,
+                std::string(storage::to_string(error.code)) + ": " + error.message, now_ms);
+  }
+}
+
+Hub::Kept Hub::apply(const Write& write, TimeMs now_ms, HubOutput& out) {
   if (auto* seat = std::get_if<SeatWrite>(&write)) return apply_seat(*seat);
   if (auto* record = std::get_if<RecordWrite>(&write)) return apply_record(*record, now_ms, out);
   if (auto* profile = std::get_if<storage::Profile>(&write)) return apply_profile(*profile);
@@ -82,34 +139,34 @@ void Hub::write_failed(const std::string& what, const storage::Error& error) {
       {{"what", what}, {"code", storage::to_string(error.code)}, {"error", error.message}});
 }
 
-bool Hub::apply_seat(const SeatWrite& write) {
+Hub::Kept Hub::apply_seat(const SeatWrite& write) {
   storage::Status s = store_.upsert_seat(write.seat_id, kUnknownMat, write.seen_ms);
-  if (!s.ok() && retryable(s.code())) return false;
+  if (!s.ok() && storage_fault(s.code())) return s.error();
   if (!s.ok()) {
     write_failed("seat " + write.seat_id, s.error());
   } else {
     seats_in_db_.insert(write.seat_id);
   }
-  return true;
+  return std::nullopt;
 }
 
-bool Hub::apply_profile(const storage::Profile& profile) {
+Hub::Kept Hub::apply_profile(const storage::Profile& profile) {
   storage::Result<storage::ProfileWrite> put = store_.put_profile(profile);
-  if (!put.ok() && retryable(put.code())) return false;
+  if (!put.ok() && storage_fault(put.code())) return put.error();
   if (!put.ok()) {
     write_failed("profile " + profile.passenger_id, put.error());
   } else {
     log(Level::kInfo, "profile_written",
         {{"passenger", profile.passenger_id}, {"write", storage::to_string(*put)}});
   }
-  return true;
+  return std::nullopt;
 }
 
-bool Hub::apply_audit(const storage::AuditEntry& entry) {
+Hub::Kept Hub::apply_audit(const storage::AuditEntry& entry) {
   storage::Result<std::int64_t> appended = store_.append_audit(entry);
-  if (!appended.ok() && retryable(appended.code())) return false;
+  if (!appended.ok() && storage_fault(appended.code())) return appended.error();
   if (!appended.ok()) write_failed("audit " + entry.kind, appended.error());
-  return true;
+  return std::nullopt;
 }
 
 }  // namespace cabin_hub

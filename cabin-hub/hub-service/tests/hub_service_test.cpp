@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -117,6 +119,25 @@ class HubTest : public ::testing::Test {
     ASSERT_TRUE(write_lock_.has_value());
     ASSERT_TRUE(write_lock_->commit().ok());
     write_lock_.reset();
+  }
+
+  // The hub's own connection may not grow the file (SQLite's page limit): every write that
+  // needs a new page fails with SQLITE_FULL, as on a full disk, until room_again().
+  void no_room_left() {
+    ASSERT_TRUE(store_->database().exec_script("PRAGMA max_page_count = 1", "fill").ok());
+  }
+  void room_again() {
+    ASSERT_TRUE(store_->database().exec_script("PRAGMA max_page_count = 1000000", "unfill").ok());
+  }
+  // A record too large for the free space of any page: it needs new ones.
+  static cabin::MaintenanceRecord big_record(const std::string& seat, const std::string& id) {
+    cabin::MaintenanceRecord r = record(seat, id);
+    r.details_json("{\"trace\": \"" + std::string(6000, 'x') + "\"}");
+    return r;
+  }
+  static bool carries_alarm(const HubOutput& out, std::uint32_t bit) {
+    return std::any_of(out.states.begin(), out.states.end(),
+                       [bit](const cabin::CabinState& s) { return (s.hub_alarms() & bit) != 0; });
   }
 
   std::string path_;
@@ -418,6 +439,102 @@ TEST_F(HubTest, ABusyDatabaseKeepsTheRecordUntilItIsStored) {
   EXPECT_TRUE(out.acks[0].stored());
   EXPECT_EQ(hub.pending_writes(), 0U);
   EXPECT_EQ(history_count("7B", storage::MaintenanceKind::kRecalibrate), 1U);
+}
+
+TEST_F(HubTest, AFullDiskKeepsTheRecordRaisesTheAlarmAndStoresItOnceThereIsRoom) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("7B", 1), kT0);
+  (void)hub.tick(kT0);
+  ASSERT_NO_FATAL_FAILURE(no_room_left());
+  HubOutput out = hub.on_maintenance_record(big_record("7B", "7B-9-9"), kT0 + 100);
+  EXPECT_TRUE(out.acks.empty()) << "a full disk is not the record's fault: no refusal";
+  EXPECT_EQ(hub.counters().records_refused, 0U);
+  EXPECT_NE(hub.alarm_bits() & cabin::HUB_ALARM_STORAGE, 0U) << "a full disk alarms at once";
+  EXPECT_TRUE(logged("alarm_raised"));
+  const json status = hub.status(kT0 + 200);
+  ASSERT_EQ(status["alarms"].size(), 1U) << status.dump();
+  EXPECT_EQ(status["alarms"][0]["alarm"], "storage");
+  EXPECT_NE(status["alarms"][0]["cause"].get<std::string>().find("io:"), std::string::npos)
+      << status.dump();
+  EXPECT_TRUE(carries_alarm(hub.tick(kT0 + 1'500), cabin::HUB_ALARM_STORAGE))
+      << "the crew's displays hear it in the CabinState";
+  const std::size_t queued = hub.pending_writes();
+  out = hub.on_maintenance_record(big_record("7B", "7B-9-9"), kT0 + 2'000);  // the seat resends
+  EXPECT_TRUE(out.acks.empty());
+  EXPECT_EQ(hub.pending_writes(), queued) << "a resend of a queued record is not queued twice";
+
+  ASSERT_NO_FATAL_FAILURE(room_again());
+  out = hub.tick(kT0 + 20'000);  // past any back-off
+  ASSERT_EQ(out.acks.size(), 1U);
+  EXPECT_TRUE(out.acks[0].stored());
+  EXPECT_EQ(hub.pending_writes(), 0U);
+  EXPECT_EQ(hub.alarm_bits(), 0U);
+  EXPECT_TRUE(logged("alarm_cleared"));
+  EXPECT_EQ(history_count("7B", storage::MaintenanceKind::kRecalibrate), 1U);
+  EXPECT_FALSE(carries_alarm(hub.tick(kT0 + 22'000), cabin::HUB_ALARM_STORAGE));
+}
+
+TEST_F(HubTest, ABusyDatabaseRaisesTheStorageAlarmOnlyOnceItLasts) {
+  HubConfig config;
+  config.storage_alarm_after_ms = 5'000;
+  Hub& hub = start(config);
+  (void)hub.on_seat_status(status("7B", 1), kT0);
+  (void)hub.tick(kT0);
+  ASSERT_NO_FATAL_FAILURE(hold_write_lock());
+  (void)hub.on_maintenance_record(record("7B", "7B-9-9"), kT0 + 100);
+  (void)hub.tick(kT0 + 2'000);
+  EXPECT_EQ(hub.alarm_bits(), 0U) << "a lock held for a moment is no alarm";
+  for (TimeMs t = kT0 + 3'000; t <= kT0 + 12'000; t += 1'000) (void)hub.tick(t);
+  EXPECT_NE(hub.alarm_bits() & cabin::HUB_ALARM_STORAGE, 0U);
+  ASSERT_NO_FATAL_FAILURE(release_write_lock());
+  const HubOutput out = hub.tick(kT0 + 30'000);
+  ASSERT_EQ(out.acks.size(), 1U);
+  EXPECT_EQ(hub.alarm_bits(), 0U);
+}
+
+TEST_F(HubTest, AFullWriteQueueLeavesRecordsWithTheSeatsUntilThereIsRoom) {
+  HubConfig config;
+  config.max_queued_writes = 100;
+  Hub& hub = start(config);
+  (void)hub.on_seat_status(status("7B", 1), kT0);
+  (void)hub.tick(kT0);
+  ASSERT_NO_FATAL_FAILURE(hold_write_lock());
+  constexpr int kRecords = 150;
+  auto id = [](int i) { return "7B-1-" + std::to_string(i); };
+  for (int i = 0; i < kRecords; ++i) {
+    EXPECT_TRUE(hub.on_maintenance_record(record("7B", id(i)), kT0 + 100 + i).acks.empty());
+  }
+  EXPECT_LE(hub.pending_writes(), 100U);
+  EXPECT_GT(hub.counters().records_deferred, 0U);
+  EXPECT_NE(hub.alarm_bits() & cabin::HUB_ALARM_WRITE_QUEUE, 0U);
+  ASSERT_NO_FATAL_FAILURE(release_write_lock());
+
+  // The seats send what was not acknowledged again; the hub takes it once there is room.
+  std::set<std::string> stored;
+  for (int round = 0; round < 10 && stored.size() < kRecords; ++round) {
+    const TimeMs t = kT0 + 60'000 * (round + 1);
+    for (const auto& ack : hub.tick(t).acks) stored.insert(ack.record_id().to_string());
+    for (int i = 0; i < kRecords; ++i) {
+      if (stored.count(id(i)) > 0) continue;
+      for (const auto& ack : hub.on_maintenance_record(record("7B", id(i)), t + 1).acks) {
+        stored.insert(ack.record_id().to_string());
+      }
+    }
+  }
+  EXPECT_EQ(stored.size(), static_cast<std::size_t>(kRecords));
+  EXPECT_EQ(history_count("7B", storage::MaintenanceKind::kRecalibrate),
+            static_cast<std::size_t>(kRecords));
+  EXPECT_EQ(hub.counters().records_refused, 0U);
+  EXPECT_EQ(hub.alarm_bits() & cabin::HUB_ALARM_WRITE_QUEUE, 0U);
+}
+
+TEST_F(HubTest, TheProcessesOwnAlarmsJoinTheCabinStateUntilCleared) {
+  Hub& hub = start();
+  hub.raise_alarm(cabin::HUB_ALARM_STATE_FILE, "/x/hub.db.flight-state.json: No space", kT0);
+  EXPECT_TRUE(carries_alarm(hub.tick(kT0 + 1'000), cabin::HUB_ALARM_STATE_FILE));
+  hub.clear_alarm(cabin::HUB_ALARM_STATE_FILE, kT0 + 2'000);
+  EXPECT_FALSE(carries_alarm(hub.tick(kT0 + 3'000), cabin::HUB_ALARM_STATE_FILE));
+  EXPECT_TRUE(hub.status(kT0 + 3'000)["alarms"].empty());
 }
 
 cabin::CalibrationRequest calibration_request(const std::string& seat, const std::string& id) {

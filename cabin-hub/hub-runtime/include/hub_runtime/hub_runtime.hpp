@@ -99,6 +99,7 @@ class HubRuntime {
   std::unique_ptr<detail::EventQueue> queue_;
   std::string flight_state_path_;            // "<db>.flight-state.json"
   std::optional<FlightState> saved_flight_;  // what the file holds
+  std::uint64_t dropped_logged_ = 0;         // the event queue's drops already logged
   std::optional<Hub> hub_;
   std::unique_ptr<detail::HubDds> dds_;
   std::unique_ptr<ControlServer> control_;

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <future>
@@ -42,19 +43,31 @@ using CalibrationSetBox = std::shared_ptr<const cabin::CalibrationSetMsg>;
 using Event = std::variant<ReceivedStatus, cabin::MaintenanceRecord, cabin::CommandResult,
                            CalibrationSetBox, cabin::CalibrationRequest, ControlCall>;
 
+// Bounded: a loop held up (a slow disk, a flood of samples) costs at most kMaxEvents events of
+// memory. What does not fit is dropped and counted: a seat sends its status again within a
+// second and its records until they are acknowledged; a control call is answered busy.
 class EventQueue {
  public:
+  static constexpr std::size_t kMaxEvents = 8192;
+
   // wait() also returns as soon as it sees `stop` set (a signal handler cannot notify it, so
   // that is at the latest when the wait times out).
   explicit EventQueue(const std::atomic<bool>& stop) : stop_(stop) {}
 
-  void push(Event e) {
+  // False when the queue is full (the event is dropped).
+  bool push(Event e) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (events_.size() >= kMaxEvents) {
+        ++dropped_;
+        return false;
+      }
       events_.push_back(std::move(e));
     }
     cv_.notify_one();
+    return true;
   }
+  std::uint64_t dropped() const { return dropped_.load(); }
 
   // Everything queued, once there is something, stop is set or `until` has passed.
   std::deque<Event> wait(std::chrono::steady_clock::time_point until) {
@@ -70,6 +83,7 @@ class EventQueue {
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Event> events_;
+  std::atomic<std::uint64_t> dropped_{0};
 };
 
 }  // namespace cabin_hub::detail

@@ -38,6 +38,10 @@ struct HubConfig {
   int db_busy_timeout_ms = 200;        // a busy write waits this long, then is retried later
   TimeMs retry_min_ms = 100;           // back-off of retried writes: doubles up to retry_max_ms
   TimeMs retry_max_ms = 5000;
+  // Writes queued at most; beyond it a seat's record or calibration set is not taken (the seat
+  // keeps it and sends it again), so a database that stays down costs no unbounded memory.
+  std::size_t max_queued_writes = 10'000;
+  TimeMs storage_alarm_after_ms = 10'000;  // a database busy this long raises the storage alarm
   // Process settings (cabin_hub_main); command-line options override them.
   std::string dds_profile = "loopback";  // "loopback" or "cabin"
   std::string dds_profiles_file{};       // Fast DDS XML profiles; empty: the built-in default

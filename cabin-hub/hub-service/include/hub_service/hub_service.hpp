@@ -98,8 +98,19 @@ struct HubCounters {
   std::uint64_t write_retries = 0;           // busy writes retried
   std::uint64_t write_failures = 0;          // writes dropped on a non-busy error (logged)
   std::uint64_t unknown_seat = 0;            // messages from seats outside the seat map
+  std::uint64_t records_deferred = 0;        // records and sets not taken: the write queue was full
+  std::uint64_t writes_dropped = 0;          // audit entries and seat rows beyond twice the bound
   std::string last_rejection{};
 };
+
+// The hub's own trouble (CabinState.hub_alarms, status, log): raised with its cause, cleared
+// when the cause is gone. None of them holds back a lockout or tells a seat to drop a record.
+struct HubAlarm {
+  std::uint32_t bit = 0;  // cabin::HUB_ALARM_*
+  std::string cause{};    // "io: database or disk is full"
+  TimeMs since_ms = 0;
+};
+std::string_view alarm_name(std::uint32_t bit);  // "storage", "write_queue", "state_file"
 
 struct LogEvent {
   enum class Level : std::uint8_t { kDebug, kInfo, kWarn, kError };
@@ -161,6 +172,12 @@ class Hub {
   // written and a seat's acknowledgement is not stamped late by the writes of the seats before it.
   HubOutput write_queued(TimeMs now_ms);
   std::size_t pending_writes() const { return writes_.size(); }
+  // The process's own failures (the flight-state file) join the hub's alarms; a raised alarm's
+  // cause is updated, its since_ms kept. The next CabinState carries them.
+  void raise_alarm(std::uint32_t bit, std::string cause, TimeMs now_ms);
+  void clear_alarm(std::uint32_t bit, TimeMs now_ms);
+  std::uint32_t alarm_bits() const;
+  const std::map<std::uint32_t, HubAlarm>& alarms() const { return alarms_; }
   const HubCounters& counters() const { return counters_; }
   FlightPhase phase() const { return fsm_.phase(); }
   // What the seats are told now; the process saves it before publishing a change of it.
@@ -200,6 +217,9 @@ class Hub {
   };
   using Write =
       std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry, CalibrationWrite>;
+  // What keeps a write queued: the storage fault it met; none when it is done (stored, or
+  // refused for its own fault).
+  using Kept = std::optional<storage::Error>;
   struct SeatOrder {
     using is_transparent = void;
     bool operator()(std::string_view a, std::string_view b) const;
@@ -245,19 +265,24 @@ class Hub {
                     TimeMs now_ms);
 
   // hub_records.cpp: maintenance records and calibration sets, stored then acknowledged
-  bool apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out);
-  bool apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
+  Kept apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out);
+  Kept apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
 
   // hub_write_queue.cpp: the ordered queue of database writes
   void audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
              std::optional<std::string> seat_id, nlohmann::json detail);
   void flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
   void write_pending(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
-  // One write: true when done (stored, or failed for good), false when busy (retry later).
-  bool apply(const Write& write, TimeMs now_ms, HubOutput& out);
-  bool apply_seat(const SeatWrite& write);
-  bool apply_profile(const storage::Profile& profile);
-  bool apply_audit(const storage::AuditEntry& entry);
+  // A seat's record or calibration set (id) may join the queue: false when it is queued already
+  // (a resend) or the queue is full (deferred: the seat sends it again).
+  bool take_seat_write(const std::string& id, std::string_view what, TimeMs now_ms);
+  // The hub's own writes (audit, seat rows) join the queue up to twice its bound.
+  bool take_own_write(std::string_view what, const nlohmann::json& content);
+  void write_kept(const storage::Error& error, TimeMs now_ms);
+  Kept apply(const Write& write, TimeMs now_ms, HubOutput& out);
+  Kept apply_seat(const SeatWrite& write);
+  Kept apply_profile(const storage::Profile& profile);
+  Kept apply_audit(const storage::AuditEntry& entry);
   void write_failed(const std::string& what, const storage::Error& error);
 
   // hub_cabin_state.cpp: the CabinState broadcast
@@ -285,8 +310,11 @@ class Hub {
   std::map<std::string, std::pair<std::string, cabin::CommandKind>, std::less<>> open_commands_;
   std::map<std::string, storage::Profile, std::less<>> profiles_;  // cache of stored + queued
   std::deque<Write> writes_;
+  std::set<std::string, std::less<>> queued_seat_writes_;  // ids of the records and sets queued
   TimeMs retry_at_ms_ = 0;
   TimeMs backoff_ms_ = 0;
+  std::optional<TimeMs> failing_since_ms_;  // the front write has been kept since
+  std::map<std::uint32_t, HubAlarm> alarms_;
   std::uint64_t command_counter_ = 0;
   std::uint64_t state_seq_ = 0;
   std::optional<TimeMs> last_state_ms_;

@@ -20,8 +20,11 @@ inline constexpr std::string_view kHubActor = "hub";
 
 Reply failure(RequestError error, std::string message);
 
-// Busy, locked or an I/O error: the write may succeed later, so it stays queued.
-bool retryable(storage::ErrorCode code);
+// The storage's trouble, not the write's: busy, locked, an I/O error (disk full, read-only),
+// damage found at run time, a bug. The write stays queued and is retried; a seat is never told
+// to drop a record for it. The other codes (constraint, conflict, invalid, ...) are the write's
+// own fault: retrying cannot help.
+bool storage_fault(storage::ErrorCode code);
 
 // Why a seat's message cannot be used: proto::validate()'s reason, or "<type>: <why>" when its
 // seat id breaks storage's rule (row 1..999, letter A..K); empty when it can be used.
