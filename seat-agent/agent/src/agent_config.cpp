@@ -300,7 +300,7 @@ Table make_table() {
                         "no `CabinState` for this long: lockout unknown, the seat is held locked"),
           Table::path("cabin.outbox", cabin(&CabinConfig::outbox),
                       "the outbox of maintenance records and calibration sets; `{seat}` is the "
-                      "seat id; on persistent storage in a cabin"),
+                      "seat id; synced on every record; its directory is made at start if missing"),
           Table::path("cabin.security_dir", cabin(&CabinConfig::security_dir),
                       "the seat's node directory made by `cabin-pki` (DDS Security; `{seat}` is "
                       "the seat id; `--security` overrides); needed with `lockout.source` `hub` "

@@ -116,7 +116,7 @@ struct DdsCabinLink::Impl {
 
   void start(AgentPort& port) {
     agent = &port;
-    outbox.load();
+    const std::optional<dds_link::OutboxDamage> damage = outbox.load(proto::wall_clock_ms());
     const proto::Network network =
         options.profile == DdsProfile::kCabin ? proto::Network::kCabin : proto::Network::kLoopback;
     if (network == proto::Network::kCabin) (void)proto::remove_stale_fastdds_shm();
@@ -134,6 +134,11 @@ struct DdsCabinLink::Impl {
     const auto now = Clock::now();
     status.start(now);
     next_map = now;
+    if (damage) {
+      send_record(dds_link::outbox_damage_record(*damage, outbox.path(), options.seat_id,
+                                                 next_record_id(), proto::wall_clock_ms()),
+                  "damaged-outbox finding");
+    }
     resend_outbox();
     next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     requester.start(agent->current_status().calibration.source, now);

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "common/files.hpp"
+#include "dds_idl.hpp"
 #include "proto/validate.hpp"
 
 namespace seat_agent::dds_link {
@@ -63,19 +65,30 @@ cabin::CalibrationSetMsg set_from_json(const json& j) {
 }
 
 // The entries of one list of the document that are this seat's and valid; the others are
-// skipped (another seat's) or dropped with a warning saying what is wrong.
+// skipped (another seat's) or counted in `bad` with what is wrong (one line each in the log).
 template <typename T, typename FromJson>
 std::vector<T> entries(const json& list, const std::string& seat_id, FromJson from_json,
-                       const Log& log, const std::string& dropped) {
+                       const Log& log, const std::string& dropped, std::vector<std::string>& bad) {
   std::vector<T> out;
+  if (!list.is_array()) {
+    bad.push_back(dropped + "not a list");
+    return out;
+  }
   for (const json& j : list) {
-    T entry = from_json(j);
-    if (entry.seat_id().to_string() != seat_id) continue;
-    if (std::string why = proto::validate(entry); !why.empty()) {
-      log(EventLevel::kWarn, "cabin", dropped + why);
-      continue;
+    std::string why;
+    try {
+      T entry = from_json(j);
+      if (entry.seat_id().to_string() != seat_id) continue;
+      why = proto::validate(entry);
+      if (why.empty()) {
+        out.push_back(std::move(entry));
+        continue;
+      }
+    } catch (const json::exception& error) {
+      why = error.what();
     }
-    out.push_back(entry);
+    log(EventLevel::kWarn, "cabin", dropped + why);
+    bad.push_back(dropped + why);
   }
   return out;
 }
@@ -92,30 +105,73 @@ bool erase_entry(std::vector<T>& list, const std::string& id, Id entry_id) {
 
 }  // namespace
 
+cabin::MaintenanceRecord outbox_damage_record(const OutboxDamage& damage,
+                                              const std::string& outbox_path,
+                                              const std::string& seat_id,
+                                              const std::string& record_id, std::int64_t now_ms) {
+  cabin::MaintenanceRecord r;
+  r.seat_id(seat_id);
+  r.record_id(record_id);
+  r.kind(cabin::MAINT_FINDING);
+  r.started_ms(now_ms);
+  r.finished_ms(now_ms);
+  r.duration_ms(0);
+  r.passed(false);
+  r.summary(bounded("damaged outbox: " + damage.what, cabin::SUMMARY_MAX));
+  const json details = {{"finding", "outbox_damaged"},
+                        {"outbox", outbox_path},
+                        {"kept_as", damage.kept_as},
+                        {"entries_dropped", damage.dropped},
+                        {"what", damage.what}};
+  r.details_json(bounded(details.dump(-1, ' ', false, json::error_handler_t::replace),
+                         cabin::DETAILS_JSON_MAX));
+  return r;
+}
+
 Outbox::Outbox(std::string path, std::string seat_id, Log log)
     : path_(std::move(path)), seat_id_(std::move(seat_id)), log_(std::move(log)) {}
 
-void Outbox::load() {
-  const std::optional<std::string> text = common::read_file(path_);
-  if (!text) return;  // none yet
-  const json doc = json::parse(*text, nullptr, false);
-  try {
-    if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
-      throw std::runtime_error("not an outbox document");
+std::optional<OutboxDamage> Outbox::load(std::int64_t now_ms) {
+  records_.clear();
+  sets_.clear();
+  // The state directory (/var/lib/seat-agent by default) is made on first start, for the
+  // service's user only; one that cannot be made leaves the records in memory (logged on save).
+  const std::filesystem::path dir = std::filesystem::path(path_).parent_path();
+  if (std::error_code ec; !dir.empty() && !std::filesystem::exists(dir, ec)) {
+    if (std::filesystem::create_directories(dir, ec)) {
+      std::filesystem::permissions(dir,
+                                   std::filesystem::perms::owner_all |
+                                       std::filesystem::perms::group_read |
+                                       std::filesystem::perms::group_exec,
+                                   ec);
+      log_(EventLevel::kInfo, "cabin", "made the outbox's directory " + dir.string());
     }
-    records_ = entries<cabin::MaintenanceRecord>(doc.at("records"), seat_id_, record_from_json,
-                                                 log_, "outbox record dropped: ");
-    sets_ =
-        entries<cabin::CalibrationSetMsg>(doc.value("calibration_sets", json::array()), seat_id_,
-                                          set_from_json, log_, "outbox calibration set dropped: ");
-  } catch (const std::exception& error) {
-    const std::string aside = path_ + ".bad";
-    std::rename(path_.c_str(), aside.c_str());
-    log_(EventLevel::kError, "cabin",
-         path_ + ": unreadable outbox (" + error.what() + "), moved to " + aside);
-    records_.clear();
-    sets_.clear();
   }
+  const std::optional<std::string> text = common::read_file(path_);
+  if (!text) return std::nullopt;  // none yet
+  const json doc = json::parse(*text, nullptr, false);
+  OutboxDamage damage;
+  std::vector<std::string> bad;
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
+    damage.what = "not an outbox document";
+  } else {
+    records_ = entries<cabin::MaintenanceRecord>(doc.at("records"), seat_id_, record_from_json,
+                                                 log_, "outbox record dropped: ", bad);
+    sets_ = entries<cabin::CalibrationSetMsg>(doc.value("calibration_sets", json::array()),
+                                              seat_id_, set_from_json, log_,
+                                              "outbox calibration set dropped: ", bad);
+    if (bad.empty()) return std::nullopt;
+    damage.dropped = bad.size();
+    damage.what = std::to_string(bad.size()) + " unreadable entries dropped, the first: " + bad[0];
+  }
+  const std::string aside = path_ + ".bad-" + std::to_string(now_ms);
+  if (std::rename(path_.c_str(), aside.c_str()) == 0) damage.kept_as = aside;
+  log_(EventLevel::kError, "cabin",
+       path_ + ": damaged outbox (" + damage.what + "), " +
+           (damage.kept_as.empty() ? "could not be moved aside" : "kept as " + aside) + "; " +
+           std::to_string(records_.size() + sets_.size()) + " entries read");
+  if (!records_.empty() || !sets_.empty()) save(common::Sync::kYes);  // what was read, anew
+  return damage;
 }
 
 void Outbox::add(const cabin::MaintenanceRecord& record) {

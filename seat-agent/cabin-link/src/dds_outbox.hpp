@@ -4,7 +4,8 @@
 // re-publishes what it holds until the hub's MaintenanceAck / CalibrationAck names it.
 //
 //   dds_link::Outbox outbox(options.outbox_path, options.seat_id, log);
-//   outbox.load();                      // at start: an unreadable file is moved to <path>.bad
+//   if (auto damage = outbox.load())    // at start: an unreadable file is kept aside
+//     send(damage_record(*damage));     //   and reported to the hub as a finding
 //   outbox.add(record);                 // saved before the caller publishes it
 //   for (const auto& r : outbox.records()) writer.write(r);
 //   outbox.acknowledge(ack);            // the hub has it (or refused it): dropped and saved
@@ -14,6 +15,9 @@
 // in memory and are still re-published.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,13 +27,29 @@
 
 namespace seat_agent::dds_link {
 
+// What load() found wrong with the file: the technician's lead to records that may be lost.
+struct OutboxDamage {
+  std::string what;         // "not an outbox document", "2 invalid entries dropped: ..."
+  std::string kept_as;      // the damaged file moved aside, "<path>.bad-<ms>"; empty: not moved
+  std::size_t dropped = 0;  // entries that could not be read (0: the whole file was unreadable)
+};
+
+// The damage as a record for the technician: a MAINT_FINDING, not passed, naming the copy kept
+// aside (records in it may never have reached the hub).
+cabin::MaintenanceRecord outbox_damage_record(const OutboxDamage& damage,
+                                              const std::string& outbox_path,
+                                              const std::string& seat_id,
+                                              const std::string& record_id, std::int64_t now_ms);
+
 class Outbox {
  public:
   Outbox(std::string path, std::string seat_id, Log log);
 
-  // Reads the file; none yet is an empty outbox. Entries for another seat are skipped, invalid
-  // ones dropped with a warning; a file that cannot be parsed is moved aside to "<path>.bad".
-  void load();
+  // Reads the file; none yet is an empty outbox. Entries for another seat are skipped. A file
+  // that cannot be parsed, or has invalid entries, is kept aside as "<path>.bad-<now_ms>" (never
+  // overwritten: each damage keeps its own copy), what could be read is kept, and the damage is
+  // returned so the seat can report it.
+  std::optional<OutboxDamage> load(std::int64_t now_ms);
   // Synced to disk before it returns (and so before the record is published): a record the
   // seat made survives a power cut until the hub acknowledges it.
   void add(const cabin::MaintenanceRecord& record);

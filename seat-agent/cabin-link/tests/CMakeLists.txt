@@ -4,3 +4,10 @@ seat_add_test(cabin_link_checks_test
   DEPS seat_cabin_link cabin_dds
   LABELS unit)
 target_include_directories(cabin_link_checks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
+
+# The outbox file: damage kept aside and reported, never silently lost.
+seat_add_test(outbox_test
+  SOURCES outbox_test.cpp
+  DEPS seat_cabin_link cabin_dds seat_common
+  LABELS unit)
+target_include_directories(outbox_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)

@@ -58,6 +58,14 @@ class LiveCabin : public ::testing::Test {
       std::remove((p + ".tmp").c_str());
     }
     if (!pki_dir_.empty()) std::filesystem::remove_all(pki_dir_);
+    // A damaged outbox is kept aside as "<outbox>.bad-<ms>".
+    for (const std::string& prefix : bad_prefixes_) {
+      const std::filesystem::path p(prefix);
+      std::error_code ec;
+      for (const auto& entry : std::filesystem::directory_iterator(p.parent_path(), ec)) {
+        if (entry.path().string().rfind(prefix, 0) == 0) std::filesystem::remove(entry.path(), ec);
+      }
+    }
   }
 
   // Before start_hub: the cabin runs without DDS Security (every process gets --insecure).
@@ -161,7 +169,7 @@ class LiveCabin : public ::testing::Test {
     s.status_file = tmp("agent-dds-" + id, ".status.json");
     s.config = tmp("agent-dds-" + id, ".json");
     s.outbox = tmp("agent-dds-" + id, ".outbox.json");
-    files_.push_back(s.outbox + ".bad");
+    bad_prefixes_.push_back(s.outbox + ".bad-");
     json config{{"lockout", {{"source", "hub"}}},
                 {"cabin",
                  {{"dds_profile", "loopback"},
@@ -303,6 +311,7 @@ class LiveCabin : public ::testing::Test {
   std::vector<std::unique_ptr<Seat>> seats_;
   std::vector<std::unique_ptr<ChildProcess>> children_;
   std::vector<std::string> files_;
+  std::vector<std::string> bad_prefixes_;
 };
 
 }  // namespace test_support

@@ -71,7 +71,8 @@ struct CabinConfig {
   std::string profiles_file;           // empty: $FASTRTPS_DEFAULT_PROFILES_FILE or
                                        // the code defaults (equal to the XML)
   std::int64_t hub_silence_ms = 3000;  // no CabinState for this long: locked
-  std::string outbox = "/tmp/seat-agent-{seat}.outbox.json";  // "{seat}" is the seat id
+  // Persistent state (survives a reboot): not /tmp. "{seat}" is the seat id.
+  std::string outbox = "/var/lib/seat-agent/{seat}.outbox.json";
   // The seat's node directory from cabin-pki ("{seat}" is the seat id); DDS Security with it.
   std::string security_dir;
   bool insecure = false;  // --insecure only, never from a file: join without DDS Security
