@@ -55,4 +55,11 @@ target_compile_definitions(cabin-sim PRIVATE
   CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
 add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki)
 
+# Many light seats in one process: the hub and the network at widebody sizes (docs/cabin-sim.md).
+seat_add_executable(cabin-seat-swarm
+  SOURCES tools/seat_swarm_main.cpp
+  DEPS cabin_dds seat_pki seat_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(cabin-seat-swarm PRIVATE
+  CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+
 seat_add_tests()
