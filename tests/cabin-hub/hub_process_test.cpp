@@ -383,6 +383,13 @@ TEST_F(HubProcess, AfterKillNineTheHubHasTheLockoutTheSeatsLastHeard) {
   StateListener listener(domain_);
   ASSERT_TRUE(wait_until([&] { return listener.last().has_value(); }, kDiscoveryLimit))
       << hub_->output();
+  // A seat with a record to store across the kills: stored exactly once in the end.
+  const std::string ready = tmp("hub-fake-ready");
+  const std::string acked = tmp("hub-fake-acked");
+  ChildProcess* seat =
+      fake_seat({"--seat", "14A", "--ready", ready, "--record-id", "14A-99-1", "--acked", acked});
+  ASSERT_TRUE(test_support::wait_for_path(ready, kDiscoveryLimit)) << seat->output();
+  seat->signal(SIGUSR1);  // republished every second until acknowledged
 
   std::optional<storage::Database> other;
   std::optional<storage::Transaction> write_lock;  // after other: ends first
@@ -441,6 +448,10 @@ TEST_F(HubProcess, AfterKillNineTheHubHasTheLockoutTheSeatsLastHeard) {
     locked_segment = !locked_segment;
   }
   EXPECT_EQ(kills, kKills) << "the time limit came first";
+  ASSERT_TRUE(test_support::wait_for_path(acked, kDiscoveryLimit)) << seat->output();
+  const json history = ctl_json({"history", "14A", "--db", db_});
+  ASSERT_TRUE(history.is_array()) << history.dump();
+  EXPECT_EQ(history.size(), 1U) << "stored exactly once across the kills: " << history.dump(2);
 }
 
 TEST_F(HubProcess, ADamagedFlightStateFileIsKeptAsideAndTheHubStartsLockedOut) {
