@@ -1,4 +1,5 @@
 # cabin-sim: the simulated cabin, end to end (docs/cabin-sim.md).
+#   cabin_sim_hosts the hosts as Linux network namespaces: the commands, and running them
 #   cabin_sim_core  pure: cabin scenarios, the seated population, board event timelines and the
 #                   checks on them, order statistics, the parts of a lockout acknowledgement
 #   cabin_sim_run   the director: the processes (hub, agents, board simulators) and why one died,
@@ -14,6 +15,10 @@ seat_add_library(cabin_sim_core
     src/flight_scenario.cpp
     src/stats.cpp
   PRIVATE_DEPS nlohmann_json::nlohmann_json seat_common)
+
+# The cabin's hosts as network namespaces (an adapter over `ip` and `nft`).
+seat_add_library(cabin_sim_hosts
+  SOURCES src/hosts.cpp)
 
 seat_add_library(cabin_sim_run
   SOURCES

@@ -91,7 +91,7 @@ endfunction()
 
 # seat_add_label_targets(): one target tests-<label> per label; called once, after every test.
 function(seat_add_label_targets)
-  foreach(label unit integration dds cabin security threaded fuzz)
+  foreach(label unit integration dds cabin security hosts threaded fuzz)
     get_property(targets GLOBAL PROPERTY SEAT_TESTS_NEED_${label})
     add_custom_target(tests-${label})
     if(targets)

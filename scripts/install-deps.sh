@@ -18,6 +18,7 @@ packages=(
   jq                                 # the cabin benchmark's table (scripts/cabin-bench.sh)
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   clang libclang-rt-14-dev           # libFuzzer targets
+  iproute2 nftables                  # the cabin across network namespaces (cabin-sim --hosts netns)
 )
 
 missing=()

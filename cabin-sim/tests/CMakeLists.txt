@@ -12,3 +12,13 @@ seat_add_test(cabin_process_test
   SOURCES process_test.cpp
   DEPS cabin_sim_run seat_common
   LABELS integration threaded)
+
+# The cabin's hosts as network namespaces: the commands (units) and real namespaces (root).
+seat_add_test(hosts_commands_test
+  SOURCES hosts_commands_test.cpp
+  DEPS cabin_sim_hosts
+  LABELS unit)
+seat_add_test(hosts_test
+  SOURCES hosts_test.cpp
+  DEPS cabin_sim_hosts
+  LABELS hosts)
