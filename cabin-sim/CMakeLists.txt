@@ -35,7 +35,7 @@ seat_add_library(cabin_sim_run
     src/resources.cpp
     src/run_support.cpp
     src/toggle_bench.cpp
-  DEPS cabin_sim_core nlohmann_json::nlohmann_json
+  DEPS cabin_sim_core cabin_sim_hosts nlohmann_json::nlohmann_json
   PRIVATE_DEPS cabin_hub_control seat_storage seat_common)
 
 # The default scenario is compiled in, so `cabin-sim` runs on a fresh clone with no files.

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -27,8 +28,9 @@ void write_file(const std::string& path, const std::string& text) {
 // The flight is compressed by speed: the hub's thresholds that are rates or durations of flight
 // (not of the seat's physics or the network) scale with it, so a compressed climb is not taken
 // for a decompression and a compressed cruise still counts as time in auto.
-json hub_config(double speed, const std::string& dds_profiles, const std::string& socket,
-                const std::string& security_dir, const std::string& seat_map) {
+json hub_config(double speed, const std::string& dds_profile, const std::string& dds_profiles,
+                const std::string& socket, const std::string& security_dir,
+                const std::string& seat_map) {
   return {
       {"depressurization",
        {{"rate_limit_fpm", 2000.0 * speed},
@@ -36,12 +38,12 @@ json hub_config(double speed, const std::string& dds_profiles, const std::string
       {"pressure", {{"drift_duration_ms", std::llround(std::max(3000.0, 30000.0 / speed))}}},
       {"profiles", {{"min_auto_s", std::llround(std::max(1.0, 300.0 / speed))}}},
       {"dds",
-       {{"profile", "loopback"}, {"profiles_file", dds_profiles}, {"security_dir", security_dir}}},
+       {{"profile", dds_profile}, {"profiles_file", dds_profiles}, {"security_dir", security_dir}}},
       {"seat_map", seat_map},
       {"control_socket", socket}};
 }
 
-json agent_config(const RunOptions& o, const SeatRun& s, int domain,
+json agent_config(const RunOptions& o, const SeatRun& s, int domain, const std::string& dds_profile,
                   const std::string& security_dir) {
   return {{"rate_hz", o.rate_hz},
           {"controller", {{"mode", "auto"}}},
@@ -49,7 +51,7 @@ json agent_config(const RunOptions& o, const SeatRun& s, int domain,
           {"paths", {{"status_file", s.status_file}, {"control_socket", s.agent_socket}}},
           {"cabin",
            {{"domain_id", domain},
-            {"dds_profile", "loopback"},
+            {"dds_profile", dds_profile},
             {"profiles_file", o.binaries.dds_profiles},
             {"security_dir", security_dir},
             {"outbox", s.outbox}}},
@@ -92,6 +94,7 @@ void Cabin::prepare() {
   hub_socket_ = dir_ + "/hub.sock";
   hub_config_ = dir_ + "/hub.json";
   write_seat_map();
+  if (o_.hosts == RunOptions::Hosts::kNetns) make_hosts();
   if (!o_.insecure) make_pki();
   write_hub_config();
   for (const SeatPlan& p : plan_) seats_.push_back(make_seat(p));
@@ -137,6 +140,33 @@ void Cabin::check_binaries() const {
   }
 }
 
+std::string seat_host(const std::string& seat_id) {
+  std::string host = "seat-" + seat_id;
+  for (char& c : host) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return host;
+}
+
+// A computer per seat and one for the hub, as network namespaces on one bridge: the hub first.
+void Cabin::make_hosts() {
+  std::vector<std::string> names = {"hub"};
+  for (const SeatPlan& p : plan_) names.push_back(seat_host(p.seat_id));
+  auto made = NetnsCabin::create(std::move(names));
+  if (auto* why = std::get_if<std::string>(&made)) throw HostsError("--hosts netns: " + *why);
+  hosts_.emplace(std::move(std::get<NetnsCabin>(made)));
+}
+
+std::vector<std::string> Cabin::on_host(const std::string& host,
+                                        std::vector<std::string> argv) const {
+  if (!hosts_) return argv;
+  std::vector<std::string> out = hosts_->exec_prefix(host);
+  out.insert(out.end(), argv.begin(), argv.end());
+  return out;
+}
+
+std::string Cabin::dds_profile() const {
+  return o_.hosts == RunOptions::Hosts::kNetns ? "cabin" : "loopback";
+}
+
 void Cabin::make_work_dir() {
   if (o_.work_dir.empty()) {
     std::string templ = "/tmp/cabin-sim-XXXXXX";
@@ -150,7 +180,7 @@ void Cabin::make_work_dir() {
 }
 
 void Cabin::write_hub_config() {
-  write_file(hub_config_, hub_config(o_.speed, o_.binaries.dds_profiles, hub_socket_,
+  write_file(hub_config_, hub_config(o_.speed, dds_profile(), o_.binaries.dds_profiles, hub_socket_,
                                      security_dir_of("cabin-hub"), seat_map_)
                               .dump(2));
 }
@@ -167,8 +197,9 @@ std::unique_ptr<SeatRun> Cabin::make_seat(const SeatPlan& p) {
   s->agent_socket = stem + ".sock";
   s->status_file = stem + ".status.json";
   s->outbox = stem + ".outbox.json";
-  write_file(s->agent_config,
-             agent_config(o_, *s, domain_, security_dir_of("seat-" + p.seat_id)).dump(2));
+  write_file(
+      s->agent_config,
+      agent_config(o_, *s, domain_, dds_profile(), security_dir_of("seat-" + p.seat_id)).dump(2));
   return s;
 }
 

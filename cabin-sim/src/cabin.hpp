@@ -25,6 +25,7 @@
 #include "agent_logs.hpp"
 #include "cabin_records.hpp"
 #include "cabin_sim/cabin_run.hpp"
+#include "cabin_sim/hosts.hpp"
 #include "cabin_sim/process.hpp"
 #include "run_support.hpp"
 #include "toggle_cpu.hpp"
@@ -38,6 +39,9 @@ inline constexpr double kProgressEveryMs = 1000;
 
 struct LockoutSection;
 struct SeatSection;
+
+// A seat's host name for --hosts netns: "seat-12c" (host names are lower case).
+std::string seat_host(const std::string& seat_id);
 
 class Cabin {
  public:
@@ -54,6 +58,10 @@ class Cabin {
   void write_hub_config();
   void write_seat_map();
   void make_pki();
+  void make_hosts();
+  // The command line that runs argv on host ("hub", "seat-12c"): itself, or inside its namespace.
+  std::vector<std::string> on_host(const std::string& host, std::vector<std::string> argv) const;
+  std::string dds_profile() const;  // "loopback", or "cabin" across namespaces
   // A node's directory in the flight's PKI ("cabin-hub", "seat-12C"); empty when --insecure.
   std::string security_dir_of(const std::string& node) const;
   std::unique_ptr<SeatRun> make_seat(const SeatPlan& p);
@@ -159,6 +167,8 @@ class Cabin {
   const RunOptions& o_;
   const std::atomic<bool>& stop_;
   std::ostream& progress_;
+  // With --hosts netns; declared before the processes, so it is removed after they stop.
+  std::optional<NetnsCabin> hosts_;
   std::vector<SeatPlan> plan_;
   Seats seats_;
   std::unique_ptr<Process> hub_;

@@ -120,7 +120,7 @@ void Cabin::start_hub() {
                                 "--control-socket",
                                 hub_socket_};
   if (o_.insecure) argv.emplace_back("--insecure");
-  hub_ = std::make_unique<Process>(std::move(argv),
+  hub_ = std::make_unique<Process>(on_host("hub", std::move(argv)),
                                    dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log",
                                    /*stdin_pipe=*/false, cabin_scheduling());
   pids_.push_back(hub_->pid());
@@ -148,10 +148,10 @@ void Cabin::start_board(SeatRun& s) {
   char recline[16];
   std::snprintf(recline, sizeof recline, "%.0f", s.plan.recline_deg);
   s.board = std::make_unique<Process>(
-      std::vector<std::string>{o_.binaries.seat_board_sim, "--protocol", "v1", "--pty-link", s.pty,
-                               "--rate", std::to_string(o_.rate_hz), "--seed",
-                               std::to_string(s.plan.seed), "--empty", "--recline", recline,
-                               "--events", s.events, "--events-stdin", "--rig-pty", s.rig},
+      on_host(seat_host(s.plan.seat_id),
+              {o_.binaries.seat_board_sim, "--protocol", "v1", "--pty-link", s.pty, "--rate",
+               std::to_string(o_.rate_hz), "--seed", std::to_string(s.plan.seed), "--empty",
+               "--recline", recline, "--events", s.events, "--events-stdin", "--rig-pty", s.rig}),
       dir_ + "/seat-" + s.plan.seat_id + ".board.log", /*stdin_pipe=*/true, board_scheduling());
   pids_.push_back(s.board->pid());
 }
@@ -161,7 +161,7 @@ void Cabin::start_agent(SeatRun& s) {
       o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",    s.pty,
       "--protocol",           "v1",        "--config",     s.agent_config};
   if (o_.insecure) argv.emplace_back("--insecure");
-  s.agent = std::make_unique<Process>(std::move(argv),
+  s.agent = std::make_unique<Process>(on_host(seat_host(s.plan.seat_id), std::move(argv)),
                                       agent_log_path(dir_, s.plan.seat_id, ++s.agent_starts),
                                       /*stdin_pipe=*/false, cabin_scheduling());
   pids_.push_back(s.agent->pid());

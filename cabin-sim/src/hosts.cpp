@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string_view>
@@ -255,6 +256,25 @@ std::vector<std::string> NetnsCabin::remove() {
     if (!run_checked(argv).empty()) left.push_back(ns);
   }
   return left;
+}
+
+Argv NetnsCabin::exec_prefix(const std::string& host) const {
+  Argv argv = commands_.exec_prefix(host);
+  std::string path = "/usr/sbin/ip";  // iproute2 on Debian
+  if (const char* env = std::getenv("PATH")) {
+    std::string dirs = env;
+    for (std::size_t start = 0; start <= dirs.size();) {
+      const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+      const std::string candidate = dirs.substr(start, end - start) + "/ip";
+      if (::access(candidate.c_str(), X_OK) == 0) {
+        path = candidate;
+        break;
+      }
+      start = end + 1;
+    }
+  }
+  argv[0] = path;
+  return argv;
 }
 
 std::string NetnsCabin::set_link(const std::string& host, bool up) const {

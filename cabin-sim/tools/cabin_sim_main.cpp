@@ -154,12 +154,19 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", bin_dir, "where cabin-hub, seat-agent and seat-board-sim are");
   app.add_flag("--insecure", o.insecure,
                "no DDS Security (default: a throwaway PKI in the work directory), to compare");
+  std::string hosts = "processes";
+  app.add_option("--hosts", hosts,
+                 "processes: all on this machine's loopback; netns: the hub and each seat in a "
+                 "network namespace of its own, on a bridge (needs root)")
+      ->check(CLI::IsMember({"processes", "netns"}));
   app.add_flag("--json", json_out, "print the report as one JSON object");
   app.add_option("--report", report_path, "also write the JSON report to this file");
   app.add_flag("--quiet", quiet, "no progress display");
   CLI11_PARSE(app, argc, argv);
 
   o.progress = !quiet;
+  o.hosts = hosts == "netns" ? cabin_sim::RunOptions::Hosts::kNetns
+                             : cabin_sim::RunOptions::Hosts::kProcesses;
   o.binaries = {locate(bin_dir, "cabin-hub", CABIN_SIM_HUB),
                 locate(bin_dir, "seat-agent", CABIN_SIM_AGENT),
                 locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES,
@@ -187,6 +194,9 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json report;
   try {
     report = cabin_sim::run_cabin(o, g_stop, std::cerr);
+  } catch (const cabin_sim::HostsError& error) {
+    std::fprintf(stderr, "\ncabin-sim: %s\n", error.what());
+    return 3;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "\ncabin-sim: %s\n", error.what());
     return 2;

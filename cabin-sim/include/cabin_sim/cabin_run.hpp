@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 
 #include "cabin_sim/flight_scenario.hpp"
@@ -50,10 +51,20 @@ struct RunOptions {
   // false: a throwaway PKI in the work directory (cabin-pki), every process with --security;
   // true: no DDS Security (--insecure), for the comparison in the system benchmark.
   bool insecure = false;
+  // kNetns: the hub and each seat (agent and board) in a network namespace of its own, on a
+  // bridge, with the `cabin` DDS profile (docs/cabin-sim.md, "Hosts as network namespaces").
+  enum class Hosts : std::uint8_t { kProcesses, kNetns };
+  Hosts hosts = Hosts::kProcesses;
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state
   double startup_timeout_s = 120;  // until the hub hears every seat
+};
+
+// The machine refused what --hosts netns needs (CAP_NET_ADMIN, iproute2, nftables).
+class HostsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 nlohmann::ordered_json run_cabin(const RunOptions& options, const std::atomic<bool>& stop,

@@ -66,7 +66,8 @@ class NetnsCabin {
   NetnsCabin& operator=(const NetnsCabin&) = delete;
 
   const HostCommands& commands() const { return commands_; }
-  Argv exec_prefix(const std::string& host) const { return commands_.exec_prefix(host); }
+  // ip netns exec <ns>, with ip's absolute path (for callers that exec without a PATH search).
+  Argv exec_prefix(const std::string& host) const;
   std::string address_of(const std::string& host) const { return commands_.address_of(host); }
   // Empty when done, else why not.
   std::string set_link(const std::string& host, bool up) const;
