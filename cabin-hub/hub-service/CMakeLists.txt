@@ -7,6 +7,7 @@ seat_add_library(cabin_hub_service
     src/hub_commands.cpp
     src/hub_config.cpp
     src/hub_control.cpp
+    src/hub_control_request.cpp
     src/hub_flight_state.cpp
     src/hub_names.cpp
     src/hub_phases.cpp
