@@ -95,27 +95,41 @@ bool erase_entry(std::vector<T>& list, const std::string& id, Id entry_id) {
 Outbox::Outbox(std::string path, std::string seat_id, Log log)
     : path_(std::move(path)), seat_id_(std::move(seat_id)), log_(std::move(log)) {}
 
-void Outbox::load() {
-  const std::optional<std::string> text = common::read_file(path_);
-  if (!text) return;  // none yet
-  const json doc = json::parse(*text, nullptr, false);
+std::variant<OutboxEntries, std::string> parse_outbox(std::string_view text,
+                                                      const std::string& seat_id, const Log& log) {
+  const json doc = json::parse(text, nullptr, false);
   try {
     if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
       throw std::runtime_error("not an outbox document");
     }
-    records_ = entries<cabin::MaintenanceRecord>(doc.at("records"), seat_id_, record_from_json,
-                                                 log_, "outbox record dropped: ");
-    sets_ =
-        entries<cabin::CalibrationSetMsg>(doc.value("calibration_sets", json::array()), seat_id_,
-                                          set_from_json, log_, "outbox calibration set dropped: ");
+    OutboxEntries out;
+    out.records = entries<cabin::MaintenanceRecord>(doc.at("records"), seat_id, record_from_json,
+                                                    log, "outbox record dropped: ");
+    out.calibration_sets =
+        entries<cabin::CalibrationSetMsg>(doc.value("calibration_sets", json::array()), seat_id,
+                                          set_from_json, log, "outbox calibration set dropped: ");
+    return out;
   } catch (const std::exception& error) {
+    return std::string(error.what());
+  }
+}
+
+void Outbox::load() {
+  const std::optional<std::string> text = common::read_file(path_);
+  if (!text) return;  // none yet
+  std::variant<OutboxEntries, std::string> parsed = parse_outbox(*text, seat_id_, log_);
+  if (auto* error = std::get_if<std::string>(&parsed)) {
     const std::string aside = path_ + ".bad";
     std::rename(path_.c_str(), aside.c_str());
     log_(EventLevel::kError, "cabin",
-         path_ + ": unreadable outbox (" + error.what() + "), moved to " + aside);
+         path_ + ": unreadable outbox (" + *error + "), moved to " + aside);
     records_.clear();
     sets_.clear();
+    return;
   }
+  OutboxEntries& entries = std::get<OutboxEntries>(parsed);
+  records_ = std::move(entries.records);
+  sets_ = std::move(entries.calibration_sets);
 }
 
 void Outbox::add(const cabin::MaintenanceRecord& record) {

@@ -15,6 +15,8 @@
 #pragma once
 
 #include <string>
+#include <string_view>
+#include <variant>
 #include <vector>
 
 #include "cabinPubSubTypes.h"
@@ -22,6 +24,17 @@
 #include "dds_link_parts.hpp"
 
 namespace seat_agent::dds_link {
+
+// What an outbox file holds for one seat: its valid entries (another seat's are skipped, invalid
+// ones dropped with a warning through log).
+struct OutboxEntries {
+  std::vector<cabin::MaintenanceRecord> records;
+  std::vector<cabin::CalibrationSetMsg> calibration_sets;
+};
+// The file's text parsed, or why it is not an outbox document (Outbox::load moves it aside).
+// Pure: no file is touched.
+std::variant<OutboxEntries, std::string> parse_outbox(std::string_view text,
+                                                      const std::string& seat_id, const Log& log);
 
 class Outbox {
  public:
