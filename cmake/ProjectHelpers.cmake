@@ -130,7 +130,7 @@ function(seat_add_fuzzer name)
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${name}-corpus)
   file(MAKE_DIRECTORY ${scratch})
   add_test(NAME ${name}.budget
-           COMMAND ${name} -seed=1 -runs=200000 -max_len=4096 ${scratch} ${ARG_CORPUS})
+           COMMAND ${name} -seed=1 -max_total_time=15 -max_len=12288 ${scratch} ${ARG_CORPUS})
   set_tests_properties(${name}.budget PROPERTIES LABELS fuzz TIMEOUT 300)
   seat_test_needs(fuzz ${name})
 endfunction()
