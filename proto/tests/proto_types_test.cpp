@@ -6,10 +6,12 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <vector>
 
 #include "cabinPubSubTypes.h"
 #include "proto/samples.hpp"
+#include "proto/topics.hpp"
 
 namespace {
 
@@ -144,6 +146,58 @@ TEST(CabinTypes, ResultRecordAndAckRoundTrip) {
   ack.record_id("12C-1700000000000-3");
   ack.stored(true);
   EXPECT_EQ((round_trip<cabin::MaintenanceAckPubSubType>(ack)), ack);
+}
+
+// A bool byte that is neither 0 nor 1, or an unknown encapsulation: the generated deserialize
+// throws Fast CDR's BadParamException, which Fast DDS's reader does not catch. The topic's type
+// (TopicTraits::PubSubType) refuses the bytes instead and counts them on this thread.
+TEST(CabinTypes, MalformedBytesAreRefusedNotThrown) {
+  cabin::MaintenanceAck ack;
+  ack.seat_id("12C");
+  ack.record_id("12C-1700000000000-3");
+  using Checked = proto::TopicTraits<cabin::MaintenanceAck>::PubSubType;
+  Checked type;
+  const auto bytes_of = [&](bool stored) {
+    ack.stored(stored);
+    SerializedPayload_t payload(type.getSerializedSizeProvider(&ack)());
+    EXPECT_TRUE(type.serialize(&ack, &payload));
+    return std::vector<unsigned char>(payload.data, payload.data + payload.length);
+  };
+  const std::vector<unsigned char> stored = bytes_of(true);
+  const std::vector<unsigned char> refused = bytes_of(false);
+  ASSERT_EQ(stored.size(), refused.size());
+  std::size_t bool_at = 0;
+  while (bool_at < stored.size() && stored[bool_at] == refused[bool_at]) ++bool_at;
+  ASSERT_LT(bool_at, stored.size());
+
+  const auto payload_of = [](std::vector<unsigned char> bytes) {
+    SerializedPayload_t payload(static_cast<std::uint32_t>(bytes.size()));
+    std::memcpy(payload.data, bytes.data(), bytes.size());
+    payload.length = static_cast<std::uint32_t>(bytes.size());
+    return payload;
+  };
+  std::vector<unsigned char> bad_bool = stored;
+  bad_bool[bool_at] = 2;
+  std::vector<unsigned char> bad_encapsulation = stored;
+  bad_encapsulation[1] = 0x7f;
+
+  proto::take_malformed_samples();
+  for (const auto& bytes : {bad_bool, bad_encapsulation}) {
+    SerializedPayload_t payload = payload_of(bytes);
+    cabin::MaintenanceAck out;
+    EXPECT_ANY_THROW(cabin::MaintenanceAckPubSubType().deserialize(&payload, &out));
+    EXPECT_FALSE(type.deserialize(&payload, &out));
+  }
+  const proto::MalformedSamples malformed = proto::take_malformed_samples();
+  EXPECT_EQ(malformed.count, 2u);
+  EXPECT_EQ(malformed.last_reason.rfind("malformed sample: ", 0), 0u) << malformed.last_reason;
+  EXPECT_EQ(proto::take_malformed_samples().count, 0u) << "taking the count clears it";
+
+  SerializedPayload_t good = payload_of(stored);
+  cabin::MaintenanceAck out;
+  EXPECT_TRUE(type.deserialize(&good, &out));
+  EXPECT_TRUE(out.stored());
+  EXPECT_EQ(proto::take_malformed_samples().count, 0u);
 }
 
 TEST(CabinTypes, CalibrationSetAckRequestAndRestoreRoundTrip) {

@@ -1,11 +1,13 @@
-// libFuzzer target for what a DDS reader does with a sample's bytes: the generated deserializer
-// of each cabin topic type (proto/idl/cabin.idl), then proto::validate(), and the seat filter's
-// reader of the leading seat id (proto::leading_seat_id) on the same bytes.
+// libFuzzer target for what a DDS reader does with a sample's bytes: the deserializer of each
+// cabin topic type as Fast DDS calls it (proto::TopicTraits<T>::PubSubType: the generated one,
+// made not to throw), then proto::validate(), and the seat filter's reader of the leading seat id
+// (proto::leading_seat_id) on the same bytes.
 //
 // Input: byte 0 picks the type (modulo the twelve types, in the IDL's order); the rest is the
 // serialized payload as Fast DDS hands it to the type (encapsulation header, then CDR). Checks,
 // trapping on any violation:
-//   - deserializing and validating never crash (ASan/UBSan do the rest);
+//   - deserializing and validating never crash or throw (ASan/UBSan do the rest); bytes refused
+//     are counted as malformed samples;
 //   - a sample of a type keyed by seat id, read from plain CDR, has the seat id the filter reads;
 //   - a sample that validates serializes, and those bytes deserialize to an equal sample that
 //     validates again.
@@ -18,8 +20,9 @@
 #include <cstring>
 #include <string>
 
-#include "cabinPubSubTypes.h"
+#include "proto/checked_type.hpp"
 #include "proto/seat_filter.hpp"
+#include "proto/topics.hpp"
 #include "proto/validate.hpp"
 
 namespace {
@@ -34,7 +37,9 @@ template <typename T>
 constexpr bool kKeyedBySeat =
     !std::is_same_v<T, cabin::CabinState> && !std::is_same_v<T, cabin::PassengerProfile>;
 
-template <typename T, typename PubSubType>
+// PassengerProfile is no topic of its own (it travels inside SeatCommand), so it names its type.
+// hub's database), so it names its type.
+template <typename T, typename PubSubType = typename proto::TopicTraits<T>::PubSubType>
 void exercise(const std::uint8_t* data, std::size_t size) {
   PubSubType type;
   Payload payload(static_cast<std::uint32_t>(size));
@@ -42,7 +47,12 @@ void exercise(const std::uint8_t* data, std::size_t size) {
   payload.length = static_cast<std::uint32_t>(size);
   const auto seat = proto::leading_seat_id(payload.data, payload.length);
   T sample;
-  if (!type.deserialize(&payload, &sample)) return;
+  proto::take_malformed_samples();
+  if (!type.deserialize(&payload, &sample)) {
+    (void)proto::take_malformed_samples();  // counted when it threw inside; either way refused
+    return;
+  }
+  check(proto::take_malformed_samples().count == 0);
   if constexpr (kKeyedBySeat<T>) {
     // Plain CDR (encapsulation 0x0000 or 0x0001): the filter and the type agree on the seat.
     if (seat) check(*seat == sample.seat_id().to_string());
@@ -70,40 +80,41 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t n = size - 1;
   switch (data[0] % 12) {
     case 0:
-      exercise<cabin::CabinState, cabin::CabinStatePubSubType>(bytes, n);
+      exercise<cabin::CabinState>(bytes, n);
       break;
     case 1:
-      exercise<cabin::SeatStatus, cabin::SeatStatusPubSubType>(bytes, n);
+      exercise<cabin::SeatStatus>(bytes, n);
       break;
     case 2:
-      exercise<cabin::SeatPressureMap, cabin::SeatPressureMapPubSubType>(bytes, n);
+      exercise<cabin::SeatPressureMap>(bytes, n);
       break;
     case 3:
-      exercise<cabin::PassengerProfile, cabin::PassengerProfilePubSubType>(bytes, n);
+      exercise<cabin::PassengerProfile,
+               proto::CheckedPubSubType<cabin::PassengerProfilePubSubType>>(bytes, n);
       break;
     case 4:
-      exercise<cabin::SeatCommand, cabin::SeatCommandPubSubType>(bytes, n);
+      exercise<cabin::SeatCommand>(bytes, n);
       break;
     case 5:
-      exercise<cabin::CommandResult, cabin::CommandResultPubSubType>(bytes, n);
+      exercise<cabin::CommandResult>(bytes, n);
       break;
     case 6:
-      exercise<cabin::MaintenanceRecord, cabin::MaintenanceRecordPubSubType>(bytes, n);
+      exercise<cabin::MaintenanceRecord>(bytes, n);
       break;
     case 7:
-      exercise<cabin::MaintenanceAck, cabin::MaintenanceAckPubSubType>(bytes, n);
+      exercise<cabin::MaintenanceAck>(bytes, n);
       break;
     case 8:
-      exercise<cabin::CalibrationSetMsg, cabin::CalibrationSetMsgPubSubType>(bytes, n);
+      exercise<cabin::CalibrationSetMsg>(bytes, n);
       break;
     case 9:
-      exercise<cabin::CalibrationAck, cabin::CalibrationAckPubSubType>(bytes, n);
+      exercise<cabin::CalibrationAck>(bytes, n);
       break;
     case 10:
-      exercise<cabin::CalibrationRequest, cabin::CalibrationRequestPubSubType>(bytes, n);
+      exercise<cabin::CalibrationRequest>(bytes, n);
       break;
     default:
-      exercise<cabin::CalibrationRestore, cabin::CalibrationRestorePubSubType>(bytes, n);
+      exercise<cabin::CalibrationRestore>(bytes, n);
       break;
   }
   return 0;

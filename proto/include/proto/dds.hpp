@@ -15,7 +15,8 @@
 // (missing, expired, foreign, another node's); write(), take() and the callbacks never throw and
 // report with bools and counters. Every received sample is checked with proto::validate() and
 // against the writer's partition for the reader's role (why_refused); a bad one is dropped,
-// counted and its reason kept (rejected(), last_rejection()).
+// counted and its reason kept (rejected(), last_rejection()). So is a sample whose bytes do not
+// decode (checked_type.hpp): Fast DDS drops it, the Subscriber counts it.
 //
 // Callbacks run on a Fast DDS thread (the transport's receive thread, for the lowest latency):
 // keep them short and thread-safe, and destroy the Subscriber before what its callback uses.
@@ -44,6 +45,7 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/checked_type.hpp"
 #include "proto/roles.hpp"
 #include "proto/topics.hpp"
 #include "proto/validate.hpp"
@@ -228,7 +230,7 @@ class Subscriber {
     std::vector<T> out;
     T sample;
     SampleMeta meta;
-    while (out.size() < max && core_.take_next(&sample, &meta)) {
+    while (out.size() < max && take_next(sample, meta)) {
       if (accept(sample, meta)) out.push_back(sample);
     }
     return out;
@@ -250,6 +252,25 @@ class Subscriber {
       return {};
     }
   }
+  // core_.take_next, counting the samples Fast DDS dropped on the way because their bytes do not
+  // decode (the type's deserialize runs on this thread, in the take).
+  bool take_next(T& sample, SampleMeta& meta) {
+    take_malformed_samples();  // not ours: a key computed on this thread before the take
+    const bool taken = core_.take_next(&sample, &meta);
+    const MalformedSamples malformed = take_malformed_samples();
+    if (malformed.count > 0) {
+      received_ += malformed.count;
+      rejected_ += malformed.count;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        last_rejection_ = malformed.last_reason;
+      }
+      if (on_reject_) {
+        for (std::uint64_t i = 0; i < malformed.count; ++i) on_reject_(malformed.last_reason);
+      }
+    }
+    return taken;
+  }
   bool accept(const T& sample, const SampleMeta& meta) {
     ++received_;
     std::string why = validate(sample);
@@ -266,7 +287,7 @@ class Subscriber {
   void drain() {
     T sample;
     SampleMeta meta;
-    while (core_.take_next(&sample, &meta)) {
+    while (take_next(sample, meta)) {
       if (accept(sample, meta)) on_sample_(sample, meta);
     }
   }

@@ -5,12 +5,14 @@
 //   using T = proto::TopicTraits<cabin::SeatStatus>;
 //   T::kName;            // "cabin/v1/seat_status"
 //   T::kWriterProfile;   // "seat_status_writer"
+//   T::PubSubType;       // the generated type, its deserialize made safe (checked_type.hpp)
 #pragma once
 
 #include <cstdint>
 #include <string_view>
 
 #include "cabinPubSubTypes.h"
+#include "proto/checked_type.hpp"
 
 namespace proto {
 
@@ -37,7 +39,7 @@ struct TopicTraits;
 #define CABIN_TOPIC_WITH(TYPE, NAME, QOS, MEMORY)                       \
   template <>                                                           \
   struct TopicTraits<cabin::TYPE> {                                     \
-    using PubSubType = cabin::TYPE##PubSubType;                         \
+    using PubSubType = CheckedPubSubType<cabin::TYPE##PubSubType>;      \
     static constexpr std::string_view kName = "cabin/v1/" #NAME;        \
     static constexpr std::string_view kWriterProfile = #NAME "_writer"; \
     static constexpr std::string_view kReaderProfile = #NAME "_reader"; \
