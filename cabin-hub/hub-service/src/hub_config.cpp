@@ -139,7 +139,7 @@ HubConfig parse_hub_config(std::string_view json_text, std::string_view source) 
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, out_of_range for a number like 1e999
     throw HubConfigError(std::string(source) + ": not valid JSON: " + e.what());
   }
   const auto fail = [&](const std::string& key, const std::string& what) {

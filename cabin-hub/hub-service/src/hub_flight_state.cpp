@@ -33,7 +33,9 @@ std::string flight_state_json(const FlightState& state) {
 FlightStateRead parse_flight_state(std::string_view text) {
   const json doc = json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) return damaged("not a JSON object");
-  if (doc.value("format", 0) != kFormat) return damaged("format: not 1");
+  if (const auto format = doc.find("format"); format == doc.end() || *format != kFormat) {
+    return damaged("format: not 1");  // a comparison, not value(): "format": "1" must not throw
+  }
   FlightState out;
   const auto text_of = [&](const char* key) -> std::optional<std::string> {
     if (!doc.contains(key) || !doc[key].is_string()) return std::nullopt;

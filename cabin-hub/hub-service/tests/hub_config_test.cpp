@@ -67,6 +67,11 @@ TEST(HubConfig, WrongTypesAndRangesAreErrorsNamingTheKey) {
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
 }
 
+TEST(HubConfig, ANumberTooLargeForADoubleIsAConfigError) {
+  EXPECT_THROW(parse_hub_config(R"({"state_period_ms": 1e999})", "hub.json"), HubConfigError);
+  EXPECT_THROW(parse_hub_config("-1e999", "hub.json"), HubConfigError);
+}
+
 TEST(HubConfig, LockoutPhasesReplaceTheDefaultSet) {
   const cabin_hub::HubConfig c = parse_hub_config(R"({"lockout_phases": ["takeoff"]})");
   EXPECT_FALSE(c.phases.phase_lockout[1]);  // taxi_out no longer locks

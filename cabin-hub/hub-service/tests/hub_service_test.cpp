@@ -712,7 +712,8 @@ TEST(FlightStateText, RoundTripsAndRefusesWhatIsNotAState) {
   ASSERT_TRUE(back.state.has_value()) << back.error;
   EXPECT_EQ(*back.state, state);
   for (const char* bad :
-       {"", "{", "[]", R"({"format":2})",
+       {"", "{", "[]", R"({"format":2})", R"({"format":"1"})", R"({"format":null})",
+        R"({"format":1e999})",
         R"({"format":1,"phase":"orbit","crew_lockout":"none","lockout_seq":1,)"
         R"("lockout_active":false,"lockout_reason":"none"})",
         R"({"format":1,"phase":"cruise","crew_lockout":"taxi","lockout_seq":1,)"
