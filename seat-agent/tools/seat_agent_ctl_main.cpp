@@ -207,7 +207,7 @@ int ask_agent(const std::string& socket_path, const nlohmann::json& request, boo
     nlohmann::json reply;
     try {
       reply = nlohmann::json::parse(reply_text);
-    } catch (const nlohmann::json::parse_error&) {
+    } catch (const nlohmann::json::exception&) {  // parse_error, out_of_range (1e999)
       std::fprintf(stderr, "seat-agent-ctl: the agent answered something that is not JSON: %s\n",
                    reply_text.c_str());
       return kExitNoAgent;

@@ -573,7 +573,7 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
   json document;
   try {
     document = json::parse(json_text);
-  } catch (const json::parse_error& error) {
+  } catch (const json::exception& error) {  // parse_error, out_of_range (1e999)
     std::string what = error.what();
     if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
     throw ConfigError(origin + ": invalid JSON: " + what);

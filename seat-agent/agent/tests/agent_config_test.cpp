@@ -66,6 +66,11 @@ TEST(AgentConfig, bad_json_says_where) {
   EXPECT_EQ(e.rfind("seat.json: invalid JSON: parse error at line 3, column", 0), 0u) << e;
 }
 
+TEST(AgentConfig, a_number_too_large_for_a_double_is_a_config_error) {
+  const std::string e = error_of(R"({"rate_hz": 1e999})");
+  EXPECT_EQ(e, "seat.json: invalid JSON: number overflow parsing '1e999'") << e;
+}
+
 TEST(AgentConfig, unknown_keys_are_rejected_with_a_suggestion) {
   EXPECT_EQ(error_of(R"({"safety": {"overvoltge_v": 20}})"),
             "seat.json: safety.overvoltge_v: unknown key (did you mean safety.overvoltage_v?)");

@@ -148,7 +148,7 @@ std::string LocalCabinLink::handle_line(const std::string& line) {
   nlohmann::json request;
   try {
     request = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {  // parse_error, out_of_range (1e999)
     return R"({"ok":false,"error":"not a JSON object: send one request per line, e.g. {\"cmd\":\"status\"}"})";
   }
   auto parsed = parse_request(request);

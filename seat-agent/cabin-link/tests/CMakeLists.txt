@@ -4,3 +4,9 @@ seat_add_test(cabin_link_checks_test
   DEPS seat_cabin_link cabin_dds
   LABELS unit)
 target_include_directories(cabin_link_checks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
+
+# The control socket's request lines, without the socket.
+seat_add_test(cabin_link_local_test
+  SOURCES local_link_test.cpp
+  DEPS seat_cabin_link
+  LABELS unit)

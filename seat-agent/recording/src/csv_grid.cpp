@@ -1,5 +1,6 @@
 #include "recording/csv_grid.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -110,9 +111,11 @@ CsvFrames read_csv_grids(const std::vector<std::string>& paths, const CsvOptions
         if (last == 0)
           last = out.cols > 0 && out.rows > 0 ? o.first_column - 1 + out.rows * out.cols
                                               : static_cast<int>(fields.size());
-        if (static_cast<int>(fields.size()) < last) {
+        // A line too short for the first column selected (last < first_column) selects nothing.
+        if (static_cast<int>(fields.size()) < std::max(last, o.first_column)) {
           out.problems.push_back(where(path, line_number) + "has " + std::to_string(fields.size()) +
-                                 " fields, needs " + std::to_string(last));
+                                 " fields, needs " +
+                                 std::to_string(std::max(last, o.first_column)));
           continue;
         }
         const int count = last - o.first_column + 1;

@@ -111,7 +111,7 @@ std::optional<std::string> parse_recording_frame(const std::string& line, Record
   json root;
   try {
     root = json::parse(line);
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {  // parse_error, out_of_range (1e999)
     return "not valid JSON";
   }
   if (!root.is_object()) return "expected a JSON object";
@@ -225,18 +225,24 @@ RecordingReader::RecordingReader(const std::string& path)
   json root;
   try {
     root = json::parse(line);
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {  // parse_error, out_of_range (1e999)
     throw RecordingError(path + ":1: header is not valid JSON");
   }
-  if (!root.is_object() || root.value("format", "") != "seat-recording") {
+  // Compared, not read with value(): a field of another type is wrong, not an exception.
+  const auto text = [&root](const char* key) {
+    const auto it = root.find(key);
+    return it != root.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  if (!root.is_object() || text("format") != "seat-recording") {
     throw RecordingError(path + ":1: header field 'format' must be \"seat-recording\"");
   }
-  if (root.value("version", 0) != kRecordingVersion) {
+  if (const auto version = root.find("version");
+      version == root.end() || *version != kRecordingVersion) {
     throw RecordingError(path + ":1: unsupported header 'version' (expected 1)");
   }
-  header_.mat_name = root.value("mat", "");
-  header_.calibration_id = root.value("calibration", "");
-  header_.source = root.value("source", "");
+  header_.mat_name = text("mat");
+  header_.calibration_id = text("calibration");
+  header_.source = text("source");
 }
 
 bool RecordingReader::next(RecordedFrame& out) {

@@ -118,6 +118,44 @@ TEST(Recording, AMissingHeaderIsAnErrorNamingTheFile) {
   fs::remove(path);
 }
 
+TEST(Recording, ANumberTooLargeForADoubleIsABadLineNotAnException) {
+  RecordedFrame f;
+  EXPECT_EQ(parse_recording_frame("1e999", f), "not valid JSON");
+  EXPECT_EQ(parse_recording_frame(R"({"t_ms": 1e999, "protocol": "thesis"})", f), "not valid JSON");
+}
+
+TEST(Recording, AHeaderFieldOfTheWrongTypeIsARecordingError) {
+  const std::string path = temp_path("header_types.jsonl");
+  for (const char* header :
+       {R"({"format": 5, "version": 1})", R"({"format": "seat-recording", "version": "1"})",
+        R"({"format": "seat-recording", "version": 1e999})"}) {
+    { std::ofstream(path) << header << "\n"; }
+    EXPECT_THROW(RecordingReader in(path), RecordingError) << header;
+  }
+  {
+    std::ofstream(path) << R"({"format": "seat-recording", "version": 1, "mat": 7})"
+                        << "\n";
+  }
+  EXPECT_EQ(RecordingReader(path).header().mat_name, "") << "a mat that is not a name is none";
+  fs::remove(path);
+}
+
+TEST(CsvGrid, ALineEndingBeforeTheFirstColumnIsSkipped) {
+  const std::string path = temp_path("short.csv");
+  { std::ofstream(path) << "1,2,3\n4,5,6,7\n"; }
+  for (const int rows : {0, 1}) {
+    CsvOptions o;
+    o.first_column = 4;  // one past the first line's fields: it selects nothing
+    o.rows = rows;
+    const CsvFrames f = read_csv_grids({path}, o, 1e-4);
+    ASSERT_EQ(f.problems.size(), 1u) << rows;
+    EXPECT_EQ(f.problems[0], path + ":1: has 3 fields, needs 4");
+    ASSERT_EQ(f.pressure_kpa.size(), 1u);
+    EXPECT_EQ(f.pressure_kpa[0], std::vector<double>{7.0});
+  }
+  fs::remove(path);
+}
+
 TEST(CsvGrid, ReadsWillowecMatricesOneFramePerFile) {
   CsvOptions o;
   o.layout = CsvLayout::kMatrixPerFile;
