@@ -114,6 +114,10 @@ endfunction()
 # seat_add_fuzzer(NAME SOURCES ... [DEPS ...] [CORPUS DIR]): a libFuzzer target plus a ctest
 # entry that runs it for a fixed budget of inputs with a fixed seed, label "fuzz". New inputs go to
 # a scratch corpus in the build tree, never into the seed corpus in the source tree.
+# Each fuzzer's run under ctest (label fuzz): the fuzz stage, clean build included, stays within
+# about 5 minutes on 2 cores (CONTRIBUTING.md "Fuzz targets").
+set(SEAT_FUZZ_SECONDS 10 CACHE STRING "seconds each fuzzer runs under ctest")
+
 function(seat_add_fuzzer name)
   cmake_parse_arguments(ARG "" "CORPUS" "SOURCES;DEPS" ${ARGN})
   if(NOT SEAT_BUILD_FUZZERS)
@@ -130,7 +134,7 @@ function(seat_add_fuzzer name)
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${name}-corpus)
   file(MAKE_DIRECTORY ${scratch})
   add_test(NAME ${name}.budget
-           COMMAND ${name} -seed=1 -max_total_time=15 -max_len=12288 ${scratch} ${ARG_CORPUS})
+           COMMAND ${name} -seed=1 -max_total_time=${SEAT_FUZZ_SECONDS} -max_len=12288 ${scratch} ${ARG_CORPUS})
   set_tests_properties(${name}.budget PROPERTIES LABELS fuzz TIMEOUT 300)
   seat_test_needs(fuzz ${name})
 endfunction()
