@@ -64,6 +64,8 @@ std::optional<std::string_view> leading_seat_id(const unsigned char* data, std::
   if (size == 0 || size > length - kHeader - 4) return std::nullopt;
   const char* chars = reinterpret_cast<const char*>(n + 4);
   if (chars[size - 1] != '\0') return std::nullopt;
+  // A NUL before the end: the generated type reads the id only up to it, so no id both agree on.
+  if (std::memchr(chars, '\0', size - 1) != nullptr) return std::nullopt;
   return std::string_view(chars, size - 1);
 }
 

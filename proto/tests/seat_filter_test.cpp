@@ -91,6 +91,9 @@ TEST(SeatFilter, BytesThatAreNotASampleHaveNoSeat) {
   bad = good;
   bad[4] = 0;  // a zero length: not even the NUL
   EXPECT_EQ(seat(bad, bad.size()), std::nullopt);
+  bad = good;
+  bad[4 + 4 + 1] = 0;  // "3\0": the type reads "3", the bytes say more
+  EXPECT_EQ(seat(bad, bad.size()), std::nullopt);
 }
 
 TEST(SeatFilter, PassesOnlyItsSeatAndIsUpdatedInPlace) {
