@@ -5,12 +5,14 @@
 //   using T = proto::TopicTraits<cabin::SeatStatus>;
 //   T::kName;            // "cabin/v2/seat_status"
 //   T::kWriterProfile;   // "seat_status_writer"
+//   T::PubSubType;       // the generated type, its deserialize made safe (checked_type.hpp)
 #pragma once
 
 #include <cstdint>
 #include <string_view>
 
 #include "cabinPubSubTypes.h"
+#include "proto/checked_type.hpp"
 
 namespace proto {
 
@@ -40,7 +42,7 @@ static_assert(cabin::CABIN_PROTO_VERSION == 2, "rename the topics: cabin/v<versi
 #define CABIN_TOPIC_WITH(TYPE, NAME, QOS, MEMORY)                       \
   template <>                                                           \
   struct TopicTraits<cabin::TYPE> {                                     \
-    using PubSubType = cabin::TYPE##PubSubType;                         \
+    using PubSubType = CheckedPubSubType<cabin::TYPE##PubSubType>;      \
     static constexpr std::string_view kName = "cabin/v2/" #NAME;        \
     static constexpr std::string_view kWriterProfile = #NAME "_writer"; \
     static constexpr std::string_view kReaderProfile = #NAME "_reader"; \

@@ -255,6 +255,29 @@ cabin::MaintenanceRecord fault_record(const AgentEvent& e, const std::string& na
   return r;
 }
 
+cabin::MaintenanceRecord outbox_damage_record(const OutboxDamage& damage,
+                                              const std::string& outbox_path,
+                                              const std::string& seat_id,
+                                              const std::string& record_id, std::int64_t now_ms) {
+  cabin::MaintenanceRecord r;
+  r.seat_id(seat_id);
+  r.record_id(record_id);
+  r.kind(cabin::MAINT_FINDING);
+  r.started_ms(now_ms);
+  r.finished_ms(now_ms);
+  r.duration_ms(0);
+  r.passed(false);
+  r.summary(bounded("damaged outbox: " + damage.what, cabin::SUMMARY_MAX));
+  const json details = {{"finding", "outbox_damaged"},
+                        {"outbox", outbox_path},
+                        {"kept_as", damage.kept_as},
+                        {"entries_dropped", damage.dropped},
+                        {"what", damage.what}};
+  r.details_json(bounded(details.dump(-1, ' ', false, json::error_handler_t::replace),
+                         cabin::DETAILS_JSON_MAX));
+  return r;
+}
+
 cabin::MaintenanceRecord procedure_record(const MaintenanceRecord& rec, const std::string& seat_id,
                                           const std::string& record_id, std::int64_t now_ms) {
   const double duration = std::max(0.0, rec.duration_ms());

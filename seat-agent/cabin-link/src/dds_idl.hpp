@@ -16,6 +16,7 @@
 #include "agent/agent.hpp"
 #include "cabinPubSubTypes.h"
 #include "cabin_link/agent_cabin_link.hpp"
+#include "dds_outbox.hpp"
 #include "sensing/pressure_map.hpp"
 
 namespace seat_agent::dds_link {
@@ -54,6 +55,12 @@ std::optional<std::string> latched_names(const AgentEvent& e);
 cabin::MaintenanceRecord fault_record(const AgentEvent& e, const std::string& names,
                                       const std::string& seat_id, const std::string& record_id,
                                       std::int64_t now_ms);
+// A damaged outbox, for the technician: a MAINT_FINDING, not passed, naming the copy kept aside
+// (records in it may never have reached the hub).
+cabin::MaintenanceRecord outbox_damage_record(const OutboxDamage& damage,
+                                              const std::string& outbox_path,
+                                              const std::string& seat_id,
+                                              const std::string& record_id, std::int64_t now_ms);
 // A procedure's record; the agent's record has a monotonic clock, so it is placed as having
 // ended at now_ms.
 cabin::MaintenanceRecord procedure_record(const MaintenanceRecord& rec, const std::string& seat_id,

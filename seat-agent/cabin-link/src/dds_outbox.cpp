@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "common/files.hpp"
-#include "dds_idl.hpp"
 #include "proto/validate.hpp"
 
 namespace seat_agent::dds_link {
@@ -105,31 +104,23 @@ bool erase_entry(std::vector<T>& list, const std::string& id, Id entry_id) {
 
 }  // namespace
 
-cabin::MaintenanceRecord outbox_damage_record(const OutboxDamage& damage,
-                                              const std::string& outbox_path,
-                                              const std::string& seat_id,
-                                              const std::string& record_id, std::int64_t now_ms) {
-  cabin::MaintenanceRecord r;
-  r.seat_id(seat_id);
-  r.record_id(record_id);
-  r.kind(cabin::MAINT_FINDING);
-  r.started_ms(now_ms);
-  r.finished_ms(now_ms);
-  r.duration_ms(0);
-  r.passed(false);
-  r.summary(bounded("damaged outbox: " + damage.what, cabin::SUMMARY_MAX));
-  const json details = {{"finding", "outbox_damaged"},
-                        {"outbox", outbox_path},
-                        {"kept_as", damage.kept_as},
-                        {"entries_dropped", damage.dropped},
-                        {"what", damage.what}};
-  r.details_json(bounded(details.dump(-1, ' ', false, json::error_handler_t::replace),
-                         cabin::DETAILS_JSON_MAX));
-  return r;
-}
-
 Outbox::Outbox(std::string path, std::string seat_id, Log log)
     : path_(std::move(path)), seat_id_(std::move(seat_id)), log_(std::move(log)) {}
+
+std::variant<OutboxEntries, std::string> parse_outbox(std::string_view text,
+                                                      const std::string& seat_id, const Log& log) {
+  const json doc = json::parse(text, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
+    return std::string("not an outbox document");
+  }
+  OutboxEntries out;
+  out.records = entries<cabin::MaintenanceRecord>(doc.at("records"), seat_id, record_from_json, log,
+                                                  "outbox record dropped: ", out.bad);
+  out.calibration_sets = entries<cabin::CalibrationSetMsg>(
+      doc.value("calibration_sets", json::array()), seat_id, set_from_json, log,
+      "outbox calibration set dropped: ", out.bad);
+  return out;
+}
 
 std::optional<OutboxDamage> Outbox::load(std::int64_t now_ms) {
   records_.clear();
@@ -149,20 +140,18 @@ std::optional<OutboxDamage> Outbox::load(std::int64_t now_ms) {
   }
   const std::optional<std::string> text = common::read_file(path_);
   if (!text) return std::nullopt;  // none yet
-  const json doc = json::parse(*text, nullptr, false);
   OutboxDamage damage;
-  std::vector<std::string> bad;
-  if (doc.is_discarded() || !doc.is_object() || !doc.contains("records")) {
-    damage.what = "not an outbox document";
+  std::variant<OutboxEntries, std::string> parsed = parse_outbox(*text, seat_id_, log_);
+  if (auto* error = std::get_if<std::string>(&parsed)) {
+    damage.what = *error;
   } else {
-    records_ = entries<cabin::MaintenanceRecord>(doc.at("records"), seat_id_, record_from_json,
-                                                 log_, "outbox record dropped: ", bad);
-    sets_ = entries<cabin::CalibrationSetMsg>(doc.value("calibration_sets", json::array()),
-                                              seat_id_, set_from_json, log_,
-                                              "outbox calibration set dropped: ", bad);
-    if (bad.empty()) return std::nullopt;
-    damage.dropped = bad.size();
-    damage.what = std::to_string(bad.size()) + " unreadable entries dropped, the first: " + bad[0];
+    OutboxEntries& read = std::get<OutboxEntries>(parsed);
+    records_ = std::move(read.records);
+    sets_ = std::move(read.calibration_sets);
+    if (read.bad.empty()) return std::nullopt;
+    damage.dropped = read.bad.size();
+    damage.what =
+        std::to_string(read.bad.size()) + " unreadable entries dropped, the first: " + read.bad[0];
   }
   const std::string aside = path_ + ".bad-" + std::to_string(now_ms);
   if (std::rename(path_.c_str(), aside.c_str()) == 0) damage.kept_as = aside;

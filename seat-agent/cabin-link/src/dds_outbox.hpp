@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <variant>
 #include <vector>
 
 #include "cabinPubSubTypes.h"
@@ -34,12 +36,16 @@ struct OutboxDamage {
   std::size_t dropped = 0;  // entries that could not be read (0: the whole file was unreadable)
 };
 
-// The damage as a record for the technician: a MAINT_FINDING, not passed, naming the copy kept
-// aside (records in it may never have reached the hub).
-cabin::MaintenanceRecord outbox_damage_record(const OutboxDamage& damage,
-                                              const std::string& outbox_path,
-                                              const std::string& seat_id,
-                                              const std::string& record_id, std::int64_t now_ms);
+// What an outbox file holds for one seat: its valid entries (another seat's are skipped), and
+// what was wrong with each entry that could not be read (also logged through log).
+struct OutboxEntries {
+  std::vector<cabin::MaintenanceRecord> records;
+  std::vector<cabin::CalibrationSetMsg> calibration_sets;
+  std::vector<std::string> bad;
+};
+// The file's text parsed, or why it is not an outbox document at all. Pure: no file is touched.
+std::variant<OutboxEntries, std::string> parse_outbox(std::string_view text,
+                                                      const std::string& seat_id, const Log& log);
 
 class Outbox {
  public:

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/files.hpp"
+#include "dds_idl.hpp"
 #include "dds_outbox.hpp"
 #include "proto/validate.hpp"
 #include "test_support/child_process.hpp"
