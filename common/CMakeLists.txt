@@ -6,6 +6,7 @@ seat_add_library(seat_common
     src/config_table.cpp
     src/exit_status.cpp
     src/files.cpp
+    src/local_control.cpp
     src/numbers.cpp
   DEPS nlohmann_json::nlohmann_json)
 

@@ -156,6 +156,19 @@ void check_enum_list(const Parameter& p, Wording wording, const json& value,
   }
 }
 
+void check_name_list(const Parameter& p, const json& value, const std::string& path) {
+  if (!value.is_array()) fail(path, "expected an array of " + p.item + "s, got " + value.dump());
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const json& name = value[i];
+    const bool ok = name.is_string() && !name.get<std::string>().empty() &&
+                    name.get<std::string>().find_first_of(" \t\n") == std::string::npos;
+    if (!ok) {
+      fail(path + "[" + std::to_string(i) + "]",
+           "expected a " + p.item + " (text without spaces), got " + name.dump());
+    }
+  }
+}
+
 void check_value(const Parameter& p, Wording wording, const json& value, const std::string& path,
                  bool from_code) {
   switch (p.kind) {
@@ -178,6 +191,9 @@ void check_value(const Parameter& p, Wording wording, const json& value, const s
       return;
     case Kind::kEnumList:
       check_enum_list(p, wording, value, path);
+      return;
+    case Kind::kTextList:
+      check_name_list(p, value, path);
       return;
   }
 }
@@ -322,7 +338,8 @@ std::string default_text(const Parameter& p, const json& value) {
       for (const json& x : value) numbers.push_back(reference_number(x.get<double>()));
       return "[" + join(numbers, ", ") + "]";
     }
-    case Kind::kEnumList: {
+    case Kind::kEnumList:
+    case Kind::kTextList: {
       std::vector<std::string> words;
       for (const json& x : value) words.push_back(x.get<std::string>());
       return words.empty() ? "(none)" : join(words, ", ", "`");
@@ -350,6 +367,8 @@ std::string range_text(const Parameter& p) {
              std::to_string(p.min_count) + (p.min_count == 1 ? " value" : " values");
     case Kind::kEnumList:
       return "any of " + join(p.choices, ", ", "`");
+    case Kind::kTextList:
+      return "list of " + p.item + "s";
   }
   return "";
 }

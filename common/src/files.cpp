@@ -1,6 +1,7 @@
 #include "common/files.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -68,6 +69,55 @@ std::optional<std::string> write_file_atomically(const std::string& path, std::s
     }
   }
   return std::nullopt;
+}
+
+ConfinedFile create_file_in(const std::string& directory, const std::string& requested) {
+  ConfinedFile out;
+  const auto refuse = [&](std::string why) {
+    out.error = "\"" + requested + "\": " + why;
+    return out;
+  };
+  std::error_code ec;
+  const std::filesystem::path dir = std::filesystem::weakly_canonical(directory, ec);
+  if (ec || directory.empty())
+    return refuse("the recordings directory '" + directory + "' is unusable");
+  std::string name = requested;
+  if (!requested.empty() && requested.front() == '/') {
+    const std::filesystem::path asked(requested);
+    // The directory part may be spelled through symlinks of its own; the file name may not.
+    const std::filesystem::path parent = std::filesystem::weakly_canonical(asked.parent_path(), ec);
+    if (ec || parent != dir) {
+      return refuse("not in the recordings directory " + dir.string() +
+                    " (give a file name, or a path directly inside it)");
+    }
+    name = asked.filename().string();
+  }
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+    return refuse("not a file name in the recordings directory " + dir.string() +
+                  " (no '/', '.' or '..')");
+  }
+  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd < 0) {
+    return refuse("cannot open the recordings directory " + dir.string() + ": " +
+                  std::strerror(errno));
+  }
+  // O_EXCL: a new file only, so nothing already there (a symlink, a hard link to a file
+  // elsewhere, a FIFO) is written through.
+  const int fd =
+      ::openat(dir_fd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0640);
+  const int err = errno;
+  struct stat st {};
+  const bool is_link = fd < 0 && ::fstatat(dir_fd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 &&
+                       S_ISLNK(st.st_mode);
+  ::close(dir_fd);
+  if (fd < 0) {
+    if (is_link) return refuse("a symlink; refusing to follow it out of the recordings directory");
+    if (err == EEXIST) return refuse("exists already; a recording is a new file");
+    return refuse(std::string("cannot create: ") + std::strerror(err));
+  }
+  out.fd = fd;
+  out.path = (dir / name).string();
+  return out;
 }
 
 }  // namespace common

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace {
@@ -57,6 +59,40 @@ TEST_F(Files, AFailedRenameLeavesNoTemporaryFileBehind) {
   ASSERT_TRUE(error.has_value());
   EXPECT_NE(error->find("cannot replace"), std::string::npos) << *error;
   EXPECT_FALSE(fs::exists(path("d-is-a-directory.tmp")));
+}
+
+TEST_F(Files, AConfinedFileIsANewFileDirectlyInItsDirectory) {
+  common::ConfinedFile f = common::create_file_in(dir_.string(), "run.jsonl");
+  ASSERT_GE(f.fd, 0) << f.error;
+  ::close(f.fd);
+  EXPECT_EQ(f.path, path("run.jsonl"));
+  f = common::create_file_in(dir_.string(), path("second.jsonl"));  // absolute, inside
+  ASSERT_GE(f.fd, 0) << f.error;
+  ::close(f.fd);
+}
+
+TEST_F(Files, AConfinedFileRefusesEveryWayOut) {
+  const fs::path outside = dir_ / "outside";
+  const fs::path inside = dir_ / "recordings";
+  fs::create_directories(outside);
+  fs::create_directories(inside);
+  fs::create_symlink(outside / "victim", inside / "link");
+  fs::create_directory_symlink(outside, inside / "sub");
+  { std::ofstream(inside / "existing") << "keep"; }
+  for (const std::string& asked :
+       {(outside / "abs").string(), std::string("../up"), std::string("sub/x"),
+        (inside / ".." / "up2").string(), (inside / "sub" / "x").string(), std::string("link"),
+        std::string(".."), std::string("."), std::string(""), std::string("existing")}) {
+    const common::ConfinedFile f = common::create_file_in(inside.string(), asked);
+    EXPECT_LT(f.fd, 0) << asked;
+    EXPECT_FALSE(f.error.empty()) << asked;
+    if (f.fd >= 0) ::close(f.fd);
+  }
+  EXPECT_TRUE(fs::is_empty(outside));
+  EXPECT_FALSE(fs::exists(dir_ / "up"));
+  EXPECT_EQ(common::read_file((inside / "existing").string()), "keep");
+  EXPECT_NE(common::create_file_in(inside.string(), "link").error.find("symlink"),
+            std::string::npos);
 }
 
 }  // namespace

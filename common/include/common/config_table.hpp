@@ -40,6 +40,7 @@ enum class Kind : std::uint8_t {
   kEnum,        // one of a few words
   kNumberList,  // an array of numbers in a range, strictly increasing
   kEnumList,    // an array of words, each one of a few
+  kTextList,    // an array of non-empty texts without spaces (names: groups, users)
 };
 
 // The bounds of a number, or of each number of a list; each bound inclusive or exclusive.
@@ -270,6 +271,16 @@ class ConfigTable {
     p.range = range;
     p.unit = std::move(unit);
     return {std::move(p), std::move(get), std::move(set)};
+  }
+
+  // A std::vector<std::string> member: names, each non-empty and without spaces; item names one
+  // in messages ("group name").
+  template <typename Field>
+  static Row names(std::string key, Field field, std::string item, std::string meaning) {
+    static_assert(std::is_same_v<Value<Field>, std::vector<std::string>>);
+    Row row = plain(Kind::kTextList, std::move(key), field, std::move(meaning));
+    row.parameter.item = std::move(item);
+    return row;
   }
 
   // An array of words, each one of choices, stored as the caller converts it (a set of flags);

@@ -27,4 +27,16 @@ enum class Sync { kNo, kYes };
 std::optional<std::string> write_file_atomically(const std::string& path, std::string_view text,
                                                  Sync sync = Sync::kNo);
 
+// A new file (mode 0640) for writing, confined to directory: `requested` is a file name in it, or
+// an absolute path whose directory is it. Refused, with the reason: another directory, a
+// subdirectory, "." or "..", a name that exists already, a symlink above all (O_EXCL |
+// O_NOFOLLOW, opened relative to the directory's own descriptor, so nothing can be swapped in
+// between). The file descriptor, or the reason.
+struct ConfinedFile {
+  int fd = -1;          // owned by the caller
+  std::string path{};   // directory + "/" + name
+  std::string error{};  // when fd < 0
+};
+ConfinedFile create_file_in(const std::string& directory, const std::string& requested);
+
 }  // namespace common
