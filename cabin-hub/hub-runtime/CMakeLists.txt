@@ -3,7 +3,7 @@
 # client, not the hub.
 seat_add_library(cabin_hub_control
   SOURCES src/control_socket.cpp
-  DEPS Threads::Threads)
+  DEPS seat_common Threads::Threads)
 
 # cabin_hub_runtime: the hub process around cabin_hub::Hub: the database held exclusively, the
 # cabin network (DDS), the control socket, one event loop, and the JSON Lines log.

@@ -17,7 +17,6 @@ seat_add_library(cabin_hub_service
     src/hub_service.cpp
     src/hub_status.cpp
     src/hub_write_queue.cpp
-  DEPS cabin_hub_core cabin_proto seat_storage nlohmann_json::nlohmann_json
-  PRIVATE_DEPS seat_common)
+  DEPS cabin_hub_core cabin_proto seat_storage seat_common nlohmann_json::nlohmann_json)
 
 seat_add_tests()

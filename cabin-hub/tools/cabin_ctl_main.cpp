@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "common/local_control.hpp"
 #include "common/numbers.hpp"
 #include "hub_runtime/control_socket.hpp"
 #include "storage/cabin_store.hpp"
@@ -146,6 +147,8 @@ std::string seconds(std::int64_t ms) {
 
 json ask_hub(const Options& o, json request) {
   request["actor"] = o.actor;
+  // The hub does not act on a request this call has stopped waiting for.
+  common::set_deadline(request, o.timeout_ms);
   const cabin_hub::ControlReply r =
       cabin_hub::control_request(o.socket, request.dump(), o.timeout_ms);
   switch (r.status) {
@@ -167,7 +170,8 @@ json ask_hub(const Options& o, json request) {
     const std::string error = answer.value("error", "internal");
     const std::string message = answer.value("message", "");
     const int code = error == "bad_request" || error == "unknown_seat" ? kExitUsage
-                     : error == "refused"                              ? kExitRefused
+                     : error == "refused" || error == "forbidden"      ? kExitRefused
+                     : error == "deadline_exceeded"                    ? kExitNotRunning
                                                                        : kExitFailed;
     fail(code, message.empty() ? error : message);
   }
@@ -576,7 +580,7 @@ void add_global_options(CLI::App& app, Options& o) {
   app.add_option("--domain", o.domain, "DDS domain of the hub (default: $CABIN_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--control-socket", o.socket,
-                 "the hub's socket (default: /tmp/cabin-hub-<domain>.sock)");
+                 "the hub's socket (default: /run/cabin-hub/cabin-hub-<domain>.sock)");
   app.add_option("--db", o.db,
                  "read history/due/audit/calibration from this database file (read-only)");
   app.add_option("--actor", o.actor, "who asks, for the audit trail (e.g. crew:FA2)");

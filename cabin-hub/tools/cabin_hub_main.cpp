@@ -70,8 +70,9 @@ void add_options(CLI::App& app, Arguments& a) {
   app.add_option("--profiles", a.profiles_file,
                  "Fast DDS XML profiles (default: the config's, "
                  "else the source tree's)");
-  app.add_option("--control-socket", a.socket_path,
-                 "control socket (default: the config's, else /tmp/cabin-hub-<domain>.sock)");
+  app.add_option(
+      "--control-socket", a.socket_path,
+      "control socket (default: the config's, else /run/cabin-hub/cabin-hub-<domain>.sock)");
   app.add_option("--security", a.security_dir,
                  "the hub's node directory made by cabin-pki (default: the config's)");
   app.add_option("--seat-map", a.seat_map,

@@ -3,6 +3,7 @@
 // (tests/support/test_support/test_domain.hpp); every wait is bounded; every child is stopped by
 // its PID; the temporary database and socket are removed.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -23,6 +24,8 @@
 
 #include "proto/dds.hpp"
 #include "storage/database.hpp"
+#include "test_support/agent_socket.hpp"
+#include "test_support/as_user.hpp"
 #include "test_support/child_process.hpp"
 #include "test_support/test_domain.hpp"
 
@@ -221,6 +224,87 @@ TEST_F(HubProcess, CrewErrorsAreClearAndHaveTheirExitCodes) {
   const CtlRun taxi = ctl({"phase", "taxi_out", "--json"});
   ASSERT_EQ(taxi.code, 0) << taxi.output;
   EXPECT_EQ(json::parse(taxi.output)["lockout"]["reason"], "taxi");
+}
+
+// The requests below come from a child process that has become nobody (uid 65534, group
+// nogroup); the tests run as root, whom the hub lets do everything.
+TEST_F(HubProcess, AnotherUserMayReadButNotCommandAndTheAuditNamesWhoAsked) {
+  if (::geteuid() != 0) GTEST_SKIP() << "changing user needs root";
+  use_domain(60);
+  start_hub();
+  ASSERT_EQ(::chmod(socket_.c_str(), 0666), 0);  // the file no longer keeps nobody out
+  const test_support::TestUser nobody{65534, 65534, {}};
+  json r =
+      json::parse(test_support::request_as(nobody, socket_, R"({"cmd":"status"})"), nullptr, false);
+  EXPECT_EQ(r["ok"], true) << r.dump();
+  r = json::parse(test_support::request_as(
+                      nobody, socket_,
+                      R"({"cmd":"lockout","on":true,"reason":"turbulence","actor":"crew:FA9"})"),
+                  nullptr, false);
+  EXPECT_EQ(r["error"], "forbidden") << r.dump();
+  EXPECT_NE(r.value("message", "").find("crew level"), std::string::npos) << r.dump();
+  r = json::parse(test_support::request_as(nobody, socket_, R"({"cmd":"reset_depressurization"})"),
+                  nullptr, false);
+  EXPECT_EQ(r["error"], "forbidden") << r.dump();
+  EXPECT_NE(r.value("message", "").find("maintenance level"), std::string::npos) << r.dump();
+  EXPECT_EQ(status()["lockout"]["active"], false) << "the refused lockout did not happen";
+  const std::string log = hub_->output();
+  EXPECT_NE(log.find(R"("event":"control_forbidden")"), std::string::npos) << log;
+  EXPECT_NE(log.find(R"("uid":65534)"), std::string::npos) << log;
+
+  // Root may; the audit entry has the actor label and, beside it, who the kernel says asked.
+  const CtlRun on = ctl({"lockout", "on", "--reason", "turbulence", "--actor", "crew:FA2"});
+  ASSERT_EQ(on.code, 0) << on.output;
+  json audit;
+  json entry;
+  ASSERT_TRUE(wait_until(
+      [&] {
+        audit = ctl_json({"audit", "--db", db_, "--kind", "lockout"});
+        for (const json& e : audit.is_array() ? audit : json::array()) {
+          if (e.value("actor", "") == "crew:FA2") entry = e;
+        }
+        return entry.is_object();
+      },
+      kCtlLimit))
+      << audit.dump();
+  EXPECT_EQ(entry["actor"], "crew:FA2") << entry.dump();
+  const json detail = entry["detail"].is_string() ? json::parse(entry["detail"].get<std::string>())
+                                                  : entry["detail"];
+  EXPECT_EQ(detail["peer"]["uid"], 0) << entry.dump();
+  EXPECT_EQ(detail["peer"]["gid"], 0) << entry.dump();
+  EXPECT_GT(detail["peer"]["pid"].get<int>(), 0) << entry.dump();
+}
+
+TEST_F(HubProcess, ARequestPastItsDeadlineIsNotExecuted) {
+  use_domain(61);
+  start_hub();
+  const std::int64_t now = std::chrono::duration_cast<std::chrono::milliseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+  json r = agent_test::ask(
+      socket_,
+      {{"cmd", "lockout"}, {"on", true}, {"reason", "turbulence"}, {"deadline_ms", now - 1000}});
+  EXPECT_EQ(r["error"], "deadline_exceeded") << r.dump();
+  EXPECT_EQ(status()["lockout"]["active"], false) << "the late lockout did not happen";
+  EXPECT_NE(hub_->output().find(R"("event":"control_deadline_exceeded")"), std::string::npos);
+  r = agent_test::ask(
+      socket_,
+      {{"cmd", "lockout"}, {"on", true}, {"reason", "turbulence"}, {"deadline_ms", now + 60'000}});
+  EXPECT_EQ(r["ok"], true) << r.dump();
+  EXPECT_EQ(status()["lockout"]["active"], true);
+}
+
+TEST_F(HubProcess, AnUnknownGroupInTheConfigIsAConfigError) {
+  use_domain(62);
+  const std::string config = tmp("hub-process-config") + ".json";
+  files_.push_back(config);
+  { std::ofstream(config) << R"({"control": {"crew_groups": ["no-such-group-xyz"]}})"; }
+  std::vector<std::string> argv = hub_args();
+  argv.insert(argv.end(), {"--config", config});
+  const CtlRun r = run(argv);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("control.crew_groups[0]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no-such-group-xyz"), std::string::npos) << r.output;
 }
 
 TEST_F(HubProcess, CabinCtlWithoutAHubExitsThreeAndSaysSo) {

@@ -10,15 +10,19 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 namespace cabin_hub {
 namespace {
 
-constexpr int kClientIdleMs = 5000;           // a connected client that sends nothing is dropped
 constexpr std::size_t kMaxLineBytes = 65536;  // a longer request line is refused
 constexpr mode_t kSocketMode = 0660;
+constexpr const char* kBusyLine =
+    R"({"ok":false,"error":"busy","message":"too many control clients; try again"})"
+    "\n";
 
 using Clock = std::chrono::steady_clock;
 
@@ -47,7 +51,8 @@ bool write_all(int fd, const std::string& text) {
 }  // namespace
 
 std::string default_control_socket(int domain_id) {
-  return "/tmp/cabin-hub-" + std::to_string(domain_id) + ".sock";
+  return std::string(kDefaultControlDirectory) + "/cabin-hub-" + std::to_string(domain_id) +
+         ".sock";
 }
 
 ControlServer::ControlServer(std::string path, Handler handler)
@@ -97,47 +102,97 @@ ControlServer::~ControlServer() {
   ::unlink(path_.c_str());
 }
 
+// One connection: what it sent that is not a whole line yet, the answers it has not read yet, and
+// when it last made progress.
+struct ControlServer::Client {
+  int fd = -1;
+  std::optional<common::PeerCredentials> peer;
+  std::string in;
+  std::string out;
+  Clock::time_point last_progress;
+  bool close_after_out = false;
+};
+
 void ControlServer::run() {
+  std::vector<Client> clients;
+  std::vector<pollfd> fds;
   while (!stop_) {
-    pollfd fds[2] = {{listen_fd_, POLLIN, 0}, {wake_[0], POLLIN, 0}};
-    if (::poll(fds, 2, -1) < 0) {
-      if (errno == EINTR) continue;
-      return;
+    fds.clear();
+    fds.push_back({wake_[0], POLLIN, 0});
+    fds.push_back({listen_fd_, POLLIN, 0});
+    for (const Client& c : clients) {
+      // A client with answers it has not read is not read from: it cannot pile up more.
+      fds.push_back({c.fd, static_cast<short>(c.out.empty() ? POLLIN : POLLOUT), 0});
     }
-    if ((fds[1].revents & POLLIN) != 0) return;
-    if ((fds[0].revents & POLLIN) == 0) continue;
-    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
-    if (fd < 0) continue;
-    serve(fd);
-    ::close(fd);
+    const int ready = ::poll(fds.data(), fds.size(), kControlIdleMs / 5);
+    if (ready < 0 && errno != EINTR) break;
+    if (ready > 0 && (fds[0].revents & POLLIN) != 0) break;
+    const auto now = Clock::now();
+    std::vector<Client> kept;
+    for (std::size_t i = 0; i < clients.size(); ++i) {
+      Client& c = clients[i];
+      const short revents = ready > 0 ? fds[i + 2].revents : 0;
+      bool keep = revents == 0 || serve(c, revents);
+      if (keep && revents == 0 &&
+          now - c.last_progress > std::chrono::milliseconds(kControlIdleMs)) {
+        keep = false;  // idle, half a line, or not reading its answers
+      }
+      if (keep) {
+        kept.push_back(std::move(c));
+      } else {
+        ::close(c.fd);
+      }
+    }
+    clients = std::move(kept);
+    if (ready > 0 && (fds[1].revents & POLLIN) != 0) accept_client(clients);
   }
+  for (const Client& c : clients) ::close(c.fd);
 }
 
-void ControlServer::serve(int fd) {
-  std::string buffer;
-  char chunk[4096];
-  while (!stop_) {
-    pollfd fds[2] = {{fd, POLLIN, 0}, {wake_[0], POLLIN, 0}};
-    const int ready = ::poll(fds, 2, kClientIdleMs);
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready <= 0 || (fds[1].revents & POLLIN) != 0) return;
-    const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return;
-    buffer.append(chunk, static_cast<std::size_t>(n));
-    std::size_t eol = 0;
-    while ((eol = buffer.find('\n')) != std::string::npos) {
-      const std::string line = buffer.substr(0, eol);
-      buffer.erase(0, eol + 1);
-      if (line.empty()) continue;
-      if (!write_all(fd, handler_(line) + "\n")) return;
-    }
-    if (buffer.size() > kMaxLineBytes) {
-      (void)write_all(fd, R"({"ok":false,"error":"bad_request","message":"request too long"})"
-                          "\n");
-      return;
-    }
+void ControlServer::accept_client(std::vector<Client>& clients) {
+  const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+  if (fd < 0) return;
+  if (clients.size() >= kMaxControlClients) {
+    (void)!::send(fd, kBusyLine, std::strlen(kBusyLine), MSG_NOSIGNAL | MSG_DONTWAIT);
+    ::close(fd);
+    return;
   }
+  clients.push_back(Client{fd, common::peer_credentials(fd), {}, {}, Clock::now(), false});
+}
+
+bool ControlServer::serve(Client& c, short revents) {
+  if ((revents & POLLOUT) != 0) {
+    const ssize_t n = ::send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n < 0) return errno == EAGAIN || errno == EINTR;
+    c.out.erase(0, static_cast<std::size_t>(n));
+    c.last_progress = Clock::now();
+    return !(c.out.empty() && c.close_after_out);
+  }
+  if ((revents & (POLLIN | POLLHUP | POLLERR)) == 0) return true;
+  char chunk[4096];
+  const ssize_t n = ::recv(c.fd, chunk, sizeof chunk, MSG_DONTWAIT);
+  if (n < 0) return errno == EAGAIN || errno == EINTR;
+  if (n == 0) return false;
+  c.in.append(chunk, static_cast<std::size_t>(n));
+  c.last_progress = Clock::now();
+  std::size_t eol = 0;
+  while ((eol = c.in.find('\n')) != std::string::npos) {
+    const std::string line = c.in.substr(0, eol);
+    c.in.erase(0, eol + 1);
+    if (!line.empty()) c.out += handler_(line, c.peer) + "\n";
+  }
+  if (c.in.size() > kMaxLineBytes) {
+    c.out += R"({"ok":false,"error":"bad_request","message":"request too long"})"
+             "\n";
+    c.close_after_out = true;
+  }
+  // Answer at once when the client reads; what does not fit waits for POLLOUT.
+  if (!c.out.empty()) {
+    const ssize_t sent = ::send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (sent > 0) c.out.erase(0, static_cast<std::size_t>(sent));
+    if (sent < 0 && errno != EAGAIN && errno != EINTR) return false;
+  }
+  return !(c.out.empty() && c.close_after_out);
 }
 
 ControlReply control_request(const std::string& path, const std::string& line, int timeout_ms) {

@@ -75,7 +75,7 @@ Overloaded(F...) -> Overloaded<F...>;
 // control call after that, so "ok" means the seats have been sent it).
 template <class Publish>
 void dispatch(detail::Event& event, TimeMs t, Hub& hub, const detail::HubDds& dds,
-              Publish&& publish) {
+              const HubLog& log, Publish&& publish) {
   std::visit(
       Overloaded{
           [&](const detail::ReceivedStatus& s) { publish(hub.on_seat_status(s.status, t)); },
@@ -84,7 +84,20 @@ void dispatch(detail::Event& event, TimeMs t, Hub& hub, const detail::HubDds& dd
           [&](const detail::CalibrationSetBox& set) { publish(hub.on_calibration_set(*set, t)); },
           [&](const cabin::CalibrationRequest& q) { publish(hub.on_calibration_request(q, t)); },
           [&](detail::ControlCall& call) {
-            Reply reply = hub.handle_request(call.request, t);
+            // It may have waited behind other events: a caller that gave up must not see it
+            // happen after all.
+            if (call.deadline_ms && *call.deadline_ms < common::wall_clock_ms()) {
+              json late = call.request;
+              late[common::kDeadlineKey] = *call.deadline_ms;
+              log.event(Level::kWarn, "control_deadline_exceeded",
+                        {{"cmd", call.request.value("cmd", "")},
+                         {"actor", call.request.value("actor", "")},
+                         {"peer", call.caller},
+                         {"late_ms", common::wall_clock_ms() - *call.deadline_ms}});
+              call.answer->set_value(common::deadline_exceeded_line(late, common::wall_clock_ms()));
+              return;
+            }
+            Reply reply = hub.handle_request(call.request, t, call.caller);
             // The Hub cannot see what the DDS readers dropped before it; the status shows it.
             if (reply.ok() && call.request.value("cmd", "") == "status") {
               reply.result["counters"]["dds_rejected"] = dds.rejected();
@@ -96,6 +109,19 @@ void dispatch(detail::Event& event, TimeMs t, Hub& hub, const detail::HubDds& dd
 }
 
 bool file_exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
+
+// What a command needs (docs/cabin-hub.md "Who may do what"). An unknown command needs read:
+// the hub refuses it as a bad request.
+common::Permission control_command_level(std::string_view cmd) {
+  using common::Permission;
+  if (cmd == "phase" || cmd == "lockout" || cmd == "assign" || cmd == "clear") {
+    return Permission::kCrew;
+  }
+  if (cmd == "maintain" || cmd == "reset" || cmd == "reset_depressurization") {
+    return Permission::kMaintenance;
+  }
+  return Permission::kRead;
+}
 
 }  // namespace
 
@@ -110,6 +136,7 @@ HubRuntime::HubRuntime(HubConfig config, HubRuntimeOptions options, const HubLog
   }
   if (config_.control_socket.empty()) {
     config_.control_socket = default_control_socket(options_.domain);
+    default_control_socket_ = true;
   }
   config_.write_behind = true;  // publish first, then write (Hub::write_queued)
 }
@@ -209,8 +236,18 @@ void HubRuntime::install_signal_handlers() {
 
 void HubRuntime::open_control_socket() {
   try {
+    if (default_control_socket_) {
+      if (auto error = common::ensure_private_directory(kDefaultControlDirectory)) {
+        throw std::runtime_error(*error);
+      }
+    }
+    control_policy_ =
+        common::PermissionPolicy::resolve(config_.control_groups, "control.", ::geteuid());
     control_ = std::make_unique<ControlServer>(
-        config_.control_socket, [this](const std::string& line) { return answer_control(line); });
+        config_.control_socket,
+        [this](const std::string& line, const std::optional<common::PeerCredentials>& peer) {
+          return answer_control(line, peer);
+        });
   } catch (const std::exception& e) {
     log_.event(Level::kError, "control_socket_unusable", {{"error", e.what()}});
     throw HubRuntimeError(HubFailure::kControlSocket, e.what());
@@ -218,13 +255,44 @@ void HubRuntime::open_control_socket() {
 }
 
 // A ping is answered here, so cabin-ctl can tell a running hub from a busy one; anything else
-// waits for the loop, at most kControlAnswerLimit.
-std::string HubRuntime::answer_control(const std::string& line) {
+// waits for the loop, at most kControlAnswerLimit. Who asks and whether the request is still
+// wanted are checked first.
+std::string HubRuntime::answer_control(const std::string& line,
+                                       const std::optional<common::PeerCredentials>& peer) {
   json request = json::parse(line, nullptr, false);
   if (request.is_discarded() || !request.is_object()) {
     return error_line("bad_request", "a request is one JSON object on one line");
   }
-  if (request.value("cmd", "") == "ping") {
+  const std::string cmd = request.contains("cmd") && request["cmd"].is_string()
+                              ? request["cmd"].get<std::string>()
+                              : std::string();
+  const json caller = peer ? common::peer_json(*peer) : json(nullptr);
+  const auto refuse = [&](const char* event, std::string line_out, json fields) {
+    fields["cmd"] = cmd;
+    fields["peer"] = caller;
+    if (request.contains("actor")) fields["actor"] = request["actor"];
+    log_.event(Level::kWarn, event, std::move(fields));
+    return line_out;
+  };
+  if (auto why = control_policy_->refusal(peer, control_command_level(cmd), "\"" + cmd + "\"")) {
+    return refuse("control_forbidden", common::forbidden_line(*why), {{"message", *why}});
+  }
+  const std::int64_t wall = common::wall_clock_ms();
+  std::optional<std::int64_t> deadline;
+  switch (common::deadline_state(request, wall)) {
+    case common::DeadlineState::kNone:
+      break;
+    case common::DeadlineState::kInvalid:
+      return error_line("bad_request", "\"deadline_ms\" must be an integer (epoch ms)");
+    case common::DeadlineState::kPassed:
+      return refuse("control_deadline_exceeded", common::deadline_exceeded_line(request, wall),
+                    {{"late_ms", wall - request[common::kDeadlineKey].get<std::int64_t>()}});
+    case common::DeadlineState::kPending:
+      deadline = request[common::kDeadlineKey].get<std::int64_t>();
+      request.erase(common::kDeadlineKey);
+      break;
+  }
+  if (cmd == "ping") {
     return answer_line(request, Reply{.result = {{"db", options_.db_path},
                                                  {"domain", options_.domain},
                                                  {"pid", ::getpid()},
@@ -234,9 +302,12 @@ std::string HubRuntime::answer_control(const std::string& line) {
                                                                       : config_.dds_security_dir},
                                                  {"socket", config_.control_socket}}});
   }
+  // Without a deadline of its own, a request is not run after this thread has answered that the
+  // hub did not answer in time.
+  if (!deadline) deadline = wall + kControlAnswerLimit.count();
   auto answer = std::make_shared<std::promise<std::string>>();
   std::future<std::string> future = answer->get_future();
-  queue_->push(detail::ControlCall{std::move(request), answer});
+  queue_->push(detail::ControlCall{std::move(request), answer, caller, deadline});
   if (future.wait_for(kControlAnswerLimit) != std::future_status::ready) {
     return error_line("internal", "the hub did not answer in time");
   }
@@ -290,7 +361,8 @@ void HubRuntime::loop() {
   while (!stop_) {
     for (detail::Event& event : queue_->wait(next_tick)) {
       last_event_ms = std::max(event_time(event), last_event_ms);
-      dispatch(event, last_event_ms, *hub_, *dds_, [this](const HubOutput& out) { publish(out); });
+      dispatch(event, last_event_ms, *hub_, *dds_, log_,
+               [this](const HubOutput& out) { publish(out); });
     }
     if (Clock::now() >= next_tick) {
       publish(hub_->tick(now_ms()));

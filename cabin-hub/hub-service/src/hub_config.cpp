@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/config_table.hpp"
+#include "common/local_control.hpp"
 #include "hub_core/isa.hpp"
 
 namespace cabin_hub {
@@ -24,6 +25,7 @@ Table make_table() {
   };
   const auto pressure = [](auto member) { return common::at(&HubConfig::pressure, member); };
   const auto profiles = [](auto member) { return common::at(&HubConfig::profiles, member); };
+  const auto control = [](auto member) { return common::at(&HubConfig::control_groups, member); };
   using D = DepressurizationConfig;
   using P = AggregatorConfig;
   std::vector<std::string> phases;
@@ -123,7 +125,21 @@ Table make_table() {
                       "the cabin's seats, one id per line (`#` comments); a seat not in it is "
                       "never registered; empty: every seat the PKI admits is"),
           Table::path("control_socket", &HubConfig::control_socket,
-                      "empty: `/tmp/cabin-hub-<domain>.sock`; `--control-socket` overrides"),
+                      "empty: `/run/cabin-hub/cabin-hub-<domain>.sock` (the directory made 0750 "
+                      "if missing, refused if looser or another user's); `--control-socket` "
+                      "overrides"),
+          Table::names("control.read_groups", control(&common::PermissionGroups::read),
+                       "group name",
+                       "groups that may read (`status`, `ping`); empty: anyone who can connect "
+                       "may; not empty: only these and the levels above"),
+          Table::names("control.crew_groups", control(&common::PermissionGroups::crew),
+                       "group name",
+                       "groups that may also set the phase and the lockout, assign and clear "
+                       "passengers"),
+          Table::names("control.maintenance_groups",
+                       control(&common::PermissionGroups::maintenance), "group name",
+                       "groups that may do everything: also maintenance procedures, fault and "
+                       "depressurization resets; root and the hub's own user always may"),
       },
       common::Wording::kIntervals);
 }
@@ -158,6 +174,11 @@ HubConfig parse_hub_config(std::string_view json_text, std::string_view source) 
   }
   if (config.retry_max_ms < config.retry_min_ms) {
     fail("storage.retry_max_ms", "must not be below retry_min_ms");
+  }
+  try {  // a group name that is not on this host would lock its members out silently
+    (void)common::PermissionPolicy::resolve(config.control_groups, "control.", 0);
+  } catch (const common::ParameterError& e) {
+    fail(e.path(), e.problem());
   }
   return config;
 }

@@ -123,7 +123,14 @@ Reply reset_depressurization_request(const Call& c) {
 
 }  // namespace
 
-Reply Hub::handle_request(const json& request, TimeMs now_ms) {
+Reply Hub::handle_request(const json& request, TimeMs now_ms, const json& caller) {
+  caller_ = caller;
+  Reply reply = dispatch_request(request, now_ms);
+  caller_ = nullptr;
+  return reply;
+}
+
+Reply Hub::dispatch_request(const json& request, TimeMs now_ms) {
   if (!request.is_object()) return failure(RequestError::kBadRequest, "a request is a JSON object");
   const Fields fields(request);
   std::string cmd;

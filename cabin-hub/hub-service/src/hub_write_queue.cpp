@@ -26,6 +26,7 @@ void Hub::audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
   e.actor = std::string(actor);
   e.kind = std::string(kind);
   e.seat_id = std::move(seat_id);
+  if (!caller_.is_null() && detail.is_object()) detail["peer"] = caller_;
   e.detail = detail.dump();
   writes_.push_back(std::move(e));
 }

@@ -745,4 +745,37 @@ TEST_F(HubTest, ControlRequestsAreCheckedBeforeAnythingHappens) {
   EXPECT_EQ(s.result["phase"], "boarding");
 }
 
+TEST_F(HubTest, AControlRequestsAuditEntryNamesTheCallerBesideTheActor) {
+  Hub& hub = start();
+  const json caller = {{"uid", 1001}, {"gid", 1002}, {"pid", 4242}};
+  ASSERT_TRUE(
+      hub.handle_request(
+             {{"cmd", "lockout"}, {"on", true}, {"reason", "turbulence"}, {"actor", "crew:FA2"}},
+             kT0, caller)
+          .ok());
+  cabin_hub::HubOutput out;
+  ASSERT_TRUE(hub.flush_now(kT0, out));
+  storage::AuditFilter f;
+  f.kind = std::string(storage::audit_kind::kLockout);
+  auto trail = store_->audit(f);
+  ASSERT_TRUE(trail.ok());
+  bool found = false;
+  for (const auto& e : *trail) {
+    if (e.actor != "crew:FA2") continue;
+    found = true;
+    EXPECT_EQ(json::parse(e.detail)["peer"], caller) << e.detail;
+  }
+  EXPECT_TRUE(found);
+  // A request without a caller (a test, a tool in process) has no peer in its entry.
+  ASSERT_TRUE(
+      hub.handle_request({{"cmd", "lockout"}, {"on", false}, {"actor", "crew:FA3"}}, kT0).ok());
+  ASSERT_TRUE(hub.flush_now(kT0, out));
+  trail = store_->audit(f);
+  for (const auto& e : *trail) {
+    if (e.actor == "crew:FA3") {
+      EXPECT_FALSE(json::parse(e.detail).contains("peer")) << e.detail;
+    }
+  }
+}
+
 }  // namespace

@@ -83,7 +83,9 @@ class HubRuntime {
   [[noreturn]] void database_unusable(nlohmann::json fields);
   void install_signal_handlers();
   void open_control_socket();
-  std::string answer_control(const std::string& line);  // on the socket's thread
+  // On the socket's thread: who asks may ask this, its deadline has not passed.
+  std::string answer_control(const std::string& line,
+                             const std::optional<common::PeerCredentials>& peer);
   FlightRestore read_flight_state();
   // Saves a changed flight state (synced), then publishes: every HubOutput goes out this way.
   void publish(const HubOutput& out);
@@ -102,6 +104,8 @@ class HubRuntime {
   std::optional<Hub> hub_;
   std::unique_ptr<detail::HubDds> dds_;
   std::unique_ptr<ControlServer> control_;
+  std::optional<common::PermissionPolicy> control_policy_;
+  bool default_control_socket_ = false;  // its directory is made and checked
 };
 
 }  // namespace cabin_hub

@@ -16,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <variant>
 
@@ -25,8 +26,10 @@ namespace cabin_hub::detail {
 
 // A request from cabin-ctl; the socket's thread waits on `answer` for the line to send back.
 struct ControlCall {
-  nlohmann::json request;
+  nlohmann::json request;  // without its deadline
   std::shared_ptr<std::promise<std::string>> answer;
+  nlohmann::json caller;                    // {"uid", "gid", "pid"} from the socket
+  std::optional<std::int64_t> deadline_ms;  // wall clock: not run after it
 };
 
 // A seat's status with the time the hub's DDS reader delivered it: an acknowledgement counts from

@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/local_control.hpp"
 #include "hub_core/cabin_pressure.hpp"
 #include "hub_core/compliance.hpp"
 #include "hub_core/flight_phase.hpp"
@@ -48,7 +49,9 @@ struct HubConfig {
   // Its seats, read by the process from seat_map_file (not a key of the file). Not empty: a seat
   // outside it is never registered, whatever it sends (a logged finding, counted).
   std::vector<std::string> seats{};
-  std::string control_socket{};  // empty: /tmp/cabin-hub-<domain>.sock
+  std::string control_socket{};  // empty: /run/cabin-hub/cabin-hub-<domain>.sock
+  // Who may use the control socket for what (group names; root and the hub's user: everything).
+  common::PermissionGroups control_groups{};
   // The process writes the database after publishing (Hub::write_queued), not inside each call.
   // Set by cabin_hub_main, not read from the file; off, each call writes before it returns.
   bool write_behind = false;

@@ -148,7 +148,10 @@ class Hub {
   Reply reset_depressurization(std::string_view actor, TimeMs now_ms);
 
   // The control protocol (docs/cabin-hub.md): {"cmd": "status" | "phase" | "lockout" | ...}.
-  Reply handle_request(const nlohmann::json& request, TimeMs now_ms);
+  // caller: who asked, from the socket ({"uid", "gid", "pid"}); it goes into every audit entry
+  // the request makes, beside the actor label the client sent.
+  Reply handle_request(const nlohmann::json& request, TimeMs now_ms,
+                       const nlohmann::json& caller = nullptr);
 
   // The cabin for cabin-ctl status: phase, lockout, pressure, one entry per seat in cabin order.
   nlohmann::json status(TimeMs now_ms) const;
@@ -249,6 +252,7 @@ class Hub {
   bool apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
 
   // hub_write_queue.cpp: the ordered queue of database writes
+  Reply dispatch_request(const nlohmann::json& request, TimeMs now_ms);
   void audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
              std::optional<std::string> seat_id, nlohmann::json detail);
   void flush(TimeMs now_ms, HubOutput& out, bool ignore_backoff);
@@ -285,6 +289,7 @@ class Hub {
   std::map<std::string, std::pair<std::string, cabin::CommandKind>, std::less<>> open_commands_;
   std::map<std::string, storage::Profile, std::less<>> profiles_;  // cache of stored + queued
   std::deque<Write> writes_;
+  nlohmann::json caller_;  // the control request being handled: its peer, for audit()
   TimeMs retry_at_ms_ = 0;
   TimeMs backoff_ms_ = 0;
   std::uint64_t command_counter_ = 0;
