@@ -25,4 +25,4 @@ seat_add_executable(seat-agent
 
 seat_add_executable(seat-agent-ctl
   SOURCES tools/seat_agent_ctl_main.cpp
-  DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS seat_common CLI11::CLI11 nlohmann_json::nlohmann_json)

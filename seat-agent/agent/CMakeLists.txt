@@ -5,7 +5,7 @@ seat_add_library(seat_agent_core
   SOURCES
     src/agent.cpp
     src/agent_config.cpp
-  DEPS seat_sensing seat_control seat_safety seat_maintenance firmware_bridge_codec mat
-  PRIVATE_DEPS seat_common seat_recording nlohmann_json::nlohmann_json)
+  DEPS seat_sensing seat_control seat_safety seat_maintenance firmware_bridge_codec mat seat_common
+  PRIVATE_DEPS seat_recording nlohmann_json::nlohmann_json)
 
 seat_add_tests()

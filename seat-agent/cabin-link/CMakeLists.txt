@@ -13,7 +13,8 @@ seat_add_library(seat_cabin_link
     src/dds_lockout.cpp
     src/dds_outbox.cpp
     src/dds_status.cpp
-  DEPS seat_agent_core seat_recording nlohmann_json::nlohmann_json Boost::headers Threads::Threads
-  PRIVATE_DEPS spdlog::spdlog cabin_dds seat_common)
+  DEPS seat_agent_core seat_recording seat_common nlohmann_json::nlohmann_json Boost::headers
+       Threads::Threads
+  PRIVATE_DEPS spdlog::spdlog cabin_dds)
 
 seat_add_tests()

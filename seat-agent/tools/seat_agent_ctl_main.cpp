@@ -1,13 +1,15 @@
 // seat-agent-ctl: talks to a running seat-agent over its control socket (docs/seat-agent.md).
 //
-//   seat-agent-ctl [--socket PATH | --seat-id 12C] status [--table]
+//   seat-agent-ctl [--socket PATH | --seat-id 12C] [--actor WHO] [--timeout-ms N] status [--table]
 //   seat-agent-ctl ... lockout on [--reason turbulence] [--seq N] | lockout off | lockout unknown
 //   seat-agent-ctl ... mode auto|off|thesis-p | mode manual --level 4 | level 4
-//   seat-agent-ctl ... estop | reset | record PATH | record-stop
+//   seat-agent-ctl ... estop | reset | record NAME | record-stop   (NAME in recording.directory)
 //   seat-agent-ctl ... maintain zero_check|precondition|normalize|recalibrate
 //
-// Prints the agent's JSON response (status --table: a short table). Exit codes: 0 ok, 1 the
-// agent refused (its "error" is printed), 2 no agent on the socket or no answer.
+// Prints the agent's JSON response (status --table: a short table). Every request carries
+// "deadline_ms" (now + --timeout-ms): the agent does not act on one this call stopped waiting for.
+// Exit codes: 0 ok, 1 the agent refused (its "error" is printed; "forbidden" with what level is
+// needed), 2 no agent on the socket or no answer.
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -23,18 +25,20 @@
 #include <optional>
 #include <string>
 
+#include "common/local_control.hpp"
+
 namespace {
 
 constexpr int kExitRefused = 1;
 constexpr int kExitNoAgent = 2;
-constexpr int kReplyTimeoutMs = 5000;
+constexpr int kDefaultTimeoutMs = 5000;
 
 struct Failure {
   std::string what;
 };
 
 // One request line out, one response line back.
-std::string round_trip(const std::string& path, const std::string& request) {
+std::string round_trip(const std::string& path, const std::string& request, int timeout_ms) {
   if (::access(path.c_str(), F_OK) != 0) {
     throw Failure{"no control socket at " + path +
                   " (is seat-agent running for this seat? see --socket / --seat-id)"};
@@ -64,8 +68,7 @@ std::string round_trip(const std::string& path, const std::string& request) {
     sent += static_cast<std::size_t>(n);
   }
   std::string reply;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(kReplyTimeoutMs);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   char buffer[4096];
   while (reply.find('\n') == std::string::npos) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -74,7 +77,7 @@ std::string round_trip(const std::string& path, const std::string& request) {
     pollfd pfd{fd, POLLIN, 0};
     if (left <= 0 || ::poll(&pfd, 1, static_cast<int>(left)) <= 0) {
       ::close(fd);
-      throw Failure{path + ": no answer within " + std::to_string(kReplyTimeoutMs) + " ms"};
+      throw Failure{path + ": no answer within " + std::to_string(timeout_ms) + " ms"};
     }
     const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
     if (n <= 0) {
@@ -119,6 +122,8 @@ void print_table(const nlohmann::json& s) {
 // What the command line asked for, filled by CLI11.
 struct Options {
   std::string socket_path, seat_id;
+  std::string actor;
+  int timeout_ms = kDefaultTimeoutMs;
   bool table = false;
   std::string lockout_state, reason = "crew";
   std::optional<std::uint32_t> seq;
@@ -158,7 +163,11 @@ Subcommands add_subcommands(CLI::App& app, Options& o) {
   c.estop = app.add_subcommand("estop", "emergency stop (vent, latched until reset)");
   c.reset = app.add_subcommand("reset", "clear latched faults whose cause has gone");
   c.record = app.add_subcommand("record", "record raw frames and pressures (JSON Lines)");
-  c.record->add_option("path", o.record_path, "output file")->required();
+  c.record
+      ->add_option("name", o.record_path,
+                   "a new file in the agent's recording.directory (a file name, or a path "
+                   "directly inside it)")
+      ->required();
   c.record_stop = app.add_subcommand("record-stop", "stop recording");
   c.maintain = app.add_subcommand(
       "maintain", "start a maintenance procedure (its record: status.maintenance, the log)");
@@ -201,9 +210,12 @@ nlohmann::json make_request(const Subcommands& c, const Options& o) {
 }
 
 // Sends the request, prints the answer; returns the exit code.
-int ask_agent(const std::string& socket_path, const nlohmann::json& request, bool table) {
+int ask_agent(const Options& o, nlohmann::json request) {
+  const std::string& socket_path = o.socket_path;
+  if (!o.actor.empty()) request["actor"] = o.actor;
+  common::set_deadline(request, o.timeout_ms);
   try {
-    const std::string reply_text = round_trip(socket_path, request.dump());
+    const std::string reply_text = round_trip(socket_path, request.dump(), o.timeout_ms);
     nlohmann::json reply;
     try {
       reply = nlohmann::json::parse(reply_text);
@@ -214,11 +226,13 @@ int ask_agent(const std::string& socket_path, const nlohmann::json& request, boo
     }
     const bool ok = reply.value("ok", false);
     if (!ok) {
-      std::fprintf(stderr, "seat-agent-ctl: refused: %s\n",
-                   reply.value("error", std::string("(no reason given)")).c_str());
-      return kExitRefused;
+      const std::string error = reply.value("error", std::string("(no reason given)"));
+      const std::string message = reply.value("message", std::string());
+      std::fprintf(stderr, "seat-agent-ctl: refused: %s%s\n", error.c_str(),
+                   message.empty() ? "" : (": " + message).c_str());
+      return error == "deadline_exceeded" ? kExitNoAgent : kExitRefused;
     }
-    if (table && reply.contains("status")) {
+    if (o.table && reply.contains("status")) {
       print_table(reply["status"]);
     } else {
       std::cout << reply.dump() << '\n';
@@ -240,7 +254,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Options o;
   app.add_option("--socket", o.socket_path, "the agent's control socket");
-  app.add_option("--seat-id", o.seat_id, "use the default socket /tmp/seat-agent-<seat>.sock");
+  app.add_option("--seat-id", o.seat_id, "use the default socket /run/seat-agent/<seat>.sock");
+  app.add_option("--actor", o.actor, "who asks, for the agent's log (e.g. tech:J.Doe)");
+  app.add_option("--timeout-ms", o.timeout_ms, "how long to wait for the answer (its deadline)")
+      ->check(CLI::Range(1, 600'000));
   const Subcommands subcommands = add_subcommands(app, o);
   CLI11_PARSE(app, argc, argv);
 
@@ -249,7 +266,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "seat-agent-ctl: give --socket PATH or --seat-id SEAT\n");
       return kExitNoAgent;
     }
-    o.socket_path = "/tmp/seat-agent-" + o.seat_id + ".sock";
+    o.socket_path = "/run/seat-agent/" + o.seat_id + ".sock";
   }
-  return ask_agent(o.socket_path, make_request(subcommands, o), o.table);
+  return ask_agent(o, make_request(subcommands, o));
 }

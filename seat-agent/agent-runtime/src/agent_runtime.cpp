@@ -1,13 +1,19 @@
 #include "agent_runtime/agent_runtime.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 
 #include "agent_runtime/rig_port.hpp"
 #include "cabin_link/agent_dds_link.hpp"
 #include "cabin_link/agent_local_link.hpp"
+#include "common/config_table.hpp"
+#include "common/files.hpp"
+#include "common/local_control.hpp"
 #include "recording/files.hpp"
 
 namespace seat_agent {
@@ -144,11 +150,26 @@ void AgentRuntime::start_rig() {
 
 // The local link always; the DDS link to the hub when the hub is the lockout source.
 void AgentRuntime::start_links() {
+  if (config_.default_control_socket()) {
+    const std::string dir =
+        std::filesystem::path(config_.control_socket_path()).parent_path().string();
+    if (auto error = common::ensure_private_directory(dir)) {
+      throw std::runtime_error("control socket directory " + *error);
+    }
+  }
+  common::PermissionPolicy policy(::geteuid());
+  try {
+    policy = common::PermissionPolicy::resolve(config_.control_groups, "control.", ::geteuid());
+  } catch (const common::ParameterError& e) {
+    throw std::runtime_error(config_.origin + ": " + e.what());
+  }
   links_.push_back(std::make_unique<LocalCabinLink>(
       io_, config_.control_socket_path(), config_.status_file_path(),
-      [this](EventLevel level, std::string event, std::string text) {
-        log_.write(level, std::move(event), {{"message", std::move(text)}});
-      }));
+      [this](EventLevel level, std::string event,
+             std::vector<std::pair<std::string, FieldValue>> fields) {
+        log_.write(level, std::move(event), std::move(fields));
+      },
+      std::move(policy)));
   if (config_.lockout.source == LockoutSource::kHub) {
     auto dds = std::make_unique<DdsCabinLink>(
         io_, dds_options(config_),
@@ -200,7 +221,10 @@ void AgentRuntime::on_frame(const fb::BoardFrame& frame) {
     log_safe_state_command(after, read_at, decided_at, std::chrono::system_clock::now());
   }
   service_maintenance();
-  if (recorder_) recorder_->write(frame, static_cast<double>(t), &agent_.pressure_map());
+  if (recorder_ && !recorder_->write(frame, static_cast<double>(t), &agent_.pressure_map())) {
+    (void)stop_recording("size cap reached: recording.max_bytes " +
+                         std::to_string(config_.recording.max_bytes) + " bytes");
+  }
   if (stopping_ && agent_.stop_confirmed()) finish("the board applied the safe command");
 }
 
@@ -276,8 +300,11 @@ AgentStatus AgentRuntime::current_status() const {
 }
 
 RecordingInfo AgentRuntime::recording() const {
-  if (!recorder_) return {};
-  return {true, recording_path_, recorder_->frames_written()};
+  const auto cap = static_cast<std::uint64_t>(config_.recording.max_bytes);
+  if (!recorder_)
+    return {false, last_recording_.path,   last_recording_.frames, last_recording_.bytes,
+            cap,   last_recording_.stopped};
+  return {true, recording_path_, recorder_->frames_written(), recorder_->bytes_written(), cap, {}};
 }
 
 void AgentRuntime::request_stop(std::string_view why) {
@@ -316,7 +343,7 @@ void AgentRuntime::finish(std::string_view how) {
        {"frames", static_cast<std::int64_t>(s.frames)},
        {"commands", static_cast<std::int64_t>(s.commands)},
        {"decoder_dropped", static_cast<std::int64_t>(s.link_stats.decoder.dropped_total())}});
-  if (recorder_) stop_recording();
+  if (recorder_) stop_recording("the agent stopped");
   service_maintenance();  // a procedure the stop aborted still leaves its record
   publish();
   for (auto& link : links_) link->stop();
@@ -335,29 +362,38 @@ CommandResult AgentRuntime::start_recording(const std::string& path) {
     return CommandResult::failure("already recording to " + recording_path_ +
                                   " (record-stop first)");
   }
+  // Only inside recording.directory, and only a new file: a control request must not be able to
+  // write over the agent's own files or anything else its user may write.
+  const common::ConfinedFile file = common::create_file_in(config_.recording_directory(), path);
+  if (file.fd < 0) return CommandResult::failure("record: " + file.error);
   try {
     recorder_ = std::make_unique<RecordingWriter>(
-        path, RecordingHeader{
-                  config_.mat.name, config_.calibration ? config_.calibration->id : std::string(),
-                  "seat-agent seat " + config_.seat_id + ", " +
-                      std::string(fb::to_string(config_.protocol)) + " on " + config_.device});
+        file.fd, file.path,
+        RecordingHeader{
+            config_.mat.name, config_.calibration ? config_.calibration->id : std::string(),
+            "seat-agent seat " + config_.seat_id + ", " +
+                std::string(fb::to_string(config_.protocol)) + " on " + config_.device});
   } catch (const std::exception& error) {
     return CommandResult::failure(error.what());
   }
-  recording_path_ = path;
-  log_.write(EventLevel::kInfo, "recording", {{"action", std::string("start")}, {"path", path}});
-  return {true, {}, "recording raw frames and pressures to " + path};
+  recorder_->set_limit(static_cast<std::uint64_t>(config_.recording.max_bytes));
+  recording_path_ = file.path;
+  log_.write(EventLevel::kInfo, "recording",
+             {{"action", std::string("start")}, {"path", file.path}});
+  return {true, {}, "recording raw frames and pressures to " + file.path};
 }
 
-CommandResult AgentRuntime::stop_recording() {
+CommandResult AgentRuntime::stop_recording(const std::string& why) {
   if (!recorder_) return CommandResult::failure("not recording");
   recorder_->flush();
   const std::size_t frames = recorder_->frames_written();
+  last_recording_ = {false, recording_path_, frames, recorder_->bytes_written(), 0, why};
   recorder_.reset();
   log_.write(EventLevel::kInfo, "recording",
              {{"action", std::string("stop")},
               {"path", recording_path_},
-              {"frames", static_cast<std::int64_t>(frames)}});
+              {"frames", static_cast<std::int64_t>(frames)},
+              {"cause", why}});
   CommandResult result{true, {}, std::to_string(frames) + " frames written to " + recording_path_};
   recording_path_.clear();
   return result;
@@ -506,7 +542,7 @@ void AgentRuntime::apply(const AgentRequest& r, std::string_view origin, AgentRe
       reply.recording = recording();
       break;
     case K::kRecordStop:
-      reply.result = stop_recording();
+      reply.result = stop_recording("record-stop");
       reply.recording = recording();
       break;
     case K::kMaintain:

@@ -78,6 +78,8 @@ Table make_table() {
     return common::at(&AgentConfig::maintenance, &MaintenanceConfig::recalibration, member);
   };
   const auto logging = [](auto member) { return common::at(&AgentConfig::logging, member); };
+  const auto control = [](auto member) { return common::at(&AgentConfig::control_groups, member); };
+  const auto recording = [](auto member) { return common::at(&AgentConfig::recording, member); };
   using C = ControllerConfig;
   using S = safety::SafetyConfig;
   using Reference = NormalizationOptions::Reference;
@@ -281,7 +283,8 @@ Table make_table() {
           Table::path("paths.status_file", paths(&PathsConfig::status_file),
                       "`{seat}` is the seat id; empty: no status file"),
           Table::path("paths.control_socket", paths(&PathsConfig::control_socket),
-                      "`{seat}` is the seat id; at most 107 bytes"),
+                      "`{seat}` is the seat id; at most 107 bytes; the default's directory is made "
+                      "0750 if missing, refused if looser or another user's"),
           Table::number("paths.status_period_ms", paths(&PathsConfig::status_period_ms),
                         closed(50, 60'000), "ms", "the status file's rewrite period"),
           Table::number("cabin.domain_id", cabin(&CabinConfig::domain_id), closed(0, 232), "",
@@ -305,6 +308,24 @@ Table make_table() {
                       "the seat's node directory made by `cabin-pki` (DDS Security; `{seat}` is "
                       "the seat id; `--security` overrides); needed with `lockout.source` `hub` "
                       "unless `--insecure`"),
+          Table::names("control.read_groups", control(&common::PermissionGroups::read),
+                       "group name",
+                       "groups that may read (`status`); empty: anyone who can connect may; not "
+                       "empty: only these and the levels above"),
+          Table::names("control.crew_groups", control(&common::PermissionGroups::crew),
+                       "group name",
+                       "groups that may also set the lockout, the mode and level, and stop the "
+                       "seat (`estop`)"),
+          Table::names("control.maintenance_groups",
+                       control(&common::PermissionGroups::maintenance), "group name",
+                       "groups that may do everything: also maintenance procedures, `reset`, "
+                       "`record`; root and the agent's own user always may"),
+          Table::path("recording.directory", recording(&RecordingConfig::directory),
+                      "`record` writes only here (`{seat}`: the seat id); a path that leaves it "
+                      "(elsewhere, `..`, a symlink) is refused"),
+          Table::number("recording.max_bytes", recording(&RecordingConfig::max_bytes),
+                        closed(1024, 1e12), "bytes",
+                        "a recording stops at this size (status `recording.stopped`)"),
           Table::path("maintenance.rig_device", maintenance(&MaintenanceConfig::rig_device),
                       "the technician's rig's serial line (see \"Maintenance\"); empty: no rig, "
                       "only the zero check runs; not `device`"),
@@ -412,6 +433,11 @@ std::string seat_id_problem(const std::string& id) {
 // The checks between keys a file must pass, after the table (and again after command-line
 // overrides): each names the key it blames. fail throws.
 void check_cross_keys(const AgentConfig& config, const Fail& fail) {
+  try {  // a group name that is not on this host would lock its members out silently
+    (void)common::PermissionPolicy::resolve(config.control_groups, "control.", 0);
+  } catch (const common::ParameterError& e) {
+    fail(e.path(), e.problem());
+  }
   const ControllerConfig& c = config.controller;
   if (config.initial_manual_level > c.manual_levels) {
     fail("controller.manual_level", std::to_string(config.initial_manual_level) +
@@ -515,6 +541,12 @@ std::string AgentConfig::outbox_path() const { return replace_seat(cabin.outbox,
 std::string AgentConfig::security_dir() const { return replace_seat(cabin.security_dir, seat_id); }
 std::string AgentConfig::calibration_out_path() const {
   return replace_seat(maintenance.calibration_out, seat_id);
+}
+std::string AgentConfig::recording_directory() const {
+  return replace_seat(recording.directory, seat_id);
+}
+bool AgentConfig::default_control_socket() const {
+  return paths.control_socket == PathsConfig{}.control_socket;
 }
 
 void AgentConfig::validate(const std::string& where) const {

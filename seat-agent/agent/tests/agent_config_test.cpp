@@ -51,7 +51,7 @@ TEST(AgentConfig, defaults_need_no_file_and_validate_with_a_seat_and_a_device) {
   EXPECT_EQ(config.rate_hz, 25.0);
   EXPECT_EQ(config.watchdog_ms, 250);
   EXPECT_EQ(config.lockout.initially, seat_agent::InitialLockout::kUnknown);
-  EXPECT_EQ(config.control_socket_path(), "/tmp/seat-agent-12C.sock");
+  EXPECT_EQ(config.control_socket_path(), "/run/seat-agent/12C.sock");
   EXPECT_EQ(config.status_file_path(), "/tmp/seat-agent-12C.status.json");
 }
 

@@ -248,7 +248,9 @@ ojson metrics_json(const AgentStatus& s) {
 }
 
 ojson recording_json(const RecordingInfo& r) {
-  return {{"active", r.active}, {"path", r.path}, {"frames", r.frames}};
+  return {{"active", r.active},       {"path", r.path},
+          {"frames", r.frames},       {"bytes", r.bytes},
+          {"max_bytes", r.max_bytes}, {"stopped", r.stopped.empty() ? ojson() : ojson(r.stopped)}};
 }
 
 }  // namespace

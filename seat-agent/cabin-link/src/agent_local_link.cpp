@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <boost/asio/read_until.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
 #include <cstdio>
@@ -24,6 +25,9 @@ namespace {
 constexpr std::size_t kMaxRequestBytes = 64 * 1024;
 // Clients served at once (a technician, a test, a monitoring script).
 constexpr std::size_t kMaxSessions = 16;
+// A client that makes no progress this long (sends nothing, half a line, does not read its
+// answer) is dropped: it holds one of the places above, nothing else.
+constexpr auto kClientIdle = std::chrono::milliseconds(5000);
 
 // True if something accepts connections on path (another agent for the same seat).
 bool someone_listens(const std::string& path) {
@@ -42,19 +46,40 @@ bool someone_listens(const std::string& path) {
 class LocalCabinLink::Session : public std::enable_shared_from_this<Session> {
  public:
   Session(stream::socket socket, LocalCabinLink& owner)
-      : socket_(std::move(socket)), owner_(owner), buffer_(kMaxRequestBytes) {}
+      : socket_(std::move(socket)),
+        owner_(owner),
+        buffer_(kMaxRequestBytes),
+        idle_(socket_.get_executor()),
+        peer_(common::peer_credentials(socket_.native_handle())) {}
 
-  void start() { read(); }
+  void start() {
+    watch_idle();
+    read();
+  }
   void close() {
     boost::system::error_code ignored;
+    idle_.cancel();
     socket_.close(ignored);
   }
 
  private:
+  // Re-armed on every read or write that completes; when it fires, the client made no progress.
+  void watch_idle() {
+    idle_.expires_after(kClientIdle);
+    idle_.async_wait([weak = weak_from_this()](const boost::system::error_code& ec) {
+      if (ec) return;  // re-armed or closed
+      if (auto self = weak.lock()) {
+        boost::system::error_code ignored;
+        self->socket_.close(ignored);
+      }
+    });
+  }
+
   void read() {
     asio::async_read_until(
         socket_, buffer_, '\n',
         [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+          if (!ec) self->watch_idle();
           if (ec == asio::error::not_found) {
             self->reply(R"({"ok":false,"error":"request line too long"})", true);
             return;
@@ -69,7 +94,7 @@ class LocalCabinLink::Session : public std::enable_shared_from_this<Session> {
             self->read();
             return;
           }
-          self->reply(self->owner_.handle_line(line), false);
+          self->reply(self->owner_.handle_line(line, self->peer_), false);
         });
   }
 
@@ -82,6 +107,7 @@ class LocalCabinLink::Session : public std::enable_shared_from_this<Session> {
             self->close();
             return;
           }
+          self->watch_idle();
           self->read();
         });
   }
@@ -90,14 +116,17 @@ class LocalCabinLink::Session : public std::enable_shared_from_this<Session> {
   LocalCabinLink& owner_;
   asio::streambuf buffer_;
   std::string out_;
+  asio::steady_timer idle_;
+  std::optional<common::PeerCredentials> peer_;
 };
 
 LocalCabinLink::LocalCabinLink(asio::io_context& io, std::string socket_path,
-                               std::string status_file, Log log)
+                               std::string status_file, Log log, common::PermissionPolicy policy)
     : io_(io),
       socket_path_(std::move(socket_path)),
       status_file_(std::move(status_file)),
-      log_(std::move(log)) {}
+      log_(std::move(log)),
+      policy_(std::move(policy)) {}
 
 LocalCabinLink::~LocalCabinLink() { stop(); }
 
@@ -131,7 +160,9 @@ void LocalCabinLink::accept() {
     if (ec) return;  // closed by stop()
     sessions_.remove_if([](const std::weak_ptr<Session>& s) { return s.expired(); });
     if (sessions_.size() >= kMaxSessions) {
-      static const std::string busy = "{\"ok\":false,\"error\":\"too many control clients\"}\n";
+      static const std::string busy =
+          "{\"ok\":false,\"error\":\"busy\",\"message\":\"too many control clients; try "
+          "again\"}\n";
       boost::system::error_code ignored;
       asio::write(socket, asio::buffer(busy), ignored);
       socket.close(ignored);
@@ -144,7 +175,31 @@ void LocalCabinLink::accept() {
   });
 }
 
-std::string LocalCabinLink::handle_line(const std::string& line) {
+common::Permission LocalCabinLink::needed(AgentRequest::Kind kind) {
+  using K = AgentRequest::Kind;
+  using common::Permission;
+  switch (kind) {
+    case K::kStatus:
+      return Permission::kRead;
+    case K::kLockout:
+    case K::kLockoutUnknown:
+    case K::kMode:
+    case K::kLevel:
+    case K::kPreference:
+    case K::kEmergencyStop:
+      return Permission::kCrew;
+    case K::kReset:
+    case K::kRecord:
+    case K::kRecordStop:
+    case K::kMaintain:
+    case K::kRestoreCalibration:
+      return Permission::kMaintenance;
+  }
+  return Permission::kMaintenance;
+}
+
+std::string LocalCabinLink::handle_line(const std::string& line,
+                                        const std::optional<common::PeerCredentials>& peer) {
   nlohmann::json request;
   try {
     request = nlohmann::json::parse(line);
@@ -157,12 +212,45 @@ std::string LocalCabinLink::handle_line(const std::string& line) {
     return out.dump();
   }
   const AgentRequest& r = std::get<AgentRequest>(parsed);
+  // Who asked, beside the label the client gave: what the log keeps of every request.
+  std::vector<std::pair<std::string, FieldValue>> who;
+  who.emplace_back("cmd", std::string(to_string(r.kind)));
+  if (request.contains("actor") && request["actor"].is_string()) {
+    who.emplace_back("actor", request["actor"].get<std::string>());
+  }
+  if (peer) {
+    who.emplace_back("uid", static_cast<std::int64_t>(peer->uid));
+    who.emplace_back("gid", static_cast<std::int64_t>(peer->gid));
+    who.emplace_back("pid", static_cast<std::int64_t>(peer->pid));
+  }
+  const auto refuse = [&](const char* event, std::string answer, const std::string& message) {
+    auto fields = who;
+    fields.emplace_back("message", message);
+    if (log_) log_(EventLevel::kWarn, event, std::move(fields));
+    return answer;
+  };
+  if (auto why = policy_.refusal(peer, needed(r.kind), to_string(r.kind))) {
+    return refuse("control_forbidden", common::forbidden_line(*why), *why);
+  }
+  const std::int64_t wall = common::wall_clock_ms();
+  switch (common::deadline_state(request, wall)) {
+    case common::DeadlineState::kInvalid:
+      return R"({"ok":false,"error":"\"deadline_ms\" must be an integer: epoch ms"})";
+    case common::DeadlineState::kPassed: {
+      const std::string answer = common::deadline_exceeded_line(request, wall);
+      return refuse("control_deadline_exceeded", answer,
+                    nlohmann::json::parse(answer)["message"].get<std::string>());
+    }
+    case common::DeadlineState::kNone:
+    case common::DeadlineState::kPending:
+      break;
+  }
   const AgentReply reply = agent_ != nullptr
                                ? agent_->handle(r, "local")
                                : AgentReply{CommandResult::failure("agent not started"), {}, {}};
   if (r.kind != AgentRequest::Kind::kStatus && log_) {
-    log_(reply.result.ok ? EventLevel::kInfo : EventLevel::kWarn, "control",
-         std::string(to_string(r.kind)) + (reply.result.ok ? ": ok" : ": " + reply.result.error));
+    who.emplace_back("result", reply.result.ok ? std::string("ok") : reply.result.error);
+    log_(reply.result.ok ? EventLevel::kInfo : EventLevel::kWarn, "control", std::move(who));
   }
   nlohmann::ordered_json out = reply_to_json(reply);
   if (request.contains("id")) out["id"] = request["id"];
@@ -174,7 +262,9 @@ void LocalCabinLink::publish(const AgentStatus& status, const RecordingInfo& rec
   // Temporary file + rename: `cat` never shows half a file.
   const std::optional<std::string> error = common::write_file_atomically(
       status_file_, status_to_json(status, recording).dump(2) + "\n", common::Sync::kNo);
-  if (error && !status_error_logged_ && log_) log_(EventLevel::kWarn, "status_file", *error);
+  if (error && !status_error_logged_ && log_) {
+    log_(EventLevel::kWarn, "status_file", {{"message", *error}});
+  }
   status_error_logged_ = error.has_value();
 }
 

@@ -1,5 +1,7 @@
 #include "recording/recording.hpp"
 
+#include <unistd.h>
+
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -205,15 +207,37 @@ std::optional<std::string> parse_recording_frame(const std::string& line, Record
 }
 
 RecordingWriter::RecordingWriter(const std::string& path, const RecordingHeader& header)
-    : out_(path, std::ios::binary | std::ios::trunc), path_(path) {
-  if (!out_) throw RecordingError(path + ": cannot create recording");
-  out_ << recording_header_line(header) << '\n';
+    : out_(std::fopen(path.c_str(), "wb")), path_(path) {
+  if (out_ == nullptr) throw RecordingError(path + ": cannot create recording");
+  put(recording_header_line(header) + "\n");
 }
 
-void RecordingWriter::write(const firmware_bridge::BoardFrame& frame, double t_ms,
+RecordingWriter::RecordingWriter(int fd, const std::string& path, const RecordingHeader& header)
+    : out_(::fdopen(fd, "wb")), path_(path) {
+  if (out_ == nullptr) {
+    ::close(fd);
+    throw RecordingError(path + ": cannot create recording");
+  }
+  put(recording_header_line(header) + "\n");
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (out_ != nullptr) std::fclose(out_);
+}
+
+void RecordingWriter::put(const std::string& text) {
+  bytes_ += std::fwrite(text.data(), 1, text.size(), out_);
+}
+
+void RecordingWriter::flush() { std::fflush(out_); }
+
+bool RecordingWriter::write(const firmware_bridge::BoardFrame& frame, double t_ms,
                             const PressureMap* map) {
-  out_ << recording_frame_line(frame, t_ms, map);
+  const std::string line = recording_frame_line(frame, t_ms, map);
+  if (bytes_ + line.size() > limit_) return false;
+  put(line);
   ++frames_;
+  return true;
 }
 
 RecordingReader::RecordingReader(const std::string& path)

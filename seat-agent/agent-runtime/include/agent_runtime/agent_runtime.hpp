@@ -68,7 +68,7 @@ class AgentRuntime final : public AgentPort {
   void publish();
   void finish(std::string_view how);
   CommandResult start_recording(const std::string& path);
-  CommandResult stop_recording();
+  CommandResult stop_recording(const std::string& why);
   // Maintenance: the rig request the agent waits for goes out, a finished record is logged,
   // saved (a new calibration) and handed to the hub link. Called after every agent step.
   void service_maintenance();
@@ -98,6 +98,7 @@ class AgentRuntime final : public AgentPort {
   std::optional<RigRequest> rig_holds_;  // what the rig last confirmed
   std::unique_ptr<RecordingWriter> recorder_;
   std::string recording_path_;
+  RecordingInfo last_recording_;  // the one that ended, for status (stopped: why)
   bool stopping_ = false;
   bool finished_ = false;
 };

@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/local_control.hpp"
 #include "control/lumbar_controller.hpp"
 #include "firmware_bridge/board_frame.hpp"
 #include "maintenance/maintenance.hpp"
@@ -58,7 +59,8 @@ struct LockoutConfig {
 struct PathsConfig {
   // "{seat}" is replaced by the seat id. Empty status_file: no status file.
   std::string status_file = "/tmp/seat-agent-{seat}.status.json";
-  std::string control_socket = "/tmp/seat-agent-{seat}.sock";
+  // The default's directory (/run/seat-agent) is made 0750 if missing and refused if looser.
+  std::string control_socket = "/run/seat-agent/{seat}.sock";
   std::int64_t status_period_ms = 500;
 };
 
@@ -92,6 +94,12 @@ struct MaintenanceConfig {
   ZeroCheckOptions zero_check;
 };
 
+// Where `record` may write, and how much (docs/seat-agent.md "Recording").
+struct RecordingConfig {
+  std::string directory = "/var/lib/seat-agent/{seat}/recordings";  // "{seat}": the seat id
+  std::int64_t max_bytes = 256LL * 1024 * 1024;  // a recording stops at this size
+};
+
 struct LoggingConfig {
   LogLevel level = LogLevel::kInfo;
   LogFormat format = LogFormat::kJson;
@@ -117,6 +125,8 @@ struct AgentConfig {
   PathsConfig paths;
   CabinConfig cabin;
   MaintenanceConfig maintenance;
+  common::PermissionGroups control_groups;  // who may use the control socket for what
+  RecordingConfig recording;
   LoggingConfig logging;
 
   // Loaded by load_agent_config (or set by the caller); the pipeline's inputs.
@@ -135,6 +145,9 @@ struct AgentConfig {
   std::string outbox_path() const;
   std::string security_dir() const;  // cabin.security_dir with the seat id in
   std::string calibration_out_path() const;
+  std::string recording_directory() const;
+  // The control socket is the default one: its directory is the agent's to make and check.
+  bool default_control_socket() const;
   // After command-line overrides: the seat id and device are there, every key is in its range
   // (the file's checks), and the cross-field checks: the file's, then stale time and watchdog
   // against the frame period (the thesis line's capacity), the paths, the hub lockout. Throws

@@ -68,6 +68,9 @@ struct RecordingInfo {
   bool active = false;
   std::string path;
   std::uint64_t frames = 0;
+  std::uint64_t bytes = 0;
+  std::uint64_t max_bytes = 0;  // recording.max_bytes
+  std::string stopped;          // why the last recording ended: "record-stop", "size cap ..."
 };
 
 struct AgentReply {

@@ -2,11 +2,15 @@
 // monitoring scripts, beside the DDS link to the cabin hub (docs/seat-agent.md "Control socket",
 // "Status file").
 //   - a Unix domain socket (SOCK_STREAM): one JSON request per line, one JSON response per line
-//     (agent_json.hpp), several clients at a time;
+//     (agent_json.hpp), up to 16 clients at a time, each dropped after 5 s without progress (a
+//     silent client, half a line, answers not read), so none delays another; each request is
+//     checked against the caller's credentials (SO_PEERCRED, the permission policy) and its
+//     deadline before it runs, and logged with both;
 //   - a status file rewritten atomically (temporary file + rename) every status period, so
 //     `cat /tmp/seat-agent-12C.status.json` never shows half a file.
 //
-//   seat_agent::LocalCabinLink local(io, "/tmp/seat-agent-12C.sock", "/tmp/x.status.json", log);
+//   seat_agent::LocalCabinLink local(io, "/run/seat-agent/12C.sock", "/tmp/x.status.json", log,
+//                                    common::PermissionPolicy(::geteuid()));
 //   local.start(runtime);     // throws std::runtime_error if the socket cannot be bound
 //   local.publish(status, recording);
 #pragma once
@@ -16,17 +20,20 @@
 #include <functional>
 #include <list>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cabin_link/agent_cabin_link.hpp"
+#include "common/local_control.hpp"
 
 namespace seat_agent {
 
 class LocalCabinLink final : public CabinLink {
  public:
-  using Log = std::function<void(EventLevel, std::string, std::string)>;  // level, event, text
+  using Log =
+      std::function<void(EventLevel, std::string, std::vector<std::pair<std::string, FieldValue>>)>;
   LocalCabinLink(boost::asio::io_context& io, std::string socket_path, std::string status_file,
-                 Log log);
+                 Log log, common::PermissionPolicy policy);
   ~LocalCabinLink() override;
 
   std::string_view name() const override { return "local"; }
@@ -35,7 +42,10 @@ class LocalCabinLink final : public CabinLink {
   void stop() override;
 
   // One request line -> one response line (without the newline). Public for tests.
-  std::string handle_line(const std::string& line);
+  std::string handle_line(const std::string& line,
+                          const std::optional<common::PeerCredentials>& peer);
+  // What a request needs (docs/seat-agent.md "Who may do what").
+  static common::Permission needed(AgentRequest::Kind kind);
 
  private:
   class Session;
@@ -45,6 +55,7 @@ class LocalCabinLink final : public CabinLink {
   std::string socket_path_;
   std::string status_file_;
   Log log_;
+  common::PermissionPolicy policy_;
   AgentPort* agent_ = nullptr;
   std::unique_ptr<boost::asio::local::stream_protocol::acceptor> acceptor_;
   std::list<std::weak_ptr<Session>> sessions_;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <optional>
 #include <stdexcept>
@@ -46,16 +47,26 @@ class RecordingWriter {
  public:
   // Throws RecordingError if the file cannot be created.
   RecordingWriter(const std::string& path, const RecordingHeader& header);
-  void write(const firmware_bridge::BoardFrame& frame, double t_ms,
+  // Writes to fd, a file the caller opened (and checked); takes it over. path is for messages.
+  RecordingWriter(int fd, const std::string& path, const RecordingHeader& header);
+  ~RecordingWriter();
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
+  // False, and nothing written, when the line would take the file past the limit.
+  bool write(const firmware_bridge::BoardFrame& frame, double t_ms,
              const PressureMap* map = nullptr);
-  void flush() { out_.flush(); }
+  void flush();
+  void set_limit(std::uint64_t max_bytes) { limit_ = max_bytes; }
   std::size_t frames_written() const { return frames_; }
+  std::uint64_t bytes_written() const { return bytes_; }  // header included
 
  private:
-  std::ofstream out_;
+  void put(const std::string& text);
+  std::FILE* out_ = nullptr;
   std::string path_;
-  std::string line_;
   std::size_t frames_ = 0;
+  std::uint64_t bytes_ = 0;
+  std::uint64_t limit_ = UINT64_MAX;
 };
 
 // One line of the format, parsed and printed without files (tests, tools).
