@@ -174,3 +174,30 @@ TEST(ConfigTable, TheReferenceIsAMarkdownTable) {
 }
 
 }  // namespace
+
+namespace {
+
+struct Access {
+  std::vector<std::string> groups;
+};
+
+TEST(ConfigTable, ANamesKeyTakesAListOfNamesWithoutSpaces) {
+  using AccessTable = common::ConfigTable<Access>;
+  const AccessTable table(
+      {AccessTable::names("control.groups", &Access::groups, "group name", "who may")},
+      common::Wording::kIntervals);
+  Access access;
+  table.read(json::parse(R"({"control": {"groups": ["cabin-crew", "tech"]}})"), access);
+  EXPECT_EQ(access.groups, (std::vector<std::string>{"cabin-crew", "tech"}));
+  for (const char* bad :
+       {R"({"control": {"groups": "cabin-crew"}})", R"({"control": {"groups": ["cabin crew"]}})",
+        R"({"control": {"groups": [""]}})", R"({"control": {"groups": [7]}})"}) {
+    Access a;
+    EXPECT_THROW(table.read(json::parse(bad), a), common::ParameterError) << bad;
+  }
+  EXPECT_NE(table.reference_markdown().find("| `control.groups` | (none) | list of group names |"),
+            std::string::npos)
+      << table.reference_markdown();
+}
+
+}  // namespace
