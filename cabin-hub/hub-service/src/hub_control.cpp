@@ -7,7 +7,15 @@
 
 namespace cabin_hub {
 
-Reply Hub::handle_request(const nlohmann::json& request, TimeMs now_ms) {
+Reply Hub::handle_request(const nlohmann::json& request, TimeMs now_ms,
+                          const nlohmann::json& caller) {
+  caller_ = caller;
+  Reply reply = dispatch_request(request, now_ms);
+  caller_ = nullptr;
+  return reply;
+}
+
+Reply Hub::dispatch_request(const nlohmann::json& request, TimeMs now_ms) {
   std::variant<ControlRequest, Reply> parsed = parse_control_request(request);
   if (Reply* bad = std::get_if<Reply>(&parsed)) return std::move(*bad);
   const ControlRequest& r = std::get<ControlRequest>(parsed);

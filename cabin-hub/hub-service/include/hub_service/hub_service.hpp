@@ -159,7 +159,10 @@ class Hub {
   Reply reset_depressurization(std::string_view actor, TimeMs now_ms);
 
   // The control protocol (docs/cabin-hub.md): {"cmd": "status" | "phase" | "lockout" | ...}.
-  Reply handle_request(const nlohmann::json& request, TimeMs now_ms);
+  // caller: who asked, from the socket ({"uid", "gid", "pid"}); it goes into every audit entry
+  // the request makes, beside the actor label the client sent.
+  Reply handle_request(const nlohmann::json& request, TimeMs now_ms,
+                       const nlohmann::json& caller = nullptr);
 
   // The cabin for cabin-ctl status: phase, lockout, pressure, one entry per seat in cabin order.
   nlohmann::json status(TimeMs now_ms) const;
@@ -268,6 +271,9 @@ class Hub {
   Kept apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out);
   Kept apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
 
+  // hub_control.cpp: a control request, checked, to the requests above
+  Reply dispatch_request(const nlohmann::json& request, TimeMs now_ms);
+
   // hub_write_queue.cpp: the ordered queue of database writes
   void audit(TimeMs now_ms, std::string_view actor, std::string_view kind,
              std::optional<std::string> seat_id, nlohmann::json detail);
@@ -311,6 +317,7 @@ class Hub {
   std::map<std::string, storage::Profile, std::less<>> profiles_;  // cache of stored + queued
   std::deque<Write> writes_;
   std::set<std::string, std::less<>> queued_seat_writes_;  // ids of the records and sets queued
+  nlohmann::json caller_;  // the control request being handled: its peer, for audit()
   TimeMs retry_at_ms_ = 0;
   TimeMs backoff_ms_ = 0;
   std::optional<TimeMs> failing_since_ms_;  // the front write has been kept since
