@@ -134,14 +134,16 @@ std::vector<std::string> own_links() {
 
 TEST(NetnsCabin, TheMachinesOwnLinksAreUntouchedAndAllGoesAtScopeEnd) {
   if (!is_root()) GTEST_SKIP() << "needs root (CAP_NET_ADMIN)";
-  const auto namespaces_before = cabin_sim::list_namespaces();
   const auto links_before = own_links();
+  std::string prefix;
   {
     auto made = NetnsCabin::create({"hub", "seat-2c"});
     ASSERT_TRUE(std::holds_alternative<NetnsCabin>(made)) << std::get<std::string>(made);
+    prefix = std::get<NetnsCabin>(made).commands().prefix();
+    EXPECT_EQ(ours(prefix).size(), 3U);
     EXPECT_EQ(own_links(), links_before) << "no link in the machine's own namespace";
   }
-  EXPECT_EQ(cabin_sim::list_namespaces(), namespaces_before);
+  EXPECT_TRUE(ours(prefix).empty()) << "removed when it goes out of scope";
 }
 
 }  // namespace

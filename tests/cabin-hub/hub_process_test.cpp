@@ -647,9 +647,12 @@ TEST_F(HubProcess, AFullDiskLosesNothingDelaysNoLockoutAndShowsTheAlarm) {
       << s.dump(2) << hub_->output();
   EXPECT_TRUE(s["lockout"]["active"].get<bool>()) << "a full disk holds back no lockout";
   EXPECT_TRUE(has_alarm(s, "state_file")) << s.dump(2);
-  const auto heard_state = listener.last();
-  ASSERT_TRUE(heard_state.has_value());
-  EXPECT_NE(heard_state->hub_alarms() & cabin::HUB_ALARM_STORAGE, 0U)
+  EXPECT_TRUE(wait_until(
+      [&] {
+        const auto heard_state = listener.last();
+        return heard_state && (heard_state->hub_alarms() & cabin::HUB_ALARM_STORAGE) != 0;
+      },
+      milliseconds(5000)))
       << "the displays hear the alarm";
   const CtlRun text = ctl({"status"});
   EXPECT_NE(text.output.find("ALARM    storage"), std::string::npos) << text.output;
