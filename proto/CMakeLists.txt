@@ -7,6 +7,7 @@
 #                     XML profiles (config/cabin-dds.xml) with code defaults as fallback, the
 #                     roles' partitions and DDS Security from a cabin-pki node directory
 #   dds-probe         a helper process for the loopback integration tests
+#   cabin-discovery-server  a discovery server and nothing else (the cabin's second server)
 #   dds-fanout-bench  raw fan-out latency, one writer to N reader processes (the floor the
 #                     system benchmark compares against)
 # See docs/cabin-network.md for topics, QoS and profiles.
@@ -38,7 +39,7 @@ set_source_files_properties(${CABIN_GENERATED_SOURCES} PROPERTIES COMPILE_OPTION
 seat_add_library(cabin_roles SOURCES src/roles.cpp)
 
 seat_add_library(cabin_proto
-  SOURCES ${CABIN_GENERATED_SOURCES} src/samples.cpp src/validate.cpp
+  SOURCES ${CABIN_GENERATED_SOURCES} src/discovery.cpp src/samples.cpp src/validate.cpp
   DEPS cabin_roles fastcdr fastrtps
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_include_directories(cabin_proto SYSTEM PUBLIC ${CABIN_GENERATED_DIR})
@@ -56,6 +57,13 @@ seat_add_executable(dds-probe
   SOURCES tools/dds_probe_main.cpp
   DEPS cabin_dds CLI11::CLI11)
 target_compile_definitions(dds-probe PRIVATE CABIN_DDS_PROFILES="${CABIN_DDS_SOURCE_PROFILES}")
+
+# A second discovery server of the cabin, on another node than the hub (the first).
+seat_add_executable(cabin-discovery-server
+  SOURCES tools/cabin_discovery_server_main.cpp
+  DEPS cabin_dds CLI11::CLI11)
+target_compile_definitions(cabin-discovery-server PRIVATE
+  CABIN_DDS_PROFILES="${CABIN_DDS_SOURCE_PROFILES}")
 
 seat_add_executable(dds-fanout-bench
   SOURCES tools/dds_fanout_bench_main.cpp

@@ -1,7 +1,11 @@
 #include "proto/dds.hpp"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/config.h>
+#include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -207,10 +211,107 @@ void apply_security(const ParticipantOptions& options, dds::DomainParticipantQos
   }
 }
 
+// Fast DDS 2.10 made discovery servers authenticate their clients; 2.9's server neither
+// authenticates nor exchanges keys, so a secured cabin on it discovers nothing (measured: no
+// participant, no match in 6 s) or, were governance to allow it, would discover unauthenticated.
+constexpr bool kSecureDiscoveryServer = FASTRTPS_VERSION_MAJOR > 2 ||
+                                        (FASTRTPS_VERSION_MAJOR == 2 &&
+                                         FASTRTPS_VERSION_MINOR >= 10);
+
+eprosima::fastrtps::rtps::Locator_t server_locator(const DiscoveryServer& server) {
+  eprosima::fastrtps::rtps::Locator_t locator;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, server.address);
+  eprosima::fastrtps::rtps::IPLocator::setPhysicalPort(locator, server.port);
+  return locator;
+}
+
+// Maps options.discovery onto Fast DDS's discovery server settings: a server listens at its own
+// entry (metatraffic unicast) under its id's default GUID prefix and connects to the other
+// servers; a client connects to every server. Neither announces to the initial peers.
+void apply_discovery(const ParticipantOptions& options, dds::DomainParticipantQos& qos,
+                     const std::string& where) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  const Discovery& d = options.discovery;
+  if (d.mode == DiscoveryMode::kSimple) return;
+  if (!kSecureDiscoveryServer && !options.security_dir.empty()) {
+    throw SecurityError(where + "discovery " + std::string(to_string(d.mode)) + " with DDS " +
+                        "Security needs Fast DDS 2.10 (" + FASTRTPS_VERSION_STR +
+                        " authenticates nobody found through a server): use simple discovery");
+  }
+  if (d.servers.empty() || d.servers.size() > static_cast<std::size_t>(kMaxDiscoveryServers)) {
+    throw std::runtime_error(where + "discovery " + std::string(to_string(d.mode)) + " needs 1.." +
+                             std::to_string(kMaxDiscoveryServers) + " servers");
+  }
+  if (d.mode == DiscoveryMode::kServer &&
+      (d.server_id < 0 || static_cast<std::size_t>(d.server_id) >= d.servers.size())) {
+    throw std::runtime_error(where + "discovery server id " + std::to_string(d.server_id) +
+                             " is not in the list of " + std::to_string(d.servers.size()) +
+                             " servers");
+  }
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.initialPeersList.clear();
+  switch (d.mode) {
+    case DiscoveryMode::kServer:
+      builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::SERVER;
+      break;
+    case DiscoveryMode::kClient:
+      builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+      break;
+    case DiscoveryMode::kSuperClient:
+      builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::SUPER_CLIENT;
+      break;
+    case DiscoveryMode::kSimple:
+      break;
+  }
+  for (std::size_t i = 0; i < d.servers.size(); ++i) {
+    rtps::GuidPrefix_t prefix;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(static_cast<int>(i),
+                                                                       prefix)) {
+      throw std::runtime_error(where + "no default GUID prefix for server id " + std::to_string(i));
+    }
+    const rtps::Locator_t locator = server_locator(d.servers[i]);
+    if (d.mode == DiscoveryMode::kServer && static_cast<int>(i) == d.server_id) {
+      qos.wire_protocol().prefix = prefix;
+      builtin.metatrafficUnicastLocatorList.clear();
+      builtin.metatrafficUnicastLocatorList.push_back(locator);
+      continue;
+    }
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    server.guidPrefix = prefix;
+    server.metatrafficUnicastLocatorList.push_back(locator);
+    builtin.discovery_config.m_DiscoveryServers.push_back(server);
+  }
+}
+
 // Where each discovered writer writes: the partition a sample's writer announced, so a reader
 // can check it against its role (roles.hpp). Discovery reports a writer before it is matched.
+// It also keeps the names of the participants discovered (Fast DDS 2.9 does not list them).
 class WriterDirectory : public dds::DomainParticipantListener {
  public:
+  void on_participant_discovery(
+      dds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    const Guid guid = guid_bytes(info.info.m_guid);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      participants_[guid] = info.info.m_participantName.to_string();
+    } else if (info.status == Status::REMOVED_PARTICIPANT ||
+               info.status == Status::DROPPED_PARTICIPANT) {
+      participants_.erase(guid);
+    }
+  }
+
+  std::vector<std::string> participant_names() const {
+    std::vector<std::string> out;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& [guid, name] : participants_) out.push_back(name);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
   void on_publisher_discovery(dds::DomainParticipant* /*participant*/,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
@@ -235,6 +336,7 @@ class WriterDirectory : public dds::DomainParticipantListener {
  private:
   mutable std::mutex mutex_;
   std::map<Guid, std::string> partitions_;
+  std::map<Guid, std::string> participants_;
 };
 
 }  // namespace
@@ -251,6 +353,7 @@ struct Participant::Impl {
   bool qos_from_xml = false;
   bool profiles = false;
   bool secured = false;
+  DiscoveryMode discovery_mode = DiscoveryMode::kSimple;
   Role role = Role::kOpen;
   Partitions partitions;
   std::array<std::uint8_t, 12> own_prefix{};
@@ -348,6 +451,8 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   }
   qos.name(options.name);
   impl_->secured = !options.security_dir.empty();
+  apply_discovery(options, qos, where);
+  impl_->discovery_mode = options.discovery.mode;
   if (impl_->secured) apply_security(options, qos, where);
   impl_->participant =
       impl_->factory->create_participant(static_cast<dds::DomainId_t>(options.domain_id), qos,
@@ -397,6 +502,10 @@ int Participant::domain_id() const { return impl_->domain_id; }
 Role Participant::role() const { return impl_->role; }
 bool Participant::secured() const { return impl_->secured; }
 bool Participant::qos_from_xml() const { return impl_->qos_from_xml; }
+DiscoveryMode Participant::discovery_mode() const { return impl_->discovery_mode; }
+std::vector<std::string> Participant::discovered_participants() const {
+  return impl_->writers.participant_names();
+}
 dds::DomainParticipant& Participant::native() { return *impl_->participant; }
 
 // ---------------------------------------------------------------------------------------------

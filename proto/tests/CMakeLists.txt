@@ -58,3 +58,10 @@ add_test(NAME dds_fanout_bench.smoke_reply_from_thread
                  --reply-from thread)
 set_tests_properties(dds_fanout_bench.smoke_reply_from_thread PROPERTIES LABELS dds TIMEOUT 60)
 seat_test_needs(dds dds-fanout-bench)
+
+seat_add_test(dds_discovery_test
+  SOURCES dds_discovery_test.cpp
+  DEPS cabin_dds
+  LABELS dds)
+target_compile_definitions(dds_discovery_test PRIVATE
+  CABIN_DDS_PROFILES="${CABIN_DDS_TEST_PROFILES}")

@@ -44,6 +44,7 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/discovery.hpp"
 #include "proto/roles.hpp"
 #include "proto/topics.hpp"
 #include "proto/validate.hpp"
@@ -72,6 +73,7 @@ struct ParticipantOptions {
   // A node directory made by cabin-pki (cert, key, CAs, governance, permissions); empty: no DDS
   // Security (the --insecure comparison and tests off the cabin's roles).
   std::string security_dir;
+  Discovery discovery;  // simple unless configured
 };
 
 // The node's security files are unusable, or Fast DDS refused them: the process must not join.
@@ -129,6 +131,10 @@ class Participant {
   bool secured() const;  // joined with DDS Security
   // True when the participant's QoS came from the XML profile, false for code defaults.
   bool qos_from_xml() const;
+  DiscoveryMode discovery_mode() const;
+  // The names of the remote participants discovered and not yet gone, sorted (with DDS Security:
+  // the authenticated ones). Fast DDS 2.9's get_discovered_participants is not implemented.
+  std::vector<std::string> discovered_participants() const;
   eprosima::fastdds::dds::DomainParticipant& native();
 
  private:

@@ -1,0 +1,58 @@
+// How a participant of the cabin network finds the others: the RTPS standard's simple discovery
+// or Fast DDS discovery servers, and the cabin's list of servers (docs/cabin-network.md
+// "Discovery"). Pure: proto/dds.hpp maps it onto Fast DDS.
+//
+//   auto servers = proto::parse_discovery_servers("10.0.0.1:7611,10.0.0.2:7611", &why);
+//   options.discovery = {.mode = proto::DiscoveryMode::kClient, .servers = *servers};
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace proto {
+
+// How a participant finds the others (docs/cabin-network.md "Discovery").
+//   kSimple       the RTPS standard's: every participant announces itself to every other (multicast,
+//                 or the loopback profile's unicast peers); each one learns, and with DDS Security
+//                 authenticates, all the others.
+//   kServer       a Fast DDS discovery server: clients announce to it only, and it tells each one
+//                 of the participants whose endpoints match its own (the hub; a second server).
+//   kClient       a client of the servers: it learns only what they tell it (a seat).
+//   kSuperClient  a client that is told of every participant (observers: dds-probe, displays).
+// Fast DDS 2.9 authenticates no participant discovered through a server (that came with 2.10),
+// so the adapter refuses the server modes together with DDS Security (SecurityError).
+enum class DiscoveryMode : std::uint8_t { kSimple, kServer, kClient, kSuperClient };
+std::string_view to_string(DiscoveryMode mode);
+std::optional<DiscoveryMode> parse_discovery_mode(std::string_view word);
+
+// One discovery server of the cabin: where it listens. Its GUID prefix is Fast DDS's default for
+// its id, the position in the cabin's list (get_server_client_default_guidPrefix, as
+// ROS_DISCOVERY_SERVER does): every node reads the same list, so nobody writes a GUID.
+struct DiscoveryServer {
+  std::string address;     // IPv4, e.g. "10.0.0.1"; "127.0.0.1" on the loopback profile
+  std::uint16_t port = 0;  // UDP
+  bool operator==(const DiscoveryServer&) const = default;
+};
+
+struct Discovery {
+  DiscoveryMode mode = DiscoveryMode::kSimple;
+  // The cabin's servers, in id order (at most kMaxDiscoveryServers). A client announces to each
+  // of them; a server listens at servers[server_id] and connects to the others.
+  std::vector<DiscoveryServer> servers;
+  int server_id = 0;  // kServer: this participant's position in servers
+};
+constexpr int kMaxDiscoveryServers = 8;
+
+// "10.0.0.1:7611,10.0.0.2:7611" -> the list, or an empty optional with why in *error.
+std::optional<std::vector<DiscoveryServer>> parse_discovery_servers(std::string_view text,
+                                                                    std::string* error);
+std::string format_discovery_servers(const std::vector<DiscoveryServer>& servers);
+// A port for server `index` of a cabin on `domain_id` that no participant of that domain uses:
+// 7400 + 250 x domain + 200 + 2 x index (RTPS gives participant p ports +10 + 2p and +11 + 2p,
+// so this holds up to 94 participants per host and domain). Tests and cabin-sim use it.
+std::uint16_t default_discovery_port(int domain_id, int index);
+
+}  // namespace proto
