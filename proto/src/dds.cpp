@@ -218,11 +218,60 @@ constexpr bool kSecureDiscoveryServer = FASTRTPS_VERSION_MAJOR > 2 ||
                                         (FASTRTPS_VERSION_MAJOR == 2 &&
                                          FASTRTPS_VERSION_MINOR >= 10);
 
+// RTPS's default multicast group for discovery (SPDP).
+constexpr const char* kDefaultMulticastAddress = "239.255.0.1";
+
 eprosima::fastrtps::rtps::Locator_t server_locator(const DiscoveryServer& server) {
   eprosima::fastrtps::rtps::Locator_t locator;
   eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, server.address);
   eprosima::fastrtps::rtps::IPLocator::setPhysicalPort(locator, server.port);
   return locator;
+}
+
+// Simple discovery toward the hub's nodes (DiscoveryMode::kHubPeers), still Fast DDS's PDPSimple,
+// so the security plugins authenticate every participant discovered as with kSimple.
+//   A listed node listens for announcements at its entry's address and port (a port of its own,
+//   above every participant's, so a seat knows it: a pinned participantId would not do, Fast
+//   DDS moves a participant whose port is taken to the next one silently) and keeps the
+//   default multicast locator and the profile's initial peers, so simple-discovery nodes
+//   (tools, displays) still find it.
+//   An unlisted node (a seat) has the listed entries as its only initial peers and no
+//   multicast locator: its announcements reach the hub's nodes only, and it hears only those
+//   that answer it (PDPSimple answers a new participant at its unicast locators at once), so
+//   never another seat. Its unicast locator is "any address, port 0": Fast DDS fills in its
+//   participant's port and the profile's interfaces (127.0.0.1 only on cabin_loopback).
+// The QoS came from the XML profile first: these lists replace the profile's.
+void apply_hub_peers(const Discovery& d, dds::DomainParticipantQos& qos, const std::string& where) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  if (d.servers.empty() || d.servers.size() > static_cast<std::size_t>(kMaxDiscoveryServers)) {
+    throw std::runtime_error(where + "discovery hub_peers needs 1.." +
+                             std::to_string(kMaxDiscoveryServers) + " hub nodes");
+  }
+  if (d.server_id != kNotListed &&
+      (d.server_id < 0 || static_cast<std::size_t>(d.server_id) >= d.servers.size())) {
+    throw std::runtime_error(where + "discovery hub_peers: entry " + std::to_string(d.server_id) +
+                             " is not in the list of " + std::to_string(d.servers.size()) +
+                             " hub nodes");
+  }
+  auto& builtin = qos.wire_protocol().builtin;
+  if (d.server_id != kNotListed) {
+    builtin.metatrafficUnicastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.push_back(
+        server_locator(d.servers[static_cast<std::size_t>(d.server_id)]));
+    rtps::Locator_t multicast;
+    rtps::IPLocator::setIPv4(multicast, kDefaultMulticastAddress);
+    builtin.metatrafficMulticastLocatorList.clear();
+    builtin.metatrafficMulticastLocatorList.push_back(multicast);  // port 0: the domain's
+    return;
+  }
+  builtin.initialPeersList.clear();
+  for (const DiscoveryServer& node : d.servers) {
+    builtin.initialPeersList.push_back(server_locator(node));
+  }
+  builtin.metatrafficMulticastLocatorList.clear();
+  rtps::Locator_t any;  // UDPv4, 0.0.0.0, port 0
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(any);
 }
 
 // Maps options.discovery onto Fast DDS's discovery server settings: a server listens at its own
@@ -233,6 +282,10 @@ void apply_discovery(const ParticipantOptions& options, dds::DomainParticipantQo
   namespace rtps = eprosima::fastrtps::rtps;
   const Discovery& d = options.discovery;
   if (d.mode == DiscoveryMode::kSimple) return;
+  if (d.mode == DiscoveryMode::kHubPeers) {
+    apply_hub_peers(d, qos, where);
+    return;
+  }
   if (!kSecureDiscoveryServer && !options.security_dir.empty()) {
     throw SecurityError(where + "discovery " + std::string(to_string(d.mode)) + " with DDS " +
                         "Security needs Fast DDS 2.10 (" + FASTRTPS_VERSION_STR +
@@ -261,6 +314,7 @@ void apply_discovery(const ParticipantOptions& options, dds::DomainParticipantQo
       builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::SUPER_CLIENT;
       break;
     case DiscoveryMode::kSimple:
+    case DiscoveryMode::kHubPeers:
       break;
   }
   for (std::size_t i = 0; i < d.servers.size(); ++i) {

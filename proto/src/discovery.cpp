@@ -16,13 +16,16 @@ std::string_view to_string(DiscoveryMode mode) {
       return "client";
     case DiscoveryMode::kSuperClient:
       return "super-client";
+    case DiscoveryMode::kHubPeers:
+      return "hub_peers";
   }
   return "?";
 }
 
 std::optional<DiscoveryMode> parse_discovery_mode(std::string_view word) {
-  for (const DiscoveryMode mode : {DiscoveryMode::kSimple, DiscoveryMode::kServer,
-                                   DiscoveryMode::kClient, DiscoveryMode::kSuperClient}) {
+  for (const DiscoveryMode mode :
+       {DiscoveryMode::kSimple, DiscoveryMode::kServer, DiscoveryMode::kClient,
+        DiscoveryMode::kSuperClient, DiscoveryMode::kHubPeers}) {
     if (word == to_string(mode)) return mode;
   }
   return std::nullopt;

@@ -65,3 +65,11 @@ seat_add_test(dds_discovery_test
   LABELS dds)
 target_compile_definitions(dds_discovery_test PRIVATE
   CABIN_DDS_PROFILES="${CABIN_DDS_TEST_PROFILES}")
+
+# Simple discovery toward the hub with DDS Security (a PKI of its own from pki::init_pki).
+seat_add_test(dds_hub_peers_test
+  SOURCES dds_hub_peers_test.cpp
+  DEPS cabin_dds seat_pki
+  LABELS dds)
+target_compile_definitions(dds_hub_peers_test PRIVATE
+  CABIN_DDS_PROFILES="${CABIN_DDS_TEST_PROFILES}")

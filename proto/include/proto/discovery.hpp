@@ -1,9 +1,13 @@
 // How a participant of the cabin network finds the others: the RTPS standard's simple discovery
-// or Fast DDS discovery servers, and the cabin's list of servers (docs/cabin-network.md
-// "Discovery"). Pure: proto/dds.hpp maps it onto Fast DDS.
+// (to everyone, or by unicast toward the hub's nodes only) or Fast DDS discovery servers, and the
+// cabin's list of servers (docs/cabin-network.md "Discovery"). Pure: proto/dds.hpp maps it onto
+// Fast DDS.
 //
 //   auto servers = proto::parse_discovery_servers("10.0.0.1:7611,10.0.0.2:7611", &why);
 //   options.discovery = {.mode = proto::DiscoveryMode::kClient, .servers = *servers};
+//   // a seat of a secured cabin: announces itself to the hub's nodes only
+//   options.discovery = {.mode = proto::DiscoveryMode::kHubPeers, .servers = *servers,
+//                        .server_id = proto::kNotListed};
 #pragma once
 
 #include <cstdint>
@@ -15,16 +19,25 @@
 namespace proto {
 
 // How a participant finds the others (docs/cabin-network.md "Discovery").
-//   kSimple       the RTPS standard's: every participant announces itself to every other (multicast,
+//   kSimple       the RTPS standard's: every participant announces itself to every other
+//   (multicast,
 //                 or the loopback profile's unicast peers); each one learns, and with DDS Security
 //                 authenticates, all the others.
 //   kServer       a Fast DDS discovery server: clients announce to it only, and it tells each one
 //                 of the participants whose endpoints match its own (the hub; a second server).
 //   kClient       a client of the servers: it learns only what they tell it (a seat).
 //   kSuperClient  a client that is told of every participant (observers: dds-probe, displays).
+//   kHubPeers     simple discovery (so DDS Security authenticates as with kSimple) by unicast
+//                 toward the hub's nodes, the list `servers`. A listed node (server_id its entry:
+//                 the hub, a backup) listens for announcements at its entry and otherwise runs
+//                 simple discovery; an unlisted one (server_id kNotListed: a seat) announces
+//                 itself to the listed nodes only and listens on unicast only, so it hears only
+//                 the nodes that answer it: the hub's. Seats never hear each other's
+//                 announcements, so they never discover or authenticate each other.
 // Fast DDS 2.9 authenticates no participant discovered through a server (that came with 2.10),
-// so the adapter refuses the server modes together with DDS Security (SecurityError).
-enum class DiscoveryMode : std::uint8_t { kSimple, kServer, kClient, kSuperClient };
+// so the adapter refuses the server modes together with DDS Security (SecurityError); kHubPeers
+// runs with it.
+enum class DiscoveryMode : std::uint8_t { kSimple, kServer, kClient, kSuperClient, kHubPeers };
 std::string_view to_string(DiscoveryMode mode);
 std::optional<DiscoveryMode> parse_discovery_mode(std::string_view word);
 
@@ -42,9 +55,12 @@ struct Discovery {
   // The cabin's servers, in id order (at most kMaxDiscoveryServers). A client announces to each
   // of them; a server listens at servers[server_id] and connects to the others.
   std::vector<DiscoveryServer> servers;
-  int server_id = 0;  // kServer: this participant's position in servers
+  // kServer: this participant's position in servers; kHubPeers: its position when it is one of
+  // the hub's nodes, kNotListed when it is not (a seat).
+  int server_id = 0;
 };
 constexpr int kMaxDiscoveryServers = 8;
+constexpr int kNotListed = -1;
 
 // "10.0.0.1:7611,10.0.0.2:7611" -> the list, or an empty optional with why in *error.
 std::optional<std::vector<DiscoveryServer>> parse_discovery_servers(std::string_view text,
