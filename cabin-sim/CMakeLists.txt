@@ -31,7 +31,7 @@ seat_add_library(cabin_sim_run
     src/run_support.cpp
     src/toggle_bench.cpp
   DEPS cabin_sim_core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS cabin_hub_control seat_storage seat_common)
+  PRIVATE_DEPS cabin_hub_control cabin_proto seat_storage seat_common)
 
 # The default scenario is compiled in, so `cabin-sim` runs on a fresh clone with no files.
 set(CABIN_SIM_SCENARIO_DIR ${PROJECT_SOURCE_DIR}/config/cabin-scenarios)

@@ -56,6 +56,9 @@ struct Arguments {
   std::string security_dir;
   std::string seat_map;
   bool insecure = false;
+  std::string discovery;
+  std::string discovery_servers;
+  int discovery_server_id = -1;
   std::string log_level = "info";
 };
 
@@ -79,6 +82,16 @@ void add_options(CLI::App& app, Arguments& a) {
       ->check(CLI::ExistingFile);
   app.add_flag("--insecure", a.insecure,
                "join the cabin network without DDS Security (tests and comparisons only)");
+  app.add_option("--discovery", a.discovery,
+                 "simple, hub_peers or server: how the cabin's nodes find each other "
+                 "(default: the config's dds.discovery)")
+      ->check(CLI::IsMember({"simple", "hub_peers", "server"}));
+  app.add_option("--discovery-servers", a.discovery_servers,
+                 "the hub's nodes (hub_peers) or the discovery servers (server), "
+                 "address:port,... (default: the config's)");
+  app.add_option("--discovery-server-id", a.discovery_server_id,
+                 "the hub's entry in that list (default: the config's)")
+      ->check(CLI::Range(0, proto::kMaxDiscoveryServers - 1));
   app.add_option("--log-level", a.log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   // Callbacks run before --db is required: print and exit 0 as --help does.
@@ -108,6 +121,10 @@ cabin_hub::HubConfig load_config(const Arguments& a) {
   if (!a.socket_path.empty()) config.control_socket = a.socket_path;
   if (!a.security_dir.empty()) config.dds_security_dir = a.security_dir;
   if (a.insecure) config.dds_security_dir.clear();
+  if (!a.discovery.empty()) config.dds_discovery = a.discovery;
+  if (!a.discovery_servers.empty()) config.dds_discovery_servers = a.discovery_servers;
+  if (a.discovery_server_id >= 0) config.dds_discovery_server_id = a.discovery_server_id;
+  (void)cabin_hub::hub_discovery(config);  // throws HubConfigError naming the key
   if (!a.seat_map.empty()) config.seat_map_file = a.seat_map;
   if (!config.seat_map_file.empty()) {
     try {

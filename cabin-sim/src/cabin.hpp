@@ -76,6 +76,8 @@ class Cabin {
   void start_board(SeatRun& s);
   void start_agent(SeatRun& s);
   Scheduling cabin_scheduling() const;
+  // --discovery server or hub_peers: the hub's address:port
+  std::string discovery_servers() const;
   Scheduling board_scheduling() const;
   // Why the process died and its last log lines; the work directory is then kept, and said.
   std::string death_of(Process& p);

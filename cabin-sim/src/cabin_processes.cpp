@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "cabin.hpp"
+#include "proto/discovery.hpp"
 
 namespace cabin_sim::detail {
 namespace {
@@ -120,6 +121,13 @@ void Cabin::start_hub() {
                                 "--control-socket",
                                 hub_socket_};
   if (o_.insecure) argv.emplace_back("--insecure");
+  if (o_.discovery != "simple") {
+    for (const char* arg : {"--discovery", o_.discovery.c_str(), "--discovery-server-id", "0",
+                            "--discovery-servers"}) {
+      argv.emplace_back(arg);
+    }
+    argv.push_back(discovery_servers());
+  }
   hub_ = std::make_unique<Process>(std::move(argv),
                                    dir_ + "/hub-" + std::to_string(++hub_starts_) + ".log",
                                    /*stdin_pipe=*/false, cabin_scheduling());
@@ -132,6 +140,12 @@ void Cabin::start_hub() {
   }
   throw std::runtime_error("the cabin hub did not answer on " + hub_socket_ + ": " +
                            death_of(*hub_));
+}
+
+// The hub: the cabin's one discovery server, or its one node for hub_peers, on loopback at
+// server 0's port of the domain.
+std::string Cabin::discovery_servers() const {
+  return "127.0.0.1:" + std::to_string(proto::default_discovery_port(domain_, 0));
 }
 
 // The hub and the agents: what runs on board.
@@ -161,6 +175,13 @@ void Cabin::start_agent(SeatRun& s) {
       o_.binaries.seat_agent, "--seat-id", s.plan.seat_id, "--device",    s.pty,
       "--protocol",           "v1",        "--config",     s.agent_config};
   if (o_.insecure) argv.emplace_back("--insecure");
+  if (o_.discovery != "simple") {
+    for (const char* arg : {"--discovery", o_.discovery == "server" ? "client" : "hub_peers",
+                            "--discovery-servers"}) {
+      argv.emplace_back(arg);
+    }
+    argv.push_back(discovery_servers());
+  }
   s.agent = std::make_unique<Process>(std::move(argv),
                                       agent_log_path(dir_, s.plan.seat_id, ++s.agent_starts),
                                       /*stdin_pipe=*/false, cabin_scheduling());

@@ -170,6 +170,7 @@ ojson Cabin::run_fields() const {
   report["domain"] = domain_;
   // The flight's throwaway PKI: DDS Security's builtin plugins on every node.
   report["security"] = o_.insecure ? "insecure" : "dds-security";
+  report["discovery"] = o_.discovery;
   report["startup_s"] = round1(startup_s_);
   report["flight_wall_s"] = round1(wall_s());
   return report;

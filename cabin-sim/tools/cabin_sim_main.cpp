@@ -154,12 +154,25 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", bin_dir, "where cabin-hub, seat-agent and seat-board-sim are");
   app.add_flag("--insecure", o.insecure,
                "no DDS Security (default: a throwaway PKI in the work directory), to compare");
+  app.add_option("--discovery", o.discovery,
+                 "hub_peers (default: each seat announces itself to the hub only and never "
+                 "meets another seat), simple (every node finds every node) or server (the "
+                 "hub is the discovery server, the seats its clients; with --insecure on Fast "
+                 "DDS 2.9)")
+      ->check(CLI::IsMember({"hub_peers", "simple", "server"}));
   app.add_flag("--json", json_out, "print the report as one JSON object");
   app.add_option("--report", report_path, "also write the JSON report to this file");
   app.add_flag("--quiet", quiet, "no progress display");
   CLI11_PARSE(app, argc, argv);
 
   o.progress = !quiet;
+  if (o.discovery == "server" && !o.insecure) {
+    std::fprintf(stderr,
+                 "cabin-sim: --discovery server needs --insecure: Fast DDS 2.9's discovery "
+                 "server authenticates nobody, so a secured cabin on it finds nothing "
+                 "(docs/cabin-network.md \"Discovery\")\n");
+    return 2;
+  }
   o.binaries = {locate(bin_dir, "cabin-hub", CABIN_SIM_HUB),
                 locate(bin_dir, "seat-agent", CABIN_SIM_AGENT),
                 locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES,

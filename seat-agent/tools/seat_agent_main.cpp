@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   namespace fb = firmware_bridge;
   CLI::App app{"seat-agent: the seat's sensing, lumbar control and safety loop"};
   std::string config_file, seat_id, device, protocol_name, control_socket, status_file;
-  std::string log_format, log_level, security_dir;
+  std::string log_format, log_level, security_dir, discovery, discovery_servers;
   bool insecure = false;
   std::uint32_t baud = 0;
   int domain = -1;
@@ -45,6 +45,12 @@ int main(int argc, char** argv) {
                  "the seat's node directory from cabin-pki (overrides cabin.security_dir)");
   app.add_flag("--insecure", insecure,
                "join the cabin network without DDS Security (tests and comparisons only)");
+  app.add_option("--discovery", discovery,
+                 "simple, hub_peers or client (overrides cabin.discovery)")
+      ->check(CLI::IsMember({"simple", "hub_peers", "client"}));
+  app.add_option("--discovery-servers", discovery_servers,
+                 "the hub's nodes (hub_peers) or the discovery servers (client), "
+                 "address:port,... (overrides cabin.discovery_servers)");
   app.add_option("--status-file", status_file, "overrides paths.status_file ('' for none)");
   app.add_option("--log-format", log_format, "json or text (overrides logging.format)")
       ->check(CLI::IsMember({"json", "text"}));
@@ -76,6 +82,12 @@ int main(int argc, char** argv) {
     if (domain >= 0) config.cabin.domain_id = domain;
     if (!security_dir.empty()) config.cabin.security_dir = security_dir;
     config.cabin.insecure = insecure;
+    if (!discovery.empty()) {
+      config.cabin.discovery = discovery == "client"      ? seat_agent::CabinDiscovery::kClient
+                               : discovery == "hub_peers" ? seat_agent::CabinDiscovery::kHubPeers
+                                                          : seat_agent::CabinDiscovery::kSimple;
+    }
+    if (!discovery_servers.empty()) config.cabin.discovery_servers = discovery_servers;
     if (app.count("--status-file") != 0) config.paths.status_file = status_file;
     if (!log_format.empty()) {
       config.logging.format =

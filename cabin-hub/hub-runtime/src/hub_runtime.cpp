@@ -148,7 +148,8 @@ bool HubRuntime::run() {
                                 .profiles_file = config_.dds_profiles_file,
                                 .role = proto::Role::kHub,
                                 .seat_id = {},
-                                .security_dir = config_.dds_security_dir},
+                                .security_dir = config_.dds_security_dir,
+                                .discovery = hub_discovery(config_)},
       *queue_, log_);
   open_control_socket();
   publish(hub_->start(now_ms(), restore));
@@ -157,6 +158,8 @@ bool HubRuntime::run() {
               {"db", options_.db_path},
               {"control_socket", config_.control_socket},
               {"dds_profile", config_.dds_profile},
+              {"discovery", config_.dds_discovery},
+              {"discovery_servers", config_.dds_discovery_servers},
               {"dds_security",
                config_.dds_security_dir.empty() ? "off (--insecure)" : config_.dds_security_dir},
               {"qos_from_xml", dds_->qos_from_xml()}});

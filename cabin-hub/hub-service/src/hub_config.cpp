@@ -119,6 +119,23 @@ Table make_table() {
           Table::path("dds.security_dir", &HubConfig::dds_security_dir,
                       "the hub's node directory made by `cabin-pki` (DDS Security); empty: the "
                       "hub refuses to start unless `--insecure`; `--security` overrides"),
+          Table::string_choice(
+              "dds.discovery", &HubConfig::dds_discovery, {"simple", "hub_peers", "server"},
+              "`simple`: every node finds every node; `hub_peers`: simple discovery, the hub "
+              "listening at its entry of `discovery_servers` for the seats, which announce "
+              "themselves to the hub's nodes only and so find (and authenticate) the hub "
+              "only; `server`: the hub is a Fast DDS discovery server and each seat (a "
+              "client) finds the hub only, not with DDS Security on Fast DDS 2.9 "
+              "(docs/cabin-network.md \"Discovery\"); `--discovery` overrides"),
+          Table::text("dds.discovery_servers", &HubConfig::dds_discovery_servers,
+                      "`address:port` comma-separated, the same list on every node: with "
+                      "`hub_peers` the hub's nodes (the hub, a backup), with `server` the "
+                      "cabin's discovery servers in server-id order; needed with either; "
+                      "`--discovery-servers` overrides"),
+          Table::number("dds.discovery_server_id", &HubConfig::dds_discovery_server_id,
+                        closed(0, proto::kMaxDiscoveryServers - 1), "",
+                        "with `hub_peers` or `server`: the hub's entry in `discovery_servers` "
+                        "(where it listens); `--discovery-server-id` overrides"),
           Table::path("seat_map", &HubConfig::seat_map_file,
                       "the cabin's seats, one id per line (`#` comments); a seat not in it is "
                       "never registered; empty: every seat the PKI admits is"),
@@ -159,7 +176,34 @@ HubConfig parse_hub_config(std::string_view json_text, std::string_view source) 
   if (config.retry_max_ms < config.retry_min_ms) {
     fail("storage.retry_max_ms", "must not be below retry_min_ms");
   }
+  try {
+    (void)hub_discovery(config);
+  } catch (const HubConfigError& e) {
+    throw HubConfigError(std::string(source) + ": " + e.what());
+  }
   return config;
+}
+
+proto::Discovery hub_discovery(const HubConfig& config) {
+  proto::Discovery discovery;
+  std::string why;
+  const auto servers = proto::parse_discovery_servers(config.dds_discovery_servers, &why);
+  if (!servers) throw HubConfigError("dds.discovery_servers: " + why);
+  discovery.servers = *servers;
+  discovery.server_id = config.dds_discovery_server_id;
+  if (config.dds_discovery == "simple") return discovery;
+  discovery.mode = config.dds_discovery == "hub_peers" ? proto::DiscoveryMode::kHubPeers
+                                                       : proto::DiscoveryMode::kServer;
+  if (discovery.servers.empty()) {
+    throw HubConfigError("dds.discovery_servers: needed with dds.discovery " +
+                         config.dds_discovery);
+  }
+  if (static_cast<std::size_t>(discovery.server_id) >= discovery.servers.size()) {
+    throw HubConfigError("dds.discovery_server_id: " + std::to_string(discovery.server_id) +
+                         " is not an entry of the " + std::to_string(discovery.servers.size()) +
+                         " discovery_servers");
+  }
+  return discovery;
 }
 
 HubConfig load_hub_config(const std::string& path) {

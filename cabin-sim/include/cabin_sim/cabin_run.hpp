@@ -50,6 +50,12 @@ struct RunOptions {
   // false: a throwaway PKI in the work directory (cabin-pki), every process with --security;
   // true: no DDS Security (--insecure), for the comparison in the system benchmark.
   bool insecure = false;
+  // "hub_peers": simple discovery toward the hub, which listens on the domain's first discovery
+  // port, and each seat announces itself there only (seats never meet, nor authenticate each
+  // other); "simple": every node finds every node; "server": the hub is the cabin's discovery
+  // server and every seat a client of it (docs/cabin-network.md "Discovery"). Fast DDS 2.9 runs
+  // "server" only with insecure.
+  std::string discovery = "hub_peers";
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state

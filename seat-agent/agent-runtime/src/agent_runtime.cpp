@@ -42,6 +42,8 @@ DdsLinkOptions dds_options(const AgentConfig& config) {
   options.profile = config.cabin.dds_profile;
   options.profiles_file = config.cabin.profiles_file;
   options.security_dir = config.cabin.insecure ? std::string{} : config.security_dir();
+  options.discovery = config.cabin.discovery;
+  options.discovery_servers = config.cabin.discovery_servers;
   options.hub_silence_ms = config.cabin.hub_silence_ms;
   options.outbox_path = config.outbox_path();
   options.mat_name = config.mat.name;

@@ -305,6 +305,19 @@ Table make_table() {
                       "the seat's node directory made by `cabin-pki` (DDS Security; `{seat}` is "
                       "the seat id; `--security` overrides); needed with `lockout.source` `hub` "
                       "unless `--insecure`"),
+          Table::choice("cabin.discovery", cabin(&CabinConfig::discovery),
+                        spelled({CabinDiscovery::kSimple, CabinDiscovery::kClient,
+                                 CabinDiscovery::kHubPeers}),
+                        "`simple`: the seat finds every node; `hub_peers`: it announces itself "
+                        "to the hub's nodes in `discovery_servers` only and finds (and "
+                        "authenticates) those only; `client`: a client of `discovery_servers`, "
+                        "it finds the hub only, not with DDS Security on Fast DDS 2.9 "
+                        "(docs/cabin-network.md \"Discovery\"); `--discovery` overrides"),
+          Table::text("cabin.discovery_servers", cabin(&CabinConfig::discovery_servers),
+                      "`address:port` comma-separated: with `client` the cabin's discovery "
+                      "servers in server-id order, with `hub_peers` the hub's nodes (the hub, "
+                      "a backup), as the hub's `dds.discovery_servers`; needed with either; "
+                      "`--discovery-servers` overrides"),
           Table::path("maintenance.rig_device", maintenance(&MaintenanceConfig::rig_device),
                       "the technician's rig's serial line (see \"Maintenance\"); empty: no rig, "
                       "only the zero check runs; not `device`"),
@@ -452,6 +465,18 @@ std::string_view to_string(DdsProfile profile) {
   return profile == DdsProfile::kCabin ? "cabin" : "loopback";
 }
 
+std::string_view to_string(CabinDiscovery discovery) {
+  switch (discovery) {
+    case CabinDiscovery::kClient:
+      return "client";
+    case CabinDiscovery::kHubPeers:
+      return "hub_peers";
+    case CabinDiscovery::kSimple:
+      break;
+  }
+  return "simple";
+}
+
 std::string_view to_string(LogLevel level) {
   switch (level) {
     case LogLevel::kDebug:
@@ -557,6 +582,10 @@ void AgentConfig::validate(const std::string& where) const {
            "speaks");
     }
     if (cabin.outbox.empty()) fail("cabin.outbox", "must not be empty with lockout.source \"hub\"");
+    if (cabin.discovery != CabinDiscovery::kSimple && cabin.discovery_servers.empty()) {
+      fail("cabin.discovery_servers",
+           "needed with cabin.discovery \"" + std::string(to_string(cabin.discovery)) + "\"");
+    }
     if (cabin.security_dir.empty() && !cabin.insecure) {
       fail("cabin.security_dir",
            "missing: the cabin network needs the seat's node directory from cabin-pki "

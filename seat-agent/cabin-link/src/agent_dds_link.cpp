@@ -127,7 +127,8 @@ struct DdsCabinLink::Impl {
                                   .profiles_file = options.profiles_file,
                                   .role = proto::Role::kSeat,
                                   .seat_id = options.seat_id,
-                                  .security_dir = options.security_dir});
+                                  .security_dir = options.security_dir,
+                                  .discovery = discovery()});
     make_writers();
     make_readers();
     log_started();
@@ -137,6 +138,27 @@ struct DdsCabinLink::Impl {
     resend_outbox();
     next_resend = now + std::chrono::milliseconds(options.resend_period_ms);
     requester.start(agent->current_status().calibration.source, now);
+  }
+
+  // The participant's discovery from the options; throws std::runtime_error naming the key.
+  proto::Discovery discovery() const {
+    proto::Discovery out;
+    if (options.discovery == CabinDiscovery::kSimple) return out;
+    std::string why;
+    const auto servers = proto::parse_discovery_servers(options.discovery_servers, &why);
+    if (!servers || servers->empty()) {
+      throw std::runtime_error(
+          "cabin.discovery_servers: " +
+          (servers ? "needed with " + std::string(to_string(options.discovery)) : why));
+    }
+    out.servers = *servers;
+    if (options.discovery == CabinDiscovery::kHubPeers) {
+      out.mode = proto::DiscoveryMode::kHubPeers;  // a seat: not one of the hub's nodes
+      out.server_id = proto::kNotListed;
+    } else {
+      out.mode = proto::DiscoveryMode::kClient;
+    }
+    return out;
   }
 
   void make_writers() {
@@ -193,8 +215,9 @@ struct DdsCabinLink::Impl {
     log(EventLevel::kInfo, "cabin",
         "DDS on domain " + std::to_string(options.domain_id) + " (" +
             std::string(to_string(options.profile)) + ", QoS from " +
-            (participant->qos_from_xml() ? "XML" : "code defaults") + "), outbox " + outbox.path() +
-            " with " + std::to_string(outbox.records().size()) + " record(s) and " +
+            (participant->qos_from_xml() ? "XML" : "code defaults") + ", discovery " +
+            std::string(proto::to_string(participant->discovery_mode())) + "), outbox " +
+            outbox.path() + " with " + std::to_string(outbox.records().size()) + " record(s) and " +
             std::to_string(outbox.calibration_sets().size()) + " calibration set(s)");
   }
 

@@ -1,9 +1,10 @@
 // Domain ids for the DDS tests: each test on its own domain, so tests running at the same time
 // (ctest -j, several engineers on one machine) never hear each other. ctest runs every test in
 // its own process, so the process id spreads them: getpid() % 150 plus a per-test offset below
-// 83 stays within the RTPS port formula's 0..232. Offsets in use: proto 0..13 and 14..17
-// (dds_discovery_test, whose servers listen on proto::default_discovery_port), pki 4..9 (its
-// own suite), cabin-hub 19..27, seat-agent 28..32, security 40..51.
+// 83 stays within the RTPS port formula's 0..232. Offsets in use: proto 0..13, 14..17
+// (dds_discovery_test) and 18, 33..34 (dds_hub_peers_test; both listen on
+// proto::default_discovery_port), pki 4..9 (its own suite), cabin-hub 19..27, seat-agent
+// 28..32, security 40..51.
 #pragma once
 
 #include <unistd.h>

@@ -21,6 +21,7 @@
 #include "hub_core/flight_phase.hpp"
 #include "hub_core/profile_book.hpp"
 #include "hub_core/types.hpp"
+#include "proto/discovery.hpp"
 
 namespace cabin_hub {
 
@@ -43,6 +44,13 @@ struct HubConfig {
   std::string dds_profiles_file{};       // Fast DDS XML profiles; empty: the built-in default
   // The hub's node directory from cabin-pki; empty: the hub starts only with --insecure.
   std::string dds_security_dir{};
+  // How the hub's participant discovers (docs/cabin-network.md "Discovery"): "simple";
+  // "hub_peers" (simple discovery, listening for the seats' unicast announcements at entry
+  // dds_discovery_server_id of the hub's nodes dds_discovery_servers, "address:port,..."); or
+  // "server" (a Fast DDS discovery server at that entry of the cabin's servers).
+  std::string dds_discovery = "simple";
+  std::string dds_discovery_servers{};
+  int dds_discovery_server_id = 0;
   // The cabin's layout: a seat-map file (one seat id per line, the format cabin-pki reads).
   std::string seat_map_file{};
   // Its seats, read by the process from seat_map_file (not a key of the file). Not empty: a seat
@@ -62,6 +70,9 @@ class HubConfigError : public std::runtime_error {
 // source names the text in messages ("hub.json: ..."). Throws HubConfigError.
 HubConfig parse_hub_config(std::string_view json_text, std::string_view source = "config");
 HubConfig load_hub_config(const std::string& path);
+// The hub participant's discovery from the dds.discovery* keys (after the command line's
+// overrides). Throws HubConfigError naming the key.
+proto::Discovery hub_discovery(const HubConfig& config);
 // The built-in defaults as a JSON document with every key (`cabin-hub --print-config`).
 std::string default_hub_config_json();
 // Every key with its default, range, unit and meaning as a Markdown table (docs/cabin-hub.md

@@ -65,6 +65,12 @@ struct PathsConfig {
 // The cabin network (DDS, docs/cabin-network.md): used when lockout.source is "hub".
 enum class DdsProfile : std::uint8_t { kLoopback, kCabin };  // cabin_loopback | cabin_network
 std::string_view to_string(DdsProfile profile);
+// How the seat finds the hub (docs/cabin-network.md "Discovery"): simple discovery, a client of
+// the cabin's discovery servers (it then learns of the hub and the servers only; not with DDS
+// Security on Fast DDS 2.9), or simple discovery by unicast toward the hub's nodes only
+// (hub_peers: it then learns of, and authenticates, those only; works with DDS Security).
+enum class CabinDiscovery : std::uint8_t { kSimple, kClient, kHubPeers };
+std::string_view to_string(CabinDiscovery discovery);
 struct CabinConfig {
   int domain_id = 0;  // 0..232; --domain overrides
   DdsProfile dds_profile = DdsProfile::kLoopback;
@@ -74,6 +80,10 @@ struct CabinConfig {
   std::string outbox = "/tmp/seat-agent-{seat}.outbox.json";  // "{seat}" is the seat id
   // The seat's node directory from cabin-pki ("{seat}" is the seat id); DDS Security with it.
   std::string security_dir;
+  CabinDiscovery discovery = CabinDiscovery::kSimple;
+  // "address:port,...": the discovery servers in server-id order (kClient) or the hub's nodes,
+  // the hub first (kHubPeers); needed with either.
+  std::string discovery_servers;
   bool insecure = false;  // --insecure only, never from a file: join without DDS Security
 };
 

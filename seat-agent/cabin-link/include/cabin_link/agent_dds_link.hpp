@@ -51,6 +51,9 @@ struct DdsLinkOptions {
   DdsProfile profile = DdsProfile::kLoopback;
   std::string profiles_file;  // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else code defaults
   std::string security_dir;   // the seat's node directory from cabin-pki; empty: no DDS Security
+  CabinDiscovery discovery = CabinDiscovery::kSimple;
+  std::string
+      discovery_servers;  // "address:port,...": the servers (kClient), hub nodes (kHubPeers)
   std::int64_t hub_silence_ms = 3000;
   std::string outbox_path;  // JSON file of unacknowledged maintenance records and calibration sets
   std::string mat_name;     // the seat's mat, named in a calibration request
