@@ -54,7 +54,8 @@ class DdsLoopback : public ::testing::Test {
             .profiles_file = CABIN_DDS_PROFILES,
             .role = proto::Role::kHub,
             .seat_id = {},
-            .security_dir = {}};
+            .security_dir = {},
+            .discovery = {}};
   }
   std::vector<std::string> probe(std::vector<std::string> args) const {
     std::vector<std::string> argv = {DDS_PROBE, "--domain", std::to_string(domain_), "--profiles",

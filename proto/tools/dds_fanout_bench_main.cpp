@@ -72,7 +72,8 @@ proto::ParticipantOptions participant_options(const Options& o, const std::strin
           .profiles_file = o.profiles,
           .role = role,
           .seat_id = seat,
-          .security_dir = {}};
+          .security_dir = {},
+          .discovery = {}};
 }
 
 std::string seat_name(int i) { return std::to_string(1 + i / 6) + static_cast<char>('A' + i % 6); }

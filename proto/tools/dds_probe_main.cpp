@@ -58,7 +58,8 @@ struct Common {
             .profiles_file = profiles,
             .role = role,
             .seat_id = seat_id,
-            .security_dir = security_dir};
+            .security_dir = security_dir,
+            .discovery = {}};
   }
 };
 

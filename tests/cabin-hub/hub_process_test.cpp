@@ -337,7 +337,8 @@ class StateListener {
                                                .profiles_file = CABIN_DDS_PROFILES,
                                                .role = proto::Role::kObserver,
                                                .seat_id = {},
-                                               .security_dir = {}}),
+                                               .security_dir = {},
+                                               .discovery = {}}),
         sub_(participant_, [this](const cabin::CabinState& s, const proto::SampleMeta&) {
           std::lock_guard<std::mutex> lock(mutex_);
           last_ = s;
