@@ -152,8 +152,8 @@ TEST_F(DdsDiscovery, WithTwoServersASeatStillFindsTheHubWhenOneServerIsGone) {
   Seat a(domain, "1A", servers(domain, 2, proto::DiscoveryMode::kClient));
   ASSERT_TRUE(wait_until([&] { return a.state.matched() == 1 && hub.statuses.matched() == 1; },
                          kMatchLimit));
-  EXPECT_TRUE(wait_until([&] { return knows(a.participant, "cabin-discovery-server"); },
-                         kMatchLimit))
+  EXPECT_TRUE(
+      wait_until([&] { return knows(a.participant, "cabin-discovery-server"); }, kMatchLimit))
       << names_of(a.participant);
 
   second.reset();
