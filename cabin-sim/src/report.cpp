@@ -171,6 +171,7 @@ ojson Cabin::run_fields() const {
   // The flight's throwaway PKI: DDS Security's builtin plugins on every node.
   report["security"] = o_.insecure ? "insecure" : "dds-security";
   report["hosts"] = o_.hosts == RunOptions::Hosts::kNetns ? "netns" : "processes";
+  report["discovery"] = o_.discovery;
   report["startup_s"] = round1(startup_s_);
   report["flight_wall_s"] = round1(wall_s());
   return report;

@@ -58,3 +58,18 @@ add_test(NAME dds_fanout_bench.smoke_reply_from_thread
                  --reply-from thread)
 set_tests_properties(dds_fanout_bench.smoke_reply_from_thread PROPERTIES LABELS dds TIMEOUT 60)
 seat_test_needs(dds dds-fanout-bench)
+
+seat_add_test(dds_discovery_test
+  SOURCES dds_discovery_test.cpp
+  DEPS cabin_dds
+  LABELS dds)
+target_compile_definitions(dds_discovery_test PRIVATE
+  CABIN_DDS_PROFILES="${CABIN_DDS_TEST_PROFILES}")
+
+# Simple discovery toward the hub with DDS Security (a PKI of its own from pki::init_pki).
+seat_add_test(dds_hub_peers_test
+  SOURCES dds_hub_peers_test.cpp
+  DEPS cabin_dds seat_pki
+  LABELS dds)
+target_compile_definitions(dds_hub_peers_test PRIVATE
+  CABIN_DDS_PROFILES="${CABIN_DDS_TEST_PROFILES}")

@@ -55,6 +55,12 @@ struct RunOptions {
   // bridge, with the `cabin` DDS profile (docs/cabin-sim.md, "Hosts as network namespaces").
   enum class Hosts : std::uint8_t { kProcesses, kNetns };
   Hosts hosts = Hosts::kProcesses;
+  // "hub_peers": simple discovery toward the hub, which listens on the domain's first discovery
+  // port, and each seat announces itself there only (seats never meet, nor authenticate each
+  // other); "simple": every node finds every node; "server": the hub is the cabin's discovery
+  // server and every seat a client of it (docs/cabin-network.md "Discovery"). Fast DDS 2.9 runs
+  // "server" only with insecure.
+  std::string discovery = "hub_peers";
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state
