@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -221,8 +222,12 @@ std::string validate(const cabin::SeatCommand& m) {
       .enumerator("kind", m.kind(), cabin::CMD_RESET_FAULT)
       .time("issued_ms", m.issued_ms())
       .that(m.valid_until_ms() >= m.issued_ms(), "valid_until_ms is before issued_ms")
-      // A command without a near expiry could be replayed at any later time.
-      .that(m.valid_until_ms() - m.issued_ms() <= kMaxCommandLifetimeMs,
+      // A command without a near expiry could be replayed at any later time. The difference is
+      // taken unsigned: any two int64 times, however far apart, without overflow.
+      .that(m.valid_until_ms() >= m.issued_ms() &&
+                static_cast<std::uint64_t>(m.valid_until_ms()) -
+                        static_cast<std::uint64_t>(m.issued_ms()) <=
+                    static_cast<std::uint64_t>(kMaxCommandLifetimeMs),
             "valid_until_ms is more than an hour after issued_ms (a command must expire)");
   switch (m.kind()) {
     case cabin::CMD_ASSIGN_PASSENGER:

@@ -71,6 +71,20 @@ TEST(ValidateCabinState, UnknownEnumAndInconsistentLockoutAreRefused) {
   EXPECT_EQ(proto::validate(s), "CabinState: hub_alarms has unknown bits 256");
 }
 
+TEST(ValidateSeatCommand, TimesFarApartAreRefusedWithoutOverflow) {
+  cabin::SeatCommand c;
+  c.seat_id("12C");
+  c.command_id("hub-1-1");
+  c.kind(cabin::CMD_RESET_FAULT);
+  c.issued_ms(std::numeric_limits<std::int64_t>::min() + 1);
+  c.valid_until_ms(std::numeric_limits<std::int64_t>::max() - 1);  // found by cdr_sample_fuzz
+  // Refused (the first reason is the negative time); under UBSan the lifetime check that
+  // follows must not overflow either.
+  EXPECT_THAT(proto::validate(c), HasSubstr("issued_ms"));
+  c.issued_ms(1'772'323'200'000);
+  EXPECT_THAT(proto::validate(c), HasSubstr("more than an hour after issued_ms"));
+}
+
 TEST(ValidateSeatStatus, NaNAirSpringIsRefusedWithTheField) {
   cabin::SeatStatus s = proto::make_seat_status("12C", 0);
   EXPECT_EQ(proto::validate(s), "");
