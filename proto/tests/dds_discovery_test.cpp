@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "discovered.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "test_support/child_process.hpp"
@@ -24,21 +25,9 @@ constexpr milliseconds kMatchLimit{10'000};
 // announces every 100 ms at start (Fast DDS's initial announcements), a server relays at once.
 constexpr milliseconds kOtherSeatLimit{3'000};
 
-template <typename Pred>
-bool wait_until(Pred pred, milliseconds limit) {
-  return test_support::wait_until(pred, limit, milliseconds(10));
-}
-
-bool knows(const proto::Participant& p, const std::string& name) {
-  const std::vector<std::string> names = p.discovered_participants();
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
-
-std::string names_of(const proto::Participant& p) {
-  std::string out;
-  for (const std::string& name : p.discovered_participants()) out += name + " ";
-  return out;
-}
+using proto_test::knows;
+using proto_test::names_of;
+using proto_test::wait_until;
 
 proto::Discovery servers(int domain, int count, proto::DiscoveryMode mode, int id = 0) {
   proto::Discovery d{.mode = mode, .servers = {}, .server_id = id};

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "discovered.hpp"
 #include "pki/pki_dir.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
@@ -32,21 +33,9 @@ constexpr milliseconds kMatchLimit{20'000};
 // seats of the simple-discovery test find each other within it.
 constexpr milliseconds kOtherSeatLimit{5'000};
 
-template <typename Pred>
-bool wait_until(Pred pred, milliseconds limit) {
-  return test_support::wait_until(pred, limit, milliseconds(10));
-}
-
-bool knows(const proto::Participant& p, const std::string& name) {
-  const std::vector<std::string> names = p.discovered_participants();
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
-
-std::string names_of(const proto::Participant& p) {
-  std::string out;
-  for (const std::string& name : p.discovered_participants()) out += name + " ";
-  return out;
-}
+using proto_test::knows;
+using proto_test::names_of;
+using proto_test::wait_until;
 
 // The hub's node of the cabin on loopback, at the domain's first discovery port.
 proto::Discovery hub_peers(int domain, int server_id) {
