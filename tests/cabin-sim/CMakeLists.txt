@@ -12,7 +12,7 @@ add_dependencies(cabin_test cabin-sim)
 # The cabin with the hub and each seat on a host of its own (network namespaces; root).
 seat_add_test(hosts_cabin_test
   SOURCES hosts_cabin_test.cpp
-  DEPS nlohmann_json::nlohmann_json
+  DEPS cabin_sim_hosts nlohmann_json::nlohmann_json
   LABELS hosts
   TIMEOUT 600)
 target_compile_definitions(hosts_cabin_test PRIVATE
