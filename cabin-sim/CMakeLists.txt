@@ -35,6 +35,7 @@ seat_add_library(cabin_sim_run
     src/resources.cpp
     src/run_support.cpp
     src/toggle_bench.cpp
+    src/network_faults.cpp
   DEPS cabin_sim_core cabin_sim_hosts nlohmann_json::nlohmann_json
   PRIVATE_DEPS cabin_hub_control cabin_proto seat_storage seat_common)
 
@@ -56,9 +57,10 @@ target_compile_definitions(cabin-sim PRIVATE
   CABIN_SIM_AGENT="$<TARGET_FILE:seat-agent>"
   CABIN_SIM_BOARD="$<TARGET_FILE:seat-board-sim>"
   CABIN_SIM_PKI="$<TARGET_FILE:cabin-pki>"
+  CABIN_SIM_DISCOVERY_SERVER="$<TARGET_FILE:cabin-discovery-server>"
   CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml"
   CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
-add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki)
+add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki cabin-discovery-server)
 
 # Many light seats in one process: the hub and the network at widebody sizes (docs/cabin-sim.md).
 seat_add_executable(cabin-seat-swarm

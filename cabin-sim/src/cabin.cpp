@@ -54,7 +54,8 @@ json agent_config(const RunOptions& o, const SeatRun& s, int domain, const std::
             {"dds_profile", dds_profile},
             {"profiles_file", o.binaries.dds_profiles},
             {"security_dir", security_dir},
-            {"outbox", s.outbox}}},
+            {"outbox", s.outbox},
+            {"hub_silence_ms", kAgentHubSilenceMs}}},
           // The technician's rig for the maintenance campaign: the board simulator serves it.
           // Shorter holds than a technician's defaults, so a campaign fits in a test.
           {"maintenance",
@@ -87,6 +88,16 @@ ojson Cabin::run() {
 void Cabin::prepare() {
   check_binaries();
   if (o_.speed <= 0 || !std::isfinite(o_.speed)) throw std::runtime_error("--speed must be > 0");
+  if (const FlightAction* a = o_.scenario.needing_hosts();
+      a != nullptr && o_.hosts != RunOptions::Hosts::kNetns) {
+    throw std::runtime_error(o_.scenario.origin + ":" + std::to_string(a->line) + ": " + a->name +
+                             " acts on the cabin's network: run it with --hosts netns");
+  }
+  if (o_.scenario.contains("lose_node") && !o_.discovery_backup) {
+    throw std::runtime_error(o_.scenario.origin +
+                             ": lose_node backup needs the backup discovery server: "
+                             "--discovery server --discovery-backup --insecure");
+  }
   plan_ = plan_cabin(o_.seats, o_.seed);
   domain_ = o_.domain >= 0 ? o_.domain : 100 + static_cast<int>(::getpid() % 100);
   make_work_dir();
@@ -133,6 +144,7 @@ void Cabin::check_binaries() const {
   std::vector<const std::string*> needed = {&o_.binaries.cabin_hub, &o_.binaries.seat_agent,
                                             &o_.binaries.seat_board_sim, &o_.binaries.dds_profiles};
   if (!o_.insecure) needed.push_back(&o_.binaries.cabin_pki);
+  if (o_.discovery_backup) needed.push_back(&o_.binaries.cabin_discovery_server);
   for (const std::string* bin : needed) {
     if (bin->empty() || ::access(bin->c_str(), R_OK) != 0) {
       throw std::runtime_error("missing: '" + *bin + "' (build the project, or --bin-dir)");
@@ -150,6 +162,7 @@ std::string seat_host(const std::string& seat_id) {
 void Cabin::make_hosts() {
   std::vector<std::string> names = {"hub"};
   for (const SeatPlan& p : plan_) names.push_back(seat_host(p.seat_id));
+  if (o_.discovery_backup) names.emplace_back(kBackupHost);
   auto made = NetnsCabin::create(std::move(names));
   if (auto* why = std::get_if<std::string>(&made)) throw HostsError("--hosts netns: " + *why);
   hosts_.emplace(std::move(std::get<NetnsCabin>(made)));

@@ -7,6 +7,8 @@
 //   flight_director.cpp  walking the scenario: its actions, the timed seat moves
 //   lockout_watch.cpp    following each lockout change on the hub's status, and the progress line
 //   toggle_bench.cpp     the lockout benchmark and the CPU around each toggle
+//   network_faults.cpp   faults on the wire (loss, cuts, the backup node lost), the cut-off
+//                        seats followed, and their checks
 //   resources.cpp        CPU and memory of the processes, and their scheduling
 //   database_report.cpp  what the hub's database holds at the end, and its checks
 //   report.cpp           the report and its checks; report_seats.cpp its per-seat section
@@ -36,6 +38,10 @@ inline constexpr double kHubPollMs = 100;   // hub status while nothing is pendi
 inline constexpr double kWatchPollMs = 10;  // while a lockout change awaits acknowledgement (the
                                             // hub stamps the acks itself: faster only loads it)
 inline constexpr double kProgressEveryMs = 1000;
+// The agents' hub-silence timeout (cabin.hub_silence_ms): a cut-off seat holds itself locked
+// after it, which the network checks hold the seat to.
+inline constexpr std::int64_t kAgentHubSilenceMs = 3000;
+inline constexpr const char* kBackupHost = "backup";
 
 struct LockoutSection;
 struct SeatSection;
@@ -126,6 +132,19 @@ class Cabin {
   void maintain(const FlightAction& a);
   void comfort(const FlightAction& a);
   void toggle_lockouts(const FlightAction& a);
+
+  // ---- faults on the wire (network_faults.cpp) ------------------------------------------------
+  void net_loss(const FlightAction& a);
+  void net_cut(const FlightAction& a);
+  void lose_node(const FlightAction& a);
+  // The hosts an action names: seat= its seats', host= that one, neither: every host.
+  std::vector<std::string> hosts_of(const FlightAction& a) const;
+  void set_links(const std::vector<std::string>& hosts, bool up);
+  void restore(std::size_t cut);  // cuts_[cut]
+  void mark_cut_off();            // each seat's cut_off from the links down
+  void follow_cuts();             // the cut-off seats' agents, polled while a cut is followed
+  void start_backup();
+  void network_checks(ojson& report, ojson& checks) const;
   void wait_for_records(const Maintenance& m, double timeout_s);
   void sit_down(SeatRun& s);
   void comfort_mark(bool before);
@@ -133,7 +152,7 @@ class Cabin {
 
   // ---- following the hub (lockout_watch.cpp) --------------------------------------------------
   bool watch_pending() const;
-  std::size_t live_seats();
+  std::set<std::string> connected_seats() const;  // agent running, not cut off
   void poll(bool force = false);
   void track_lockout(const json& st);
   void begin_watch(const json& lockout, double wall);
@@ -174,6 +193,12 @@ class Cabin {
   std::vector<SeatPlan> plan_;
   Seats seats_;
   std::unique_ptr<Process> hub_;
+  std::unique_ptr<Process> backup_;  // --discovery-backup
+  std::set<std::string> links_down_;
+  std::vector<NetCut> cuts_;
+  ojson net_losses_ = ojson::array();
+  ojson nodes_lost_ = ojson::array();
+  Clock::time_point last_cut_poll_{};
   std::vector<ToggleAndQuiet> toggle_cpu_;
   int hub_starts_ = 0;
   bool hub_down_ = false;

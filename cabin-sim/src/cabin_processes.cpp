@@ -43,6 +43,7 @@ std::string seconds_text(milliseconds ms) {
 
 void Cabin::start() {
   start_hub();
+  if (o_.discovery_backup) start_backup();
   for (auto& s : seats_) start_board(*s);
   wait_for_ptys();
   for (auto& s : seats_) start_agent(*s);
@@ -142,11 +143,14 @@ void Cabin::start_hub() {
                            death_of(*hub_));
 }
 
-// The hub: the cabin's one discovery server, or its one node for hub_peers, at server 0's port of
-// the domain: on loopback, or at the hub's address across namespaces.
+// The hub: the cabin's first discovery server, or its one node for hub_peers, at server 0's port
+// of the domain; the backup, server 1: on loopback, or at their addresses across namespaces.
 std::string Cabin::discovery_servers() const {
-  const std::string address = hosts_ ? hosts_->address_of("hub") : "127.0.0.1";
-  return address + ":" + std::to_string(proto::default_discovery_port(domain_, 0));
+  const auto entry = [&](const char* host, int id) {
+    const std::string address = hosts_ ? hosts_->address_of(host) : "127.0.0.1";
+    return address + ":" + std::to_string(proto::default_discovery_port(domain_, id));
+  };
+  return entry("hub", 0) + (o_.discovery_backup ? "," + entry(kBackupHost, 1) : "");
 }
 
 // The hub and the agents: what runs on board.
@@ -205,6 +209,7 @@ void Cabin::watch_children() {
     report_unexpected_exit(*s->board, "seat " + s->plan.seat_id + ": seat-board-sim");
   }
   if (hub_) report_unexpected_exit(*hub_, "cabin-hub");
+  if (backup_) report_unexpected_exit(*backup_, "the backup discovery server");
 }
 
 void Cabin::report_unexpected_exit(Process& p, const std::string& what) {
@@ -242,6 +247,9 @@ void Cabin::stop_for_report() {
   }
   if (hub_down_) event("the hub was down at the end");
   stop_and_report(*hub_, "cabin-hub", milliseconds(5000));
+  if (backup_ && !backup_->stop_requested()) {
+    stop_and_report(*backup_, "the backup discovery server", milliseconds(3000));
+  }
 }
 
 void Cabin::stop_all() {
@@ -252,6 +260,7 @@ void Cabin::stop_all() {
     if (s->board) s->board->stop(milliseconds(3000));
   }
   if (hub_) hub_->stop(milliseconds(5000));
+  if (backup_) backup_->stop(milliseconds(3000));
 }
 
 ojson Cabin::no_process_left() const {

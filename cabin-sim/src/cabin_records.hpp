@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,9 @@ struct LockoutWatch {
   std::optional<double> all_compliant_ms;  // from issue until the hub saw every seat compliant
   std::map<std::string, double> seat_ack_ms;
   std::map<std::string, double> seat_compliant_ms;
-  std::size_t expected_seats = 0;
+  // The seats connected to the hub when it was issued, less those cut off since: each must
+  // acknowledge it (a seat cut off acknowledges the state it finds when it rejoins).
+  std::set<std::string> expected_seats;
   bool initial = false;  // the state the hub was in when the flight started: not a change
   // The restored state a restarted hub publishes: its seats must first find and authenticate
   // the new hub, so it is held to kRejoinBoundMs, not to the acknowledgement bound.
@@ -53,6 +56,7 @@ struct SeatRun {
   std::unique_ptr<Process> board, agent;
   int agent_starts = 0;
   bool agent_killed = false;  // killed at some point: its frame count restarted
+  bool cut_off = false;       // its link or the hub's is down
   bool unplugged = false;     // currently unplugged
   bool was_unplugged = false;
   bool seated = false;
@@ -63,6 +67,21 @@ struct SeatRun {
 };
 
 using Seats = std::vector<std::unique_ptr<SeatRun>>;
+
+// A link cut (net_cut): the seats it cut off from the hub and what each seat's agent did, as
+// cabin-sim saw on the agents' control sockets (which are files: no network in between).
+struct NetCut {
+  std::string what;  // "seat 3A", "the hub", "the backup"
+  std::vector<std::string> hosts;
+  std::vector<SeatRun*> seats;
+  double cut_wall_ms = 0;
+  std::optional<double> restored_wall_ms;
+  // From the cut until the agent held itself locked (its lockout unknown, adjustments refused).
+  std::map<std::string, double> held_locked_ms;
+  // From the restore until the agent knew the lockout again and the hub heard it.
+  std::map<std::string, double> rejoined_ms;
+  bool following = true;  // false once every seat rejoined, or the follow timed out
+};
 
 // The log of a seat agent's start-th start (1-based) in the work directory.
 std::string agent_log_path(const std::string& dir, const std::string& seat_id, int start);

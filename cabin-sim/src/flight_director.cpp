@@ -68,6 +68,7 @@ void Cabin::wait_until(Clock::time_point deadline) {
     run_timed();
     poll();
     watch_children();
+    follow_cuts();
     const auto now = Clock::now();
     if (now >= deadline) return;
     // Faster while a lockout change awaits acknowledgement: its compliance is timed by polling.
@@ -120,6 +121,9 @@ void Cabin::execute(const FlightAction& a) {
       {"maintain", &Cabin::maintain},
       {"comfort", &Cabin::comfort},
       {"toggle_lockouts", &Cabin::toggle_lockouts},
+      {"net_loss", &Cabin::net_loss},
+      {"net_cut", &Cabin::net_cut},
+      {"lose_node", &Cabin::lose_node},
   };
   const auto it = actions.find(a.name);
   if (it == actions.end()) {

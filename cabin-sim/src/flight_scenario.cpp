@@ -11,6 +11,14 @@
 namespace cabin_sim {
 namespace {
 
+// The actions on the cabin's network (--hosts netns only), and the hosts their host= names.
+const std::vector<std::string> kNetworkActions = {"net_loss", "net_cut", "lose_node"};
+const std::vector<std::string> kNetworkHosts = {"hub", "backup"};
+
+bool acts_on_network(const std::string& action) {
+  return std::find(kNetworkActions.begin(), kNetworkActions.end(), action) != kNetworkActions.end();
+}
+
 std::string joined(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& item : items) out += (out.empty() ? "" : ", ") + item;
@@ -70,6 +78,14 @@ const std::map<std::string, ActionSpec>& FlightScenario::actions_spec() {
       // The system benchmark: count lockout on/off changes, each waited for until every seat has
       // acknowledged it (wall time, not scaled).
       {"toggle_lockouts", {false, {}, {"count", "gap_ms"}, {"count", "gap_ms"}}},
+      // Faults on the wire (--hosts netns): a share of the packets dropped on every link, or on
+      // the hub's, the backup's or some seats' links (percent=0 ends it)...
+      {"net_loss", {false, {}, {"percent", "seat", "host"}, {"percent"}}},
+      // ... a link down for wall_s wall seconds and up again (a seat's, the hub's or the
+      // backup's) ...
+      {"net_cut", {false, {}, {"seat", "host", "wall_s"}, {"wall_s"}}},
+      // ... and the backup discovery server's node lost for good (process and link).
+      {"lose_node", {true, {"backup"}, {}, {}}},
       {"end", {false, {}, {}, {}}},
   };
   return spec;
@@ -133,11 +149,26 @@ FlightScenario FlightScenario::parse(const std::string& text, const std::string&
           !common::parse_number<double>(value)) {
         fail(key + "='" + value + "' is not a number");
       }
+      if (key == "host" &&
+          std::find(kNetworkHosts.begin(), kNetworkHosts.end(), value) == kNetworkHosts.end()) {
+        fail("host='" + value + "' for " + action.name +
+             " (expected one of: " + joined(kNetworkHosts) + ")");
+      }
       if (!action.params.emplace(key, value).second) fail("key '" + key + "' given twice");
+    }
+    if (action.has("seat") && action.has("host")) {
+      fail(action.name + " takes seat= or host=, not both");
     }
     if (spec.positional && action.arg.empty()) {
       fail(action.name + " needs " +
            (spec.positional_values.empty() ? "an argument" : joined(spec.positional_values)));
+    }
+    if (action.name == "net_loss") {
+      const double percent = action.number("percent", -1);
+      if (!(percent >= 0 && percent <= 100)) fail("net_loss needs percent= from 0 to 100");
+    }
+    if (action.name == "net_cut" && !(action.number("wall_s", 30) > 0)) {
+      fail("net_cut wall_s= must be above 0");
     }
     if (action.name == "lockout" && action.arg == "on" && !action.has("reason")) {
       action.params["reason"] = "crew";
@@ -155,6 +186,13 @@ FlightScenario FlightScenario::parse(const std::string& text, const std::string&
 bool FlightScenario::contains(const std::string& action) const {
   return std::any_of(actions.begin(), actions.end(),
                      [&](const FlightAction& a) { return a.name == action; });
+}
+
+const FlightAction* FlightScenario::needing_hosts() const {
+  for (const FlightAction& a : actions) {
+    if (acts_on_network(a.name)) return &a;
+  }
+  return nullptr;
 }
 
 double FlightScenario::end_s() const {

@@ -12,10 +12,12 @@ bool Cabin::watch_pending() const {
   return !watches_.empty() && !watches_.back().all_acked_ms && !watches_.back().ended_wall_ms;
 }
 
-std::size_t Cabin::live_seats() {
-  std::size_t n = 0;
-  for (const auto& s : seats_) n += s->agent && s->agent->running() ? 1 : 0;
-  return n;
+std::set<std::string> Cabin::connected_seats() const {
+  std::set<std::string> out;
+  for (const auto& s : seats_) {
+    if (s->agent && s->agent->running() && !s->cut_off) out.insert(s->plan.seat_id);
+  }
+  return out;
 }
 
 void Cabin::poll(bool force) {
@@ -68,7 +70,7 @@ void Cabin::begin_watch(const json& lockout, double wall) {
   if (!watches_.empty() && !watches_.back().ended_wall_ms) {
     watches_.back().ended_wall_ms = w.issued_wall_ms;
   }
-  w.expected_seats = live_seats();
+  w.expected_seats = connected_seats();
   watches_.push_back(std::move(w));
 }
 
@@ -83,13 +85,17 @@ void Cabin::follow_watch(LockoutWatch& w, const json& st, double wall) {
       w.seat_compliant_ms[id] = wall - w.issued_wall_ms;
     }
   }
-  if (!w.all_acked_ms && w.seat_ack_ms.size() >= w.expected_seats && w.expected_seats > 0) {
+  const auto every_expected = [&](const std::map<std::string, double>& done) {
+    return !w.expected_seats.empty() &&
+           std::all_of(w.expected_seats.begin(), w.expected_seats.end(),
+                       [&](const std::string& id) { return done.contains(id); });
+  };
+  if (!w.all_acked_ms && every_expected(w.seat_ack_ms)) {
     double slowest = 0;
-    for (const auto& [id, ms] : w.seat_ack_ms) slowest = std::max(slowest, ms);
+    for (const std::string& id : w.expected_seats) slowest = std::max(slowest, w.seat_ack_ms[id]);
     w.all_acked_ms = slowest;
   }
-  if (w.active && !w.all_compliant_ms && w.seat_compliant_ms.size() >= w.expected_seats &&
-      w.expected_seats > 0) {
+  if (w.active && !w.all_compliant_ms && every_expected(w.seat_compliant_ms)) {
     w.all_compliant_ms = wall - w.issued_wall_ms;
   }
 }

@@ -34,7 +34,9 @@ void judge_compliance(const LockoutWatch& w, const RunOptions& o, const Seats& s
   for (const auto& s : seats) {
     const auto it = w.seat_compliant_ms.find(s->plan.seat_id);
     if (it == w.seat_compliant_ms.end() || it->second > bound_ms) {
-      if (!s->agent_killed) l.noncompliant.insert(s->plan.seat_id);
+      if (!s->agent_killed && w.expected_seats.contains(s->plan.seat_id)) {
+        l.noncompliant.insert(s->plan.seat_id);
+      }
     }
   }
 }
@@ -44,7 +46,7 @@ ojson lockout_entry(const LockoutWatch& w) {
           {"active", w.active},
           {"reason", w.reason},
           {"cause", w.cause},
-          {"seats", w.expected_seats},
+          {"seats", w.expected_seats.size()},
           {"all_acked_ms", w.all_acked_ms ? ojson(*w.all_acked_ms) : ojson(nullptr)},
           {"all_compliant_ms",
            w.all_compliant_ms ? ojson(std::round(*w.all_compliant_ms)) : ojson(nullptr)}};
@@ -157,6 +159,7 @@ ojson Cabin::build_report(ojson resources) {
   report["events"] = events_;
   report["errors"] = errors_;
   report["per_seat"] = std::move(seats.per_seat);
+  network_checks(report, checks);
   report["checks"] = std::move(checks);
   return report;
 }
@@ -204,7 +207,7 @@ LockoutSection Cabin::lockout_section() const {
     }
     const double bound_ms = w.rejoin ? kRejoinBoundMs : o_.ack_bound_ms;
     const bool acked_in_bound = w.all_acked_ms && *w.all_acked_ms <= bound_ms;
-    if (!acked_in_bound && w.expected_seats > 0) ++l.unacked;
+    if (!acked_in_bound && !w.expected_seats.empty()) ++l.unacked;
     if (w.active && !w.bench) judge_compliance(w, o_, seats_, l);
     if (!w.bench) l.lockouts.push_back(lockout_entry(w));
   }

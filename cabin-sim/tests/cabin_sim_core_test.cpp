@@ -2,6 +2,7 @@
 // event timelines the report's checks read, and the order statistics it quotes.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -74,13 +75,38 @@ TEST(FlightScenario, errors_name_the_file_the_line_and_what_is_wrong) {
 }
 
 TEST(FlightScenario, every_shipped_scenario_parses) {
-  for (const char* name :
-       {"normal-flight", "decompression", "cabin-sensor-drift", "board-unplug", "hub-restart",
-        "agent-restart", "maintenance-campaign", "lockout-bench"}) {
-    EXPECT_NO_THROW((void)FlightScenario::load(std::string(CABIN_SCENARIOS) + "/" + name + ".scn"))
-        << name;
+  int parsed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(CABIN_SCENARIOS)) {
+    if (entry.path().extension() != ".scn") continue;
+    EXPECT_NO_THROW((void)FlightScenario::load(entry.path().string())) << entry.path();
+    ++parsed;
   }
+  EXPECT_GE(parsed, 13);
   EXPECT_THROW((void)FlightScenario::load("/nonexistent.scn"), std::runtime_error);
+}
+
+TEST(FlightScenario, faults_on_the_wire_are_checked_and_need_hosts) {
+  const FlightScenario s = FlightScenario::parse(
+      "0 phase cruise\n10 net_loss percent=5\n20 net_cut seat=3 wall_s=30\n"
+      "30 net_cut host=hub\n40 lose_node backup\n",
+      "t.scn");
+  ASSERT_NE(s.needing_hosts(), nullptr);
+  EXPECT_EQ(s.needing_hosts()->name, "net_loss");
+  EXPECT_EQ(s.actions[2].text("seat", ""), "3");
+  EXPECT_EQ(FlightScenario::parse("0 phase cruise\n", "t.scn").needing_hosts(), nullptr);
+
+  EXPECT_NE(parse_error("0 net_loss\n").find("net_loss needs percent= from 0 to 100"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 net_loss percent=120\n").find("from 0 to 100"), std::string::npos);
+  EXPECT_NE(parse_error("0 net_loss percent=-1\n").find("from 0 to 100"), std::string::npos);
+  EXPECT_NE(parse_error("0 net_cut host=galley\n")
+                .find("host='galley' for net_cut (expected one of: hub, backup)"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 net_cut seat=2 host=hub\n").find("seat= or host=, not both"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 net_cut seat=2 wall_s=0\n").find("wall_s= must be above 0"),
+            std::string::npos);
+  EXPECT_NE(parse_error("0 lose_node hub\n").find("expected one of: backup"), std::string::npos);
 }
 
 TEST(Population, seats_rows_of_six_and_is_the_same_for_the_same_seed) {

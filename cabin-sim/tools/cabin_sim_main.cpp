@@ -165,6 +165,9 @@ int main(int argc, char** argv) {
                  "hub is the discovery server, the seats its clients; with --insecure on Fast "
                  "DDS 2.9)")
       ->check(CLI::IsMember({"hub_peers", "simple", "server"}));
+  app.add_flag("--discovery-backup", o.discovery_backup,
+               "with --discovery server: a second discovery server on a node of its own, the "
+               "seats clients of both (the scenario's `lose_node backup` loses it)");
   app.add_flag("--json", json_out, "print the report as one JSON object");
   app.add_option("--report", report_path, "also write the JSON report to this file");
   app.add_flag("--quiet", quiet, "no progress display");
@@ -180,10 +183,16 @@ int main(int argc, char** argv) {
                  "(docs/cabin-network.md \"Discovery\")\n");
     return 2;
   }
+  if (o.discovery_backup && o.discovery != "server") {
+    std::fprintf(stderr, "cabin-sim: --discovery-backup needs --discovery server\n");
+    return 2;
+  }
   o.binaries = {locate(bin_dir, "cabin-hub", CABIN_SIM_HUB),
                 locate(bin_dir, "seat-agent", CABIN_SIM_AGENT),
-                locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD), CABIN_SIM_DDS_PROFILES,
-                locate(bin_dir, "cabin-pki", CABIN_SIM_PKI)};
+                locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD),
+                CABIN_SIM_DDS_PROFILES,
+                locate(bin_dir, "cabin-pki", CABIN_SIM_PKI),
+                locate(bin_dir, "cabin-discovery-server", CABIN_SIM_DISCOVERY_SERVER)};
   try {
     if (scenario_path.empty()) {
       o.scenario = cabin_sim::FlightScenario::parse(cabin_sim::kDefaultScenario,

@@ -29,8 +29,9 @@ struct Binaries {
   std::string cabin_hub;
   std::string seat_agent;
   std::string seat_board_sim;
-  std::string dds_profiles;  // Fast DDS XML profiles (loopback)
-  std::string cabin_pki;     // makes the flight's throwaway PKI
+  std::string dds_profiles;            // Fast DDS XML profiles (loopback)
+  std::string cabin_pki;               // makes the flight's throwaway PKI
+  std::string cabin_discovery_server;  // the backup discovery server (--discovery-backup)
 };
 
 struct RunOptions {
@@ -61,6 +62,9 @@ struct RunOptions {
   // server and every seat a client of it (docs/cabin-network.md "Discovery"). Fast DDS 2.9 runs
   // "server" only with insecure.
   std::string discovery = "hub_peers";
+  // With "server": a second discovery server (cabin-discovery-server, server 1) on a node of its
+  // own ("backup"), every seat a client of both; the scenario's `lose_node backup` loses it.
+  bool discovery_backup = false;
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state

@@ -47,6 +47,8 @@ struct FlightScenario {
   static const std::map<std::string, ActionSpec>& actions_spec();
 
   bool contains(const std::string& action) const;
+  // The first action that needs --hosts netns, or nullptr.
+  const FlightAction* needing_hosts() const;
   double end_s() const;  // the `end` action's time, else the last action's
 };
 
