@@ -48,6 +48,8 @@ endmacro()
 #   dds          DDS participants on loopback
 #   cabin        the whole simulated cabin as processes; minutes
 #   security     attacks on a real secured cabin, each first shown working on an insecure one
+#   hosts        real Linux network namespaces (the cabin's hosts); needs root
+#   fleet        the ground side on a real PostgreSQL server each test starts and stops
 #   threaded     code under test runs several threads (also run under TSan)
 # Each label L has a build target tests-L that builds its tests and the processes they start,
 # so CI and scripts/test.sh build only what they run.
@@ -67,7 +69,7 @@ function(seat_add_test name)
   list(REMOVE_ITEM labels threaded)
   list(LENGTH labels count)
   if(NOT count EQUAL 1)
-    message(FATAL_ERROR "seat_add_test(${name}): one of unit, integration, dds, cabin, security (+ threaded)")
+    message(FATAL_ERROR "seat_add_test(${name}): one of unit, integration, dds, cabin, security, hosts, fleet (+ threaded)")
   endif()
   set(prefix)
   if(ARG_PREFIX)
@@ -91,7 +93,7 @@ endfunction()
 
 # seat_add_label_targets(): one target tests-<label> per label; called once, after every test.
 function(seat_add_label_targets)
-  foreach(label unit integration dds cabin security hosts threaded fuzz)
+  foreach(label unit integration dds cabin security hosts fleet threaded fuzz)
     get_property(targets GLOBAL PROPERTY SEAT_TESTS_NEED_${label})
     add_custom_target(tests-${label})
     if(targets)

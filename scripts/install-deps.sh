@@ -10,6 +10,7 @@ packages=(
   libssl-dev libtinyxml2-dev openssl # cabin-pki: OpenSSL 3, the XML parser Fast DDS uses; CLI
   libeigen3-dev                      # linear algebra: Ogden fits, splines, set-point search
   libsqlite3-dev sqlite3             # storage
+  postgresql-15 libpq-dev            # fleet: the ground's database and its C client
   libcli11-dev                       # command-line parsing
   nlohmann-json3-dev                 # JSON output and config files
   libspdlog-dev libfmt-dev           # structured logging and formatting
