@@ -3,7 +3,7 @@
 # units' installations) stored exactly once, and passengers' profiles merged from their flights.
 # docs/fleet.md.
 #   fleet_core  pure: the items, their canonical content and hash, the exactly-once verdicts,
-#               sync bookkeeping
+#               sync bookkeeping, the profile merge
 find_package(OpenSSL 3 REQUIRED)
 
 seat_add_library(fleet_core
@@ -12,6 +12,7 @@ seat_add_library(fleet_core
     src/content.cpp
     src/ingest_plan.cpp
     src/sync.cpp
+    src/profile_merge.cpp
   PRIVATE_DEPS nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_tests()
