@@ -5,6 +5,7 @@
 #   fleet_core            pure: the items, their canonical content and hash, the exactly-once
 #                         verdicts, sync bookkeeping, the profile merge
 #   fleet_pg              the adapter: libpq, the schema's migrations, FleetStore
+#   fleet_local_postgres  a throwaway PostgreSQL server for tests and benchmarks
 find_package(PostgreSQL REQUIRED)
 find_package(OpenSSL 3 REQUIRED)
 
@@ -25,5 +26,10 @@ seat_add_library(fleet_pg
     src/ingest.cpp
   DEPS fleet_core
   PRIVATE_DEPS PostgreSQL::PostgreSQL nlohmann_json::nlohmann_json)
+
+seat_add_library(fleet_local_postgres
+  SOURCES src/local_postgres.cpp
+  DEPS fleet_pg
+  PRIVATE_DEPS PostgreSQL::PostgreSQL)
 
 seat_add_tests()
