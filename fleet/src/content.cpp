@@ -25,7 +25,15 @@ Error invalid(const std::string& what, const std::string& why) {
   return Error{ErrorCode::kInvalidArgument, what + ": " + why};
 }
 
-std::string in_quotes(std::string_view text) { return "\"" + std::string(text) + "\""; }
+// Built by appending: GCC 12 at -O3 warns falsely (-Wrestrict) on "\"" + text + "\"".
+std::string in_quotes(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out += '"';
+  out += text;
+  out += '"';
+  return out;
+}
 
 Status validate_identifier(std::string_view text, std::string_view field, const std::string& what) {
   bool ok = !text.empty() && text.size() <= kMaxIdentifierBytes;

@@ -48,7 +48,15 @@ Error with_context(const Error& error, const std::string& what) {
   return Error{error.code, what + ": " + error.message};
 }
 
-std::string in_quotes(std::string_view text) { return "\"" + std::string(text) + "\""; }
+// Built by appending: GCC 12 at -O3 warns falsely (-Wrestrict) on "\"" + text + "\"".
+std::string in_quotes(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out += '"';
+  out += text;
+  out += '"';
+  return out;
+}
 
 }  // namespace
 
