@@ -13,3 +13,7 @@ seat_add_benchmark(sim_bench
 seat_add_benchmark(storage_bench
   SOURCES storage_bench.cpp
   DEPS seat_storage)
+
+seat_add_benchmark(fleet_ingest_bench
+  SOURCES fleet_ingest_bench.cpp
+  DEPS fleet_pg fleet_local_postgres)
