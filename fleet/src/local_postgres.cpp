@@ -232,7 +232,7 @@ std::string LocalPostgres::log() const { return read_all(dir_ + "/postgres.log")
 
 void LocalPostgres::stop() {
   if (pid_ > 0) {
-    ::kill(pid_, SIGINT);  // fast shutdown: ends the sessions, writes a checkpoint
+    ::kill(pid_, SIGINT);  // fast shutdown: ends the connections, writes a checkpoint
     const auto deadline = std::chrono::steady_clock::now() + options_.stop_timeout;
     int status = 0;
     bool gone = false;

@@ -50,7 +50,7 @@ TEST(FleetConnect, AMalformedConnectionStringIsAnInvalidArgument) {
   EXPECT_EQ(store.code(), ErrorCode::kInvalidArgument) << store.to_string();
 }
 
-TEST(FleetConnect, ALostServerMidSessionIsUnreachable) {
+TEST(FleetConnect, ALostServerWhileConnectedIsUnreachable) {
   auto server = fleet::LocalPostgres::start();
   ASSERT_TRUE(server.ok()) << server.to_string();
   FLEET_ASSERT_OK(server->create_database("fleet"));
