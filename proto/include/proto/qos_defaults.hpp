@@ -16,9 +16,9 @@ namespace proto {
 inline constexpr std::int32_t kMaxInstances = 256;  // seats (keys) one reader or writer keeps
 inline constexpr std::int32_t kAllocatedSamples = 32;
 inline constexpr std::int32_t kPerSampleAllocatedSamples = 1;  // PayloadMemory::kPerSample topics
-// Reliable writers announce every 100 ms, so a lost sample is repaired within ~0.1 s, not the
-// default 3 s.
-inline constexpr std::uint32_t kHeartbeatPeriodNs = 100'000'000;
+// Reliable writers announce every 20 ms while a sample is unacknowledged, so a lost lockout is
+// repaired within tens of ms, not the default 3 s (decisions/036-heartbeat-every-20-ms.md).
+inline constexpr std::uint32_t kHeartbeatPeriodNs = 20'000'000;
 // Unicast discovery on 127.0.0.1 reaches this many participants of one domain on one host.
 inline constexpr std::uint32_t kLoopbackInitialPeersRange = 64;
 
