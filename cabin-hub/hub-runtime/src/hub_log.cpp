@@ -13,7 +13,7 @@ HubLog::HubLog(const std::string& level)
     : logger_(std::make_shared<spdlog::logger>("cabin-hub",
                                                std::make_shared<spdlog::sinks::stderr_sink_mt>())) {
   // The event's own JSON follows "event": the name, then its fields.
-  logger_->set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l","event":%v})",
+  logger_->set_pattern(R"({"ts":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l","event":%v})",
                        spdlog::pattern_time_type::utc);
   logger_->set_level(spdlog::level::from_str(level));
   logger_->flush_on(spdlog::level::debug);

@@ -1,5 +1,5 @@
 // The cabin-hub process's log: JSON Lines on stderr, one object per event,
-// {"time":"2024-05-01T12:00:00.000Z","level":"info","event":"ready",<the event's fields>}, each
+// {"ts":"2024-05-01T12:00:00.000Z","level":"info","event":"ready",<the event's fields>}, each
 // line flushed at once so a crash loses none. The Hub's LogEvents and the process's own events
 // (ready, db_unusable, stopped, ...) go through it; Fast DDS threads may log at the same time.
 //
