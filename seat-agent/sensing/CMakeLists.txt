@@ -12,4 +12,17 @@ seat_add_library(seat_sensing
   DEPS mat firmware_bridge_codec
   PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json)
 
+# seat_grid_calibration: per-cell count -> load calibration of any grid mat, its fits and their
+# cross-validation. Pure; kept out of seat_sensing so the agent and the fuzzers do not carry the
+# fitting code.
+seat_add_library(seat_grid_calibration
+  SOURCES
+    src/grid_calibration.cpp
+    src/grid_calibration_fit.cpp
+    src/grid_calibration_cv.cpp
+    src/grid_cell_monotone.cpp
+    src/grid_cell_power.cpp
+    src/grid_cell_exponential.cpp
+  DEPS seat_sensing)
+
 seat_add_tests()

@@ -12,3 +12,8 @@ seat_add_test(seat_sensing_alloc_test
   SOURCES no_allocation_test.cpp
   DEPS seat_sensing
   LABELS unit)
+
+seat_add_test(seat_grid_calibration_test
+  SOURCES grid_calibration_test.cpp
+  DEPS seat_grid_calibration
+  LABELS unit)
