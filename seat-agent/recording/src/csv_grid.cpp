@@ -147,16 +147,20 @@ CsvFrames read_csv_grids(const std::vector<std::string>& paths, const CsvOptions
       }
     } else {
       std::vector<std::vector<double>> grid_rows;
+      std::vector<std::size_t> grid_lines;  // the file line of each grid row
       bool ok = true;
       while (std::getline(in, line)) {
         ++line_number;
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.find_first_not_of(" \t") == std::string::npos) continue;
         std::vector<double> values;
-        for (const auto field : split_csv_fields(line)) {
-          const auto v = parse_number(field);
+        const auto fields = split_csv_fields(line);
+        for (std::size_t f = 0; f < fields.size(); ++f) {
+          const auto v = parse_number(fields[f]);
           if (!v) {
-            out.problems.push_back(where(path, line_number) + "a field is not a number");
+            out.problems.push_back(where(path, line_number) + "field " + std::to_string(f + 1) +
+                                   " ('" + std::string(fields[f].substr(0, 20)) +
+                                   "') is not a number");
             ok = false;
             break;
           }
@@ -164,6 +168,7 @@ CsvFrames read_csv_grids(const std::vector<std::string>& paths, const CsvOptions
         }
         if (!ok) break;
         grid_rows.push_back(std::move(values));
+        grid_lines.push_back(line_number);
       }
       if (!ok) continue;  // the whole matrix is one frame: a bad line spoils it
       const int rows = o.rows > 0 ? o.rows : static_cast<int>(grid_rows.size());
@@ -177,15 +182,22 @@ CsvFrames read_csv_grids(const std::vector<std::string>& paths, const CsvOptions
       }
       if (out.rows == 0) out.rows = rows, out.cols = cols;
       if (rows != out.rows || cols != out.cols) {
-        out.problems.push_back(where(path, 1) + "grid size differs from the first file's");
+        // The line where the grids part: the first row too many, the end, or the first row.
+        const std::size_t at = rows > out.rows   ? grid_lines[static_cast<std::size_t>(out.rows)]
+                               : rows < out.rows ? line_number
+                                                 : grid_lines[0];
+        out.problems.push_back(where(path, at) + "grid is " + std::to_string(rows) + " x " +
+                               std::to_string(cols) + ", the first file's is " +
+                               std::to_string(out.rows) + " x " + std::to_string(out.cols));
         continue;
       }
       std::vector<double> frame(static_cast<std::size_t>(rows * cols));
       for (int r = 0; r < rows && ok; ++r) {
-        if (static_cast<int>(grid_rows[static_cast<std::size_t>(r)].size()) < cols) {
-          out.problems.push_back(where(path, static_cast<std::size_t>(r + 1)) + "row has " +
-                                 std::to_string(grid_rows[static_cast<std::size_t>(r)].size()) +
-                                 " fields, needs " + std::to_string(cols));
+        const std::size_t have = grid_rows[static_cast<std::size_t>(r)].size();
+        // Without --cols every row must be as wide as the first: a ragged grid is no grid.
+        if (static_cast<int>(have) < cols || (o.cols == 0 && static_cast<int>(have) != cols)) {
+          out.problems.push_back(where(path, grid_lines[static_cast<std::size_t>(r)]) + "row has " +
+                                 std::to_string(have) + " fields, needs " + std::to_string(cols));
           ok = false;
           break;
         }
