@@ -24,6 +24,7 @@ seat_add_executable(seat-lab
     src/alas_bench_command.cpp
     src/rig_command.cpp
     src/calibrate_command.cpp
+    src/calibrate_grid.cpp
     src/accuracy_bench_command.cpp
   DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics
        seat_control seat_closed_loop seat_maintenance)

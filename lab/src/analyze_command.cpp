@@ -22,6 +22,35 @@ struct AnalyzeOptions {
 
 constexpr const char* kRegionNames[] = {"A1", "A2", "A3", "A4", "A5"};
 
+// The calibrated grid in the files' order, in the calibration's unit (null: no load read), and
+// the cells flagged (GridCellFlag bits).
+void add_grid_reading(const GridReading& reading, nlohmann::ordered_json& j) {
+  const seat_agent::GridCalibration& cal = *reading.calibration;
+  const seat_agent::CalibratedGrid& grid = *reading.grid;
+  nlohmann::ordered_json pressure = nlohmann::ordered_json::array(),
+                         mask = nlohmann::ordered_json::array();
+  for (int row = 0; row < cal.rows; ++row) {
+    nlohmann::ordered_json p_row = nlohmann::ordered_json::array(),
+                           m_row = nlohmann::ordered_json::array();
+    for (int col = 0; col < cal.cols; ++col) {
+      const std::size_t k = static_cast<std::size_t>(row * cal.cols + col);
+      if (std::isfinite(grid.load[k])) {
+        p_row.push_back(grid.load[k]);
+      } else {
+        p_row.push_back(nullptr);
+      }
+      m_row.push_back(grid.flags[k]);
+    }
+    pressure.push_back(std::move(p_row));
+    mask.push_back(std::move(m_row));
+  }
+  j["pressure_unit"] = cal.unit;
+  j["pressure_grid"] = std::move(pressure);
+  j["calibration_flags"] = {{"saturated", grid.saturated},     {"below_range", grid.below_range},
+                            {"above_range", grid.above_range}, {"uncalibrated", grid.uncalibrated},
+                            {"no_reading", grid.no_reading},   {"mask", std::move(mask)}};
+}
+
 nlohmann::ordered_json frame_json(const seat_agent::Metrics& m) {
   nlohmann::ordered_json j;
   j["t_ms"] = m.t_ms;
@@ -56,6 +85,17 @@ struct Summary {
          mergl_sum = 0;
   seat_agent::RegionArray share_sum{};
   std::size_t max_excluded = 0, saturated_frames = 0;
+  // Through a grid calibration: cells flagged, summed over frames.
+  bool calibrated = false;
+  std::size_t cells_saturated = 0, cells_below_range = 0, cells_above_range = 0,
+              out_of_range_frames = 0;
+  void add_reading(const GridReading& r) {
+    calibrated = true;
+    cells_saturated += static_cast<std::size_t>(r.grid->saturated);
+    cells_below_range += static_cast<std::size_t>(r.grid->below_range);
+    cells_above_range += static_cast<std::size_t>(r.grid->above_range);
+    out_of_range_frames += r.grid->below_range + r.grid->above_range > 0;
+  }
   void add(const seat_agent::Metrics& m) {
     ++frames;
     max_excluded = std::max(max_excluded, static_cast<std::size_t>(m.excluded_count));
@@ -99,6 +139,12 @@ nlohmann::ordered_json summary_json(const Summary& s, const seat_agent::MetricsA
   j["frames_inside_mergl"] = s.inside_mergl;
   j["frames_with_saturation"] = s.saturated_frames;
   j["max_excluded_sensors"] = s.max_excluded;
+  if (s.calibrated) {
+    j["calibration_flags"] = {{"cells_saturated", s.cells_saturated},
+                              {"cells_below_range", s.cells_below_range},
+                              {"cells_above_range", s.cells_above_range},
+                              {"frames_out_of_range", s.out_of_range_frames}};
+  }
   for (std::size_t k = 0; k < seat_agent::kPressureThresholdsKpa.size(); ++k) {
     char key[16];
     std::snprintf(key, sizeof key, "%g", seat_agent::kPressureThresholdsKpa[k]);
@@ -129,15 +175,18 @@ int run_analyze(const AnalyzeOptions& o) {
   const InputSummary input = for_each_map(
       o.files, o.input,
       [&](const mat::MatSpec& spec, const seat_agent::PressureMap& map,
-          const seat_agent::SensingConfig& config) {
+          const seat_agent::SensingConfig& config, const GridReading* reading) {
         mat_name = spec.name;
         const seat_agent::Metrics m = seat_agent::compute_metrics(spec, config.metrics, map);
         summary.add(m);
+        if (reading) summary.add_reading(*reading);
         acc.add(m);
         if (o.summary_only) return true;
         const auto& s = m.region_share;
         if (o.json) {
-          std::printf("%s\n", frame_json(m).dump().c_str());
+          nlohmann::ordered_json j = frame_json(m);
+          if (reading) add_grid_reading(*reading, j);
+          std::printf("%s\n", j.dump().c_str());
         } else if (o.csv) {
           std::printf(
               "%.3f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"

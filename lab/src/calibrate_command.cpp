@@ -3,34 +3,49 @@
 // save it in the calibration-set file format (docs/sensing.md).
 // Known load per recording: --loads F1,F2,... in file order, else "load_n=F" in the header's
 // source field (seat-lab rig writes it).
+// Given CSV grids of raw counts instead, it calibrates each cell of any grid mat
+// (calibrate_grid.hpp).
 //
 //   seat-lab calibrate rig-0.5.jsonl rig-1.57.jsonl rig-5.jsonl --out cal.json [--json]
+//   seat-lab calibrate grids/*.csv --loads-from-name '_([0-9.]+)pa' --out grid-cal.json
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "calibrate_grid.hpp"
 #include "commands.hpp"
 #include "maintenance/maintenance.hpp"
 #include "recording/files.hpp"
 #include "recording/recording.hpp"
+#include "sensing_input.hpp"
 
 namespace lab {
 
 std::pair<CLI::App*, Run> add_calibrate_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("calibrate", "fit a calibration set from rig recordings");
+  auto* cmd = app.add_subcommand(
+      "calibrate", "fit a calibration set from rig recordings, or a grid mat's from CSV grids");
   struct Options {
     std::vector<std::string> files;
     std::vector<double> loads;
     std::string out, base, mat, id = "calibrated from rig recordings";
+    std::string format = "auto";
     int skip = 0;
     bool json = false;
+    GridCalibrateOptions grid;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("files", o->files, "rig recordings, one per known load")->required();
-  cmd->add_option("--loads", o->loads, "known load per file, N (default: header load_n=)")
+  cmd->add_option("files", o->files, "rig recordings or CSV grids, one per known load")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--loads", o->loads,
+                  "known load per file: N for recordings (default: header load_n=), "
+                  "--unit for CSV grids")
       ->delimiter(',');
+  cmd->add_option("--format", o->format, "auto | recording | csv")
+      ->check(CLI::IsMember({"auto", "recording", "csv"}));
+  add_grid_calibrate_options(*cmd, o->grid);
   cmd->add_option("--out", o->out, "calibration file to write");
   cmd->add_option("--base", o->base,
                   "calibration whose curves the gains belong to (default: thesis)");
@@ -40,6 +55,9 @@ std::pair<CLI::App*, Run> add_calibrate_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "print the maintenance record as JSON");
   return {
       cmd, [o]() {
+        if (o->format == "csv" || (o->format == "auto" && !looks_like_recording(o->files[0]))) {
+          return run_calibrate_grid(o->files, o->loads, o->grid, o->out, o->json);
+        }
         const mat::MatSpec spec =
             o->mat.empty() ? mat::MatSpec::thesis() : mat::MatSpec::load(o->mat);
         const seat_agent::CalibrationSet base = o->base.empty()

@@ -27,7 +27,7 @@ int run_render(const RenderOptions& o) {
   const InputSummary input =
       for_each_map(o.files, o.input,
                    [&](const mat::MatSpec& spec, const seat_agent::PressureMap& map,
-                       const seat_agent::SensingConfig&) {
+                       const seat_agent::SensingConfig&, const GridReading*) {
                      if (index++ < o.frame) return true;  // the pipeline still sees every frame
                      image = render_heatmap(spec, map, o.heatmap);
                      return false;

@@ -5,12 +5,12 @@
 
 #include "recording/csv_grid.hpp"
 #include "recording/files.hpp"
+#include "recording/grid_calibration_file.hpp"
 #include "recording/recording.hpp"
 #include "sensing/grid_mat.hpp"
 #include "sensing/pressure_pipeline.hpp"
 
 namespace lab {
-namespace {
 
 bool looks_like_recording(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -22,13 +22,13 @@ bool looks_like_recording(const std::string& path) {
   return false;
 }
 
-}  // namespace
-
 void add_sensing_input_options(CLI::App& command, SensingInputOptions& o) {
   command.add_option("--mat", o.mat_path,
                      "mat file (config/mats/*.json); default: the thesis mat "
                      "for recordings, a generated grid for CSV");
-  command.add_option("--calibration", o.calibration_path, "calibration-set file (recordings)");
+  command.add_option("--calibration", o.calibration_path,
+                     "calibration-set file (recordings) or grid-calibration file (CSV counts, "
+                     "seat-lab calibrate)");
   command.add_flag("--no-creep", o.no_creep, "switch the creep gate (Eq. 3-40) off");
   command.add_option("--format", o.format, "auto | recording | csv")
       ->check(CLI::IsMember({"auto", "recording", "csv"}));
@@ -69,8 +69,8 @@ InputSummary for_each_map(const std::vector<std::string>& files, const SensingIn
       bool more = true;
       while (more && reader.next(frame)) {
         ++summary.frames;
-        more =
-            on_map(pipeline.spec(), pipeline.process(frame.frame, frame.t_ms), pipeline.config());
+        more = on_map(pipeline.spec(), pipeline.process(frame.frame, frame.t_ms), pipeline.config(),
+                      nullptr);
       }
       summary.problems.insert(summary.problems.end(), reader.problems().begin(),
                               reader.problems().end());
@@ -95,6 +95,10 @@ InputSummary for_each_map(const std::vector<std::string>& files, const SensingIn
   csv.cols = o.cols;
   csv.units = *seat_agent::parse_pressure_unit(o.units);
   csv.scale = o.scale;
+  if (!o.calibration_path.empty() &&
+      (csv.units != seat_agent::PressureUnit::kCounts || o.scale != 1)) {
+    throw std::runtime_error("--calibration reads raw counts: drop --units and --scale");
+  }
   csv.period_ms = o.period_ms;
   csv.bottom_first = o.bottom_first;
   std::optional<mat::MatSpec> given;
@@ -116,21 +120,67 @@ InputSummary for_each_map(const std::vector<std::string>& files, const SensingIn
                              std::to_string(spec.cols) + " but the CSV grid is " +
                              std::to_string(frames.rows) + " x " + std::to_string(frames.cols));
   }
+  std::optional<seat_agent::GridCalibration> grid_cal;
+  if (!o.calibration_path.empty()) {
+    grid_cal = seat_agent::load_grid_calibration_file(o.calibration_path);
+    if (grid_cal->rows != frames.rows || grid_cal->cols != frames.cols) {
+      throw std::runtime_error(o.calibration_path + ": calibrates a " +
+                               std::to_string(grid_cal->rows) + " x " +
+                               std::to_string(grid_cal->cols) + " grid, the CSV grid is " +
+                               std::to_string(frames.rows) + " x " + std::to_string(frames.cols));
+    }
+  }
+  const auto cal_unit = grid_cal ? seat_agent::parse_pressure_unit(grid_cal->unit)
+                                 : std::optional<seat_agent::PressureUnit>{};
+  if (grid_cal && !cal_unit) {
+    throw std::runtime_error(o.calibration_path + ": unit '" + grid_cal->unit +
+                             "' is not one of kPa, Pa, psi, mmHg, N");
+  }
   seat_agent::PressureMap map = seat_agent::make_pressure_map(spec);
   std::vector<double> by_sensor(spec.sensor_count(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> counts(static_cast<std::size_t>(frames.rows * frames.cols));
+  seat_agent::CalibratedGrid calibrated;
+  // The grid calibration is in the files' order (row 0 = the first line); frames are in the
+  // mat's (row 0 = bottom).
+  auto file_cell = [&](int row, int col) {
+    const int file_row = o.bottom_first ? row : spec.rows - 1 - row;
+    return static_cast<std::size_t>(file_row * spec.cols + col);
+  };
   for (std::size_t k = 0; k < frames.pressure_kpa.size(); ++k) {
+    const std::vector<double>& frame = frames.pressure_kpa[k];
+    if (grid_cal) {
+      for (int row = 0; row < spec.rows; ++row) {
+        for (int col = 0; col < spec.cols; ++col) {
+          counts[file_cell(row, col)] = frame[static_cast<std::size_t>(row * spec.cols + col)];
+        }
+      }
+      seat_agent::apply_grid_calibration(*grid_cal, counts, calibrated);
+    }
     for (int row = 0; row < spec.rows; ++row) {
       for (int col = 0; col < spec.cols; ++col) {
         const int id = spec.sensor_id_at(row, col);
-        if (id != 0) {
-          by_sensor[static_cast<std::size_t>(id - 1)] =
-              frames.pressure_kpa[k][static_cast<std::size_t>(row * spec.cols + col)];
-        }
+        if (id == 0) continue;
+        by_sensor[static_cast<std::size_t>(id - 1)] =
+            grid_cal
+                ? seat_agent::to_kpa(calibrated.load[file_cell(row, col)], *cal_unit, 1.0, area)
+                : frame[static_cast<std::size_t>(row * spec.cols + col)];
       }
     }
     seat_agent::set_pressures(spec, by_sensor, frames.t_ms[k], map);
+    if (grid_cal) {
+      for (int row = 0; row < spec.rows; ++row) {
+        for (int col = 0; col < spec.cols; ++col) {
+          const int id = spec.sensor_id_at(row, col);
+          if (id != 0 && (calibrated.flags[file_cell(row, col)] & seat_agent::kCellSaturated)) {
+            map.flags[static_cast<std::size_t>(id - 1)] |= seat_agent::kFlagSaturated;
+            ++map.saturated_count;
+          }
+        }
+      }
+    }
+    const GridReading reading{grid_cal ? &*grid_cal : nullptr, &calibrated};
     ++summary.frames;
-    if (!on_map(spec, map, config)) break;
+    if (!on_map(spec, map, config, grid_cal ? &reading : nullptr)) break;
   }
   return summary;
 }

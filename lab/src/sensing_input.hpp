@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mat/mat_spec.hpp"
+#include "sensing/grid_calibration.hpp"
 #include "sensing/pressure_map.hpp"
 #include "sensing/sensing_config.hpp"
 
@@ -21,7 +22,8 @@ namespace lab {
 
 struct SensingInputOptions {
   std::string mat_path;          // --mat: mat JSON; default thesis (recordings) or a generated grid
-  std::string calibration_path;  // --calibration: calibration-set JSON (recordings)
+  std::string calibration_path;  // --calibration: calibration set (recordings) or grid calibration
+                                 // (CSV grids of raw counts)
   bool no_creep = false;
   std::string format = "auto";  // auto | recording | csv
   std::string layout = "line";  // CSV: line | matrix
@@ -37,15 +39,27 @@ struct SensingInputOptions {
 
 void add_sensing_input_options(CLI::App& command, SensingInputOptions& options);
 
+// True when the file's first non-blank character is '{' (a recording, not CSV).
+bool looks_like_recording(const std::string& path);
+
 struct InputSummary {
   std::string kind;  // "recording" or "csv"
   std::size_t frames = 0;
   std::vector<std::string> problems;  // "FILE:LINE: what", skipped
 };
 
-// Calls on_map for every frame in order until it returns false. Throws on unusable input.
-using MapCallback = std::function<bool(const mat::MatSpec&, const seat_agent::PressureMap&,
-                                       const seat_agent::SensingConfig&)>;
+// A CSV frame read through a grid calibration: loads and flags per cell in the files' order
+// (row 0 = the first line), in the calibration's unit.
+struct GridReading {
+  const seat_agent::GridCalibration* calibration = nullptr;
+  const seat_agent::CalibratedGrid* grid = nullptr;
+};
+
+// Calls on_map for every frame in order until it returns false; reading is null unless the frame
+// went through a grid calibration. Throws on unusable input.
+using MapCallback =
+    std::function<bool(const mat::MatSpec&, const seat_agent::PressureMap&,
+                       const seat_agent::SensingConfig&, const GridReading* reading)>;
 InputSummary for_each_map(const std::vector<std::string>& files, const SensingInputOptions& options,
                           const MapCallback& on_map);
 
