@@ -221,8 +221,12 @@ ControlReply control_request(const std::string& path, const std::string& line, i
     reply.status = ControlStatus::kOk;
     return reply;
   }
-  if (!write_all(fd, line + "\n")) {
-    reply.error = "cannot send to " + path + ": " + errno_text(errno);
+  // A hub that refuses the connection (busy) answers and closes at once, maybe before the request
+  // is sent: then the send fails with EPIPE and the answer is still there to read.
+  const bool sent = write_all(fd, line + "\n");
+  const int send_errno = errno;
+  if (!sent && send_errno != EPIPE) {
+    reply.error = "cannot send to " + path + ": " + errno_text(send_errno);
     ::close(fd);
     return reply;
   }
@@ -245,7 +249,8 @@ ControlReply control_request(const std::string& path, const std::string& line, i
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       reply.status = ControlStatus::kNotRunning;
-      reply.error = "the hub at " + path + " closed the connection without answering";
+      reply.error = sent ? "the hub at " + path + " closed the connection without answering"
+                         : "cannot send to " + path + ": " + errno_text(send_errno);
       break;
     }
     buffer.append(chunk, static_cast<std::size_t>(n));
