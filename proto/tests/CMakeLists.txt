@@ -30,7 +30,7 @@ seat_add_test(shm_cleanup_test
 
 seat_add_test(seat_filter_test
   SOURCES seat_filter_test.cpp
-  DEPS cabin_dds
+  DEPS cabin_seat_filter
   LABELS unit)
 
 seat_add_test(dds_adapter_test
