@@ -1,4 +1,4 @@
-// The enum-name tables: the IDL's enums as the hub's JSON names them, RequestError's names.
+// The enum-name tables: the IDL's enums as the hub's JSON names them.
 #include <array>
 #include <utility>
 
@@ -11,22 +11,6 @@ namespace cabin_hub {
 static_assert(static_cast<int>(FlightPhase::kDeboarding) == cabin::PHASE_DEBOARDING);
 static_assert(static_cast<int>(LockoutReason::kCrew) == cabin::LOCKOUT_CREW);
 static_assert(static_cast<int>(IdealModel::kMergl) == cabin::IDEAL_MERGL);
-
-std::string_view to_string(RequestError error) {
-  switch (error) {
-    case RequestError::kNone:
-      return "ok";
-    case RequestError::kBadRequest:
-      return "bad_request";
-    case RequestError::kUnknownSeat:
-      return "unknown_seat";
-    case RequestError::kRefused:
-      return "refused";
-    case RequestError::kStorage:
-      return "storage";
-  }
-  return "internal";
-}
 
 namespace detail {
 namespace {

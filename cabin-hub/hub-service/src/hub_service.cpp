@@ -43,14 +43,6 @@ bool storage_fault(storage::ErrorCode code) {
 
 }  // namespace detail
 
-void HubOutput::append(HubOutput&& other) {
-  for (auto& s : other.states) states.push_back(std::move(s));
-  for (auto& c : other.commands) commands.push_back(std::move(c));
-  for (auto& a : other.acks) acks.push_back(std::move(a));
-  for (auto& a : other.calibration_acks) calibration_acks.push_back(std::move(a));
-  for (auto& r : other.calibration_restores) calibration_restores.push_back(std::move(r));
-}
-
 Hub::Hub(HubConfig config, storage::CabinStore& store, TimeMs now_ms, LogSink log)
     : config_(std::move(config)),
       store_(store),

@@ -6,7 +6,7 @@ seat_add_test(hub_service_test
 
 seat_add_test(hub_config_test
   SOURCES hub_config_test.cpp
-  DEPS cabin_hub_service
+  DEPS cabin_hub_inputs
   LABELS unit)
 target_compile_definitions(hub_config_test PRIVATE
   CABIN_HUB_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/config/cabin-hub.example.json"

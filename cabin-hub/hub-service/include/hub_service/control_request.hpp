@@ -12,7 +12,7 @@
 #include <string>
 #include <variant>
 
-#include "hub_service/hub_service.hpp"
+#include "hub_service/reply.hpp"
 
 namespace cabin_hub {
 
