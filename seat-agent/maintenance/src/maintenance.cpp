@@ -38,20 +38,6 @@ std::string fmt(double v, int precision = 3) {
 
 }  // namespace
 
-const char* to_string(MaintenanceKind kind) {
-  switch (kind) {
-    case MaintenanceKind::kPreconditioning:
-      return "precondition";
-    case MaintenanceKind::kNormalization:
-      return "normalize";
-    case MaintenanceKind::kRecalibration:
-      return "recalibrate";
-    case MaintenanceKind::kZeroCheck:
-      return "zero_check";
-  }
-  return "?";
-}
-
 std::string MaintenanceRecord::to_json_text() const {
   json j;
   j["kind"] = to_string(kind);

@@ -3,7 +3,8 @@
 // (Eq. 4-3/4-4), recalibration of the reference sensors with curve re-assignment (Eq. 4-10) and an
 // empty-seat zero check. Pure: no I/O, no clock of its own. Each procedure is a small state
 // machine fed with board frames and the caller's monotonic time; it says which load the rig (or
-// the empty seat) must apply now, and ends with a MaintenanceRecord value.
+// the empty seat) must apply now, and ends with a MaintenanceRecord value. The kinds and each
+// procedure's options are in maintenance_options.hpp.
 //
 //   seat_agent::NormalizationProcedure proc(seat_agent::CalibrationSet::from_mat(spec), {});
 //   while (!proc.done()) {
@@ -21,20 +22,11 @@
 #include <vector>
 
 #include "firmware_bridge/board_frame.hpp"
+#include "maintenance/maintenance_options.hpp"
 #include "mat/mat_spec.hpp"
 #include "sensing/calibration_set.hpp"
 
 namespace seat_agent {
-
-enum class MaintenanceKind : std::uint8_t {
-  kPreconditioning,
-  kNormalization,
-  kRecalibration,
-  kZeroCheck
-};
-// The cabin network's names (the IDL's MAINT_* without the prefix), used in records, logs and
-// on every command line: "precondition", "normalize", "recalibrate", "zero_check".
-const char* to_string(MaintenanceKind kind);
 
 // What must press on the mat during the current phase.
 struct RigRequest {
@@ -126,15 +118,6 @@ class MaintenanceProcedure {
 // sensor. The response (conductance) at high_n is taken each cycle; a sensor passes if the last
 // cycle-to-cycle change is at most stable_change_percent and it responds at all.
 // values: [response cycle 1..N (uS)..., last change %].
-struct PreconditioningOptions {
-  int cycles = 6;
-  double low_n = 0.2;
-  double high_n = 8.0;  // passengers load a sensor with <= ~5 N; F_max = 98.1 N
-  double hold_ms = 2000;
-  double settle_ms = 600;
-  double stable_change_percent = 5.0;
-  double min_response_us = 1.0;
-};
 class PreconditioningProcedure : public MaintenanceProcedure {
  public:
   PreconditioningProcedure(std::size_t sensor_count, PreconditioningOptions options);
@@ -151,15 +134,6 @@ class PreconditioningProcedure : public MaintenanceProcedure {
 // A sensor fails if it is saturated, does not respond or its gain is outside [min_gain, max_gain].
 // values: [gain at each load point..., deviation D_i % at each load point...] where
 // D_ik = (f_ik - f_mean,k) / f_mean,k x 100.
-struct NormalizationOptions {
-  enum class Reference : std::uint8_t { kKnownLoad, kMatMean };
-  std::vector<double> load_points_n{0.5, 1.57, 5.0};
-  Reference reference = Reference::kKnownLoad;
-  double settle_ms = 1000;
-  double measure_ms = 1000;
-  double min_gain = 0.1, max_gain = 10.0;
-  std::string id = "normalized";
-};
 class NormalizationProcedure : public MaintenanceProcedure {
  public:
   // base: the curves and assignment the gains belong to.
@@ -185,22 +159,6 @@ class NormalizationProcedure : public MaintenanceProcedure {
 // Sensor values: [assigned curve index, D % of the assigned curve, previous curve index]; the
 // reference sensors add [fit RMS error N, fit max error %]. A reference fit with fewer than 5
 // points or a max relative error over max_fit_error_percent fails.
-struct RecalibrationOptions {
-  std::vector<double> ramp_loads_n{0.2, 0.35, 0.5, 0.75, 1.0, 1.5, 2.0,  2.5,
-                                   3.0, 4.0,  5.0, 6.0,  7.0, 8.0, 10.0, 12.5};
-  std::vector<double> assign_loads_n{0.25, 0.5, 1.0, 2.0, 3.0, 5.0};
-  double settle_ms = 600;
-  double measure_ms = 600;
-  bool fit_intercept = false;
-  // A sensor keeps its current curve if that curve's D is within this of the best (some Table 4-4
-  // curves have nearly the same shape, e.g. F1 / F7 / F6 below ~5 N: D differs by < 1 %).
-  double keep_margin_percent = 1.0;
-  double max_fit_error_percent = 15.0;
-  // A ramp point counts only if the conductance rose at least this fraction over the previous
-  // point (beyond the curve's end the polymer barely responds).
-  double min_rise_fraction = 0.01;
-  std::string id = "recalibrated";
-};
 class RecalibrationProcedure : public MaintenanceProcedure {
  public:
   // reference_sensor_ids[j]: the sensor curve j of base is measured on (MatSpec curves'
@@ -221,11 +179,6 @@ class RecalibrationProcedure : public MaintenanceProcedure {
 
 // Empty seat: every sensor's mean conductance must stay below threshold_us (default 1 uS, about
 // 10 ADC counts, ~0.03 N on the steepest curve); offenders are named. values: [mean uS, max uS].
-struct ZeroCheckOptions {
-  double settle_ms = 500;
-  double measure_ms = 2000;
-  double threshold_us = 1.0;
-};
 class ZeroCheckProcedure : public MaintenanceProcedure {
  public:
   ZeroCheckProcedure(std::size_t sensor_count, ZeroCheckOptions options);
