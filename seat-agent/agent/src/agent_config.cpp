@@ -630,7 +630,7 @@ void AgentConfig::validate(const std::string& where) const {
   }
 }
 
-AgentConfig parse_agent_config(std::string_view json_text, const std::string& origin) {
+AgentConfig parse_agent_config_keys(std::string_view json_text, const std::string& origin) {
   json document;
   try {
     document = json::parse(json_text);
@@ -650,6 +650,16 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
     throw ConfigError(origin + ": seat_id: " + seat_id_problem(config.seat_id));
   }
   try {
+    config.sensing.validate("sensing");
+  } catch (const std::invalid_argument& error) {
+    throw ConfigError(origin + ": " + error.what());
+  }
+  return config;
+}
+
+AgentConfig parse_agent_config(std::string_view json_text, const std::string& origin) {
+  AgentConfig config = parse_agent_config_keys(json_text, origin);
+  try {
     if (!config.mat_file.empty()) config.mat = mat::MatSpec::load(config.mat_file);
     // An absent file is a seat computer without a calibration of its own (a new or replaced
     // one): the factory default, until the hub's stored set arrives. A file that is there but
@@ -661,7 +671,6 @@ AgentConfig parse_agent_config(std::string_view json_text, const std::string& or
       config.calibration = load_calibration_file(config.calibration_file);
       config.calibration->validate(config.calibration_file, &config.mat);
     }
-    config.sensing.validate(origin + ": sensing");
   } catch (const std::exception& error) {
     throw ConfigError(origin + ": " + error.what());
   }

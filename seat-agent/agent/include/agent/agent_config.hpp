@@ -20,7 +20,7 @@
 #include "common/local_control.hpp"
 #include "control/lumbar_controller.hpp"
 #include "firmware_bridge/board_frame.hpp"
-#include "maintenance/maintenance.hpp"
+#include "maintenance/maintenance_options.hpp"
 #include "mat/mat_spec.hpp"
 #include "safety/safety_supervisor.hpp"
 #include "sensing/calibration_set.hpp"
@@ -172,6 +172,10 @@ bool is_valid_seat_id(std::string_view id);
 // Parses a configuration document; origin names it in messages. Loads the mat and calibration
 // files it names. Throws ConfigError.
 AgentConfig parse_agent_config(std::string_view json_text, const std::string& origin);
+// What parse_agent_config does before it opens any file: the document's keys read and checked
+// (types, ranges, the checks between keys). mat and calibration stay the defaults. Throws
+// ConfigError.
+AgentConfig parse_agent_config_keys(std::string_view json_text, const std::string& origin);
 AgentConfig load_agent_config(const std::string& path);
 // The built-in defaults as a JSON document with every key (docs, `seat-agent --print-config`).
 std::string default_agent_config_json();
