@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "cabin_link/agent_json.hpp"
+#include "cabin_link/agent_request.hpp"
 #include "common/files.hpp"
 
 namespace seat_agent {
@@ -175,75 +176,30 @@ void LocalCabinLink::accept() {
   });
 }
 
-common::Permission LocalCabinLink::needed(AgentRequest::Kind kind) {
-  using K = AgentRequest::Kind;
-  using common::Permission;
-  switch (kind) {
-    case K::kStatus:
-      return Permission::kRead;
-    case K::kLockout:
-    case K::kLockoutUnknown:
-    case K::kMode:
-    case K::kLevel:
-    case K::kPreference:
-    case K::kEmergencyStop:
-      return Permission::kCrew;
-    case K::kReset:
-    case K::kRecord:
-    case K::kRecordStop:
-    case K::kMaintain:
-    case K::kRestoreCalibration:
-      return Permission::kMaintenance;
-  }
-  return Permission::kMaintenance;
-}
-
 std::string LocalCabinLink::handle_line(const std::string& line,
                                         const std::optional<common::PeerCredentials>& peer) {
-  nlohmann::json request;
-  try {
-    request = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::exception&) {  // parse_error, out_of_range (1e999)
-    return R"({"ok":false,"error":"not a JSON object: send one request per line, e.g. {\"cmd\":\"status\"}"})";
-  }
-  auto parsed = parse_request(request);
-  if (const auto* error = std::get_if<std::string>(&parsed)) {
-    nlohmann::ordered_json out{{"ok", false}, {"error", *error}};
-    return out.dump();
-  }
-  const AgentRequest& r = std::get<AgentRequest>(parsed);
+  auto parsed = parse_request_line(line);
+  if (const auto* answer = std::get_if<std::string>(&parsed)) return *answer;
+  const RequestLine& request = std::get<RequestLine>(parsed);
+  const AgentRequest& r = request.request;
   // Who asked, beside the label the client gave: what the log keeps of every request.
   std::vector<std::pair<std::string, FieldValue>> who;
   who.emplace_back("cmd", std::string(to_string(r.kind)));
-  if (request.contains("actor") && request["actor"].is_string()) {
-    who.emplace_back("actor", request["actor"].get<std::string>());
+  if (const auto actor = request.document.find("actor");
+      actor != request.document.end() && actor->is_string()) {
+    who.emplace_back("actor", actor->get<std::string>());
   }
   if (peer) {
     who.emplace_back("uid", static_cast<std::int64_t>(peer->uid));
     who.emplace_back("gid", static_cast<std::int64_t>(peer->gid));
     who.emplace_back("pid", static_cast<std::int64_t>(peer->pid));
   }
-  const auto refuse = [&](const char* event, std::string answer, const std::string& message) {
-    auto fields = who;
-    fields.emplace_back("message", message);
-    if (log_) log_(EventLevel::kWarn, event, std::move(fields));
-    return answer;
-  };
-  if (auto why = policy_.refusal(peer, needed(r.kind), to_string(r.kind))) {
-    return refuse("control_forbidden", common::forbidden_line(*why), *why);
-  }
-  const std::int64_t wall = common::wall_clock_ms();
-  switch (common::deadline_state(request, wall)) {
-    case common::DeadlineState::kInvalid:
-      return R"({"ok":false,"error":"\"deadline_ms\" must be an integer: epoch ms"})";
-    case common::DeadlineState::kPassed: {
-      const std::string answer = common::deadline_exceeded_line(request, wall);
-      return refuse("control_deadline_exceeded", answer,
-                    nlohmann::json::parse(answer)["message"].get<std::string>());
+  if (auto refused = refusal(request, peer, policy_, common::wall_clock_ms())) {
+    if (!refused->event.empty() && log_) {
+      who.emplace_back("message", refused->message);
+      log_(EventLevel::kWarn, refused->event, std::move(who));
     }
-    case common::DeadlineState::kNone:
-    case common::DeadlineState::kPending:
-      break;
+    return refused->answer;
   }
   const AgentReply reply = agent_ != nullptr
                                ? agent_->handle(r, "local")
@@ -253,7 +209,7 @@ std::string LocalCabinLink::handle_line(const std::string& line,
     log_(reply.result.ok ? EventLevel::kInfo : EventLevel::kWarn, "control", std::move(who));
   }
   nlohmann::ordered_json out = reply_to_json(reply);
-  if (request.contains("id")) out["id"] = request["id"];
+  if (const auto id = request.document.find("id"); id != request.document.end()) out["id"] = *id;
   return out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

@@ -1,11 +1,11 @@
 // The local CabinLink: control and status on this machine, for the technician, tests and
 // monitoring scripts, beside the DDS link to the cabin hub (docs/seat-agent.md "Control socket",
 // "Status file").
-//   - a Unix domain socket (SOCK_STREAM): one JSON request per line, one JSON response per line
-//     (agent_json.hpp), up to 16 clients at a time, each dropped after 5 s without progress (a
-//     silent client, half a line, answers not read), so none delays another; each request is
-//     checked against the caller's credentials (SO_PEERCRED, the permission policy) and its
-//     deadline before it runs, and logged with both;
+//   - a Unix domain socket (SOCK_STREAM): one JSON request per line (agent_request.hpp), one
+//     JSON response per line (agent_json.hpp), up to 16 clients at a time, each dropped after
+//     5 s without progress (a silent client, half a line, answers not read), so none delays
+//     another; each request is checked against the caller's credentials (SO_PEERCRED, the
+//     permission policy) and its deadline before it runs, and logged with both;
 //   - a status file rewritten atomically (temporary file + rename) every status period, so
 //     `cat /tmp/seat-agent-12C.status.json` never shows half a file.
 //
@@ -41,11 +41,10 @@ class LocalCabinLink final : public CabinLink {
   void publish(const AgentStatus& status, const RecordingInfo& recording) override;
   void stop() override;
 
-  // One request line -> one response line (without the newline). Public for tests.
+  // One request line -> one response line (without the newline): read and screened
+  // (agent_request.hpp), then run by the agent. Public for tests.
   std::string handle_line(const std::string& line,
                           const std::optional<common::PeerCredentials>& peer);
-  // What a request needs (docs/seat-agent.md "Who may do what").
-  static common::Permission needed(AgentRequest::Kind kind);
 
  private:
   class Session;
