@@ -24,7 +24,7 @@ seat_add_fuzzer(hub_input_fuzz
 
 seat_add_fuzzer(agent_input_fuzz
   SOURCES agent_input_fuzz.cpp
-  DEPS seat_dds_outbox seat_sensing
+  DEPS seat_dds_outbox seat_sensing seat_agent_config seat_agent_request seat_common
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/agent_input)
 if(TARGET agent_input_fuzz)  # the outbox's header is the DDS link's own
   target_include_directories(agent_input_fuzz PRIVATE
