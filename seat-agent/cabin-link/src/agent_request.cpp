@@ -2,6 +2,8 @@
 // from the socket and the agent: it needs neither, so it can be tested and fuzzed alone.
 #include "cabin_link/agent_request.hpp"
 
+#include <cstdint>
+#include <limits>
 #include <string_view>
 
 namespace seat_agent {
@@ -31,16 +33,22 @@ const json* member(const json& j, const char* key) {
   return it == j.end() ? nullptr : &*it;
 }
 
-// The request's key, if present, as a whole number >= 0 in out; else what is wrong with it.
+// The request's key, if present, as a whole number from 0 to T's largest in out; else what is
+// wrong with it. A larger number is refused, not cut to fit: a lockout's seq 2^32 + 7 is not 7.
 template <typename T>
 std::optional<std::string> whole_number(const json& j, const std::string& cmd, const char* key,
                                         std::optional<T>& out) {
   const json* v = member(j, key);
   if (v == nullptr) return std::nullopt;
-  if (!v->is_number_integer() || v->get<std::int64_t>() < 0) {
-    return cmd + ": \"" + key + "\" must be a whole number >= 0, got " + v->dump();
+  constexpr auto kMax = static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+  // JSON reads 7 as unsigned and -0 as signed; both are whole numbers >= 0.
+  const bool whole =
+      v->is_number_unsigned() || (v->is_number_integer() && v->get<std::int64_t>() >= 0);
+  if (!whole || v->get<std::uint64_t>() > kMax) {
+    return cmd + ": \"" + key + "\" must be a whole number from 0 to " + std::to_string(kMax) +
+           ", got " + v->dump();
   }
-  out = static_cast<T>(v->get<std::int64_t>());
+  out = static_cast<T>(v->get<std::uint64_t>());
   return std::nullopt;
 }
 

@@ -17,3 +17,9 @@ seat_add_test(cabin_link_local_test
   SOURCES local_link_test.cpp
   DEPS seat_cabin_link
   LABELS unit)
+
+# The control socket's requests read and screened, without the socket or the agent.
+seat_add_test(agent_request_test
+  SOURCES agent_request_test.cpp
+  DEPS seat_agent_request
+  LABELS unit)
