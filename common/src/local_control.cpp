@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
+#include <limits>
 #include <system_error>
 
 #include "common/config_table.hpp"
@@ -136,16 +138,26 @@ DeadlineState deadline_state(const nlohmann::json& request, std::int64_t now_ms)
   const auto it = request.find(kDeadlineKey);
   if (it == request.end()) return DeadlineState::kNone;
   if (!it->is_number_integer()) return DeadlineState::kInvalid;
+  // Past 2^63 - 1 ms (JSON reads up to 2^64 - 1): a deadline that never comes, not one that wraps
+  // to a negative time and has passed.
+  if (it->is_number_unsigned() &&
+      it->get<std::uint64_t>() >
+          static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    return DeadlineState::kPending;
+  }
   return it->get<std::int64_t>() < now_ms ? DeadlineState::kPassed : DeadlineState::kPending;
 }
 
 std::string deadline_exceeded_line(const nlohmann::json& request, std::int64_t now_ms) {
   const std::int64_t deadline = request.value(kDeadlineKey, std::int64_t{0});
-  nlohmann::json out{
-      {"ok", false},
-      {"error", "deadline_exceeded"},
-      {"message", "the request's deadline passed " + std::to_string(now_ms - deadline) +
-                      " ms before it could run; not executed"}};
+  // In 64 unsigned bits: a deadline long before the epoch puts the difference beyond int64_t
+  // (and a passed deadline's difference is positive, so it fits).
+  const std::uint64_t late_ms =
+      static_cast<std::uint64_t>(now_ms) - static_cast<std::uint64_t>(deadline);
+  nlohmann::json out{{"ok", false},
+                     {"error", "deadline_exceeded"},
+                     {"message", "the request's deadline passed " + std::to_string(late_ms) +
+                                     " ms before it could run; not executed"}};
   if (request.is_object() && request.contains("id")) out["id"] = request["id"];
   return out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }

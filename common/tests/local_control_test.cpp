@@ -88,6 +88,20 @@ TEST(Deadline, APassedDeadlineIsPassedAndAbsentIsNone) {
             common::DeadlineState::kPending);
 }
 
+TEST(Deadline, DeadlinesAtTheEndsOfTheirRangeNeitherWrapNorOverflow) {
+  // Beyond int64_t, read as int64_t, it wrapped to -1: passed long ago.
+  const nlohmann::json never = nlohmann::json::parse(R"({"deadline_ms":18446744073709551615})");
+  EXPECT_EQ(common::deadline_state(never, 2000), common::DeadlineState::kPending);
+  // How late it is, now - deadline, overflowed int64_t.
+  const nlohmann::json ancient =
+      nlohmann::json::parse(R"({"deadline_ms":-9223372036854775808,"id":1})");
+  ASSERT_EQ(common::deadline_state(ancient, 1700000000000), common::DeadlineState::kPassed);
+  const auto line = nlohmann::json::parse(common::deadline_exceeded_line(ancient, 1700000000000));
+  EXPECT_EQ(line["message"],
+            "the request's deadline passed 9223373736854775808 ms before it could run; not "
+            "executed");
+}
+
 class SocketDirectory : public ::testing::Test {
  protected:
   void SetUp() override {
