@@ -106,7 +106,8 @@ std::optional<std::string> parse_maintain(const json& j, AgentRequest& r) {
                           ? parse_maintenance_kind(kind->get<std::string>())
                           : std::nullopt;
   if (!parsed) {
-    return std::string("maintain: \"kind\" must be zero, precondition, normalize or recalibrate");
+    return std::string(
+        "maintain: \"kind\" must be zero_check, precondition, normalize or recalibrate");
   }
   r.maintenance = *parsed;
   return std::nullopt;

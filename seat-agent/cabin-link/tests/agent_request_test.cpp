@@ -47,4 +47,14 @@ TEST(AgentRequest, numbers_too_large_for_their_field_are_refused_not_cut_to_fit)
   EXPECT_EQ(accepted(R"({"cmd":"mode","mode":"manual","level":4})").level, 4);
 }
 
+TEST(AgentRequest, a_bad_maintenance_kind_is_answered_with_the_names_it_takes) {
+  EXPECT_EQ(accepted(R"({"cmd":"maintain","kind":"zero_check"})").maintenance,
+            seat_agent::MaintenanceKind::kZeroCheck);
+  // "zero" is not a kind: the answer must not offer it.
+  const std::string answer = refused(R"({"cmd":"maintain","kind":"zero"})");
+  EXPECT_NE(answer.find("must be zero_check, precondition, normalize or recalibrate"),
+            std::string::npos)
+      << answer;
+}
+
 }  // namespace
