@@ -55,4 +55,12 @@ TEST(JsonDocument, RefusesBrokenTextOtherValuesAndOtherFormats) {
   EXPECT_EQ(document_error("{}"), "mat.json: missing field 'format'");
 }
 
+TEST(JsonDocument, ANumberBeyondADoubleIsNotValidJson) {
+  // The parser throws out_of_range for it, not parse_error: it must still be the format's error.
+  EXPECT_EQ(
+      document_error(R"({"format": "seat-mat", "rows": 1e999})")
+          .rfind("mat.json: not valid JSON: [json.exception.out_of_range.406] number overflow", 0),
+      0u);
+}
+
 }  // namespace

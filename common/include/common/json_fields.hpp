@@ -42,7 +42,7 @@ nlohmann::json json_document(std::string_view text, const std::string& origin,
   nlohmann::json root;
   try {
     root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& error) {
+  } catch (const nlohmann::json::exception& error) {  // parse_error, out_of_range (1e999)
     json_fail<Error>(origin, std::string("not valid JSON: ") + error.what());
   }
   if (!root.is_object()) json_fail<Error>(origin, "expected a JSON object");
