@@ -9,8 +9,8 @@
 //   - deserializing and validating never crash or throw (ASan/UBSan do the rest); bytes refused
 //     are counted as malformed samples;
 //   - a sample of a type keyed by seat id, read from plain CDR, has the seat id the filter reads;
-//   - a sample that validates serializes, and those bytes deserialize to an equal sample that
-//     validates again.
+//   - a sample that validates serializes, and those bytes deserialize to a sample that validates
+//     again and serializes to the same bytes.
 //
 // Seeds: tests/fuzz/corpus/cdr_sample/ (samples of every type, as proto::make_* builds them).
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -64,7 +64,11 @@ void exercise(const std::uint8_t* data, std::size_t size) {
   check(type.serialize(&sample, &again));
   T back;
   check(type.deserialize(&again, &back));
-  check(back == sample);
+  // Compared as bytes, not with ==: a float the sample's kind does not use may hold a NaN, which
+  // validate() leaves alone and which is never equal to itself.
+  Payload twice(type.getSerializedSizeProvider(&back)());
+  check(type.serialize(&back, &twice));
+  check(twice.length == again.length && std::memcmp(twice.data, again.data, again.length) == 0);
   check(proto::validate(back).empty());
   if constexpr (kKeyedBySeat<T>) {
     const auto reread = proto::leading_seat_id(again.data, again.length);
