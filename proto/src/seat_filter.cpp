@@ -66,6 +66,9 @@ std::optional<std::string_view> leading_seat_id(const unsigned char* data, std::
   if (chars[size - 1] != '\0') return std::nullopt;
   // A NUL before the end: the generated type reads the id only up to it, so no id both agree on.
   if (std::memchr(chars, '\0', size - 1) != nullptr) return std::nullopt;
+  // Longer than SeatId's bound: the generated type keeps only the first characters, so again no
+  // id both agree on.
+  if (size - 1 > cabin::SeatId::max_size) return std::nullopt;
   return std::string_view(chars, size - 1);
 }
 

@@ -5,7 +5,10 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <fastdds/dds/core/LoanableSequence.hpp>
+#include <string>
+#include <vector>
 
 #include "cabinPubSubTypes.h"
 
@@ -94,6 +97,27 @@ TEST(SeatFilter, BytesThatAreNotASampleHaveNoSeat) {
   bad = good;
   bad[4 + 4 + 1] = 0;  // "3\0": the type reads "3", the bytes say more
   EXPECT_EQ(seat(bad, bad.size()), std::nullopt);
+}
+
+TEST(SeatFilter, AnIdLongerThanTheTypeHoldsHasNoSeat) {
+  // A CDR string of `text`, little endian, as a sample would start.
+  const auto leading = [](const std::string& text) {
+    std::vector<unsigned char> bytes{0, 1, 0, 0};
+    const auto size = static_cast<std::uint32_t>(text.size() + 1);
+    for (int shift = 0; shift < 32; shift += 8) {
+      bytes.push_back(static_cast<unsigned char>((size >> shift) & 0xFFU));
+    }
+    bytes.insert(bytes.end(), text.begin(), text.end());
+    bytes.push_back(0);
+    bytes.resize(bytes.size() + 16, 0);  // the sample's other members
+    const auto id = proto::leading_seat_id(bytes.data(), bytes.size());
+    return id ? std::optional<std::string>(std::string(*id)) : std::nullopt;
+  };
+  EXPECT_EQ(leading("12C"), "12C");
+  EXPECT_EQ(leading("12345678"), "12345678");  // SeatId is string<8>
+  // The generated type keeps the first 8 characters ("12C-zero"): the filter must not pass a
+  // sample on an id the type does not have.
+  EXPECT_EQ(leading("12C-zero-1"), std::nullopt);
 }
 
 TEST(SeatFilter, PassesOnlyItsSeatAndIsUpdatedInPlace) {

@@ -28,7 +28,8 @@ inline constexpr std::string_view kSeatFilterExpression = "seat_id = %0";
 std::string seat_filter_parameter(std::string_view seat_id);
 
 // The seat id a serialized sample starts with (4-byte encapsulation header, then a CDR string),
-// or nothing when the bytes are not that.
+// or nothing when the bytes are not that or the generated type would read another id from them
+// (cut at an inner NUL, or at SeatId's bound).
 std::optional<std::string_view> leading_seat_id(const unsigned char* data, std::size_t length);
 
 // How many samples this process's seat filters have evaluated: in a writer's process, proof that
