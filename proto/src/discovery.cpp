@@ -75,6 +75,27 @@ std::string format_discovery_servers(const std::vector<DiscoveryServer>& servers
   return out;
 }
 
+std::optional<Discovery> seat_discovery(DiscoveryMode mode, std::string_view servers,
+                                        std::string* error) {
+  Discovery out;
+  if (mode == DiscoveryMode::kSimple) return out;
+  if (mode != DiscoveryMode::kHubPeers && mode != DiscoveryMode::kClient) {
+    if (error != nullptr)
+      *error = "a seat runs simple, hub_peers or client, not " + std::string(to_string(mode));
+    return std::nullopt;
+  }
+  std::string why;
+  const auto list = parse_discovery_servers(servers, &why);
+  if (!list || list->empty()) {
+    if (error != nullptr) *error = list ? "needed with " + std::string(to_string(mode)) : why;
+    return std::nullopt;
+  }
+  out.mode = mode;
+  out.servers = *list;
+  if (mode == DiscoveryMode::kHubPeers) out.server_id = kNotListed;
+  return out;
+}
+
 std::uint16_t default_discovery_port(int domain_id, int index) {
   constexpr int kPortBase = 7400;
   constexpr int kDomainGain = 250;

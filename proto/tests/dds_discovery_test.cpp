@@ -197,6 +197,23 @@ TEST(DiscoveryServers, ParseTheCabinsList) {
   EXPECT_FALSE(proto::parse_discovery_mode("multicast"));
 }
 
+TEST(DiscoveryServers, ASeatIsNeverOneOfTheHubsNodes) {
+  std::string why;
+  const auto hub_peers =
+      proto::seat_discovery(proto::DiscoveryMode::kHubPeers, "10.0.0.1:7600", &why);
+  ASSERT_TRUE(hub_peers) << why;
+  EXPECT_EQ(hub_peers->server_id, proto::kNotListed);
+  EXPECT_EQ(hub_peers->servers, (std::vector<proto::DiscoveryServer>{{"10.0.0.1", 7600}}));
+  const auto client = proto::seat_discovery(proto::DiscoveryMode::kClient, "10.0.0.1:7600", &why);
+  ASSERT_TRUE(client) << why;
+  EXPECT_EQ(client->mode, proto::DiscoveryMode::kClient);
+  EXPECT_TRUE(proto::seat_discovery(proto::DiscoveryMode::kSimple, "", &why)->servers.empty());
+  EXPECT_FALSE(proto::seat_discovery(proto::DiscoveryMode::kHubPeers, "", &why));
+  EXPECT_EQ(why, "needed with hub_peers");
+  EXPECT_FALSE(proto::seat_discovery(proto::DiscoveryMode::kClient, "hub:7600", &why));
+  EXPECT_FALSE(proto::seat_discovery(proto::DiscoveryMode::kServer, "10.0.0.1:7600", &why));
+}
+
 TEST(DiscoveryServers, ThePortOfAServerIsAboveEveryParticipantsPortsOfItsDomain) {
   // Domain 3: participants' unicast ports are 7400 + 750 + 10 + 2p (and +1), p = 0..94.
   EXPECT_EQ(proto::default_discovery_port(3, 0), 7400 + 750 + 200);

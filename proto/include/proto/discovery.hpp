@@ -66,6 +66,12 @@ constexpr int kNotListed = -1;
 std::optional<std::vector<DiscoveryServer>> parse_discovery_servers(std::string_view text,
                                                                     std::string* error);
 std::string format_discovery_servers(const std::vector<DiscoveryServer>& servers);
+// A seat's discovery (seat-agent, cabin-seat-swarm): kSimple (servers ignored), kHubPeers (the
+// hub's nodes; the seat is not one of them: kNotListed) or kClient (the servers), with `servers`
+// as "address:port,...". An empty optional with why in *error ("needed with hub_peers", the
+// list's fault) when the list is missing or bad, or the mode is not a seat's.
+std::optional<Discovery> seat_discovery(DiscoveryMode mode, std::string_view servers,
+                                        std::string* error);
 // A port for server `index` of a cabin on `domain_id` that no participant of that domain uses:
 // 7400 + 250 x domain + 200 + 2 x index (RTPS gives participant p ports +10 + 2p and +11 + 2p,
 // so this holds up to 94 participants per host and domain). Tests and cabin-sim use it.

@@ -147,23 +147,14 @@ struct DdsCabinLink::Impl {
 
   // The participant's discovery from the options; throws std::runtime_error naming the key.
   proto::Discovery discovery() const {
-    proto::Discovery out;
-    if (options.discovery == CabinDiscovery::kSimple) return out;
+    const proto::DiscoveryMode mode =
+        options.discovery == CabinDiscovery::kHubPeers ? proto::DiscoveryMode::kHubPeers
+        : options.discovery == CabinDiscovery::kClient ? proto::DiscoveryMode::kClient
+                                                       : proto::DiscoveryMode::kSimple;
     std::string why;
-    const auto servers = proto::parse_discovery_servers(options.discovery_servers, &why);
-    if (!servers || servers->empty()) {
-      throw std::runtime_error(
-          "cabin.discovery_servers: " +
-          (servers ? "needed with " + std::string(to_string(options.discovery)) : why));
-    }
-    out.servers = *servers;
-    if (options.discovery == CabinDiscovery::kHubPeers) {
-      out.mode = proto::DiscoveryMode::kHubPeers;  // a seat: not one of the hub's nodes
-      out.server_id = proto::kNotListed;
-    } else {
-      out.mode = proto::DiscoveryMode::kClient;
-    }
-    return out;
+    const auto out = proto::seat_discovery(mode, options.discovery_servers, &why);
+    if (!out) throw std::runtime_error("cabin.discovery_servers: " + why);
+    return *out;
   }
 
   void make_writers() {
