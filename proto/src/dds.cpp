@@ -339,7 +339,8 @@ void apply_discovery(const ParticipantOptions& options, dds::DomainParticipantQo
 
 // Where each discovered writer writes: the partition a sample's writer announced, so a reader
 // can check it against its role (roles.hpp). Discovery reports a writer before it is matched.
-// It also keeps the names of the participants discovered (Fast DDS 2.9 does not list them).
+// It also keeps the names of the participants discovered (Fast DDS 2.9 does not list them) and
+// the readers discovered.
 class WriterDirectory : public dds::DomainParticipantListener {
  public:
   void on_participant_discovery(
@@ -353,6 +354,12 @@ class WriterDirectory : public dds::DomainParticipantListener {
     } else if (info.status == Status::REMOVED_PARTICIPANT ||
                info.status == Status::DROPPED_PARTICIPANT) {
       participants_.erase(guid);
+      // Its endpoints go with it, reported or not.
+      const auto same_participant = [&guid](const Guid& endpoint) {
+        return std::equal(endpoint.begin(), endpoint.begin() + 12, guid.begin());
+      };
+      std::erase_if(partitions_, [&](const auto& entry) { return same_participant(entry.first); });
+      std::erase_if(readers_, same_participant);
     }
   }
 
@@ -379,6 +386,23 @@ class WriterDirectory : public dds::DomainParticipantListener {
     partitions_[guid] = names.empty() ? std::string{} : names.front();
   }
 
+  void on_subscriber_discovery(dds::DomainParticipant* /*participant*/,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERY_STATUS;
+    const Guid guid = guid_bytes(info.info.guid());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::REMOVED_READER) {
+      readers_.erase(guid);
+    } else {
+      readers_.insert(guid);
+    }
+  }
+
+  DiscoveredEndpoints endpoints() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {.writers = partitions_.size(), .readers = readers_.size()};
+  }
+
   bool find(const Guid& guid, std::string* partition) const {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = partitions_.find(guid);
@@ -391,6 +415,7 @@ class WriterDirectory : public dds::DomainParticipantListener {
   mutable std::mutex mutex_;
   std::map<Guid, std::string> partitions_;
   std::map<Guid, std::string> participants_;
+  std::set<Guid> readers_;
 };
 
 }  // namespace
@@ -560,6 +585,7 @@ DiscoveryMode Participant::discovery_mode() const { return impl_->discovery_mode
 std::vector<std::string> Participant::discovered_participants() const {
   return impl_->writers.participant_names();
 }
+DiscoveredEndpoints Participant::discovered_endpoints() const { return impl_->writers.endpoints(); }
 dds::DomainParticipant& Participant::native() { return *impl_->participant; }
 
 // ---------------------------------------------------------------------------------------------

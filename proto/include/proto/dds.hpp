@@ -121,6 +121,13 @@ class WriterCore;
 class ReaderCore;
 }  // namespace detail
 
+// Remote endpoints a participant's discovery has told it of and not yet removed, of every topic,
+// matched or not (simple discovery tells every participant of every endpoint of the domain).
+struct DiscoveredEndpoints {
+  std::size_t writers = 0;
+  std::size_t readers = 0;
+};
+
 class Participant {
  public:
   explicit Participant(const ParticipantOptions& options);  // throws std::runtime_error
@@ -137,6 +144,7 @@ class Participant {
   // The names of the remote participants discovered and not yet gone, sorted (with DDS Security:
   // the authenticated ones). Fast DDS 2.9's get_discovered_participants is not implemented.
   std::vector<std::string> discovered_participants() const;
+  DiscoveredEndpoints discovered_endpoints() const;
   eprosima::fastdds::dds::DomainParticipant& native();
 
  private:
