@@ -22,3 +22,15 @@ seat_add_test(hosts_test
   SOURCES hosts_test.cpp
   DEPS cabin_sim_hosts
   LABELS hosts)
+
+# cabin-seat-swarm against a real cabin-hub: whom a light seat's discovery knows, hub_peers
+# against simple.
+seat_add_test(seat_swarm_test
+  SOURCES seat_swarm_test.cpp
+  DEPS cabin_dds nlohmann_json::nlohmann_json
+  LABELS dds)
+target_compile_definitions(seat_swarm_test PRIVATE
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_SEAT_SWARM="$<TARGET_FILE:cabin-seat-swarm>"
+  DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(seat_swarm_test cabin-hub cabin-seat-swarm)
