@@ -1,14 +1,37 @@
 #!/usr/bin/env bash
 # The hub at widebody sizes (docs/benchmarks.md "The hub at widebody sizes"): a real cabin-hub and
 # cabin-seat-swarm processes (light seats, each its own DDS participant with the seat's topics
-# and QoS and, secured, its own identity), for each cabin size: the time until the hub has heard
-# every seat, the lockout acknowledgement p50/p99 over 20 toggles as the hub measures it
-# (status: ack_latency_ms per seat), the hub's CPU over the run, the swarm's PSS per seat.
-# Usage: scripts/hub-load-bench.sh [--insecure] [SEATS...]   (default 30 120 300). Release build.
-#        HUB_BENCH_SEATS_PER_PROCESS=50 (default) seats per swarm process;
-#        HUB_BENCH_PRESET=dev to measure the dev build instead.
+# and QoS and, secured, its own identity), for each cabin size and each discovery (simple, then
+# hub_peers): the time until every seat matched the hub (the swarms' all_matched_ms) and until
+# the hub heard every seat, the remote participants and endpoints a seat knows, the swarm's PSS
+# per seat and what each seat added to it, the discovery (metatraffic) bytes sent during the
+# start-up, the hub's CPU over the start-up and the whole run, and the lockout acknowledgement
+# over 20 toggles as the hub measures it (status: ack_latency_ms per seat): p50 and p99 over every
+# seat's, and the slowest toggle's last seat. Prints a Markdown table (each figure the median over
+# the runs) and, per discovery, the largest cabin's figures against the smallest's.
+#
+# A toggle not acknowledged by every seat within 10 s is counted (toggles_unacknowledged).
+# Usage: scripts/hub-load-bench.sh [--insecure] [SEATS...]   (default 30 120 300)
+#   HUB_BENCH_DISCOVERY="simple hub_peers" (default) the discoveries, in this order;
+#   HUB_BENCH_STARTUP_LIMIT_S=300 a run whose seats are not all heard by then is reported as
+#       such and not toggled;
+#   HUB_BENCH_SIMPLE_MAX_SEATS no simple discovery above this many seats (default 120 secured,
+#       whose start-up already takes minutes; none insecure);
+#   HUB_BENCH_RUNS=1 runs of each cabin size and discovery;
+#   HUB_BENCH_SEATS_PER_PROCESS=50 seats per swarm process;
+#   HUB_BENCH_PRESET=release (default) or dev: which build to measure (built -j1 first).
+#
+# Run as root, the whole benchmark runs in a network namespace of its own (unshare --net) with
+# only a loopback, multicast on: nothing else's traffic is counted, and nftables counts the UDP
+# bytes this namespace sends (IP packets, headers included): to even ports, the RTPS
+# metatraffic (discovery, security handshakes; 7400 + 250 x domain + 0, 10 + 2p, and the hub's
+# 200), to odd ports the user data. Not as root: the same, without the bytes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [[ -z ${HUB_BENCH_NETNS:-} && $(id -u) == 0 ]] && command -v nft >/dev/null &&
+  unshare --net true 2>/dev/null; then
+  HUB_BENCH_NETNS=1 exec unshare --net "$0" "$@"
+fi
 security=secured
 if [[ ${1:-} == --insecure ]]; then
   security=insecure
@@ -16,10 +39,16 @@ if [[ ${1:-} == --insecure ]]; then
 fi
 sizes=("$@")
 ((${#sizes[@]} > 0)) || sizes=(30 120 300)
+read -r -a discoveries <<<"${HUB_BENCH_DISCOVERY:-simple hub_peers}"
 per_process=${HUB_BENCH_SEATS_PER_PROCESS:-50}
+startup_limit_s=${HUB_BENCH_STARTUP_LIMIT_S:-300}
 toggles=20
+runs=${HUB_BENCH_RUNS:-1}
+simple_max_seats=${HUB_BENCH_SIMPLE_MAX_SEATS:-}
+[[ -n $simple_max_seats || $security == insecure ]] || simple_max_seats=120
 preset=${HUB_BENCH_PRESET:-release}
-scripts/build.sh "$preset" cabin-hub cabin-ctl cabin-pki cabin-seat-swarm >/dev/null
+cmake --preset "$preset" >/dev/null
+cmake --build "build/$preset" -j1 --target cabin-hub cabin-ctl cabin-pki cabin-seat-swarm >/dev/null
 bin=$PWD/build/$preset
 profiles=$PWD/proto/config/cabin-dds.xml
 out=$(mktemp -d /tmp/hub-load-bench.XXXXXX)
@@ -30,6 +59,31 @@ cleanup() {
   rm -rf "$out"
 }
 trap cleanup EXIT INT TERM
+
+counting=false
+if [[ -n ${HUB_BENCH_NETNS:-} ]]; then
+  ip link set lo up
+  ip link set lo multicast on
+  ip route add 224.0.0.0/4 dev lo
+  nft -f - <<'EOF' && counting=true
+table inet hub_bench {
+  counter metatraffic {}
+  counter user_data {}
+  chain out {
+    type filter hook output priority 0; policy accept;
+    udp dport & 1 == 0 counter name metatraffic
+    udp dport & 1 == 1 counter name user_data
+  }
+}
+EOF
+fi
+# The metatraffic bytes sent so far, or "" when not counted.
+metatraffic_bytes() {
+  $counting || return 0
+  nft -j list counter inet hub_bench metatraffic |
+    python3 -c 'import json, sys
+print(next(o["counter"]["bytes"] for o in json.load(sys.stdin)["nftables"] if "counter" in o))'
+}
 
 # Seat ids of a cabin of n seats: rows of ten, A..J, as many rows as needed (n a multiple of 10).
 seat_ids() {
@@ -44,74 +98,196 @@ heard() { ctl status --json 2>/dev/null | python3 -c '
 import json, sys
 try: print(sum(1 for s in json.load(sys.stdin)["seats"] if s.get("heard")))
 except Exception: print(0)'; }
-cpu_s() { awk '{print ($14 + $15) / 100}' "/proc/$1/stat"; }
+# The current lockout acknowledged by as many seats as the hub counts.
+all_acknowledged() { ctl status --json | python3 -c '
+import json, sys
+l = json.load(sys.stdin)["lockout"]; sys.exit(0 if l["acknowledged"] >= l["seats"] else 1)'; }
+# The hub's acknowledgement latency of each seat for the current lockout, ms.
+ack_latencies() { ctl status --json | python3 -c '
+import json, sys
+print(" ".join(str(s["ack_latency_ms"]) for s in json.load(sys.stdin)["seats"] if "ack_latency_ms" in s))'; }
+ticks=$(getconf CLK_TCK)
+cpu_s() { awk -v t="$ticks" '{print ($14 + $15) / t}' "/proc/$1/stat"; }
+now_s() { date +%s.%N; }
+# Stops the processes by PID, SIGKILL after 60 s (a swarm of secured seats leaves slowly).
+alive() { [[ -r /proc/$1/stat && $(awk '{print $3}' "/proc/$1/stat" 2>/dev/null) != Z ]]; }
+stop() {
+  kill "$@" 2>/dev/null || true
+  for _ in $(seq 600); do
+    local left=0
+    for pid in "$@"; do alive "$pid" && left=1; done
+    ((left)) || break
+    sleep 0.1
+  done
+  kill -KILL "$@" 2>/dev/null || true
+  for pid in "$@"; do wait "$pid" 2>/dev/null || true; done
+}
 
 domain=$((($$ % 100) + 100))
-printf '%-6s %-9s %12s %10s %10s %10s %14s\n' seats security all_heard_s ack_p50_ms ack_p99_ms \
-  hub_cpu_s pss_mb_per_seat
+hub_node=127.0.0.1:$((7400 + 250 * domain + 200)) # proto::default_discovery_port(domain, 0)
+echo "preset $preset, $security, load average before: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+rows=$out/rows.jsonl
+: >"$rows"
 for n in "${sizes[@]}"; do
-  rm -rf "$out/run" && mkdir -p "$out/run"
-  seat_ids "$n" >"$out/run/seats.txt"
-  hub_security=(--insecure)
+  rm -rf "$out/pki" && mkdir -p "$out/pki"
+  seat_ids "$n" >"$out/seats.txt"
   if [[ $security == secured ]]; then
-    "$bin/pki/cabin-pki" init --out "$out/run/pki" --seat-map "$out/run/seats.txt" >/dev/null
-    hub_security=(--security "$out/run/pki/cabin-hub" --seat-map "$out/run/seats.txt")
+    "$bin/pki/cabin-pki" init --out "$out/pki" --seat-map "$out/seats.txt" >/dev/null
   fi
-  "$bin/cabin-hub/cabin-hub" --db "$out/run/hub.db" --domain "$domain" --profiles "$profiles" \
-    --control-socket "$out/hub.sock" "${hub_security[@]}" >"$out/run/hub.log" 2>&1 &
-  hub=$!
-  pids+=("$hub")
-  for _ in $(seq 100); do [[ -S $out/hub.sock ]] && break; sleep 0.1; done
-  started=$(date +%s.%N)
-  cpu_before=$(cpu_s "$hub")
-  mapfile -t ids <"$out/run/seats.txt"
-  swarms=()
-  for ((first = 0; first < n; first += per_process)); do
-    last=$((first + per_process - 1 < n - 1 ? first + per_process - 1 : n - 1))
-    swarm_security=(--insecure)
-    [[ $security == secured ]] && swarm_security=(--pki "$out/run/pki")
-    # A range of whole rows: the swarm reads "1A-5K" style ranges.
-    "$bin/cabin-sim/cabin-seat-swarm" --domain "$domain" --profiles "$profiles" \
-      --seats "${ids[first]}-${ids[last]}" "${swarm_security[@]}" \
-      --report "$out/run/swarm-$first.json" 2>>"$out/run/swarm.log" &
-    swarms+=($!)
-    pids+=($!)
-  done
-  all_heard=timeout
-  for _ in $(seq 600); do
-    if (($(heard) >= n)); then
-      all_heard=$(python3 -c "print(round($(date +%s.%N) - $started, 1))")
-      break
+  mapfile -t ids <"$out/seats.txt"
+  for discovery in "${discoveries[@]}"; do
+    if [[ $discovery == simple && -n $simple_max_seats ]] && ((n > simple_max_seats)); then
+      echo "$n seats, simple: not run (HUB_BENCH_SIMPLE_MAX_SEATS=$simple_max_seats)" >&2
+      continue
     fi
-    sleep 0.5
-  done
-  latencies=()
-  on=true
-  for ((t = 0; t < toggles; t++)); do
-    if $on; then ctl lockout on --reason crew >/dev/null; else ctl lockout off >/dev/null; fi
-    on=$([[ $on == true ]] && echo false || echo true)
-    for _ in $(seq 100); do
-      ctl status --json | python3 -c '
-import json, sys
-l = json.load(sys.stdin)["lockout"]; sys.exit(0 if l["acknowledged"] >= l["seats"] else 1)' && break
-      sleep 0.1
-    done
-    latencies+=("$(ctl status --json | python3 -c '
-import json, sys
-print(" ".join(str(s["ack_latency_ms"]) for s in json.load(sys.stdin)["seats"] if "ack_latency_ms" in s))')")
-  done
-  hub_cpu=$(python3 -c "print(round($(cpu_s "$hub") - $cpu_before, 1))")
-  for pid in "${swarms[@]}"; do kill "$pid"; done
-  for pid in "${swarms[@]}"; do wait "$pid" || true; done
-  kill "$hub" && wait "$hub" || true
-  python3 - "$n" "$security" "$all_heard" "$hub_cpu" "$out/run" "${latencies[@]}" <<'EOF'
-import glob, json, statistics, sys
-n, security, heard, cpu, run = sys.argv[1:6]
-lat = sorted(float(x) for line in sys.argv[6:] for x in line.split())
-def pct(p): return lat[min(len(lat) - 1, int(p * len(lat)))] if lat else float("nan")
-reports = [json.load(open(f)) for f in glob.glob(run + "/swarm-*.json")]
-pss = statistics.median(r["memory"]["pss_mb_per_seat"] for r in reports) if reports else float("nan")
-print(f"{n:<6} {security:<9} {heard:>12} {pct(0.5):>10.1f} {pct(0.99):>10.1f} {cpu:>10} {pss:>14.2f}")
+    for ((r = 1; r <= runs; r++)); do
+      run=$out/run-$n-$discovery-$r
+      mkdir -p "$run"
+      hub_args=(--insecure)
+      [[ $security == secured ]] &&
+        hub_args=(--security "$out/pki/cabin-hub" --seat-map "$out/seats.txt")
+      swarm_discovery=(--discovery "$discovery")
+      if [[ $discovery == hub_peers ]]; then
+        hub_args+=(--discovery hub_peers --discovery-server-id 0 --discovery-servers "$hub_node")
+        swarm_discovery+=(--discovery-servers "$hub_node")
+      fi
+      rm -f "$out/hub.sock"
+      $counting && nft reset counters table inet hub_bench >/dev/null
+      "$bin/cabin-hub/cabin-hub" --db "$run/hub.db" --domain "$domain" --profiles "$profiles" \
+        --control-socket "$out/hub.sock" "${hub_args[@]}" >"$run/hub.log" 2>&1 &
+      hub=$!
+      pids+=("$hub")
+      for _ in $(seq 100); do [[ -S $out/hub.sock ]] && break; sleep 0.1; done
+      bytes_before=$(metatraffic_bytes)
+      started=$(now_s)
+      cpu_before=$(cpu_s "$hub")
+      swarms=()
+      for ((first = 0; first < n; first += per_process)); do
+        last=$((first + per_process - 1 < n - 1 ? first + per_process - 1 : n - 1))
+        swarm_security=(--insecure)
+        [[ $security == secured ]] && swarm_security=(--pki "$out/pki")
+        # A range of whole rows: the swarm reads "1A-5J" style ranges.
+        "$bin/cabin-sim/cabin-seat-swarm" --domain "$domain" --profiles "$profiles" \
+          --seats "${ids[first]}-${ids[last]}" "${swarm_security[@]}" "${swarm_discovery[@]}" \
+          --report "$run/swarm-$first.json" 2>>"$run/swarm.log" &
+        swarms+=($!)
+        pids+=($!)
+      done
+      all_heard=false
+      while python3 -c "import sys; sys.exit(0 if $(now_s) - $started < $startup_limit_s else 1)"; do
+        if (($(heard) >= n)); then
+          all_heard=true
+          break
+        fi
+        sleep 0.5
+      done
+      bytes_now=$(metatraffic_bytes)
+      startup_bytes=null
+      [[ -n $bytes_now ]] && startup_bytes=$((bytes_now - bytes_before))
+      startup_cpu=$(python3 -c "print(round($(cpu_s "$hub") - $cpu_before, 1))")
+      load_at_startup=$(cut -d' ' -f1 /proc/loadavg)
+      latencies=$run/latencies.txt
+      : >"$latencies"
+      unacked=0
+      if $all_heard; then
+        on=true
+        for ((t = 0; t < toggles; t++)); do
+          if $on; then ctl lockout on --reason crew >/dev/null; else ctl lockout off >/dev/null; fi
+          on=$([[ $on == true ]] && echo false || echo true)
+          acked=false
+          toggled=$(now_s)
+          while python3 -c "import sys; sys.exit(0 if $(now_s) - $toggled < 10 else 1)"; do
+            if all_acknowledged; then
+              acked=true
+              break
+            fi
+            sleep 0.1
+          done
+          $acked || unacked=$((unacked + 1))
+          ack_latencies >>"$latencies"
+        done
+      fi
+      hub_cpu=$(python3 -c "print(round($(cpu_s "$hub") - $cpu_before, 1))")
+      stop "${swarms[@]}"
+      stop "$hub"
+      pids=()
+      python3 - "$n" "$discovery" "$security" "$started" "$startup_bytes" "$startup_cpu" \
+        "$hub_cpu" "$unacked" "$load_at_startup" "$run" >>"$rows" <<'EOF'
+import datetime, glob, json, statistics, sys
+n, discovery, security, started, nbytes, startup_cpu, cpu, unacked, load, run = sys.argv[1:]
+# The hub heard a seat: its first status, logged as seat_registered.
+registered = {}
+for line in open(run + "/hub.log"):
+    try: event = json.loads(line)
+    except ValueError: continue
+    if event.get("event") == "seat_registered":
+        at = datetime.datetime.fromisoformat(event["time"].replace("Z", "+00:00")).timestamp()
+        registered.setdefault(event["seat"], at)
+heard = max(registered.values()) - float(started) if len(registered) >= int(n) else None
+toggles = [[float(x) for x in line.split()] for line in open(run + "/latencies.txt")]
+lat = sorted(x for t in toggles for x in t)
+def pct(p): return lat[min(len(lat) - 1, int(p * len(lat)))] if lat else None
+reports = [json.load(open(f)) for f in sorted(glob.glob(run + "/swarm-*.json"))]
+seats = [s for r in reports for s in r["per_seat"]]
+def median(values): return statistics.median(values) if values else None
+matched = [r.get("all_matched_ms") for r in reports]
+print(json.dumps({
+    "seats": int(n), "discovery": discovery, "security": security,
+    "all_matched_s": round(max(matched) / 1000, 1) if matched and None not in matched else None,
+    "all_heard_s": None if heard is None else round(heard, 1),
+    "participants": median([s["remote_participants"] for s in seats]),
+    "endpoints": median([s["remote_endpoints"] for s in seats]),
+    "pss_mb_per_seat": median([r["memory"]["pss_mb_per_seat"] for r in reports]),
+    "added_pss_mb_per_seat": median([r["memory"]["added_pss_mb_per_seat"] for r in reports]),
+    "metatraffic_mb": None if nbytes == "null" else round(int(nbytes) / 1e6, 2),
+    "hub_cpu_startup_s": float(startup_cpu), "hub_cpu_s": float(cpu),
+    "ack_p50_ms": pct(0.5), "ack_p99_ms": pct(0.99),
+    "slowest_toggle_ms": max(max(t) for t in toggles if t) if any(toggles) else None,
+    "toggles_unacknowledged": int(unacked), "load_at_startup": float(load)}))
 EOF
-  pids=()
+      tail -1 "$rows" >&2
+    done
+  done
 done
+
+python3 - "$rows" <<'EOF'
+import json, sys
+import statistics
+runs = [json.loads(line) for line in open(sys.argv[1])]
+# One row per cabin size and discovery: the median of each figure over its runs.
+rows = []
+for key in dict.fromkeys((r["seats"], r["discovery"]) for r in runs):
+    mine = [r for r in runs if (r["seats"], r["discovery"]) == key]
+    row = dict(mine[0])
+    for k, v in row.items():
+        if isinstance(v, (int, float)) and k != "seats":
+            values = [r[k] for r in mine if r[k] is not None]
+            row[k] = statistics.median(values) if values else None
+    row["runs"] = len(mine)
+    rows.append(row)
+cols = [("seats", "seats"), ("discovery", "discovery"), ("security", "security"), ("runs", "runs"),
+        ("all_matched_s", "every seat matched, s"), ("all_heard_s", "hub heard all, s"),
+        ("participants", "participants known per seat"), ("endpoints", "endpoints known per seat"),
+        ("pss_mb_per_seat", "swarm PSS / seats, MB"), ("added_pss_mb_per_seat", "PSS added per seat, MB"),
+        ("metatraffic_mb", "discovery sent at start-up, MB"), ("hub_cpu_startup_s", "hub CPU start-up, s"),
+        ("hub_cpu_s", "hub CPU run, s"), ("ack_p50_ms", "ack p50, ms"), ("ack_p99_ms", "ack p99, ms"),
+        ("slowest_toggle_ms", "slowest toggle, ms"), ("load_at_startup", "load at start-up end")]
+def cell(v):
+    if v is None: return "-"
+    if isinstance(v, str): return v
+    if float(v).is_integer() and abs(v) >= 1: return str(int(v))
+    return f"{v:.2f}" if abs(v) < 10 else f"{v:.1f}"
+print("| " + " | ".join(h for _, h in cols) + " |")
+print("|" + " --- |" * len(cols))
+for r in rows:
+    print("| " + " | ".join(cell(r[k]) for k, _ in cols) + " |")
+# Largest cabin against the smallest, per discovery.
+for d in dict.fromkeys(r["discovery"] for r in rows):
+    mine = sorted((r for r in rows if r["discovery"] == d), key=lambda r: r["seats"])
+    if len(mine) < 2: continue
+    small, large = mine[0], mine[-1]
+    ratios = [f"{k} x{large[k] / small[k]:.2f}" for k in
+              ("endpoints", "pss_mb_per_seat", "added_pss_mb_per_seat", "metatraffic_mb", "hub_cpu_s")
+              if large.get(k) and small.get(k)]
+    print(f"\n{d}, {large['seats']} against {small['seats']} seats: " + ", ".join(ratios))
+EOF
