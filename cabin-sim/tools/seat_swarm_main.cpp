@@ -262,14 +262,16 @@ int run(const SwarmOptions& o, const std::vector<std::string>& seat_ids) {
   if (all_matched_ms) report["all_matched_ms"] = *all_matched_ms;
   if (all_heard_ms) report["all_heard_ms"] = *all_heard_ms;
   report["per_seat"] = per_seat;
-  seats.clear();  // participants leave before the report is written
+  // Written before the participants leave: hundreds of secured ones take a minute, and a bench
+  // may not wait that long.
   const std::string text = report.dump(2) + "\n";
   if (o.report_path.empty()) {
-    std::cout << text;
+    std::cout << text << std::flush;
   } else if (auto error = common::write_file_atomically(o.report_path, text, common::Sync::kNo)) {
     std::cerr << "cabin-seat-swarm: " << *error << "\n";
     return 1;
   }
+  seats.clear();
   return 0;
 }
 
