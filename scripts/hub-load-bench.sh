@@ -19,6 +19,9 @@
 #       whose start-up already takes minutes; none insecure);
 #   HUB_BENCH_RUNS=1 runs of each cabin size and discovery;
 #   HUB_BENCH_SEATS_PER_PROCESS=50 seats per swarm process;
+#   HUB_BENCH_STAGGER=1 starts each swarm process once the hub has heard every seat before it
+#       (default 0: all at once; Fast DDS 2.9 keeps at most 100 handshakes of a participant in
+#       flight, and a hub past that aborts);
 #   HUB_BENCH_PRESET=release (default) or dev: which build to measure (built -j1 first).
 #
 # Run as root, the whole benchmark runs in a network namespace of its own (unshare --net) with
@@ -41,6 +44,7 @@ sizes=("$@")
 ((${#sizes[@]} > 0)) || sizes=(30 120 300)
 read -r -a discoveries <<<"${HUB_BENCH_DISCOVERY:-simple hub_peers}"
 per_process=${HUB_BENCH_SEATS_PER_PROCESS:-50}
+stagger=${HUB_BENCH_STAGGER:-0}
 startup_limit_s=${HUB_BENCH_STARTUP_LIMIT_S:-300}
 toggles=20
 runs=${HUB_BENCH_RUNS:-1}
@@ -93,7 +97,8 @@ n = int(sys.argv[1]); letters = "ABCDEFGHIJ"
 print("\n".join(f"{1 + i // 10}{letters[i % 10]}" for i in range(n)))
 EOF
 }
-ctl() { "$bin/cabin-hub/cabin-ctl" --control-socket "$out/hub.sock" "$@"; }
+# cabin-ctl, bounded: a hub starved of CPU answers late.
+ctl() { timeout 10 "$bin/cabin-hub/cabin-ctl" --control-socket "$out/hub.sock" "$@"; }
 heard() { ctl status --json 2>/dev/null | python3 -c '
 import json, sys
 try: print(sum(1 for s in json.load(sys.stdin)["seats"] if s.get("heard")))
@@ -108,7 +113,14 @@ import json, sys
 print(" ".join(str(s["ack_latency_ms"]) for s in json.load(sys.stdin)["seats"] if "ack_latency_ms" in s))'; }
 ticks=$(getconf CLK_TCK)
 cpu_s() { awk -v t="$ticks" '{print ($14 + $15) / t}' "/proc/$1/stat"; }
-now_s() { date +%s.%N; }
+# The hub's CPU seconds since it had used $1, or null when it has died.
+hub_cpu_since() {
+  if alive "$hub"; then python3 -c "print(round($(cpu_s "$hub") - $1, 1))"; else echo null; fi
+}
+now_s() { echo "$EPOCHREALTIME"; }
+# Whether less than $2 seconds have passed since $1 (now_s), without a process.
+within() { (($(now_us) - ${1/./} < $2 * 1000000)); }
+now_us() { echo "${EPOCHREALTIME/./}"; }
 # Stops the processes by PID, SIGKILL after 60 s (a swarm of secured seats leaves slowly).
 alive() { [[ -r /proc/$1/stat && $(awk '{print $3}' "/proc/$1/stat" 2>/dev/null) != Z ]]; }
 stop() {
@@ -162,8 +174,13 @@ for n in "${sizes[@]}"; do
       started=$(now_s)
       cpu_before=$(cpu_s "$hub")
       swarms=()
+      : >"$run/starts.txt"
       for ((first = 0; first < n; first += per_process)); do
         last=$((first + per_process - 1 < n - 1 ? first + per_process - 1 : n - 1))
+        if ((stagger && first > 0)); then
+          while within "$started" "$startup_limit_s" && (($(heard) < first)); do sleep 0.5; done
+        fi
+        echo "$first $(now_s)" >>"$run/starts.txt"
         swarm_security=(--insecure)
         [[ $security == secured ]] && swarm_security=(--pki "$out/pki")
         # A range of whole rows: the swarm reads "1A-5J" style ranges.
@@ -174,7 +191,7 @@ for n in "${sizes[@]}"; do
         pids+=($!)
       done
       all_heard=false
-      while python3 -c "import sys; sys.exit(0 if $(now_s) - $started < $startup_limit_s else 1)"; do
+      while within "$started" "$startup_limit_s"; do
         if (($(heard) >= n)); then
           all_heard=true
           break
@@ -184,7 +201,7 @@ for n in "${sizes[@]}"; do
       bytes_now=$(metatraffic_bytes)
       startup_bytes=null
       [[ -n $bytes_now ]] && startup_bytes=$((bytes_now - bytes_before))
-      startup_cpu=$(python3 -c "print(round($(cpu_s "$hub") - $cpu_before, 1))")
+      startup_cpu=$(hub_cpu_since "$cpu_before")
       load_at_startup=$(cut -d' ' -f1 /proc/loadavg)
       latencies=$run/latencies.txt
       : >"$latencies"
@@ -196,7 +213,7 @@ for n in "${sizes[@]}"; do
           on=$([[ $on == true ]] && echo false || echo true)
           acked=false
           toggled=$(now_s)
-          while python3 -c "import sys; sys.exit(0 if $(now_s) - $toggled < 10 else 1)"; do
+          while within "$toggled" 10; do
             if all_acknowledged; then
               acked=true
               break
@@ -207,14 +224,16 @@ for n in "${sizes[@]}"; do
           ack_latencies >>"$latencies"
         done
       fi
-      hub_cpu=$(python3 -c "print(round($(cpu_s "$hub") - $cpu_before, 1))")
+      hub_cpu=$(hub_cpu_since "$cpu_before")
+      hub_state=ran
+      alive "$hub" || hub_state=died
       stop "${swarms[@]}"
       stop "$hub"
       pids=()
       python3 - "$n" "$discovery" "$security" "$started" "$startup_bytes" "$startup_cpu" \
-        "$hub_cpu" "$unacked" "$load_at_startup" "$run" >>"$rows" <<'EOF'
+        "$hub_cpu" "$unacked" "$load_at_startup" "$hub_state" "$run" >>"$rows" <<'EOF'
 import datetime, glob, json, statistics, sys
-n, discovery, security, started, nbytes, startup_cpu, cpu, unacked, load, run = sys.argv[1:]
+n, discovery, security, started, nbytes, startup_cpu, cpu, unacked, load, hub, run = sys.argv[1:]
 # The hub heard a seat: its first status, logged as seat_registered.
 registered = {}
 for line in open(run + "/hub.log"):
@@ -230,20 +249,25 @@ def pct(p): return lat[min(len(lat) - 1, int(p * len(lat)))] if lat else None
 reports = [json.load(open(f)) for f in sorted(glob.glob(run + "/swarm-*.json"))]
 seats = [s for r in reports for s in r["per_seat"]]
 def median(values): return statistics.median(values) if values else None
-matched = [r.get("all_matched_ms") for r in reports]
+# Every seat matched: each swarm's all_matched_ms from its own start, which may be later.
+starts = dict(line.split() for line in open(run + "/starts.txt"))
+matched = [None if r.get("all_matched_ms") is None else
+           float(starts[f.split("swarm-")[1][:-5]]) - float(started) + r["all_matched_ms"] / 1000
+           for f, r in zip(sorted(glob.glob(run + "/swarm-*.json")), reports)]
 print(json.dumps({
     "seats": int(n), "discovery": discovery, "security": security,
-    "all_matched_s": round(max(matched) / 1000, 1) if matched and None not in matched else None,
+    "all_matched_s": round(max(matched), 1) if matched and None not in matched else None,
     "all_heard_s": None if heard is None else round(heard, 1),
     "participants": median([s["remote_participants"] for s in seats]),
     "endpoints": median([s["remote_endpoints"] for s in seats]),
     "pss_mb_per_seat": median([r["memory"]["pss_mb_per_seat"] for r in reports]),
     "added_pss_mb_per_seat": median([r["memory"]["added_pss_mb_per_seat"] for r in reports]),
     "metatraffic_mb": None if nbytes == "null" else round(int(nbytes) / 1e6, 2),
-    "hub_cpu_startup_s": float(startup_cpu), "hub_cpu_s": float(cpu),
+    "hub_cpu_startup_s": None if startup_cpu == "null" else float(startup_cpu),
+    "hub_cpu_s": None if cpu == "null" else float(cpu),
     "ack_p50_ms": pct(0.5), "ack_p99_ms": pct(0.99),
     "slowest_toggle_ms": max(max(t) for t in toggles if t) if any(toggles) else None,
-    "toggles_unacknowledged": int(unacked), "load_at_startup": float(load)}))
+    "toggles_unacknowledged": int(unacked), "load_at_startup": float(load), "hub": hub}))
 EOF
       tail -1 "$rows" >&2
     done
@@ -271,7 +295,8 @@ cols = [("seats", "seats"), ("discovery", "discovery"), ("security", "security")
         ("pss_mb_per_seat", "swarm PSS / seats, MB"), ("added_pss_mb_per_seat", "PSS added per seat, MB"),
         ("metatraffic_mb", "discovery sent at start-up, MB"), ("hub_cpu_startup_s", "hub CPU start-up, s"),
         ("hub_cpu_s", "hub CPU run, s"), ("ack_p50_ms", "ack p50, ms"), ("ack_p99_ms", "ack p99, ms"),
-        ("slowest_toggle_ms", "slowest toggle, ms"), ("load_at_startup", "load at start-up end")]
+        ("slowest_toggle_ms", "slowest toggle, ms"), ("load_at_startup", "load at start-up end"),
+        ("hub", "hub")]
 def cell(v):
     if v is None: return "-"
     if isinstance(v, str): return v
