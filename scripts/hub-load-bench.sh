@@ -5,7 +5,8 @@
 # hub_peers): the time until every seat matched the hub (the swarms' all_matched_ms) and until
 # the hub heard every seat, the remote participants and endpoints a seat knows, the swarm's PSS
 # per seat and what each seat added to it, the discovery (metatraffic) bytes sent during the
-# start-up, the hub's CPU over the start-up and the whole run, and the lockout acknowledgement
+# start-up and the datagrams dropped then (receive buffers full: /proc/net/snmp RcvbufErrors),
+# the hub's CPU over the start-up and the whole run, and the lockout acknowledgement
 # over 20 toggles as the hub measures it (status: ack_latency_ms per seat): p50 and p99 over every
 # seat's, and the slowest toggle's last seat. Prints a Markdown table (each figure the median over
 # the runs) and, per discovery, the largest cabin's figures against the smallest's.
@@ -22,7 +23,8 @@
 #   HUB_BENCH_STAGGER=1 starts each swarm process once the hub has heard every seat before it
 #       (default 0: all at once; Fast DDS 2.9 keeps at most 100 handshakes of a participant in
 #       flight, and a hub past that aborts);
-#   HUB_BENCH_PRESET=release (default) or dev: which build to measure (built -j1 first).
+#   HUB_BENCH_PRESET=release (default) or dev: which build to measure (built -j1 first);
+#   HUB_BENCH_KEEP=1 keeps the runs' logs and reports (the directory is named at the end).
 #
 # Run as root, the whole benchmark runs in a network namespace of its own (unshare --net) with
 # only a loopback, multicast on: nothing else's traffic is counted, and nftables counts the UDP
@@ -60,7 +62,7 @@ pids=()
 cleanup() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   wait 2>/dev/null || true
-  rm -rf "$out"
+  if [[ -n ${HUB_BENCH_KEEP:-} ]]; then echo "kept: $out" >&2; else rm -rf "$out"; fi
 }
 trap cleanup EXIT INT TERM
 
@@ -88,6 +90,9 @@ metatraffic_bytes() {
     python3 -c 'import json, sys
 print(next(o["counter"]["bytes"] for o in json.load(sys.stdin)["nftables"] if "counter" in o))'
 }
+
+# UDP datagrams this namespace's sockets dropped so far, their receive buffers full.
+udp_dropped() { awk '/^Udp:/ && ++n == 2 {print $6}' /proc/net/snmp; }
 
 # Seat ids of a cabin of n seats: rows of ten, A..J, as many rows as needed (n a multiple of 10).
 seat_ids() {
@@ -171,6 +176,7 @@ for n in "${sizes[@]}"; do
       pids+=("$hub")
       for _ in $(seq 100); do [[ -S $out/hub.sock ]] && break; sleep 0.1; done
       bytes_before=$(metatraffic_bytes)
+      dropped_before=$(udp_dropped)
       started=$(now_s)
       cpu_before=$(cpu_s "$hub")
       swarms=()
@@ -202,6 +208,7 @@ for n in "${sizes[@]}"; do
       startup_bytes=null
       [[ -n $bytes_now ]] && startup_bytes=$((bytes_now - bytes_before))
       startup_cpu=$(hub_cpu_since "$cpu_before")
+      startup_dropped=$(($(udp_dropped) - dropped_before))
       load_at_startup=$(cut -d' ' -f1 /proc/loadavg)
       latencies=$run/latencies.txt
       : >"$latencies"
@@ -231,9 +238,11 @@ for n in "${sizes[@]}"; do
       stop "$hub"
       pids=()
       python3 - "$n" "$discovery" "$security" "$started" "$startup_bytes" "$startup_cpu" \
-        "$hub_cpu" "$unacked" "$load_at_startup" "$hub_state" "$run" >>"$rows" <<'EOF'
+        "$hub_cpu" "$unacked" "$load_at_startup" "$hub_state" "$startup_dropped" "$run" \
+        >>"$rows" <<'EOF'
 import datetime, glob, json, statistics, sys
-n, discovery, security, started, nbytes, startup_cpu, cpu, unacked, load, hub, run = sys.argv[1:]
+(n, discovery, security, started, nbytes, startup_cpu, cpu, unacked, load, hub, dropped,
+ run) = sys.argv[1:]
 # The hub heard a seat: its first status, logged as seat_registered.
 registered = {}
 for line in open(run + "/hub.log"):
@@ -263,6 +272,7 @@ print(json.dumps({
     "pss_mb_per_seat": median([r["memory"]["pss_mb_per_seat"] for r in reports]),
     "added_pss_mb_per_seat": median([r["memory"]["added_pss_mb_per_seat"] for r in reports]),
     "metatraffic_mb": None if nbytes == "null" else round(int(nbytes) / 1e6, 2),
+    "udp_dropped": int(dropped),
     "hub_cpu_startup_s": None if startup_cpu == "null" else float(startup_cpu),
     "hub_cpu_s": None if cpu == "null" else float(cpu),
     "ack_p50_ms": pct(0.5), "ack_p99_ms": pct(0.99),
@@ -293,7 +303,8 @@ cols = [("seats", "seats"), ("discovery", "discovery"), ("security", "security")
         ("all_matched_s", "every seat matched, s"), ("all_heard_s", "hub heard all, s"),
         ("participants", "participants known per seat"), ("endpoints", "endpoints known per seat"),
         ("pss_mb_per_seat", "swarm PSS / seats, MB"), ("added_pss_mb_per_seat", "PSS added per seat, MB"),
-        ("metatraffic_mb", "discovery sent at start-up, MB"), ("hub_cpu_startup_s", "hub CPU start-up, s"),
+        ("metatraffic_mb", "discovery sent at start-up, MB"),
+        ("udp_dropped", "UDP datagrams dropped at start-up"), ("hub_cpu_startup_s", "hub CPU start-up, s"),
         ("hub_cpu_s", "hub CPU run, s"), ("ack_p50_ms", "ack p50, ms"), ("ack_p99_ms", "ack p99, ms"),
         ("slowest_toggle_ms", "slowest toggle, ms"), ("load_at_startup", "load at start-up end"),
         ("hub", "hub")]
