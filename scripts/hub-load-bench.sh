@@ -24,6 +24,9 @@
 #       (default 0: all at once; Fast DDS 2.9 keeps at most 100 handshakes of a participant in
 #       flight, and a hub past that aborts);
 #   HUB_BENCH_PRESET=release (default) or dev: which build to measure (built -j1 first);
+#   HUB_BENCH_PROFILES=FILE the Fast DDS profiles (default proto/config/cabin-dds.xml);
+#   HUB_BENCH_WIDEBODY_PROFILE=1 a copy of them with the limits past 256 seats on one host raised
+#       (below);
 #   HUB_BENCH_KEEP=1 keeps the runs' logs and reports (the directory is named at the end).
 #
 # Run as root, the whole benchmark runs in a network namespace of its own (unshare --net) with
@@ -56,7 +59,7 @@ preset=${HUB_BENCH_PRESET:-release}
 cmake --preset "$preset" >/dev/null
 cmake --build "build/$preset" -j1 --target cabin-hub cabin-ctl cabin-pki cabin-seat-swarm >/dev/null
 bin=$PWD/build/$preset
-profiles=$PWD/proto/config/cabin-dds.xml
+profiles=${HUB_BENCH_PROFILES:-$PWD/proto/config/cabin-dds.xml}
 out=$(mktemp -d /tmp/hub-load-bench.XXXXXX)
 pids=()
 cleanup() {
@@ -65,6 +68,30 @@ cleanup() {
   if [[ -n ${HUB_BENCH_KEEP:-} ]]; then echo "kept: $out" >&2; else rm -rf "$out"; fi
 }
 trap cleanup EXIT INT TERM
+
+# HUB_BENCH_WIDEBODY_PROFILE=1: a copy of the profiles with the two limits a one-host widebody run
+# meets raised: cabin_loopback's port mutations (mutation_tries, 100 -> 1000) and every topic's
+# max_instances (256 -> 512, max_samples at least max_instances x max_samples_per_instance).
+if [[ -n ${HUB_BENCH_WIDEBODY_PROFILE:-} ]]; then
+  python3 - "$profiles" "$out/cabin-dds-widebody.xml" <<'EOF2'
+import re, sys
+s = open(sys.argv[1]).read()
+peers = "          </initialPeersList>\n        </builtin>"
+assert s.count(peers) == 1, "cabin_loopback's builtin has changed"
+s = s.replace(peers, "          </initialPeersList>\n          <mutation_tries>1000</mutation_tries>\n        </builtin>")
+s = s.replace("<max_samples>256</max_samples>", "<max_samples>1024</max_samples>")
+s = s.replace("<max_instances>256</max_instances>", "<max_instances>512</max_instances>")
+def consistent(m):
+    block = m.group(0)
+    instances = int(re.search(r"<max_instances>(\d+)<", block).group(1))
+    per = re.search(r"<max_samples_per_instance>(\d+)<", block)
+    samples = int(re.search(r"<max_samples>(\d+)<", block).group(1))
+    need = max(samples, instances * (int(per.group(1)) if per else 1))
+    return re.sub(r"<max_samples>\d+<", f"<max_samples>{need}<", block)
+open(sys.argv[2], "w").write(re.sub(r"<resourceLimitsQos>.*?</resourceLimitsQos>", consistent, s, flags=re.S))
+EOF2
+  profiles=$out/cabin-dds-widebody.xml
+fi
 
 counting=false
 if [[ -n ${HUB_BENCH_NETNS:-} ]]; then
@@ -197,7 +224,7 @@ for n in "${sizes[@]}"; do
         pids+=($!)
       done
       all_heard=false
-      while within "$started" "$startup_limit_s"; do
+      while within "$started" "$startup_limit_s" && alive "$hub"; do
         if (($(heard) >= n)); then
           all_heard=true
           break
@@ -311,7 +338,7 @@ cols = [("seats", "seats"), ("discovery", "discovery"), ("security", "security")
 def cell(v):
     if v is None: return "-"
     if isinstance(v, str): return v
-    if float(v).is_integer() and abs(v) >= 1: return str(int(v))
+    if float(v).is_integer() and (abs(v) >= 1 or isinstance(v, int)): return str(int(v))
     return f"{v:.2f}" if abs(v) < 10 else f"{v:.1f}"
 print("| " + " | ".join(h for _, h in cols) + " |")
 print("|" + " --- |" * len(cols))
