@@ -25,10 +25,11 @@ function(seat_add_library name)
 endfunction()
 
 # seat_add_executable(NAME SOURCES ... [DEPS ...])
+# Every executable links seat_version (common/version.hpp: its --version).
 function(seat_add_executable name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} seat_version)
   seat_apply_warnings(${name})
 endfunction()
 

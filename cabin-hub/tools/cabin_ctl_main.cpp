@@ -33,6 +33,7 @@
 
 #include "common/local_control.hpp"
 #include "common/numbers.hpp"
+#include "common/version.hpp"
 #include "hub_runtime/control_socket.hpp"
 #include "storage/cabin_store.hpp"
 #include "storage/time_text.hpp"
@@ -706,6 +707,7 @@ void run_command(const Options& o, const Arguments& a, const Subcommands& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"cabin-ctl: the cabin hub for crew and technicians"};
+  common::add_version_flag(app, "cabin-ctl");
   app.require_subcommand(1);
   app.fallthrough();  // global options may follow the subcommand: `cabin-ctl status --json`
   Options o;

@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "common/numbers.hpp"
+#include "common/version.hpp"
 #include "hub_runtime/hub_log.hpp"
 #include "hub_runtime/hub_runtime.hpp"
 #include "hub_service/hub_config.hpp"
@@ -141,6 +142,7 @@ cabin_hub::HubConfig load_config(const Arguments& a) {
 
 int main(int argc, char** argv) {
   CLI::App app{"cabin-hub: the cabin server's hub (seats, phases, lockouts, profiles, records)"};
+  common::add_version_flag(app, "cabin-hub");
   Arguments args;
   add_options(app, args);
   try {

@@ -22,6 +22,7 @@
 #include <utility>
 
 #include "common/files.hpp"
+#include "common/version.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 
@@ -207,6 +208,7 @@ void FakeSeat::run() {
 
 int main(int argc, char** argv) {
   CLI::App app{"cabin-fake-seat: a seat for the hub's tests"};
+  common::add_version_flag(app, "cabin-fake-seat");
   SeatOptions o;
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--profiles", o.profiles, "Fast DDS XML profiles file");

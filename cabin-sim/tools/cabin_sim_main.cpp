@@ -18,6 +18,7 @@
 
 #include "cabin_sim/cabin_run.hpp"
 #include "common/files.hpp"
+#include "common/version.hpp"
 #include "default_scenario.hpp"
 
 namespace {
@@ -123,6 +124,7 @@ std::string locate(const std::string& bin_dir, const char* name, const char* bui
 
 int main(int argc, char** argv) {
   CLI::App app{"A simulated cabin: hub, seat agents and seat boards as processes, one flight"};
+  common::add_version_flag(app, "cabin-sim");
   cabin_sim::RunOptions o;
   std::string scenario_path;
   std::string bin_dir;

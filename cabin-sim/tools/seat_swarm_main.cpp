@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "common/files.hpp"
+#include "common/version.hpp"
 #include "pki/error.hpp"
 #include "pki/names.hpp"
 #include "proto/dds.hpp"
@@ -215,6 +216,7 @@ int run(const SwarmOptions& o, const std::vector<std::string>& seat_ids) {
 
 int main(int argc, char** argv) {
   CLI::App app{"cabin-seat-swarm: many light seats for measuring the hub"};
+  common::add_version_flag(app, "cabin-seat-swarm");
   SwarmOptions o;
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--profiles", o.profiles, "Fast DDS XML profiles file");

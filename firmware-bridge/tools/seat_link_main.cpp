@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/version.hpp"
 #include "firmware_bridge/electrical.hpp"
 #include "firmware_bridge/serial_link.hpp"
 #include "firmware_bridge/thesis_protocol.hpp"
@@ -301,6 +302,7 @@ int run_send(const LinkOptions& options, const std::string& action_name, int vol
 
 int main(int argc, char** argv) {
   CLI::App app{"seat-link: read and command a seat's boards over its serial line"};
+  common::add_version_flag(app, "seat-link");
   app.require_subcommand(1);
 
   LinkOptions dump_options;

@@ -4,9 +4,11 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "common/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"seat-lab: the seat engineer's bench tool"};
+  common::add_version_flag(app, "seat-lab");
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, lab::Run>> commands;
   // Subcommand registrations (one line each):

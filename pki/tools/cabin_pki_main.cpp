@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/version.hpp"
 #include "pki/error.hpp"
 #include "pki/names.hpp"
 #include "pki/node_check.hpp"
@@ -208,6 +209,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "cabin-pki: a cabin's DDS Security files (CAs, governance, node identities and "
       "permissions)"};
+  common::add_version_flag(app, "cabin-pki");
   app.footer(kExitCodes);
   app.require_subcommand(1);
   Arguments a;

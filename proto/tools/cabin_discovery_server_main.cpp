@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "common/version.hpp"
 #include "proto/dds.hpp"
 
 namespace {
@@ -29,6 +30,7 @@ void on_signal(int /*sig*/) { g_stop = true; }
 
 int main(int argc, char** argv) {
   CLI::App app{"cabin-discovery-server: a discovery server of the cabin network"};
+  common::add_version_flag(app, "cabin-discovery-server");
   proto::ParticipantOptions o;
   o.name = "cabin-discovery-server";
   o.profiles_file = CABIN_DDS_PROFILES;

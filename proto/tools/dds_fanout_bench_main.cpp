@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "common/exit_status.hpp"
+#include "common/version.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 
@@ -426,6 +427,7 @@ int run_writer(const Options& o, const std::string& self) {
 
 int main(int argc, char** argv) {
   CLI::App app{"dds-fanout-bench: one writer to N reader processes, until all acknowledged"};
+  common::add_version_flag(app, "dds-fanout-bench");
   Options o;
   app.add_option("--readers", o.readers, "reader processes")->check(CLI::Range(1, 200));
   app.add_option("--rounds", o.rounds, "measured rounds")->check(CLI::Range(1, 100'000));

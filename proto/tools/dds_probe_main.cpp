@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/version.hpp"
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 
@@ -180,6 +181,7 @@ int run_acks(const Common& common, const std::string& seat_id, const std::string
 
 int main(int argc, char** argv) {
   CLI::App app{"dds-probe: a cabin-network test process"};
+  common::add_version_flag(app, "dds-probe");
   app.require_subcommand(1);
   Common common;
   app.add_option("--domain", common.domain, "DDS domain id")->check(CLI::Range(0, 232));

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "common/local_control.hpp"
+#include "common/version.hpp"
 
 namespace {
 
@@ -251,6 +252,7 @@ int ask_agent(const Options& o, nlohmann::json request) {
 
 int main(int argc, char** argv) {
   CLI::App app{"seat-agent-ctl: control and status of a running seat-agent"};
+  common::add_version_flag(app, "seat-agent-ctl");
   app.require_subcommand(1);
   Options o;
   app.add_option("--socket", o.socket_path, "the agent's control socket");

@@ -21,11 +21,13 @@
 #include "agent/agent_config.hpp"
 #include "agent_runtime/agent_log.hpp"
 #include "agent_runtime/agent_runtime.hpp"
+#include "common/version.hpp"
 #include "proto/dds.hpp"
 
 int main(int argc, char** argv) {
   namespace fb = firmware_bridge;
   CLI::App app{"seat-agent: the seat's sensing, lumbar control and safety loop"};
+  common::add_version_flag(app, "seat-agent");
   std::string config_file, seat_id, device, protocol_name, control_socket, status_file;
   std::string log_format, log_level, security_dir, discovery, discovery_servers;
   bool insecure = false;

@@ -34,6 +34,7 @@
 #include <iostream>
 #include <optional>
 
+#include "common/version.hpp"
 #include "firmware_bridge/board_frame.hpp"
 #include "sim/board_firmware.hpp"
 #include "sim/frame_source.hpp"
@@ -452,6 +453,7 @@ int run_board_sim(const Options& o, fb::Protocol protocol) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Simulated seat boards (MC1 + MC2) on a pseudo-terminal"};
+  common::add_version_flag(app, "seat-board-sim");
   Options o;
   add_options(app, o);
   CLI11_PARSE(app, argc, argv);

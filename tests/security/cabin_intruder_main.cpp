@@ -33,6 +33,7 @@
 #include <string>
 #include <thread>
 
+#include "common/version.hpp"
 #include "pki/node_files.hpp"
 #include "proto/qos_defaults.hpp"
 #include "proto/samples.hpp"
@@ -262,6 +263,7 @@ cabin::MaintenanceRecord forged_record(const Options& o) {
 
 int main(int argc, char** argv) {
   CLI::App app{"cabin-intruder: an attacker on the cabin network (security tests)"};
+  common::add_version_flag(app, "cabin-intruder");
   app.require_subcommand(1);
   Options o;
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
