@@ -47,3 +47,13 @@ target_compile_definitions(seat_agent_maintenance_process_test PRIVATE
   SEAT_AGENT="$<TARGET_FILE:seat-agent>"
   SEAT_AGENT_CTL="$<TARGET_FILE:seat-agent-ctl>")
 add_dependencies(seat_agent_maintenance_process_test seat-board-sim seat-agent seat-agent-ctl)
+
+# seat-agent under the notify protocol (systemd's Type=notify, WatchdogSec): the test binds the
+# notify socket, seat-board-sim is the seat's boards.
+seat_add_test(seat_agent_notify_process_test
+  SOURCES agent_notify_process_test.cpp
+  LABELS integration)
+target_compile_definitions(seat_agent_notify_process_test PRIVATE
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>")
+add_dependencies(seat_agent_notify_process_test seat-board-sim seat-agent)

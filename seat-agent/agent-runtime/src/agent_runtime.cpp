@@ -80,6 +80,9 @@ AgentRuntime::AgentRuntime(asio::io_context& io, const AgentConfig& config, Agen
       publish_timer_(io),
       stop_timer_(io),
       signals_(io, SIGINT, SIGTERM),
+      notify_(common::ServiceNotifier::from_environment([this](const std::string& error) {
+        log_.write(EventLevel::kWarn, "notify_failed", {{"error", error}});
+      })),
       tick_period_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double, std::milli>(1000.0 / config_.rate_hz))) {}
 
@@ -215,6 +218,7 @@ void AgentRuntime::on_frame(const fb::BoardFrame& frame) {
   const safety::SafetyState before = agent_.decision().state;
   std::vector<std::uint8_t> command = agent_.on_frame(frame, t);
   const safety::SafetyState after = agent_.decision().state;
+  notify_.ready();  // the seat is under the agent's control from its first valid frame
   // Timed only when the frame put the seat in a safe state: one clock read per frame otherwise.
   const bool entered_safe_state = after != before && safety::is_safe_state(after);
   const auto decided_at = entered_safe_state ? std::chrono::system_clock::now() : read_at;
@@ -265,6 +269,7 @@ void AgentRuntime::arm_tick() {
   tick_timer_.expires_at(next_tick_);
   tick_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (ec || finished_) return;
+    notify_.tick(Clock::now());
     agent_.update_link_stats(current_status().link_stats);
     send(agent_.on_tick(now_ms()));
     for (auto& link : links_) link->on_tick();
@@ -316,6 +321,7 @@ void AgentRuntime::request_stop(std::string_view why) {
     return;
   }
   stopping_ = true;
+  notify_.stopping();
   log_.write(EventLevel::kInfo, "stopping", {{"cause", std::string(why)}});
   send(agent_.begin_stop(now_ms()));
   service_maintenance();  // a running procedure ends (aborted): its record, the rig released

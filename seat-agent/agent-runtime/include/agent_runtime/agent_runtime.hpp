@@ -8,6 +8,8 @@
 //   CabinLinks --requests--> handle() (lockout, mode, estop, reset, recording, status)
 //   signal_set SIGINT/SIGTERM --> clean stop: the safe command until the board shows it
 //                                 (bounded), then the io_context runs out and run() returns.
+//   systemd (common/service_notify.hpp): READY=1 after the first valid board frame, WATCHDOG=1
+//   from the frame-period timer (so a hung loop stops them), STOPPING=1 at the stop request.
 //
 //   boost::asio::io_context io;
 //   seat_agent::AgentLog log(config.seat_id, config.logging);
@@ -27,6 +29,7 @@
 #include "agent/agent_config.hpp"
 #include "agent_runtime/agent_log.hpp"
 #include "cabin_link/agent_cabin_link.hpp"
+#include "common/service_notify.hpp"
 #include "firmware_bridge/serial_link.hpp"
 #include "recording/recording.hpp"
 
@@ -91,6 +94,7 @@ class AgentRuntime final : public AgentPort {
   boost::asio::steady_timer publish_timer_;
   boost::asio::steady_timer stop_timer_;
   boost::asio::signal_set signals_;
+  common::ServiceNotifier notify_;
   std::chrono::steady_clock::duration tick_period_;
   std::chrono::steady_clock::time_point next_tick_;
   std::unique_ptr<RigPort> rig_;  // maintenance.rig_device, if any
