@@ -4,6 +4,7 @@
 //   cabin-hub --db /tmp/hub.db --security /etc/cabin/pki/cabin-hub
 //   cabin-hub --db /tmp/hub.db --insecure --dds-profile loopback --control-socket /tmp/hub.sock
 //   cabin-hub --print-config | --print-config-reference   # the defaults; every key as Markdown
+//   cabin-hub --check-config --config /etc/smart-seat/cabin-hub.json   # validate and exit
 //
 // Reads the command line and the configuration, then runs cabin_hub::HubRuntime: the Hub wired
 // to the cabin network, the database and the control socket cabin-ctl talks to.
@@ -61,11 +62,12 @@ struct Arguments {
   std::string discovery_servers;
   int discovery_server_id = -1;
   std::string log_level = "info";
+  bool check_config = false;
 };
 
 void add_options(CLI::App& app, Arguments& a) {
-  app.add_option("--db", a.db_path, "SQLite database (created and migrated if missing)")
-      ->required();
+  // Required unless --check-config: checked after parsing.
+  app.add_option("--db", a.db_path, "SQLite database (created and migrated if missing)");
   app.add_option("--domain", a.domain, "DDS domain id (default: $CABIN_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--config", a.config_path, "hub configuration (JSON)")->check(CLI::ExistingFile);
@@ -96,6 +98,8 @@ void add_options(CLI::App& app, Arguments& a) {
       ->check(CLI::Range(0, proto::kMaxDiscoveryServers - 1));
   app.add_option("--log-level", a.log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  app.add_flag("--check-config", a.check_config,
+               "validate the configuration (with the other options) and exit; needs no --db");
   // Callbacks run before --db is required: print and exit 0 as --help does.
   app.add_flag_callback(
       "--print-config",
@@ -151,6 +155,10 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kExitUsage;
   }
+  if (args.db_path.empty() && !args.check_config) {
+    const int rc = app.exit(CLI::RequiredError("--db"));
+    return rc == 0 ? 0 : kExitUsage;
+  }
 
   const cabin_hub::HubLog log(args.log_level);
   if (args.domain < 0) {
@@ -172,6 +180,11 @@ int main(int argc, char** argv) {
                 "the cabin network needs --security DIR (the hub's node directory from "
                 "cabin-pki) or dds.security_dir; --insecure only for tests and comparisons"}});
     return kExitSecurity;
+  }
+  if (args.check_config) {
+    std::cout << "cabin-hub: " << (args.config_path.empty() ? "command line" : args.config_path)
+              << ": configuration valid\n";
+    return 0;
   }
 
   cabin_hub::HubRuntime runtime(

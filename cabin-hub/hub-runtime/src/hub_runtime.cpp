@@ -129,7 +129,10 @@ HubRuntime::HubRuntime(HubConfig config, HubRuntimeOptions options, const HubLog
     : config_(std::move(config)),
       options_(std::move(options)),
       log_(log),
-      queue_(std::make_unique<detail::EventQueue>(stop_)) {
+      queue_(std::make_unique<detail::EventQueue>(stop_)),
+      notify_(common::ServiceNotifier::from_environment([this](const std::string& error) {
+        log_.event(Level::kWarn, "notify_failed", {{"error", error}});
+      })) {
   if (config_.dds_profiles_file.empty() &&
       std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE") == nullptr) {
     config_.dds_profiles_file = options_.fallback_dds_profiles;
@@ -190,6 +193,7 @@ bool HubRuntime::run() {
               {"dds_security",
                config_.dds_security_dir.empty() ? "off (--insecure)" : config_.dds_security_dir},
               {"qos_from_xml", dds_->qos_from_xml()}});
+  notify_.ready();
   loop();
   return stop_and_flush();
 }
@@ -366,6 +370,7 @@ void HubRuntime::loop() {
   auto next_tick = Clock::now();
   TimeMs last_event_ms = 0;  // the hub's clock never steps back between events
   while (!stop_) {
+    notify_.tick(Clock::now());
     for (detail::Event& event : queue_->wait(next_tick)) {
       last_event_ms = std::max(event_time(event), last_event_ms);
       dispatch(event, last_event_ms, *hub_, *dds_, log_,
@@ -388,6 +393,7 @@ void HubRuntime::loop() {
 // No more requests or samples; a request that arrived meanwhile is refused; what is queued is
 // written (bounded). False when writes were lost.
 bool HubRuntime::stop_and_flush() {
+  notify_.stopping();
   log_.event(Level::kInfo, "stopping", {{"pending_writes", hub_->pending_writes()}});
   control_.reset();
   dds_->stop_readers();

@@ -24,6 +24,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/service_notify.hpp"
 #include "hub_runtime/control_socket.hpp"
 #include "hub_runtime/hub_log.hpp"
 #include "hub_service/hub_config.hpp"
@@ -74,6 +75,8 @@ class HubRuntime {
   // the control socket, publishes the first CabinState and runs until stopped. Throws
   // HubRuntimeError when the database or the socket cannot be used, std::exception on a DDS or
   // another failure. True when every queued write was stored at stop. Call once.
+  // Under systemd (common/service_notify.hpp): READY=1 once the database is open, DDS is up and
+  // the socket is bound; WATCHDOG=1 from the loop; STOPPING=1 when the stop begins.
   [[nodiscard]] bool run();
   // Ends run() within a tick. Safe in a signal handler.
   void request_stop() { stop_ = true; }
@@ -107,6 +110,7 @@ class HubRuntime {
   std::unique_ptr<ControlServer> control_;
   std::optional<common::PermissionPolicy> control_policy_;
   bool default_control_socket_ = false;  // its directory is made and checked
+  common::ServiceNotifier notify_;
 };
 
 }  // namespace cabin_hub
