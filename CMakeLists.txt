@@ -16,7 +16,20 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(ProjectHelpers)
+
+# Where the tools look for their data by default (the DDS profiles, cabin-sim's scenarios and
+# programs): this source and build tree, or, for packages (scripts/package.sh), where the
+# packages install them, so no installed binary points into a build machine's tree.
+option(SEAT_INSTALLED_PATHS "Compile the installed data paths into the tools (packages)" OFF)
+set(SEAT_DATA_DIR ${CMAKE_INSTALL_DATADIR}/smart-seat)
+set(SEAT_FULL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/smart-seat)
+if(SEAT_INSTALLED_PATHS)
+  set(SEAT_DDS_PROFILES ${SEAT_FULL_DATA_DIR}/cabin-dds.xml)
+else()
+  set(SEAT_DDS_PROFILES ${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml)
+endif()
 
 option(SEAT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SEAT_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)

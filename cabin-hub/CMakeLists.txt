@@ -14,19 +14,18 @@ add_subdirectory(hub-core)
 add_subdirectory(hub-service)
 add_subdirectory(hub-runtime)
 
-# The tools default to the DDS profiles in this source tree, like proto's tools.
-set(CABIN_HUB_DDS_PROFILES ${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml)
-
 # The default profiles path is fixed when the executable is built; the runtime library takes it
 # as an option.
 seat_add_executable(cabin-hub
   SOURCES tools/cabin_hub_main.cpp
-  DEPS cabin_hub_runtime seat_common seat_pki CLI11::CLI11)
-target_compile_definitions(cabin-hub PRIVATE CABIN_DDS_PROFILES="${CABIN_HUB_DDS_PROFILES}")
+  DEPS cabin_hub_runtime seat_common seat_pki CLI11::CLI11
+  COMPONENT cabin)
+target_compile_definitions(cabin-hub PRIVATE CABIN_DDS_PROFILES="${SEAT_DDS_PROFILES}")
 
 seat_add_executable(cabin-ctl
   SOURCES tools/cabin_ctl_main.cpp
-  DEPS cabin_hub_control seat_common seat_storage CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS cabin_hub_control seat_common seat_storage CLI11::CLI11 nlohmann_json::nlohmann_json
+  COMPONENT cabin)
 
 # A seat for the hub's process tests: status, pressure, command results, a maintenance record
 # resent until acknowledged.
@@ -34,4 +33,4 @@ seat_add_executable(cabin-fake-seat
   SOURCES tools/fake_seat_main.cpp
   DEPS cabin_dds seat_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(cabin-fake-seat PRIVATE
-  CABIN_DDS_PROFILES="${CABIN_HUB_DDS_PROFILES}")
+  CABIN_DDS_PROFILES="${SEAT_DDS_PROFILES}")

@@ -49,24 +49,36 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 seat_add_executable(cabin-sim
   SOURCES tools/cabin_sim_main.cpp
-  DEPS cabin_sim_run seat_common CLI11::CLI11)
+  DEPS cabin_sim_run seat_common CLI11::CLI11
+  COMPONENT tools)
 target_include_directories(cabin-sim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# Where the other processes are in this build tree (the defaults; --bin-dir overrides).
-target_compile_definitions(cabin-sim PRIVATE
-  CABIN_SIM_HUB="$<TARGET_FILE:cabin-hub>"
-  CABIN_SIM_AGENT="$<TARGET_FILE:seat-agent>"
-  CABIN_SIM_BOARD="$<TARGET_FILE:seat-board-sim>"
-  CABIN_SIM_PKI="$<TARGET_FILE:cabin-pki>"
-  CABIN_SIM_DISCOVERY_SERVER="$<TARGET_FILE:cabin-discovery-server>"
-  CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml"
-  CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
+# Where the other processes are (the defaults; --bin-dir overrides): in this build tree, or in
+# a package build where the packages install them.
+if(SEAT_INSTALLED_PATHS)
+  set(bin ${CMAKE_INSTALL_FULL_BINDIR})
+  set(CABIN_SIM_PROGRAMS
+    CABIN_SIM_HUB="${bin}/cabin-hub" CABIN_SIM_AGENT="${bin}/seat-agent"
+    CABIN_SIM_BOARD="${bin}/seat-board-sim" CABIN_SIM_PKI="${bin}/cabin-pki"
+    CABIN_SIM_DISCOVERY_SERVER="${bin}/cabin-discovery-server"
+    CABIN_SIM_SCENARIO_DIR="${SEAT_FULL_DATA_DIR}/cabin-scenarios")
+else()
+  set(CABIN_SIM_PROGRAMS
+    CABIN_SIM_HUB="$<TARGET_FILE:cabin-hub>" CABIN_SIM_AGENT="$<TARGET_FILE:seat-agent>"
+    CABIN_SIM_BOARD="$<TARGET_FILE:seat-board-sim>" CABIN_SIM_PKI="$<TARGET_FILE:cabin-pki>"
+    CABIN_SIM_DISCOVERY_SERVER="$<TARGET_FILE:cabin-discovery-server>"
+    CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
+endif()
+target_compile_definitions(cabin-sim PRIVATE ${CABIN_SIM_PROGRAMS}
+  CABIN_SIM_DDS_PROFILES="${SEAT_DDS_PROFILES}")
+install(DIRECTORY ${CABIN_SIM_SCENARIO_DIR}/ DESTINATION ${SEAT_DATA_DIR}/cabin-scenarios
+        COMPONENT tools)
 add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki cabin-discovery-server)
 
 # Many light seats in one process: the hub and the network at widebody sizes (docs/cabin-sim.md).
 seat_add_executable(cabin-seat-swarm
   SOURCES tools/seat_swarm_main.cpp
-  DEPS cabin_dds seat_pki seat_common CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(cabin-seat-swarm PRIVATE
-  CABIN_SIM_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+  DEPS cabin_dds seat_pki seat_common CLI11::CLI11 nlohmann_json::nlohmann_json
+  COMPONENT tools)
+target_compile_definitions(cabin-seat-swarm PRIVATE CABIN_SIM_DDS_PROFILES="${SEAT_DDS_PROFILES}")
 
 seat_add_tests()

@@ -24,13 +24,19 @@ function(seat_add_library name)
   seat_apply_warnings(${name})
 endfunction()
 
-# seat_add_executable(NAME SOURCES ... [DEPS ...])
-# Every executable links seat_version (common/version.hpp: its --version).
+# seat_add_executable(NAME SOURCES ... [DEPS ...] [COMPONENT C])
+# Every executable links seat_version (common/version.hpp: its --version). COMPONENT installs it
+# into bin/ as part of that package (packaging/CMakeLists.txt lists them); without it the
+# executable is for this build tree only (test helpers, benchmarks).
 function(seat_add_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "COMPONENT" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} seat_version)
   seat_apply_warnings(${name})
+  if(ARG_COMPONENT)
+    install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT ${ARG_COMPONENT})
+    set_property(GLOBAL APPEND PROPERTY SEAT_PACKAGED_EXECUTABLES ${name})
+  endif()
 endfunction()
 
 # seat_add_tests(): a part's tests sit beside it in tests/; built when SEAT_BUILD_TESTS is on.

@@ -17,6 +17,7 @@ seat_add_library(firmware_bridge_serial
 
 seat_add_executable(seat-link
   SOURCES tools/seat_link_main.cpp
-  DEPS firmware_bridge_serial CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS firmware_bridge_serial CLI11::CLI11 nlohmann_json::nlohmann_json
+  COMPONENT seat)
 
 seat_add_tests()

@@ -26,6 +26,7 @@ seat_add_executable(seat-lab
     src/calibrate_command.cpp
     src/accuracy_bench_command.cpp
   DEPS CLI11::CLI11 nlohmann_json::nlohmann_json seat_recording seat_heatmap seat_physics
-       seat_control seat_closed_loop seat_maintenance)
+       seat_control seat_closed_loop seat_maintenance
+  COMPONENT tools)
 
 seat_add_tests()

@@ -23,6 +23,7 @@ seat_add_library(seat_pki
 
 seat_add_executable(cabin-pki
   SOURCES tools/cabin_pki_main.cpp
-  DEPS seat_pki CLI11::CLI11)
+  DEPS seat_pki CLI11::CLI11
+  COMPONENT cabin)
 
 seat_add_tests()

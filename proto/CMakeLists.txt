@@ -49,26 +49,28 @@ seat_add_library(cabin_dds
   DEPS cabin_proto fastrtps
   PRIVATE_DEPS seat_pki)
 
-# The tools default to the profiles in this source tree; deployments set
-# FASTRTPS_DEFAULT_PROFILES_FILE or pass --profiles.
-set(CABIN_DDS_SOURCE_PROFILES ${CMAKE_CURRENT_SOURCE_DIR}/config/cabin-dds.xml)
+# The tools default to SEAT_DDS_PROFILES (the top CMakeLists: this source tree's file, or the
+# installed one in a package build); deployments may set FASTRTPS_DEFAULT_PROFILES_FILE or pass
+# --profiles.
+install(FILES config/cabin-dds.xml DESTINATION ${SEAT_DATA_DIR} COMPONENT common)
 
 seat_add_executable(dds-probe
   SOURCES tools/dds_probe_main.cpp
   DEPS cabin_dds CLI11::CLI11)
-target_compile_definitions(dds-probe PRIVATE CABIN_DDS_PROFILES="${CABIN_DDS_SOURCE_PROFILES}")
+target_compile_definitions(dds-probe PRIVATE CABIN_DDS_PROFILES="${SEAT_DDS_PROFILES}")
 
 # A second discovery server of the cabin, on another node than the hub (the first).
 seat_add_executable(cabin-discovery-server
   SOURCES tools/cabin_discovery_server_main.cpp
-  DEPS cabin_dds CLI11::CLI11)
+  DEPS cabin_dds CLI11::CLI11
+  COMPONENT cabin)
 target_compile_definitions(cabin-discovery-server PRIVATE
-  CABIN_DDS_PROFILES="${CABIN_DDS_SOURCE_PROFILES}")
+  CABIN_DDS_PROFILES="${SEAT_DDS_PROFILES}")
 
 seat_add_executable(dds-fanout-bench
   SOURCES tools/dds_fanout_bench_main.cpp
   DEPS cabin_dds CLI11::CLI11 nlohmann_json::nlohmann_json seat_common)
 target_compile_definitions(dds-fanout-bench PRIVATE
-  CABIN_DDS_PROFILES="${CABIN_DDS_SOURCE_PROFILES}")
+  CABIN_DDS_PROFILES="${SEAT_DDS_PROFILES}")
 
 seat_add_tests()

@@ -21,8 +21,10 @@ add_subdirectory(agent-runtime)
 
 seat_add_executable(seat-agent
   SOURCES tools/seat_agent_main.cpp
-  DEPS seat_agent_runtime cabin_dds CLI11::CLI11)
+  DEPS seat_agent_runtime cabin_dds CLI11::CLI11
+  COMPONENT seat)
 
 seat_add_executable(seat-agent-ctl
   SOURCES tools/seat_agent_ctl_main.cpp
-  DEPS seat_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS seat_common CLI11::CLI11 nlohmann_json::nlohmann_json
+  COMPONENT seat)

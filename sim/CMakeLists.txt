@@ -32,6 +32,7 @@ seat_add_library(seat_physics
 
 seat_add_executable(seat-board-sim
   SOURCES tools/seat_board_sim_main.cpp
-  DEPS board_sim seat_physics CLI11::CLI11)
+  DEPS board_sim seat_physics CLI11::CLI11
+  COMPONENT tools)
 
 seat_add_tests()
