@@ -69,3 +69,5 @@ endif()
 if(SEAT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+# Install layout, systemd units and the Debian packages (CPack): docs/deployment.md.
+add_subdirectory(packaging)

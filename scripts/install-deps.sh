@@ -19,6 +19,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev   # tests and benchmarks
   clang libclang-rt-14-dev           # libFuzzer targets
   iproute2 nftables                  # the cabin across network namespaces (cabin-sim --hosts netns)
+  dpkg-dev fakeroot lintian          # the Debian packages (scripts/package.sh, ctest -L packaging)
+  systemd                            # systemd-analyze verify of the units; systemd-sysusers
 )
 
 missing=()
