@@ -56,6 +56,8 @@ endmacro()
 #   cabin        the whole simulated cabin as processes; minutes
 #   security     attacks on a real secured cabin, each first shown working on an insecure one
 #   threaded     code under test runs several threads (also run under TSan)
+#   packaging    the Debian packages made from this tree: contents, lintian, units, installed
+#                binaries (tests/packaging/; dpkg-dev, lintian, systemd)
 # Each label L has a build target tests-L that builds its tests and the processes they start,
 # so CI and scripts/test.sh build only what they run.
 function(seat_add_test name)
@@ -98,7 +100,7 @@ endfunction()
 
 # seat_add_label_targets(): one target tests-<label> per label; called once, after every test.
 function(seat_add_label_targets)
-  foreach(label unit integration dds cabin security hosts threaded fuzz)
+  foreach(label unit integration dds cabin security hosts packaging threaded fuzz)
     get_property(targets GLOBAL PROPERTY SEAT_TESTS_NEED_${label})
     add_custom_target(tests-${label})
     if(targets)

@@ -3,7 +3,8 @@
 # lacks, then:
 #   1. checks that the C++ sources are clang-formatted;
 #   2. builds everything with gcc under AddressSanitizer + UBSan, warnings as errors (preset asan),
-#      and runs every suite there: unit, integration, dds, the simulated cabin, security, hosts;
+#      and runs every suite there: unit, integration, dds, the simulated cabin, security, hosts,
+#      and the Debian packages made from that tree (packaging);
 #   3. builds the libFuzzer targets with clang (preset fuzz) and runs each for a fixed budget;
 #   4. builds the threaded suites under ThreadSanitizer (preset tsan) and runs them.
 # Usage: scripts/test.sh            the whole suite (CONTRIBUTING.md says how long it takes)
@@ -41,9 +42,10 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/te
 stage "format"
 scripts/check-format.sh
 stage "build (asan: gcc, AddressSanitizer + UBSan, warnings as errors)"
-scripts/build.sh asan tests-unit tests-integration tests-dds tests-cabin tests-security tests-hosts
-stage "tests (asan): unit, integration, dds, cabin, security, hosts"
-run_ctest asan '^(unit|integration|dds|cabin|security|hosts)$'
+scripts/build.sh asan tests-unit tests-integration tests-dds tests-cabin tests-security tests-hosts \
+  tests-packaging
+stage "tests (asan): unit, integration, dds, cabin, security, hosts, packaging"
+run_ctest asan '^(unit|integration|dds|cabin|security|hosts|packaging)$'
 stage "build (fuzz: clang, libFuzzer)"
 scripts/build.sh fuzz tests-fuzz
 stage "fuzzers (fixed budget)"

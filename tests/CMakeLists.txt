@@ -1,5 +1,5 @@
 # The suites that cross parts: the seat-agent's and the hub's processes, the cabin as a whole,
-# and the fuzzers. Each part's own tests sit beside it (<part>/tests/).
+# the Debian packages, and the fuzzers. Each part's own tests sit beside it (<part>/tests/).
 
 # Shared by every test (seat_add_test links it): child processes, DDS domain ids.
 add_library(seat_test_support INTERFACE)
@@ -10,6 +10,7 @@ if(SEAT_BUILD_TESTS)
   add_subdirectory(cabin-hub)
   add_subdirectory(cabin-sim)
   add_subdirectory(security)
+  add_subdirectory(packaging)
 endif()
 if(SEAT_BUILD_FUZZERS)
   add_subdirectory(fuzz)
