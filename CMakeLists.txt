@@ -27,6 +27,9 @@ set(SEAT_DATA_DIR ${CMAKE_INSTALL_DATADIR}/smart-seat)
 set(SEAT_FULL_DATA_DIR ${CMAKE_INSTALL_FULL_DATADIR}/smart-seat)
 if(SEAT_INSTALLED_PATHS)
   set(SEAT_DDS_PROFILES ${SEAT_FULL_DATA_DIR}/cabin-dds.xml)
+  # __FILE__ in library macros (OpenSSL's OPENSSL_free) would carry the build machine's paths
+  # into the binaries: written relative to the tree, as dpkg-buildflags does for Debian's own.
+  add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
 else()
   set(SEAT_DDS_PROFILES ${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml)
 endif()
