@@ -24,12 +24,19 @@ function(seat_add_library name)
   seat_apply_warnings(${name})
 endfunction()
 
-# seat_add_executable(NAME SOURCES ... [DEPS ...])
+# seat_add_executable(NAME SOURCES ... [DEPS ...] [COMPONENT C])
+# Every executable links seat_version (common/version.hpp: its --version). COMPONENT installs it
+# into bin/ as part of that package (packaging/CMakeLists.txt lists them); without it the
+# executable is for this build tree only (test helpers, benchmarks).
 function(seat_add_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "COMPONENT" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} seat_version)
   seat_apply_warnings(${name})
+  if(ARG_COMPONENT)
+    install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT ${ARG_COMPONENT})
+    set_property(GLOBAL APPEND PROPERTY SEAT_PACKAGED_EXECUTABLES ${name})
+  endif()
 endfunction()
 
 # seat_add_tests(): a part's tests sit beside it in tests/; built when SEAT_BUILD_TESTS is on.
@@ -51,6 +58,8 @@ endmacro()
 #   hosts        real Linux network namespaces (the cabin's hosts); needs root
 #   fleet        the ground side on a real PostgreSQL server each test starts and stops
 #   threaded     code under test runs several threads (also run under TSan)
+#   packaging    the Debian packages made from this tree: contents, lintian, units, installed
+#                binaries (tests/packaging/; dpkg-dev, lintian, systemd)
 # Each label L has a build target tests-L that builds its tests and the processes they start,
 # so CI and scripts/test.sh build only what they run.
 function(seat_add_test name)
@@ -93,7 +102,7 @@ endfunction()
 
 # seat_add_label_targets(): one target tests-<label> per label; called once, after every test.
 function(seat_add_label_targets)
-  foreach(label unit integration dds cabin security hosts fleet threaded fuzz)
+  foreach(label unit integration dds cabin security hosts fleet packaging threaded fuzz)
     get_property(targets GLOBAL PROPERTY SEAT_TESTS_NEED_${label})
     add_custom_target(tests-${label})
     if(targets)
