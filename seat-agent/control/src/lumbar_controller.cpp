@@ -128,10 +128,15 @@ void LumbarController::restart() {
   status_.integrator_volts = 0;
 }
 
+double comfort_cost(const ControllerConfig& config, double brd_percent, double box_distance,
+                    double peak_kpa) {
+  return brd_percent + config.box_weight * box_distance +
+         config.peak_weight * std::max(0.0, peak_kpa - config.peak_soft_kpa);
+}
+
 double LumbarController::cost_of(const Metrics& m) const {
   const BoxFit& box = preference_.ideal == IdealModel::kMergl ? m.mergl : m.zenk;
-  return m.brd_percent + config_.box_weight * box.distance +
-         config_.peak_weight * std::max(0.0, m.peak_kpa - config_.peak_soft_kpa);
+  return comfort_cost(config_, m.brd_percent, box.distance, m.peak_kpa);
 }
 
 std::array<double, 2> LumbarController::split(double level_kpa) const {

@@ -123,6 +123,12 @@ struct ControllerConfig {
   std::vector<std::string> validate() const;
 };
 
+// ALAS's comfort cost, lower is better: BRD% plus the region shares' distance from the ideal box
+// and the peak above peak_soft_kpa, weighted as the config says. The outer loop scores the
+// measured map with it; seat-lab's comfort oracle scores the simulator's true map with it.
+double comfort_cost(const ControllerConfig& config, double brd_percent, double box_distance,
+                    double peak_kpa);
+
 enum class OuterPhase : std::uint8_t { kIdle, kSearching, kReturning, kHolding };
 std::string_view to_string(OuterPhase phase);
 
