@@ -3,6 +3,11 @@ seat_add_test(seat_heatmap_test
   DEPS seat_heatmap
   LABELS unit)
 
+seat_add_test(comfort_oracle_test
+  SOURCES comfort_oracle_test.cpp
+  DEPS seat_comfort_oracle seat_closed_loop
+  LABELS unit)
+
 seat_add_test(closed_loop_test
   SOURCES closed_loop_test.cpp
   DEPS seat_closed_loop
