@@ -6,15 +6,25 @@
 //   seat-lab alas-bench --pump-l-per-min 24        # what-if: a bigger compressor
 //   seat-lab alas-bench --passenger m50 --recline 90 --posture upright --seed 2 --controller alas
 //   --trace
+//   seat-lab alas-bench --oracle-coarse-kpa 0.05    # the oracle on the exhaustive fine grid
+//
+// Each case is also put against its comfort oracle (lab/seat_oracle.hpp): the best cost the
+// air-springs can give that passenger, posture and recline, and the shortest time the pump takes
+// them there. ALAS is judged against the oracle over both air-springs; the thesis loop against
+// the one over the shared pressure its link's coupled air-springs can hold.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <tuple>
 #include <vector>
 
 #include "commands.hpp"
 #include "lab/closed_loop.hpp"
+#include "lab/seat_oracle.hpp"
 
 namespace lab {
 namespace {
@@ -39,6 +49,14 @@ struct CaseResult {
   double max_cell_kpa = 0;  // the largest true cell pressure while controlling
   double final_gauge_kpa[2] = {0, 0};
   int searches = 0;  // ALAS: restarts of its outer loop (1 = the first search only)
+  // Against the comfort oracle of this controller's actuation.
+  double cost_before = 0, cost_after = 0;
+  double oracle_brd = 0, oracle_brd_reduction_pct = 0, oracle_cost = 0, oracle_peak_kpa = 0;
+  double oracle_gauge_kpa[2] = {0, 0};
+  double min_fill_s = 0;
+  bool min_fill_reached = true;
+  std::optional<double> oracle_fraction;  // none: the oracle gains less than kMinOracleGainPct
+  double settle_excess_s = 0;
 };
 
 struct Window {
@@ -65,9 +83,42 @@ constexpr double kAverageS = 1.0;  // before/after values are means over this lo
 constexpr double kBandFraction = 0.02;
 // One MPXHZ6130A count is 0.125 kPa: no loop can hold tighter than about that.
 constexpr double kBandFloorKpa = 0.15;
+// Below this BRD% reduction (in % of the start) the oracle has nothing to give: a fraction of it
+// would be noise over noise, so the case has no oracle_fraction (counted apart).
+constexpr double kMinOracleGainPct = 1.0;
+
+void compare_with_oracle(const SeatOracle& o, CaseResult& r) {
+  const seat_agent::ControllerConfig cost;
+  r.cost_before =
+      seat_agent::comfort_cost(cost, r.brd_before, r.box_distance_before, r.peak_before);
+  r.cost_after = seat_agent::comfort_cost(cost, r.brd_after, r.box_distance_after, r.peak_after);
+  r.oracle_brd = o.best.comfort.brd_percent;
+  r.oracle_brd_reduction_pct =
+      r.brd_before > 0 ? (r.brd_before - r.oracle_brd) / r.brd_before * 100.0 : 0.0;
+  r.oracle_cost = o.best.cost;
+  r.oracle_peak_kpa = o.best.comfort.peak_kpa;
+  r.oracle_gauge_kpa[0] = o.best.gauge_kpa[0];
+  r.oracle_gauge_kpa[1] = o.best.gauge_kpa[1];
+  r.min_fill_s = o.fill.seconds;
+  r.min_fill_reached = o.fill.reached;
+  if (r.oracle_brd_reduction_pct >= kMinOracleGainPct) {
+    r.oracle_fraction = r.brd_reduction_pct / r.oracle_brd_reduction_pct;
+  }
+  r.settle_excess_s = r.settling_s - r.min_fill_s;
+}
 
 CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mode, double control_s,
-                    bool trace) {
+                    const SeatOracle& oracle, bool trace) {
+  if (trace) {
+    std::printf(
+        "oracle (%s): %4.2f/%4.2f kPa cost %6.2f brd %5.2f peak %5.2f, from %4.2f/%4.2f kPa "
+        "(brd %5.2f) in %4.1f s%s; %d points\n",
+        mode == ControlMode::kAuto ? "two air-springs" : "coupled", oracle.best.gauge_kpa[0],
+        oracle.best.gauge_kpa[1], oracle.best.cost, oracle.best.comfort.brd_percent,
+        oracle.best.comfort.peak_kpa, oracle.start_kpa[0], oracle.start_kpa[1],
+        oracle.start.brd_percent, oracle.fill.seconds, oracle.fill.reached ? "" : " (not reached)",
+        oracle.best.points_evaluated);
+  }
   ClosedLoopSeat seat(c, seed);
   Window before;
   seat.run_s(kSettleS, [&](const LoopSample& s) {
@@ -159,6 +210,7 @@ CaseResult run_case(const ClosedLoopCase& c, std::uint64_t seed, ControlMode mod
     if (now != 0) side = now;
   }
   r.oscillating = r.crossings_after_settling >= 4;
+  compare_with_oracle(oracle, r);
   return r;
 }
 
@@ -167,6 +219,49 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Nearest rank: the smallest value with at least `fraction` of the values at or below it.
+double percentile(std::vector<double> v, double fraction) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(v.size())));
+  return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
+}
+
+constexpr double kSettleExcessGoalS = 3.0;
+constexpr double kWorseThanStartPct = 1.0;
+
+// The summary's figures against the oracle.
+nlohmann::json oracle_summary_of(const std::vector<CaseResult>& results,
+                                 const std::string& controller) {
+  std::vector<double> oracle_reduction, fraction, excess, min_fill;
+  int no_gain = 0, within = 0, worse = 0, unreached = 0;
+  for (const auto& r : results) {
+    if (r.controller != controller) continue;
+    oracle_reduction.push_back(r.oracle_brd_reduction_pct);
+    if (r.oracle_fraction) {
+      fraction.push_back(*r.oracle_fraction);
+    } else {
+      ++no_gain;
+    }
+    excess.push_back(r.settle_excess_s);
+    within += r.settle_excess_s <= kSettleExcessGoalS;
+    worse += r.brd_reduction_pct < -kWorseThanStartPct;
+    min_fill.push_back(r.min_fill_s);
+    unreached += !r.min_fill_reached;
+  }
+  return {{"oracle_brd_reduction_pct_median", median(oracle_reduction)},
+          {"oracle_fraction_median", median(fraction)},
+          {"oracle_fraction_min",
+           fraction.empty() ? 0 : *std::min_element(fraction.begin(), fraction.end())},
+          {"cases_oracle_no_gain", no_gain},
+          {"min_fill_s_median", median(min_fill)},
+          {"cases_min_fill_not_reached", unreached},
+          {"settle_excess_s_median", median(excess)},
+          {"settle_excess_s_p90", percentile(excess, 0.9)},
+          {"cases_settle_excess_within_3_s", within},
+          {"cases_worse_than_start_by_1_pct", worse}};
 }
 
 nlohmann::json summary_of(const std::vector<CaseResult>& results, const std::string& controller) {
@@ -200,6 +295,13 @@ nlohmann::json summary_of(const std::vector<CaseResult>& results, const std::str
           {"compressor_on_s_mean", n ? on_s / n : 0.0}};
 }
 
+nlohmann::json summary_with_oracle(const std::vector<CaseResult>& results,
+                                   const std::string& controller) {
+  nlohmann::json s = summary_of(results, controller);
+  s.update(oracle_summary_of(results, controller));
+  return s;
+}
+
 nlohmann::json to_json(const CaseResult& r) {
   return {{"passenger", r.passenger},
           {"recline_deg", r.recline_deg},
@@ -224,7 +326,19 @@ nlohmann::json to_json(const CaseResult& r) {
           {"compressor_on_s", r.compressor_on_s},
           {"max_cell_kpa", r.max_cell_kpa},
           {"final_gauge_kpa", {r.final_gauge_kpa[0], r.final_gauge_kpa[1]}},
-          {"searches", r.searches}};
+          {"searches", r.searches},
+          {"cost_before", r.cost_before},
+          {"cost_after", r.cost_after},
+          {"oracle_brd", r.oracle_brd},
+          {"oracle_brd_reduction_pct", r.oracle_brd_reduction_pct},
+          {"oracle_cost", r.oracle_cost},
+          {"oracle_peak_kpa", r.oracle_peak_kpa},
+          {"oracle_gauge_kpa", {r.oracle_gauge_kpa[0], r.oracle_gauge_kpa[1]}},
+          {"min_fill_s", r.min_fill_s},
+          {"min_fill_reached", r.min_fill_reached},
+          {"oracle_fraction",
+           r.oracle_fraction ? nlohmann::json(*r.oracle_fraction) : nlohmann::json(nullptr)},
+          {"settle_excess_s", r.settle_excess_s}};
 }
 
 struct Options {
@@ -238,6 +352,7 @@ struct Options {
   double recline_deg = 0;
   int seed = 0;
   double pump_l_per_min = 0;
+  OracleGrid oracle_grid;
 };
 
 // The cases swept: passengers x reclines x postures x seeds.
@@ -282,19 +397,39 @@ bool controller_selected(const Options& o, ControlMode mode) {
   return o.controller.empty() || (o.controller == "alas") == (mode == ControlMode::kAuto);
 }
 
+// The oracles of one passenger, recline and posture. The true map does not depend on the seed
+// (it seeds only the sensors' noise and spread), so the seeds share them.
+struct CaseOracles {
+  SeatOracle independent;  // ALAS: both air-springs on their own
+  SeatOracle coupled;      // the thesis link: one pressure for both
+};
+
+CaseOracles oracles_of(const ClosedLoopCase& c, const OracleGrid& grid) {
+  ClosedLoopSeat seat(c, 1);
+  seat.run_s(kSettleS);  // as run_case() starts control
+  const seat_agent::ControllerConfig cost;
+  return {seat_oracle(seat.model(), grid, cost, false),
+          seat_oracle(seat.model(), grid, cost, true)};
+}
+
 // Every selected case, each with ALAS then the thesis P controller.
 std::vector<CaseResult> run_population(const Options& o, const Population& pop) {
   std::vector<CaseResult> results;
+  std::map<std::tuple<std::string, double, sim::Posture>, CaseOracles> oracles;
   for (const auto& passenger : pop.passengers) {
     for (const double recline : pop.reclines) {
       for (const auto posture : pop.postures) {
         for (int s = 1; s <= pop.seeds; ++s) {
           if (!case_selected(o, passenger, recline, posture, s)) continue;
           const ClosedLoopCase c{passenger, recline, posture, 25.0, o.pump_l_per_min};
+          const auto key = std::make_tuple(passenger, recline, posture);
+          if (!oracles.contains(key)) oracles.emplace(key, oracles_of(c, o.oracle_grid));
+          const CaseOracles& oracle = oracles.at(key);
           for (const ControlMode mode : {ControlMode::kAuto, ControlMode::kThesisP}) {
             if (!controller_selected(o, mode)) continue;
-            results.push_back(
-                run_case(c, static_cast<std::uint64_t>(s), mode, o.control_s, o.trace));
+            results.push_back(run_case(
+                c, static_cast<std::uint64_t>(s), mode, o.control_s,
+                mode == ControlMode::kAuto ? oracle.independent : oracle.coupled, o.trace));
           }
         }
       }
@@ -304,22 +439,31 @@ std::vector<CaseResult> run_population(const Options& o, const Population& pop) 
 }
 
 void print_table(const std::vector<CaseResult>& results, const nlohmann::json& summary) {
-  std::printf("%-5s %5s %-8s %4s %-8s %7s %7s %7s %6s %6s %6s %5s %4s\n", "pass", "recl", "posture",
-              "seed", "ctrl", "brd0", "brd1", "red%", "peak1", "settle", "osc", "box", "on_s");
+  std::printf("%-5s %5s %-8s %4s %-8s %7s %7s %7s %6s %6s %6s %5s %4s %6s %5s %5s %6s\n", "pass",
+              "recl", "posture", "seed", "ctrl", "brd0", "brd1", "red%", "peak1", "settle", "osc",
+              "box", "on_s", "orac%", "frac", "fill", "excess");
   for (const auto& r : results) {
-    std::printf("%-5s %5.0f %-8s %4llu %-8s %7.2f %7.2f %7.1f %6.2f %6.1f %6d %5s %4.1f\n",
-                r.passenger.c_str(), r.recline_deg, r.posture.c_str(),
-                static_cast<unsigned long long>(r.seed), r.controller.c_str(), r.brd_before,
-                r.brd_after, r.brd_reduction_pct, r.peak_after, r.settling_s,
-                r.crossings_after_settling, r.in_box_after ? "in" : "out", r.compressor_on_s);
+    std::printf(
+        "%-5s %5.0f %-8s %4llu %-8s %7.2f %7.2f %7.1f %6.2f %6.1f %6d %5s %4.1f %6.1f %5.2f %5.1f "
+        "%6.1f\n",
+        r.passenger.c_str(), r.recline_deg, r.posture.c_str(),
+        static_cast<unsigned long long>(r.seed), r.controller.c_str(), r.brd_before, r.brd_after,
+        r.brd_reduction_pct, r.peak_after, r.settling_s, r.crossings_after_settling,
+        r.in_box_after ? "in" : "out", r.compressor_on_s, r.oracle_brd_reduction_pct,
+        r.oracle_fraction.value_or(std::nan("")), r.min_fill_s, r.settle_excess_s);
   }
   std::printf("\nsummary\n%s\n", summary.dump(2).c_str());
 }
 
 int run_alas_bench(const Options& o) {
+  if (const auto problems = o.oracle_grid.validate(); !problems.empty()) {
+    std::fprintf(stderr, "seat-lab alas-bench: --oracle-coarse-kpa / --oracle-fine-kpa: %s\n",
+                 problems.front().c_str());
+    return 2;
+  }
   const std::vector<CaseResult> results = run_population(o, population_of(o));
-  nlohmann::json summary = {{"alas", summary_of(results, "alas")},
-                            {"thesis_p", summary_of(results, "thesis_p")}};
+  nlohmann::json summary = {{"alas", summary_with_oracle(results, "alas")},
+                            {"thesis_p", summary_with_oracle(results, "thesis_p")}};
   if (o.json) {
     nlohmann::json cases = nlohmann::json::array();
     for (const auto& r : results) cases.push_back(to_json(r));
@@ -362,6 +506,15 @@ std::pair<CLI::App*, Run> add_alas_bench_command(CLI::App& app) {
                    "what-if: the compressor's free flow at 15 V [L/min] (default: the "
                    "simulator's, 12)")
       ->check(CLI::Range(1.0, 200.0));
+  command
+      ->add_option("--oracle-fine-kpa", options->oracle_grid.fine_step_kpa,
+                   "the oracle's fine grid step [kPa] (default 0.05)")
+      ->check(CLI::Range(0.005, 1.0));
+  command
+      ->add_option("--oracle-coarse-kpa", options->oracle_grid.coarse_step_kpa,
+                   "the oracle's coarse grid step [kPa], a multiple of the fine one (default "
+                   "0.25; equal to the fine step: the exhaustive fine grid)")
+      ->check(CLI::Range(0.005, 2.0));
   command->add_flag("--trace", options->trace,
                     "print each case's loop every 0.2 s (phase, set-points, pressures, cost)");
   return {command, [options] { return run_alas_bench(*options); }};

@@ -19,6 +19,6 @@ foreach(bench alas-bench accuracy-bench)
   add_test(NAME seat_lab.${bench}_matches_golden
            COMMAND sh -c "\"$1\" ${bench} --json | cmp - \"$2\""
                    sh $<TARGET_FILE:seat-lab> ${CMAKE_CURRENT_SOURCE_DIR}/golden/${bench}.json)
-  set_tests_properties(seat_lab.${bench}_matches_golden PROPERTIES LABELS integration TIMEOUT 120)
+  set_tests_properties(seat_lab.${bench}_matches_golden PROPERTIES LABELS integration TIMEOUT 300)
 endforeach()
 seat_test_needs(integration seat-lab)
