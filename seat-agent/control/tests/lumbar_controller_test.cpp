@@ -101,6 +101,17 @@ struct Loop {
 
 }  // namespace
 
+// BRD% + box_weight x box distance + peak_weight x kPa over peak_soft_kpa:
+// 20 + 40 x 0.1 + 1 x (18 - 16) = 26; a peak under the soft limit adds nothing.
+TEST(ComfortCost, WeighsTheBoxAndThePeakAsConfigured) {
+  const ControllerConfig config;
+  EXPECT_DOUBLE_EQ(comfort_cost(config, 20.0, 0.1, 18.0), 26.0);
+  EXPECT_DOUBLE_EQ(comfort_cost(config, 20.0, 0.1, 12.0), 24.0);
+  ControllerConfig heavier = config;
+  heavier.box_weight = 80.0;
+  EXPECT_DOUBLE_EQ(comfort_cost(heavier, 20.0, 0.1, 12.0), 28.0);
+}
+
 TEST(LumbarController, OffModeRequestsNothing) {
   LumbarController alas{ControllerConfig{}};
   const Metrics m = comfort(0, 2, 0);
