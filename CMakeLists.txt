@@ -4,7 +4,7 @@ project(smart_seat VERSION 0.1.0 LANGUAGES CXX)
 # Data flow, in build order: shared helpers (common) -> board bytes (firmware-bridge) -> the mat
 # and the simulated boards (mat, sim) -> pressure map, metrics, set-point, command, safety
 # (seat-agent) -> the engineer's bench (lab) -> the cabin's DDS Security files (pki) -> cabin
-# (proto, storage, cabin-hub, cabin-sim) -> the ground (fleet).
+# (proto, storage, cabin-hub, cabin-sim, cabin-panel) -> the ground (fleet).
 # Each part's tests sit beside it; tests/ holds the suites that cross parts.
 
 set(CMAKE_CXX_STANDARD 20)
@@ -64,6 +64,7 @@ add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(cabin-hub)
 add_subdirectory(cabin-sim)
+add_subdirectory(cabin-panel)
 add_subdirectory(fleet)
 
 if(SEAT_BUILD_TESTS OR SEAT_BUILD_FUZZERS)
