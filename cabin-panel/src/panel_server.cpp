@@ -145,7 +145,7 @@ struct PanelServer::Impl {
   std::string view_text;  // the last view sent, to send only changes
   bool poll_in_flight = false;
   std::size_t hashes_in_flight = 0;
-  std::list<std::weak_ptr<HttpSession>> streams;
+  std::list<std::shared_ptr<HttpSession>> streams;  // the live clients: held here, not by I/O
   std::uint64_t events_sent = 0;
   std::uint64_t clients_dropped = 0;
 
@@ -450,8 +450,8 @@ json PanelServer::Impl::full_view() const {
 
 void PanelServer::Impl::broadcast(const std::string& text) {
   for (auto it = streams.begin(); it != streams.end();) {
-    const std::shared_ptr<HttpSession> s = it->lock();
-    if (!s || s->closed()) {
+    const std::shared_ptr<HttpSession>& s = *it;
+    if (s->closed()) {
       it = streams.erase(it);
       continue;
     }
@@ -473,10 +473,8 @@ void PanelServer::Impl::heartbeat() {
     const std::int64_t now = self->now_ms();
     self->sessions.remove_expired(now);
     // A stream whose session has ended (logout, expiry) is closed.
-    for (const auto& weak : self->streams) {
-      if (const auto s = weak.lock(); s && !self->sessions.alive(s->stream_token(), now)) {
-        s->close();
-      }
+    for (const auto& s : self->streams) {
+      if (!self->sessions.alive(s->stream_token(), now)) s->close();
     }
     self->broadcast(": keep-alive\n\n");
     self->heartbeat();
@@ -541,6 +539,7 @@ void PanelServer::Impl::route(const std::shared_ptr<HttpSession>& s,
     return s->send(json_response(http::status::ok, req, v));
   }
   if (get && path == "/api/events") {
+    streams.remove_if([](const auto& stream) { return stream->closed(); });
     if (streams.size() >= options.max_event_clients) {
       return s->send(
           error_response(http::status::service_unavailable, req, "busy", "too many live clients"));

@@ -7,3 +7,18 @@ foreach(t accounts sessions rate_limiter cabin_view actions)
     PREFIX "panel.")
 endforeach()
 
+# cabin-panel as a process before a real hub and seats (loopback DDS, each test its own domain).
+seat_add_test(panel_process_test
+  SOURCES panel_process_test.cpp
+  DEPS Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json Threads::Threads
+  LABELS dds
+  PREFIX "panel.")
+target_compile_definitions(panel_process_test PRIVATE
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
+  CABIN_FAKE_SEAT="$<TARGET_FILE:cabin-fake-seat>"
+  CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(panel_process_test cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
+seat_test_needs(dds cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
+

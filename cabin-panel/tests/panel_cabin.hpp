@@ -1,0 +1,168 @@
+// A cabin for the panel's process tests: a real cabin-hub on loopback DDS (its own domain),
+// three cabin-fake-seat seats (1A, 1B, 1C), a throwaway certificate made with openssl, accounts
+// made with `cabin-panel add-user`, and cabin-panel serving HTTPS on a free port. Every child is
+// stopped by its PID and every file removed; every wait is bounded.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "https_client.hpp"
+#include "test_support/child_process.hpp"
+#include "test_support/test_domain.hpp"
+
+namespace panel_test {
+
+using std::chrono::milliseconds;
+
+constexpr milliseconds kStartLimit{20'000};
+constexpr milliseconds kSeatsLimit{30'000};
+
+// Each account's password; accounts are made with the format's minimum iterations (quick tests).
+inline const std::map<std::string, std::pair<std::string, std::string>> kAccounts = {
+    {"fa2", {"crew", "crew-password"}},
+    {"tech", {"maintenance", "tech-password"}},
+    {"watch", {"viewer", "view-password"}}};
+
+// The data-mode of a seat in a view ("" when the view lacks it).
+inline std::string mode_of(const nlohmann::json& view, const std::string& seat) {
+  for (const auto& s : view["seats"]) {
+    if (s["seat"] == seat) return s["mode"].get<std::string>();
+  }
+  return "";
+}
+
+class PanelCabin : public ::testing::Test {
+ protected:
+  void SetUp() override { proto_test::ignore_profiles_from_environment(); }
+  void TearDown() override {
+    children_.clear();
+    std::error_code ec;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ec);
+  }
+
+  // The whole cabin, the panel last; `panel_args` are added to cabin-panel serve's.
+  void start_cabin(int domain_offset, std::vector<std::string> panel_args = {}) {
+    dir_ = test_support::unique_tmp_path("panel-test");
+    std::filesystem::create_directories(dir_);
+    make_certificate();
+    make_accounts();
+    domain_ = proto_test::test_domain(domain_offset);
+    db_ = dir_ + "/hub.db";
+    socket_ = dir_ + "/hub.sock";
+    std::ofstream(dir_ + "/seats.txt") << "1A\n1B\n1C\n2A\n";
+    hub_ = spawn({CABIN_HUB, "--db", db_, "--domain", std::to_string(domain_), "--profiles",
+                  CABIN_DDS_PROFILES, "--control-socket", socket_, "--insecure", "--seat-map",
+                  dir_ + "/seats.txt"});
+    ASSERT_TRUE(test_support::wait_for_path(socket_, kStartLimit)) << hub_->output();
+    for (const char* seat : {"1A", "1B", "1C"}) {
+      spawn({CABIN_FAKE_SEAT, "--domain", std::to_string(domain_), "--profiles", CABIN_DDS_PROFILES,
+             "--seat", seat, "--pressure-kpa", "80.0"});
+    }
+    std::vector<std::string> argv = {CABIN_PANEL,
+                                     "serve",
+                                     "--address",
+                                     "127.0.0.1",
+                                     "--port",
+                                     "0",
+                                     "--cert",
+                                     cert_,
+                                     "--key",
+                                     dir_ + "/panel.key",
+                                     "--accounts",
+                                     dir_ + "/users",
+                                     "--control-socket",
+                                     socket_,
+                                     "--seat-map",
+                                     dir_ + "/seats.txt",
+                                     "--layout",
+                                     "AB-C",
+                                     "--db",
+                                     db_,
+                                     "--poll-ms",
+                                     "200"};
+    argv.insert(argv.end(), panel_args.begin(), panel_args.end());
+    panel_ = spawn(argv);
+    const std::regex ready(R"("event":"ready".*"port":(\d+))");
+    std::smatch m;
+    ASSERT_TRUE(test_support::wait_until(
+        [&] {
+          const std::string out = panel_->output();
+          return std::regex_search(out, m, ready);
+        },
+        kStartLimit, milliseconds(50)))
+        << panel_->output();
+    port_ = static_cast<std::uint16_t>(std::stoi(m[1].str()));
+  }
+
+  Https https() const { return Https(port_, cert_); }
+
+  // Logs in; the cookie ("__Host-panel=...") and the CSRF token.
+  struct Login {
+    std::string cookie;
+    std::string csrf;
+  };
+  Login login(const std::string& user) {
+    const Reply r = https().request(
+        "POST", "/login",
+        nlohmann::json{{"user", user}, {"password", kAccounts.at(user).second}}.dump());
+    EXPECT_EQ(r.status, 200) << r.body;
+    const std::string set_cookie = r.headers.count("Set-Cookie") ? r.headers.at("Set-Cookie") : "";
+    return {set_cookie.substr(0, set_cookie.find(';')), r.json().value("csrf", std::string())};
+  }
+
+  // Bounded: polls /api/cabin until pred holds for the view.
+  template <typename Pred>
+  bool wait_for_view(const Login& who, Pred pred, milliseconds limit = kSeatsLimit) {
+    return test_support::wait_until(
+        [&] {
+          const Reply r = https().request("GET", "/api/cabin", "", {{"Cookie", who.cookie}});
+          return r.status == 200 && pred(r.json());
+        },
+        limit, milliseconds(200));
+  }
+
+  test_support::ChildProcess* spawn(std::vector<std::string> argv) {
+    children_.push_back(std::make_unique<test_support::ChildProcess>(std::move(argv)));
+    return children_.back().get();
+  }
+
+  std::string dir_;
+  std::string cert_;
+  std::string db_;
+  std::string socket_;
+  int domain_ = 0;
+  std::uint16_t port_ = 0;
+  test_support::ChildProcess* hub_ = nullptr;
+  test_support::ChildProcess* panel_ = nullptr;
+
+ private:
+  void make_certificate() {
+    cert_ = dir_ + "/panel.crt";
+    const test_support::RunResult r = test_support::run_to_end(
+        {"/usr/bin/openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:P-256",
+         "-nodes", "-keyout", dir_ + "/panel.key", "-out", cert_, "-days", "1", "-subj",
+         "/CN=127.0.0.1", "-addext", "subjectAltName=IP:127.0.0.1"},
+        std::chrono::seconds(20));
+    ASSERT_EQ(r.code, 0) << r.output;
+  }
+  void make_accounts() {
+    for (const auto& [user, role_password] : kAccounts) {
+      const test_support::RunResult r = test_support::run_to_end(
+          {"/bin/sh", "-c",
+           "printf '%s\\n' \"$0\" | \"$1\" add-user --accounts \"$2\" --user \"$3\" --role "
+           "\"$4\" --iterations 1000",
+           role_password.second, CABIN_PANEL, dir_ + "/users", user, role_password.first},
+          std::chrono::seconds(20));
+      ASSERT_EQ(r.code, 0) << r.output;
+    }
+  }
+  std::vector<std::unique_ptr<test_support::ChildProcess>> children_;
+};
+
+}  // namespace panel_test

@@ -1,0 +1,185 @@
+// cabin-panel as a process in front of a real cabin-hub with three seats on loopback DDS:
+// logins over HTTPS, the cabin, the live stream, actions through the hub audited with the user,
+// and the defences (no session, no CSRF token, another origin, too many failed logins) each
+// shown against the same request that works.
+#include <gtest/gtest.h>
+
+#include "panel_cabin.hpp"
+
+namespace panel_test {
+namespace {
+
+using nlohmann::json;
+using std::chrono::milliseconds;
+
+class PanelProcess : public PanelCabin {};
+
+bool all_seats(const json& view, const std::string& mode) {
+  for (const char* seat : {"1A", "1B", "1C"}) {
+    if (mode_of(view, seat) != mode) return false;
+  }
+  return true;
+}
+
+TEST_F(PanelProcess, LogsInReadsTheCabinAndFollowsALockoutLive) {
+  start_cabin(66);
+  const Login crew = login("fa2");
+  EXPECT_EQ(crew.cookie.rfind("__Host-panel=", 0), 0u) << crew.cookie;
+  EXPECT_EQ(crew.csrf.size(), 64u);
+
+  const Reply first = https().request("POST", "/login",
+                                      json{{"user", "tech"}, {"password", "tech-password"}}.dump());
+  const std::string set_cookie = first.headers.at("Set-Cookie");
+  EXPECT_NE(set_cookie.find("; Secure"), std::string::npos) << set_cookie;
+  EXPECT_NE(set_cookie.find("; HttpOnly"), std::string::npos) << set_cookie;
+  EXPECT_NE(set_cookie.find("; SameSite=Strict"), std::string::npos) << set_cookie;
+
+  ASSERT_TRUE(wait_for_view(crew, [](const json& v) { return all_seats(v, "auto"); }))
+      << panel_->output();
+  const json view = https().request("GET", "/api/cabin", "", {{"Cookie", crew.cookie}}).json();
+  EXPECT_TRUE(view["hub"]["reachable"]);
+  EXPECT_EQ(view["phase"], "boarding");
+  EXPECT_EQ(view["layout"]["groups"], json::parse(R"([["A","B"],["C"]])"));
+  EXPECT_EQ(mode_of(view, "2A"), "unknown");  // in the seat map, never heard by the hub
+  EXPECT_EQ(view["you"]["role"], "crew");
+
+  EventStream events(port_, cert_, crew.cookie);
+  EXPECT_NE(events.head().find("text/event-stream"), std::string::npos) << events.head();
+  const std::optional<Event> initial = events.next(milliseconds(5000));
+  ASSERT_TRUE(initial);
+  EXPECT_EQ(initial->name, "cabin");
+
+  const Reply on =
+      https().request("POST", "/api/lockout", json{{"on", true}, {"reason", "turbulence"}}.dump(),
+                      {{"Cookie", crew.cookie}, {"X-CSRF-Token", crew.csrf}});
+  ASSERT_EQ(on.status, 200) << on.body;
+  EXPECT_TRUE(on.json()["result"]["active"]);
+
+  // The stream shows the seats going to locked, without asking.
+  bool locked = false;
+  for (int i = 0; i < 200 && !locked; ++i) {
+    const std::optional<Event> e = events.next(milliseconds(15'000));
+    ASSERT_TRUE(e) << "no event after " << i << ": " << events.last_error() << "\n"
+                   << panel_->output();
+    if (e->name == "cabin") {
+      locked = e->data["lockout"].value("active", false) && all_seats(e->data, "locked");
+    }
+  }
+  EXPECT_TRUE(locked);
+
+  // The hub audited the lockout with the panel's user as the actor.
+  const auto audit = [&] {
+    return test_support::run_to_end(
+        {CABIN_CTL, "audit", "--db", db_, "--kind", "lockout", "--json"}, std::chrono::seconds(10));
+  };
+  EXPECT_TRUE(test_support::wait_until(
+      [&] { return audit().output.find("\"panel:fa2\"") != std::string::npos; },
+      milliseconds(10'000), milliseconds(200)))
+      << audit().output;
+}
+
+TEST_F(PanelProcess, WithoutASessionOrItsCsrfTokenNothingIsReadOrChanged) {
+  start_cabin(67);
+  const Login crew = login("fa2");
+  const std::string body = json{{"on", true}, {"reason", "crew"}}.dump();
+
+  // No session: refused, for reads and writes.
+  EXPECT_EQ(https().request("GET", "/api/cabin").status, 401);
+  EXPECT_EQ(https().request("GET", "/api/events").status, 401);
+  EXPECT_EQ(https().request("POST", "/api/lockout", body, {{"X-CSRF-Token", crew.csrf}}).status,
+            401);
+  EXPECT_EQ(
+      https()
+          .request("GET", "/api/cabin", "", {{"Cookie", "__Host-panel=" + std::string(64, 'a')}})
+          .status,
+      401);
+
+  // The session's cookie alone (what a cross-site request would carry): refused.
+  const Reply no_token = https().request("POST", "/api/lockout", body, {{"Cookie", crew.cookie}});
+  EXPECT_EQ(no_token.status, 403);
+  EXPECT_EQ(no_token.json()["error"], "csrf");
+  const Reply wrong_token =
+      https().request("POST", "/api/lockout", body,
+                      {{"Cookie", crew.cookie}, {"X-CSRF-Token", std::string(64, '0')}});
+  EXPECT_EQ(wrong_token.status, 403);
+  const Reply other_origin = https().request(
+      "POST", "/api/lockout", body,
+      {{"Cookie", crew.cookie}, {"X-CSRF-Token", crew.csrf}, {"Origin", "https://evil.example"}});
+  EXPECT_EQ(other_origin.status, 403);
+  const Reply as_form = https().request("POST", "/api/lockout", "on=true",
+                                        {{"Cookie", crew.cookie},
+                                         {"X-CSRF-Token", crew.csrf},
+                                         {"Content-Type", "application/x-www-form-urlencoded"}});
+  EXPECT_EQ(as_form.status, 415);
+  const json view = https().request("GET", "/api/cabin", "", {{"Cookie", crew.cookie}}).json();
+  EXPECT_FALSE(view["lockout"].value("active", true)) << view["lockout"];
+
+  // The same request with the token: done. The defence above is what stopped it.
+  const Reply ok = https().request(
+      "POST", "/api/lockout", body,
+      {{"Cookie", crew.cookie}, {"X-CSRF-Token", crew.csrf}, {"Origin", "https://127.0.0.1"}});
+  EXPECT_EQ(ok.status, 200) << ok.body;
+
+  // Logged out, the cookie is worth nothing.
+  EXPECT_EQ(
+      https()
+          .request("POST", "/logout", "{}", {{"Cookie", crew.cookie}, {"X-CSRF-Token", crew.csrf}})
+          .status,
+      200);
+  EXPECT_EQ(https().request("GET", "/api/cabin", "", {{"Cookie", crew.cookie}}).status, 401);
+}
+
+TEST_F(PanelProcess, RolesDecideAndTheHubRefusesMaintenanceDuringALockout) {
+  start_cabin(68);
+  const Login viewer = login("watch");
+  const Login crew = login("fa2");
+  const Login tech = login("tech");
+  ASSERT_TRUE(wait_for_view(crew, [](const json& v) { return all_seats(v, "auto"); }));
+  const auto post = [&](const Login& who, const std::string& path, const json& body) {
+    return https().request("POST", path, body.dump(),
+                           {{"Cookie", who.cookie}, {"X-CSRF-Token", who.csrf}});
+  };
+  EXPECT_EQ(post(viewer, "/api/lockout", {{"on", true}, {"reason", "crew"}}).status, 403);
+  EXPECT_EQ(post(crew, "/api/seats/1A/maintain", {{"kind", "zero_check"}}).status, 403);
+  const Reply illegal = post(crew, "/api/phase", {{"phase", "takeoff"}});
+  EXPECT_EQ(illegal.status, 409) << illegal.body;  // the hub: boarding -> takeoff not allowed
+  EXPECT_EQ(illegal.json()["error"], "refused");
+  EXPECT_EQ(post(crew, "/api/phase", {{"phase", "taxi_out"}}).status, 200);  // a lockout phase
+  const Reply during = post(tech, "/api/seats/1A/maintain", {{"kind", "zero_check"}});
+  EXPECT_EQ(during.status, 409) << during.body;
+  EXPECT_EQ(post(tech, "/api/seats/9K/reset", json::object()).status, 404);  // not in the hub
+  EXPECT_EQ(https().request("GET", "/api/seats/1A", "", {{"Cookie", viewer.cookie}}).json()["seat"],
+            "1A");
+  // The maintenance pages read the hub's database.
+  const Reply due = https().request("GET", "/api/maintenance/due?older_than=90d", "",
+                                    {{"Cookie", viewer.cookie}});
+  EXPECT_EQ(due.status, 200) << due.body;
+  EXPECT_FALSE(due.json()["due"].empty());
+  EXPECT_EQ(
+      https()
+          .request("GET", "/api/maintenance/history?kind=polish", "", {{"Cookie", viewer.cookie}})
+          .status,
+      400);
+}
+
+TEST_F(PanelProcess, FailedLoginsAreRateLimited) {
+  start_cabin(69);
+  const auto attempt = [&](const std::string& password) {
+    return https().request("POST", "/login", json{{"user", "fa2"}, {"password", password}}.dump());
+  };
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(attempt("wrong-password").status, 401) << i;
+  const Reply limited = attempt("crew-password");  // even the right one, now
+  EXPECT_EQ(limited.status, 429) << limited.body;
+  EXPECT_EQ(limited.headers.count("Retry-After"), 1u);
+  EXPECT_EQ(attempt("wrong-password").status, 429);
+  // Another user from the same address is blocked too (the address is a key).
+  EXPECT_EQ(
+      https()
+          .request("POST", "/login", json{{"user", "tech"}, {"password", "tech-password"}}.dump())
+          .status,
+      429);
+  EXPECT_NE(panel_->output().find("\"login_limited\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace panel_test
