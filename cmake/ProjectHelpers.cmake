@@ -60,6 +60,7 @@ endmacro()
 #   threaded     code under test runs several threads (also run under TSan)
 #   packaging    the Debian packages made from this tree: contents, lintian, units, installed
 #                binaries (tests/packaging/; dpkg-dev, lintian, systemd)
+#   panel        cabin-panel's page in a real headless browser (Debian's chromium)
 # Each label L has a build target tests-L that builds its tests and the processes they start,
 # so CI and scripts/test.sh build only what they run.
 function(seat_add_test name)
@@ -78,7 +79,7 @@ function(seat_add_test name)
   list(REMOVE_ITEM labels threaded)
   list(LENGTH labels count)
   if(NOT count EQUAL 1)
-    message(FATAL_ERROR "seat_add_test(${name}): one of unit, integration, dds, cabin, security, hosts, fleet (+ threaded)")
+    message(FATAL_ERROR "seat_add_test(${name}): one of unit, integration, dds, cabin, security, hosts, fleet, packaging, panel (+ threaded)")
   endif()
   set(prefix)
   if(ARG_PREFIX)
@@ -102,7 +103,7 @@ endfunction()
 
 # seat_add_label_targets(): one target tests-<label> per label; called once, after every test.
 function(seat_add_label_targets)
-  foreach(label unit integration dds cabin security hosts fleet packaging threaded fuzz)
+  foreach(label unit integration dds cabin security hosts fleet packaging panel threaded fuzz)
     get_property(targets GLOBAL PROPERTY SEAT_TESTS_NEED_${label})
     add_custom_target(tests-${label})
     if(targets)

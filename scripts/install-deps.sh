@@ -22,6 +22,7 @@ packages=(
   iproute2 nftables                  # the cabin across network namespaces (cabin-sim --hosts netns)
   dpkg-dev fakeroot lintian          # the Debian packages (scripts/package.sh, ctest -L packaging)
   systemd                            # systemd-analyze verify of the units; systemd-sysusers
+  chromium                           # cabin-panel's page in a real headless browser (ctest -L panel)
 )
 
 missing=()

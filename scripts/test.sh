@@ -4,7 +4,8 @@
 #   1. checks that the C++ sources are clang-formatted;
 #   2. builds everything with gcc under AddressSanitizer + UBSan, warnings as errors (preset asan),
 #      and runs every suite there: unit, integration, dds, the simulated cabin, security, hosts,
-#      fleet (a real PostgreSQL per test), and the Debian packages made from that tree (packaging);
+#      fleet (a real PostgreSQL per test), the Debian packages made from that tree (packaging),
+#      and cabin-panel's page in headless chromium (panel);
 #   3. builds the libFuzzer targets with clang (preset fuzz) and runs each for a fixed budget;
 #   4. builds the threaded suites under ThreadSanitizer (preset tsan) and runs them.
 # Usage: scripts/test.sh            the whole suite (CONTRIBUTING.md says how long it takes)
@@ -43,9 +44,9 @@ stage "format"
 scripts/check-format.sh
 stage "build (asan: gcc, AddressSanitizer + UBSan, warnings as errors)"
 scripts/build.sh asan tests-unit tests-integration tests-dds tests-cabin tests-security tests-hosts \
-  tests-fleet tests-packaging
-stage "tests (asan): unit, integration, dds, cabin, security, hosts, fleet, packaging"
-run_ctest asan '^(unit|integration|dds|cabin|security|hosts|fleet|packaging)$'
+  tests-fleet tests-packaging tests-panel
+stage "tests (asan): unit, integration, dds, cabin, security, hosts, fleet, packaging, panel"
+run_ctest asan '^(unit|integration|dds|cabin|security|hosts|fleet|packaging|panel)$'
 stage "build (fuzz: clang, libFuzzer)"
 scripts/build.sh fuzz tests-fuzz
 stage "fuzzers (fixed budget)"

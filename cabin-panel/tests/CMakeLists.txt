@@ -22,3 +22,18 @@ target_compile_definitions(panel_process_test PRIVATE
 add_dependencies(panel_process_test cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
 seat_test_needs(dds cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
 
+# The page in Debian's chromium, headless, over the DevTools protocol (label panel).
+seat_add_test(panel_browser_test
+  SOURCES panel_browser_test.cpp
+  DEPS Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json Threads::Threads
+  LABELS panel
+  TIMEOUT 240
+  PREFIX "panel.")
+target_compile_definitions(panel_browser_test PRIVATE
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
+  CABIN_FAKE_SEAT="$<TARGET_FILE:cabin-fake-seat>"
+  CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(panel_browser_test cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
+seat_test_needs(panel cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
