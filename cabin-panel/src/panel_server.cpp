@@ -43,6 +43,9 @@ constexpr std::size_t kMaxHashesInFlight = 4;  // logins beyond this wait for th
 constexpr auto kReadTimeout = std::chrono::seconds(30);
 constexpr auto kHeartbeatPeriod = std::chrono::seconds(15);
 constexpr int kPollTimeoutMs = 2000;
+// The kernel's share of a live client's backlog: past it the panel's own queue fills, and a
+// client that lets that fill too is dropped.
+constexpr int kStreamSendBufferBytes = 32 * 1024;
 
 struct StaticFile {
   std::string type;
@@ -212,6 +215,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void start_stream(std::string token, std::string first_event) {
     stream_token_ = std::move(token);
     streaming_ = true;
+    beast::error_code ec;
+    beast::get_lowest_layer(stream_).socket().set_option(
+        asio::socket_base::send_buffer_size(kStreamSendBufferBytes), ec);
     push(
         "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
         "X-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\n" +

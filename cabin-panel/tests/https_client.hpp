@@ -9,6 +9,8 @@
 //   std::optional<panel_test::Event> e = events.next(std::chrono::seconds(5));
 #pragma once
 
+#include <openssl/ssl.h>
+#include <poll.h>
 #include <sys/socket.h>
 
 #include <boost/asio.hpp>
@@ -41,10 +43,17 @@ struct Reply {
 // A TLS connection to 127.0.0.1:port whose certificate must chain to cert_file.
 class Connection {
  public:
-  Connection(std::uint16_t port, const std::string& cert_file) : tls_(ssl::context::tls_client) {
+  // receive_buffer_bytes > 0: the socket's receive buffer, set before connecting (a slow client).
+  Connection(std::uint16_t port, const std::string& cert_file, int receive_buffer_bytes = 0)
+      : tls_(ssl::context::tls_client) {
     tls_.load_verify_file(cert_file);
     tls_.set_verify_mode(ssl::verify_peer);
     stream_ = std::make_unique<beast::ssl_stream<beast::tcp_stream>>(ioc_, tls_);
+    if (receive_buffer_bytes > 0) {
+      auto& socket = beast::get_lowest_layer(*stream_).socket();
+      socket.open(tcp::v4());
+      socket.set_option(asio::socket_base::receive_buffer_size(receive_buffer_bytes));
+    }
     beast::get_lowest_layer(*stream_).connect(
         tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
     set_timeout(std::chrono::seconds(10));
@@ -113,8 +122,9 @@ struct Event {
 // GET /api/events with the session's cookie; next() returns the next named event.
 class EventStream {
  public:
-  EventStream(std::uint16_t port, const std::string& cert_file, const std::string& cookie)
-      : c_(port, cert_file) {
+  EventStream(std::uint16_t port, const std::string& cert_file, const std::string& cookie,
+              int receive_buffer_bytes = 0)
+      : c_(port, cert_file, receive_buffer_bytes) {
     http::write(c_.stream(), make_request("GET", "/api/events", "", {{"Cookie", cookie}}));
   }
   // The stream's status line and headers, once read.
@@ -153,8 +163,16 @@ class EventStream {
   }
 
  private:
+  // Asio's synchronous reads wait again after a socket timeout (EAGAIN), so the wait for data is
+  // a poll of its own, unless TLS holds decrypted bytes already.
   bool fill(std::chrono::milliseconds limit) {
-    c_.set_timeout(std::max(limit, std::chrono::milliseconds(1)));
+    if (SSL_pending(c_.stream().native_handle()) == 0) {
+      pollfd p{beast::get_lowest_layer(c_.stream()).socket().native_handle(), POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(limit.count(), 1))) <= 0) {
+        last_error_ = "no data in time";
+        return false;
+      }
+    }
     char buf[16 * 1024];
     beast::error_code ec;
     const std::size_t n = c_.stream().read_some(asio::buffer(buf), ec);

@@ -162,6 +162,38 @@ TEST_F(PanelProcess, RolesDecideAndTheHubRefusesMaintenanceDuringALockout) {
       400);
 }
 
+TEST_F(PanelProcess, AClientThatStopsReadingIsDroppedAndTheOthersGoOn) {
+  start_cabin(71, {"--client-queue-events", "4"});
+  const Login crew = login("fa2");
+  ASSERT_TRUE(wait_for_view(crew, [](const json& v) { return all_seats(v, "auto"); }));
+  // A client that never reads after its request, with a small receive buffer: the kernel's
+  // buffers fill, then the panel's queue of 4.
+  EventStream slow(port_, cert_, crew.cookie, 4096);
+  EventStream reader(port_, cert_, crew.cookie);
+  ASSERT_TRUE(reader.next(milliseconds(5000)));
+  bool dropped = false;
+  int received = 0;
+  for (int toggle = 0; toggle < 120 && !dropped; ++toggle) {
+    const json body =
+        toggle % 2 == 0 ? json{{"on", true}, {"reason", "turbulence"}} : json{{"on", false}};
+    ASSERT_EQ(https()
+                  .request("POST", "/api/lockout", body.dump(),
+                           {{"Cookie", crew.cookie}, {"X-CSRF-Token", crew.csrf}})
+                  .status,
+              200);
+    // The reader takes what comes within a poll or two: it keeps up.
+    while (reader.next(milliseconds(300))) ++received;
+    dropped = panel_->output().find("\"client_dropped\"") != std::string::npos;
+  }
+  EXPECT_TRUE(dropped) << panel_->output();
+  EXPECT_GT(received, 10);
+  // The panel goes on serving, the reader still gets the changes.
+  EXPECT_EQ(https().request("GET", "/api/cabin", "", {{"Cookie", crew.cookie}}).status, 200);
+  https().request("POST", "/api/phase", json{{"phase", "taxi_out"}}.dump(),
+                  {{"Cookie", crew.cookie}, {"X-CSRF-Token", crew.csrf}});
+  EXPECT_TRUE(reader.next(milliseconds(10'000)));
+}
+
 TEST_F(PanelProcess, FailedLoginsAreRateLimited) {
   start_cabin(69);
   const auto attempt = [&](const std::string& password) {

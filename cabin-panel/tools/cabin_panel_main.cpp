@@ -87,6 +87,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   serve->add_option("--max-event-clients", o.max_event_clients, "live clients at most")
       ->capture_default_str();
+  serve
+      ->add_option("--client-queue-events", o.client_queue_events,
+                   "events a live client may fall behind before it is dropped")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
 
   std::string accounts_file;
   std::string user;
