@@ -17,3 +17,17 @@ seat_add_benchmark(storage_bench
 seat_add_benchmark(fleet_ingest_bench
   SOURCES fleet_ingest_bench.cpp
   DEPS fleet_pg fleet_local_postgres)
+
+# cabin-panel before a real hub and seats, with N live clients (docs/benchmarks.md).
+find_package(OpenSSL 3 REQUIRED)
+seat_add_benchmark(panel_stream_bench
+  SOURCES panel_stream_bench.cpp
+  DEPS Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json Threads::Threads
+       seat_test_support)
+target_include_directories(panel_stream_bench PRIVATE ${PROJECT_SOURCE_DIR}/cabin-panel/tests)
+target_compile_definitions(panel_stream_bench PRIVATE
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_FAKE_SEAT="$<TARGET_FILE:cabin-fake-seat>"
+  CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(panel_stream_bench cabin-hub cabin-fake-seat cabin-panel)
