@@ -73,6 +73,13 @@ TEST_F(PanelBrowser, SeatElementsAppearAndFollowTheLockout) {
                 .find("LOCKOUT ON (turbulence)"),
             std::string::npos);
 
+  // One seat in detail, from the same live view.
+  page.evaluate("document.querySelector('[data-seat=\"1B\"]').click(); true");
+  EXPECT_TRUE(wait_page("document.querySelector('[data-detail=\"1B\"]')?.dataset.mode === 'locked'",
+                        milliseconds(10'000)))
+      << page.evaluate("document.getElementById('seat-detail').innerText");
+  EXPECT_EQ(page.evaluate("document.getElementById('seat-h').textContent"), "Seat 1B");
+
   // What loading the page cost: the document and every resource, as transferred.
   const json bytes = page.evaluate(
       "performance.getEntriesByType('navigation').concat(performance.getEntriesByType('resource'))"

@@ -153,17 +153,22 @@ function heatColour(v, max) {
   return `rgb(${Math.round(255 * f)},${Math.round(80 + 100 * (1 - Math.abs(f - 0.5) * 2))},${Math.round(255 * (1 - f))})`;
 }
 
-async function selectSeat(id) {
+function selectSeat(id) {
   selected = id;
   renderSeatMap();
-  const r = await get(`/api/seats/${encodeURIComponent(id)}`);
-  const box = $('seat-detail');
+  renderSeatDetail();
   $('seat-section').hidden = false;
-  $('seat-h').textContent = `Seat ${id}`;
+}
+
+// The selected seat from the live view, so it follows the stream as the seat map does.
+function renderSeatDetail() {
+  if (!selected) return;
+  const box = $('seat-detail');
+  $('seat-h').textContent = `Seat ${selected}`;
   box.replaceChildren();
-  if (r.status !== 200) { box.append(el('p', { class: 'error' }, r.data.message || 'not known')); return; }
-  const s = r.data;
-  const dl = el('dl');
+  const s = view.seats.find((seat) => seat.seat === selected);
+  if (!s) { box.append(el('p', { class: 'error' }, 'not in the seat map')); return; }
+  const dl = el('dl', { 'data-detail': s.seat, 'data-mode': s.mode });
   const add = (k, v) => dl.append(el('dt', {}, k), el('dd', {}, v == null || v === '' ? '–' : String(v)));
   add('Mode', s.mode); add('State', (STATES[s.state] || [])[1] || s.state);
   add('Lockout compliant', s.compliant ? 'yes' : 'no'); add('Occupied', s.occupied ? 'yes' : 'no');
@@ -192,7 +197,7 @@ function showResult(r) {
 }
 
 function render() {
-  renderSummary(); renderSeatMap(); renderLegend(); renderAlarms(); renderPressure();
+  renderSummary(); renderSeatMap(); renderLegend(); renderAlarms(); renderPressure(); renderSeatDetail();
 }
 
 function startEvents() {
