@@ -74,7 +74,10 @@ Process::Process(std::vector<std::string> argv, std::string log_path, bool stdin
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);  // the parent died before prctl took effect
     ::setpgid(0, 0);  // Ctrl-C in the terminal reaches cabin-sim only; it stops the cabin
-    if (scheduling.niceness > 0) (void)::setpriority(PRIO_PROCESS, 0, scheduling.niceness);
+    // Below the parent, whatever the parent's own niceness (cabin-sim itself may run niced).
+    if (scheduling.niceness > 0) {
+      (void)::setpriority(PRIO_PROCESS, 0, ::getpriority(PRIO_PROCESS, 0) + scheduling.niceness);
+    }
     const int in = stdin_pipe ? pipe_fds[0] : ::open("/dev/null", O_RDONLY);
     ::dup2(in, STDIN_FILENO);
     ::dup2(log_fd, STDOUT_FILENO);

@@ -26,7 +26,7 @@ namespace cabin_sim {
 // How a child is scheduled, set in the child before exec so every thread it starts inherits it:
 // what a service manager's Nice= and CPUSchedulingPolicy=fifo do for a unit on board.
 struct Scheduling {
-  int niceness = 0;       // > 0: a lower CPU priority (setpriority)
+  int niceness = 0;       // > 0: this much below the parent's CPU priority (setpriority)
   int fifo_priority = 0;  // 1..99: SCHED_FIFO, with RLIMIT_RTTIME as a watchdog (kRtLimit*);
                           // refused (no CAP_SYS_NICE): normal priority, said in its log
 };
