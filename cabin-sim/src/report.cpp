@@ -59,7 +59,8 @@ void lockout_checks(const LockoutSection& l, const RunOptions& o, ojson& checks)
                      " lockout changes not acknowledged by every seat within " +
                      std::to_string(static_cast<int>(o.ack_bound_ms)) + " ms (" +
                      std::to_string(static_cast<int>(kRejoinBoundMs)) +
-                     " ms for a restarted hub's restored state)"}};
+                     " ms for a restarted hub's restored state; a change replaced sooner is "
+                     "judged by the one that replaced it)"}};
   checks["lockouts_compliant"] = {
       {"passed", l.noncompliant.empty()},
       {"detail",
@@ -207,7 +208,11 @@ LockoutSection Cabin::lockout_section() const {
     }
     const double bound_ms = w.rejoin ? kRejoinBoundMs : o_.ack_bound_ms;
     const bool acked_in_bound = w.all_acked_ms && *w.all_acked_ms <= bound_ms;
-    if (!acked_in_bound && !w.expected_seats.empty()) ++l.unacked;
+    // A change the hub replaced before the bound is judged by its successor: a seat applies
+    // (and acknowledges) the latest lockout, and the hub's status shows only that one.
+    const bool replaced_sooner =
+        w.ended_wall_ms && *w.ended_wall_ms - w.issued_wall_ms < bound_ms && !w.all_acked_ms;
+    if (!acked_in_bound && !replaced_sooner && !w.expected_seats.empty()) ++l.unacked;
     if (w.active && !w.bench) judge_compliance(w, o_, seats_, l);
     if (!w.bench) l.lockouts.push_back(lockout_entry(w));
   }
