@@ -1,7 +1,8 @@
 # seat_common: the few helpers every part needs, in one place: whole files read and written
 # atomically, numbers parsed from text, the JSON field checks of the project's file formats, a
-# child process's end in words, the parameter table that declares each configuration key, and
-# what a service tells the service manager (READY, the watchdog's keep-alives).
+# child process's end in words, the parameter table that declares each configuration key,
+# what a service tells the service manager (READY, the watchdog's keep-alives), and the
+# seat unit's serial-number rule.
 seat_add_library(seat_common
   SOURCES
     src/config_table.cpp
@@ -10,6 +11,7 @@ seat_add_library(seat_common
     src/local_control.cpp
     src/numbers.cpp
     src/service_notify.cpp
+    src/unit_serial.cpp
   DEPS nlohmann_json::nlohmann_json)
 
 # seat_version: every executable's --version (seat_add_executable links it). The commit is read

@@ -43,7 +43,7 @@ seat_add_library(cabin_roles SOURCES src/roles.cpp)
 seat_add_library(cabin_proto
   SOURCES ${CABIN_GENERATED_SOURCES} src/discovery.cpp src/samples.cpp src/validate.cpp
   DEPS cabin_roles fastcdr fastrtps
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json)
 target_include_directories(cabin_proto SYSTEM PUBLIC ${CABIN_GENERATED_DIR})
 
 seat_add_library(cabin_seat_filter

@@ -10,6 +10,6 @@ seat_add_library(seat_storage
     src/time_text.cpp
     src/cabin_store.cpp
   DEPS SQLite::SQLite3
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json)
 
 seat_add_tests()

@@ -26,6 +26,7 @@ seat_add_library(cabin_hub_service
     src/hub_seats.cpp
     src/hub_service.cpp
     src/hub_status.cpp
+    src/hub_units.cpp
     src/hub_write_queue.cpp
   DEPS cabin_hub_inputs cabin_hub_core cabin_proto seat_storage seat_common
        nlohmann_json::nlohmann_json)

@@ -8,10 +8,11 @@
 //   cabin-ctl history 12C --since 2026-03-01 --kind recalibrate --json
 //   cabin-ctl due --older-than 90d --csv
 //   cabin-ctl calibration 12C [--version 3]  # the seat's calibration-set versions, or one set
+//   cabin-ctl units [--unit SU-2231-0457]    # the seat unit at each seat, or one unit's moves
 //
-// Requests go to the hub over its control socket (JSON Lines); history, due, audit and
-// calibration read the database directly, read-only (WAL: never in the hub's way), from --db or
-// from the path the running hub reports. Tables for people, --json and --csv for scripts.
+// Requests go to the hub over its control socket (JSON Lines); history, due, audit,
+// calibration and units read the database directly, read-only (WAL: never in the hub's way), from
+// --db or from the path the running hub reports. Tables for people, --json and --csv for scripts.
 //
 // Exit codes: 0 ok; 1 other failure (database unreadable, the hub failed); 2 bad arguments,
 // unknown seat, bad date, age or kind; 3 the hub is not running (or not answering); 4 the hub
@@ -514,12 +515,42 @@ void calibration_command(const Options& o, const std::string& seat, std::optiona
                    {"created_ms", v.created_ms},
                    {"created", utc(v.created_ms)},
                    {"received_ms", v.received_ms},
-                   {"received", utc(v.received_ms)}});
+                   {"received", utc(v.received_ms)},
+                   {"unit", v.unit_serial.empty() ? json(nullptr) : json(v.unit_serial)}});
     rows.push_back({seat, std::to_string(v.version), utc(v.created_ms), utc(v.received_ms),
-                    v.mat_name, v.set_id});
+                    v.mat_name, v.unit_serial, v.set_id});
   }
-  print_rows(o.format(), {"seat", "version", "created_utc", "received_utc", "mat", "set_id"}, rows,
+  print_rows(o.format(),
+             {"seat", "version", "created_utc", "received_utc", "mat", "unit", "set_id"}, rows,
              out);
+}
+
+// Without --unit: the unit installed at each seat now, in cabin order. With one: where that unit
+// has been installed in this cabin, oldest first (an unknown unit is a usage error).
+void units_command(const Options& o, const std::string& unit) {
+  storage::CabinStore store = open_db(o);
+  auto installations = unit.empty() ? store.current_installations() : store.unit_history(unit);
+  if (!installations.ok() && installations.code() == storage::ErrorCode::kInvalidArgument) {
+    fail(kExitUsage, installations.error().message);
+  }
+  if (!installations.ok()) fail(kExitFailed, installations.error().message);
+  if (!unit.empty() && installations->empty()) {
+    fail(kExitUsage, "unit " + unit +
+                         " has never been installed in this cabin (cabin-ctl units lists the "
+                         "installed ones)");
+  }
+  json out = json::array();
+  std::vector<std::vector<std::string>> rows;
+  for (const storage::Installation& i : *installations) {
+    out.push_back({{"unit", i.unit_serial},
+                   {"seat", i.seat_id},
+                   {"from_ms", i.from_ms},
+                   {"from", utc(i.from_ms)},
+                   {"to_ms", i.to_ms ? json(*i.to_ms) : json(nullptr)},
+                   {"to", i.to_ms ? json(utc(*i.to_ms)) : json(nullptr)}});
+    rows.push_back({i.unit_serial, i.seat_id, utc(i.from_ms), i.to_ms ? utc(*i.to_ms) : ""});
+  }
+  print_rows(o.format(), {"unit", "seat", "from_utc", "to_utc"}, rows, out);
 }
 
 void audit_command(const Options& o, const HistoryArgs& a) {
@@ -573,6 +604,7 @@ struct Arguments {
   std::string older_than;
   std::string calibration_seat;
   std::optional<int> calibration_version;
+  std::string unit;
 };
 
 struct Subcommands {
@@ -587,6 +619,7 @@ struct Subcommands {
   CLI::App* audit = nullptr;
   CLI::App* due = nullptr;
   CLI::App* calibration = nullptr;
+  CLI::App* units = nullptr;
 };
 
 void add_global_options(CLI::App& app, Options& o) {
@@ -657,6 +690,11 @@ void add_database_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.calibration->add_option("SEAT", a.calibration_seat, "seat id")->required();
   s.calibration->add_option("--version", a.calibration_version, "print this version's set")
       ->check(CLI::Range(1, 1'000'000));
+  s.units = app.add_subcommand(
+      "units",
+      "the seat unit installed at each seat, or one unit's installations (reads the "
+      "database)");
+  s.units->add_option("--unit", a.unit, "this unit's installations, oldest first");
 }
 
 // Throws Failure.
@@ -698,6 +736,8 @@ void run_command(const Options& o, const Arguments& a, const Subcommands& s) {
     due_command(o, a.older_than);
   } else if (s.calibration->parsed()) {
     calibration_command(o, a.calibration_seat, a.calibration_version);
+  } else if (s.units->parsed()) {
+    units_command(o, a.unit);
   } else {
     run_hub_command(o, a, s);
   }

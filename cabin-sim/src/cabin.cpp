@@ -46,6 +46,8 @@ json hub_config(double speed, const std::string& dds_profile, const std::string&
 json agent_config(const RunOptions& o, const SeatRun& s, int domain, const std::string& dds_profile,
                   const std::string& security_dir) {
   return {{"rate_hz", o.rate_hz},
+          // Each simulated seat is a named unit, so the hub records the cabin's installations.
+          {"unit_serial", "SIM-" + s.plan.seat_id},
           {"controller", {{"mode", "auto"}}},
           {"lockout", {{"source", "hub"}}},
           {"paths", {{"status_file", s.status_file}, {"control_socket", s.agent_socket}}},

@@ -7,6 +7,8 @@
 #include <optional>
 #include <sstream>
 
+#include "common/unit_serial.hpp"
+
 namespace proto {
 namespace {
 
@@ -362,6 +364,16 @@ std::string validate(const cabin::CalibrationRequest& m) {
   Check c("CalibrationRequest", m.seat_id().c_str());
   c.seat_id(m.seat_id().c_str())
       .token("request_id", m.request_id().c_str())
+      .name("mat_name", m.mat_name().c_str())
+      .time("agent_time_ms", m.agent_time_ms());
+  return c.result();
+}
+
+std::string validate(const cabin::SeatUnit& m) {
+  Check c("SeatUnit", m.seat_id().c_str());
+  const std::string why = common::unit_serial_problem(m.unit_serial().c_str());
+  c.seat_id(m.seat_id().c_str())
+      .that(why.empty(), "unit_serial '" + m.unit_serial().to_string() + "' " + why)
       .name("mat_name", m.mat_name().c_str())
       .time("agent_time_ms", m.agent_time_ms());
   return c.result();

@@ -93,6 +93,7 @@ TEST(DdsProfiles, XmlProfilesEqualTheCodeDefaultsForEveryTopic) {
   expect_xml_equals_defaults<cabin::CalibrationAck>(participant);
   expect_xml_equals_defaults<cabin::CalibrationRequest>(participant);
   expect_xml_equals_defaults<cabin::CalibrationRestore>(participant);
+  expect_xml_equals_defaults<cabin::SeatUnit>(participant);
 }
 
 TEST(DdsProfiles, StateIsReliableTransientLocalKeepLastOne) {

@@ -237,6 +237,13 @@ TEST(CabinTypes, CalibrationSetAckRequestAndRestoreRoundTrip) {
   r.calibration_json(doc);
   EXPECT_EQ((round_trip<cabin::CalibrationRestorePubSubType>(r, &bytes)), r);
   EXPECT_LT(bytes, 64'000u);
+
+  cabin::SeatUnit u;
+  u.seat_id("12C");
+  u.unit_serial("SU-2231-0457");
+  u.mat_name("thesis");
+  u.agent_time_ms(1'700'000'000'000);
+  EXPECT_EQ((round_trip<cabin::SeatUnitPubSubType>(u)), u);
 }
 
 TEST(CabinTypes, FastCdrSerializesAndDeserializesDirectly) {
@@ -269,6 +276,7 @@ TEST(CabinTypes, SeatIdIsTheKeyWhereItBelongs) {
   EXPECT_TRUE(cabin::CalibrationAck::isKeyDefined());
   EXPECT_TRUE(cabin::CalibrationRequest::isKeyDefined());
   EXPECT_TRUE(cabin::CalibrationRestore::isKeyDefined());
+  EXPECT_TRUE(cabin::SeatUnit::isKeyDefined());
   EXPECT_LE(cabin::CalibrationSetMsg::getKeyMaxCdrSerializedSize(), 16u);
   EXPECT_LE(cabin::CalibrationRestore::getKeyMaxCdrSerializedSize(), 16u);
 

@@ -68,6 +68,10 @@ TEST(SeatFilter, ReadsTheSeatIdOfEveryPerSeatTopic) {
   EXPECT_EQ(seat_of(serialized<cabin::MaintenanceAckPubSubType>(ack)), "3A");
   EXPECT_EQ(seat_of(serialized<cabin::CalibrationAckPubSubType>(calibration_ack)), "999K");
   EXPECT_EQ(seat_of(serialized<cabin::CalibrationRestorePubSubType>(restore)), "7F");
+  cabin::SeatUnit unit;
+  unit.seat_id("30K");
+  unit.unit_serial("SU-1");
+  EXPECT_EQ(seat_of(serialized<cabin::SeatUnitPubSubType>(unit)), "30K");
 }
 
 TEST(SeatFilter, BytesThatAreNotASampleHaveNoSeat) {

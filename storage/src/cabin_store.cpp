@@ -1,9 +1,11 @@
 #include "storage/cabin_store.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "common/unit_serial.hpp"
 #include "storage/schema.hpp"
 #include "storage/time_text.hpp"
 
@@ -46,6 +48,23 @@ Result<std::string> canonical_json(std::string_view text, std::string_view field
   } catch (const nlohmann::json::exception& error) {
     return invalid(what, std::string(field) + " is not JSON: " + error.what());
   }
+}
+
+Status validate_unit_serial(std::string_view unit_serial, const std::string& what) {
+  if (std::string why = common::unit_serial_problem(unit_serial); !why.empty()) {
+    return invalid(what, "unit serial " + in_quotes(unit_serial) + " " + why);
+  }
+  return {};
+}
+
+// The unit a calibration document names in its "unit" key: '' when it has none.
+Result<std::string> document_unit(std::string_view canonical, const std::string& what) {
+  const nlohmann::json doc = nlohmann::json::parse(canonical);
+  if (!doc.is_object() || !doc.contains("unit")) return std::string();
+  if (!doc["unit"].is_string()) return invalid(what, "calibration_json: \"unit\" is not a string");
+  const std::string unit = doc["unit"].get<std::string>();
+  if (Status s = validate_unit_serial(unit, what); !s.ok()) return s.error();
+  return unit;
 }
 
 }  // namespace
@@ -231,7 +250,7 @@ ORDER BY CAST(substr(seat_id, 1, length(seat_id) - 1) AS INTEGER), substr(seat_i
 
 constexpr std::string_view kSelectCalibrationBySetId = R"sql(
 SELECT set_id, seat_id, format_version, mat_name, created_ms, calibration_json, version,
-       received_ms
+       received_ms, unit_serial
 FROM calibration_sets WHERE set_id = ?1)sql";
 
 constexpr std::string_view kNextCalibrationVersion =
@@ -239,21 +258,45 @@ constexpr std::string_view kNextCalibrationVersion =
 
 constexpr std::string_view kInsertCalibration = R"sql(
 INSERT INTO calibration_sets (set_id, seat_id, version, format_version, mat_name, created_ms,
-                              received_ms, calibration_json)
-VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8))sql";
+                              received_ms, calibration_json, unit_serial)
+VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9))sql";
+
+constexpr std::string_view kSelectLatestUnitCalibration = R"sql(
+SELECT set_id, seat_id, format_version, mat_name, created_ms, calibration_json, version,
+       received_ms, unit_serial
+FROM calibration_sets WHERE unit_serial = ?1 ORDER BY received_ms DESC, rowid DESC LIMIT 1)sql";
+
+constexpr std::string_view kSelectOpenInstallations = R"sql(
+SELECT installation_id, unit_serial, seat_id, from_ms, to_ms FROM seat_installations
+WHERE to_ms IS NULL AND (seat_id = ?1 OR unit_serial = ?2))sql";
+
+constexpr std::string_view kEndInstallation =
+    "UPDATE seat_installations SET to_ms = max(?2, from_ms) WHERE installation_id = ?1";
+
+constexpr std::string_view kInsertInstallation = R"sql(
+INSERT INTO seat_installations (unit_serial, seat_id, from_ms) VALUES (?1, ?2, ?3))sql";
+
+constexpr std::string_view kSelectCurrentInstallations = R"sql(
+SELECT installation_id, unit_serial, seat_id, from_ms, to_ms FROM seat_installations
+WHERE to_ms IS NULL
+ORDER BY CAST(substr(seat_id, 1, length(seat_id) - 1) AS INTEGER), substr(seat_id, -1))sql";
+
+constexpr std::string_view kSelectUnitHistory = R"sql(
+SELECT installation_id, unit_serial, seat_id, from_ms, to_ms FROM seat_installations
+WHERE unit_serial = ?1 ORDER BY from_ms, installation_id)sql";
 
 constexpr std::string_view kSelectLatestCalibration = R"sql(
 SELECT set_id, seat_id, format_version, mat_name, created_ms, calibration_json, version,
-       received_ms
+       received_ms, unit_serial
 FROM calibration_sets WHERE seat_id = ?1 ORDER BY version DESC LIMIT 1)sql";
 
 constexpr std::string_view kSelectCalibration = R"sql(
 SELECT set_id, seat_id, format_version, mat_name, created_ms, calibration_json, version,
-       received_ms
+       received_ms, unit_serial
 FROM calibration_sets WHERE seat_id = ?1 AND version = ?2)sql";
 
 constexpr std::string_view kSelectCalibrationVersions = R"sql(
-SELECT version, set_id, format_version, mat_name, created_ms, received_ms
+SELECT version, set_id, format_version, mat_name, created_ms, received_ms, unit_serial
 FROM calibration_sets WHERE seat_id = ?1 ORDER BY version)sql";
 
 constexpr std::string_view kInsertAudit = R"sql(
@@ -300,7 +343,13 @@ StoredCalibrationSet read_calibration(const Statement& row) {
   set.calibration_json = row.column_text(5);
   set.version = static_cast<int>(row.column_int64(6));
   set.received_ms = row.column_int64(7);
+  set.unit_serial = row.column_text(8);
   return set;
+}
+
+Installation read_installation(const Statement& row) {
+  return Installation{row.column_int64(0), row.column_text(1), row.column_text(2),
+                      row.column_int64(3), row.column_optional_int64(4)};
 }
 
 bool same_calibration_content(const StoredCalibrationSet& a, const StoredCalibrationSet& b) {
@@ -557,6 +606,9 @@ Result<CalibrationSaved> CabinStore::save_calibration(const StoredCalibrationSet
   if (!blob.ok()) return blob.error();
   StoredCalibrationSet fresh = set;
   fresh.calibration_json = *blob;
+  Result<std::string> unit = document_unit(fresh.calibration_json, what);
+  if (!unit.ok()) return unit.error();
+  fresh.unit_serial = *unit;
 
   Result<Transaction> txn = Transaction::begin(db_);
   if (!txn.ok()) return with_context(txn.error(), what);
@@ -596,7 +648,8 @@ Result<CalibrationSaved> CabinStore::save_calibration(const StoredCalibrationSet
       .bind(5, fresh.mat_name)
       .bind(6, fresh.created_ms)
       .bind(7, now_ms_())
-      .bind(8, fresh.calibration_json);
+      .bind(8, fresh.calibration_json)
+      .bind(9, fresh.unit_serial);
   if (Status s = (*insert)->run(); !s.ok()) {
     if (s.code() == ErrorCode::kConstraint) {
       Result<Seat> known = seat(fresh.seat_id);
@@ -644,8 +697,100 @@ Result<std::vector<CalibrationVersion>> CabinStore::calibration_versions(std::st
     const Statement& r = **stmt;
     out.push_back(CalibrationVersion{static_cast<int>(r.column_int64(0)), r.column_text(1),
                                      static_cast<int>(r.column_int64(2)), r.column_text(3),
-                                     r.column_int64(4), r.column_int64(5)});
+                                     r.column_int64(4), r.column_int64(5), r.column_text(6)});
   }
+}
+
+Result<StoredCalibrationSet> CabinStore::latest_unit_calibration(std::string_view unit_serial) {
+  const std::string what = "latest calibration set of unit " + std::string(unit_serial);
+  if (Status s = validate_unit_serial(unit_serial, what); !s.ok()) return s;
+  Result<CachedStatement> stmt = db_.cached(kSelectLatestUnitCalibration);
+  if (!stmt.ok()) return with_context(stmt.error(), what);
+  (*stmt)->bind(1, unit_serial);
+  return one_row<StoredCalibrationSet>(**stmt, what, path(), read_calibration);
+}
+
+// Seat units ------------------------------------------------------------------------------------
+
+namespace {
+
+// Every row of an installations query.
+Result<std::vector<Installation>> installation_rows(Statement& stmt, const std::string& what) {
+  std::vector<Installation> out;
+  while (true) {
+    Result<bool> row = stmt.step();
+    if (!row.ok()) return with_context(row.error(), what);
+    if (!*row) return out;
+    out.push_back(read_installation(stmt));
+  }
+}
+
+}  // namespace
+
+Result<InstallChange> CabinStore::install_unit(std::string_view seat_id,
+                                               std::string_view unit_serial, std::int64_t at_ms) {
+  const std::string what =
+      "install unit " + std::string(unit_serial) + " at seat " + std::string(seat_id);
+  if (Status s = validate_seat_id(seat_id); !s.ok()) return with_context(s.error(), what);
+  if (Status s = validate_unit_serial(unit_serial, what); !s.ok()) return s;
+  Result<Transaction> txn = Transaction::begin(db_);
+  if (!txn.ok()) return with_context(txn.error(), what);
+  InstallChange change;
+  {
+    Result<CachedStatement> open = db_.cached(kSelectOpenInstallations);
+    if (!open.ok()) return with_context(open.error(), what);
+    (*open)->bind(1, seat_id).bind(2, unit_serial);
+    Result<std::vector<Installation>> rows = installation_rows(**open, what);
+    if (!rows.ok()) return rows.error();
+    for (Installation& row : *rows) {
+      if (row.seat_id == seat_id && row.unit_serial == unit_serial) {
+        change.installed = row;
+        return change;  // already there: nothing to write
+      }
+      change.ended.push_back(std::move(row));
+    }
+  }
+  for (Installation& ended : change.ended) {
+    Result<CachedStatement> end = db_.cached(kEndInstallation);
+    if (!end.ok()) return with_context(end.error(), what);
+    (*end)->bind(1, ended.installation_id).bind(2, at_ms);
+    if (Status s = (*end)->run(); !s.ok()) return with_context(s.error(), what);
+    ended.to_ms = std::max(at_ms, ended.from_ms);
+  }
+  Result<CachedStatement> insert = db_.cached(kInsertInstallation);
+  if (!insert.ok()) return with_context(insert.error(), what);
+  (*insert)->bind(1, unit_serial).bind(2, seat_id).bind(3, at_ms);
+  if (Status s = (*insert)->run(); !s.ok()) {
+    if (s.code() == ErrorCode::kConstraint) {
+      Result<Seat> known = seat(seat_id);
+      if (!known.ok() && known.code() == ErrorCode::kNotFound) {
+        return with_context(s.error(), what + ": seat " + std::string(seat_id) +
+                                           " is not registered (upsert_seat first)");
+      }
+    }
+    return with_context(s.error(), what);
+  }
+  change.changed = true;
+  change.installed = Installation{db_.last_insert_rowid(), std::string(unit_serial),
+                                  std::string(seat_id), at_ms, std::nullopt};
+  if (Status s = txn->commit(); !s.ok()) return with_context(s.error(), what);
+  return change;
+}
+
+Result<std::vector<Installation>> CabinStore::current_installations() {
+  const std::string what = "current seat-unit installations";
+  Result<CachedStatement> stmt = db_.cached(kSelectCurrentInstallations);
+  if (!stmt.ok()) return with_context(stmt.error(), what);
+  return installation_rows(**stmt, what);
+}
+
+Result<std::vector<Installation>> CabinStore::unit_history(std::string_view unit_serial) {
+  const std::string what = "installations of unit " + std::string(unit_serial);
+  if (Status s = validate_unit_serial(unit_serial, what); !s.ok()) return s;
+  Result<CachedStatement> stmt = db_.cached(kSelectUnitHistory);
+  if (!stmt.ok()) return with_context(stmt.error(), what);
+  (*stmt)->bind(1, unit_serial);
+  return installation_rows(**stmt, what);
 }
 
 // Audit ------------------------------------------------------------------------------------------

@@ -77,9 +77,31 @@ CREATE TABLE calibration_sets (
 CREATE INDEX audit_by_seat ON audit_log (seat_id, time_ms) WHERE seat_id IS NOT NULL;
 )sql";
 
+// Seat units (common/unit_serial.hpp's rule): where each is installed, from when to when, at most
+// one open installation per seat and per unit; and the unit a calibration set was measured on
+// (its document's "unit"; '' for a set that names none, as every set stored before v3).
+constexpr std::string_view kV3 = R"sql(
+CREATE TABLE seat_installations (
+  installation_id INTEGER PRIMARY KEY,
+  unit_serial     TEXT NOT NULL
+    CHECK (length(unit_serial) BETWEEN 1 AND 32 AND unit_serial NOT GLOB '*[^A-Z0-9-]*' AND
+           unit_serial NOT GLOB '-*'),
+  seat_id         TEXT NOT NULL REFERENCES seats (seat_id),
+  from_ms         INTEGER NOT NULL,
+  to_ms           INTEGER CHECK (to_ms IS NULL OR to_ms >= from_ms)
+) STRICT;
+CREATE UNIQUE INDEX installed_at_seat ON seat_installations (seat_id) WHERE to_ms IS NULL;
+CREATE UNIQUE INDEX installed_unit ON seat_installations (unit_serial) WHERE to_ms IS NULL;
+CREATE INDEX installations_by_unit ON seat_installations (unit_serial, from_ms);
+ALTER TABLE calibration_sets ADD COLUMN unit_serial TEXT NOT NULL DEFAULT '';
+CREATE INDEX calibration_by_unit ON calibration_sets (unit_serial, received_ms)
+  WHERE unit_serial <> '';
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "seats, profiles, maintenance records, audit log", kV1},
     Migration{2, "calibration sets per seat; audit log index by seat", kV2},
+    Migration{3, "seat units: installations, the unit of each calibration set", kV3},
 };
 
 }  // namespace

@@ -364,6 +364,74 @@ TEST_F(CabinStoreTest, CalibrationVersionsCountUpPerSeatAndTheLatestIsTheNewest)
   EXPECT_EQ((*versions)[1].set_id, "c3");
 }
 
+// Seat units -------------------------------------------------------------------------------------
+
+TEST_F(CabinStoreTest, ASetKeepsTheUnitItsDocumentNamesAndTheUnitsLatestIsFoundAnywhere) {
+  ASSERT_OK(store_->upsert_seat("14A", "thesis", kNowMs));
+  ASSERT_OK(store_->save_calibration(calibration_set("c1", "12C", R"({"g":1,"unit":"SU-7"})")));
+  ASSERT_OK(store_->save_calibration(calibration_set("c2", "12C", R"({"g":2})")));
+  EXPECT_EQ(store_->latest_calibration("12C")->unit_serial, "");
+  EXPECT_EQ(store_->calibration("12C", 1)->unit_serial, "SU-7");
+  EXPECT_EQ(store_->latest_unit_calibration("SU-7")->set_id, "c1");
+  EXPECT_EQ(store_->latest_unit_calibration("SU-8").code(), ErrorCode::kNotFound);
+  // The unit moved to 14A and was normalized there: its newest set, whichever the seat.
+  ASSERT_OK(store_->save_calibration(calibration_set("c3", "14A", R"({"g":3,"unit":"SU-7"})")));
+  EXPECT_EQ(store_->latest_unit_calibration("SU-7")->set_id, "c3");
+
+  auto bad = store_->save_calibration(calibration_set("c4", "12C", R"({"unit":"su 7"})"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.code(), ErrorCode::kInvalidArgument);
+  EXPECT_TRUE(contains(bad.error().message, "unit serial \"su 7\" must start with"))
+      << bad.error().message;
+  bad = store_->save_calibration(calibration_set("c5", "12C", R"({"unit":7})"));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_TRUE(contains(bad.error().message, "\"unit\" is not a string")) << bad.error().message;
+}
+
+TEST_F(CabinStoreTest, InstallingAUnitEndsTheSeatsAndTheUnitsOpenInstallations) {
+  ASSERT_OK(store_->upsert_seat("14A", "thesis", kNowMs));
+  auto first = store_->install_unit("12C", "SU-A", kNowMs);
+  ASSERT_OK(first);
+  EXPECT_TRUE(first->changed);
+  EXPECT_TRUE(first->ended.empty());
+  // Heard again at the same seat (every agent start): nothing changes.
+  auto again = store_->install_unit("12C", "SU-A", kNowMs + 10);
+  ASSERT_OK(again);
+  EXPECT_FALSE(again->changed);
+  EXPECT_EQ(again->installed.installation_id, first->installed.installation_id);
+
+  ASSERT_OK(store_->install_unit("14A", "SU-B", kNowMs + 20));
+  // SU-A moves to 14A: its 12C installation and SU-B's at 14A end.
+  auto moved = store_->install_unit("14A", "SU-A", kNowMs + 100);
+  ASSERT_OK(moved);
+  EXPECT_TRUE(moved->changed);
+  ASSERT_EQ(moved->ended.size(), 2u);
+  for (const storage::Installation& e : moved->ended) EXPECT_EQ(e.to_ms, kNowMs + 100);
+
+  auto current = store_->current_installations();
+  ASSERT_OK(current);
+  ASSERT_EQ(current->size(), 1u);
+  EXPECT_EQ((*current)[0].seat_id, "14A");
+  EXPECT_EQ((*current)[0].unit_serial, "SU-A");
+  auto history = store_->unit_history("SU-A");
+  ASSERT_OK(history);
+  ASSERT_EQ(history->size(), 2u);
+  EXPECT_EQ((*history)[0].seat_id, "12C");
+  EXPECT_EQ((*history)[0].to_ms, kNowMs + 100);
+  EXPECT_EQ((*history)[1].seat_id, "14A");
+  EXPECT_FALSE((*history)[1].to_ms);
+
+  EXPECT_EQ(store_->install_unit("3F", "SU-C", kNowMs).code(), ErrorCode::kConstraint);
+  EXPECT_EQ(store_->install_unit("12C", "", kNowMs).code(), ErrorCode::kInvalidArgument);
+  // The schema holds without the C++ checks: one open installation per seat.
+  EXPECT_FALSE(raw("INSERT INTO seat_installations (unit_serial, seat_id, from_ms) "
+                   "VALUES ('SU-Z', '14A', 1)")
+                   .ok());
+  EXPECT_FALSE(raw("INSERT INTO seat_installations (unit_serial, seat_id, from_ms) "
+                   "VALUES ('su', '12C', 1)")
+                   .ok());
+}
+
 TEST_F(CabinStoreTest, AReplacedSeatComputerGetsItsMatCalibrationBack) {
   const std::string blob = R"({"format":1,"gains":[1.02,0.97],"curves":["F1","F5"]})";
   ASSERT_OK(store_->save_calibration(calibration_set("12C-b1-cal", "12C", blob)));

@@ -75,8 +75,8 @@ TEST(Migration, FromAnEmptyFileCreatesEveryTableAtTheLatestVersion) {
     auto store = CabinStore::open(file.path());
     ASSERT_OK(store);
     const auto names = schema_objects(store->database());
-    for (const char* table :
-         {"seats", "profiles", "maintenance_records", "audit_log", "calibration_sets"}) {
+    for (const char* table : {"seats", "profiles", "maintenance_records", "audit_log",
+                              "calibration_sets", "seat_installations"}) {
       EXPECT_EQ(names.count(table), 1u) << table;
     }
   }
@@ -90,10 +90,13 @@ TEST(Migration, StopsAtTheTargetVersionAndContinuesLater) {
   ASSERT_OK(storage::migrate(*db, 1));
   EXPECT_EQ(*db->user_version(), 1);
   EXPECT_EQ(schema_objects(*db).count("calibration_sets"), 0u);
-  ASSERT_OK(storage::migrate(*db));
+  ASSERT_OK(storage::migrate(*db, 2));
   EXPECT_EQ(*db->user_version(), 2);
   EXPECT_EQ(schema_objects(*db).count("calibration_sets"), 1u);
   EXPECT_EQ(schema_objects(*db).count("audit_by_seat"), 1u);
+  ASSERT_OK(storage::migrate(*db));
+  EXPECT_EQ(*db->user_version(), 3);
+  EXPECT_EQ(schema_objects(*db).count("seat_installations"), 1u);
 }
 
 TEST(Migration, FromVersionOneKeepsEveryRowAndAddsCalibrationSets) {
@@ -131,6 +134,13 @@ TEST(Migration, FromVersionOneKeepsEveryRowAndAddsCalibrationSets) {
                                         .calibration_json = R"({"gains":[1.0]})"});
   ASSERT_OK(saved);
   EXPECT_EQ(saved->version, 1);
+  // And what v3 added: the set names no unit; a unit can be installed at the old seat.
+  auto latest = store->latest_calibration("12C");
+  ASSERT_OK(latest);
+  EXPECT_EQ(latest->unit_serial, "");
+  auto installed = store->install_unit("12C", "SU-1", kNowMs);
+  ASSERT_OK(installed);
+  EXPECT_TRUE(installed->changed);
 }
 
 TEST(Migration, ASchemaNewerThanThisBuildIsRefusedWithBothVersionsAndLeftUntouched) {

@@ -82,7 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const std::uint8_t* bytes = data + 1;
   const std::size_t n = size - 1;
-  switch (data[0] % 12) {
+  switch (data[0] % 13) {
     case 0:
       exercise<cabin::CabinState>(bytes, n);
       break;
@@ -117,8 +117,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 10:
       exercise<cabin::CalibrationRequest>(bytes, n);
       break;
-    default:
+    case 11:
       exercise<cabin::CalibrationRestore>(bytes, n);
+      break;
+    default:
+      exercise<cabin::SeatUnit>(bytes, n);
       break;
   }
   return 0;

@@ -1,8 +1,8 @@
 // Real seat-agents and the real cabin-hub on loopback DDS: each seat-agent with
 // its own seat-board-sim (v1, 25 Hz) on a pty, cabin-ctl as the crew. Each test on its own
-// domain id (tests/support/test_support/test_domain.hpp, offsets 28..32; the maintenance test 40 +
-// pid % 190, inside 0..232); every wait is bounded; every child is stopped by its PID; temporary
-// files are removed.
+// domain id (tests/support/test_support/test_domain.hpp, offsets 28..32 and 35; the maintenance
+// test 40 + pid % 190, inside 0..232); every wait is bounded; every child is stopped by its PID;
+// temporary files are removed.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -439,6 +439,82 @@ TEST_F(AgentDds, ASetMadeWhileTheHubIsDownIsStoredOnceWhenItReturns) {
   EXPECT_EQ(counters.value("calibrations_stored", -1), 1) << counters.dump();
   EXPECT_EQ(counters.value("calibration_requests", -1), 0)
       << "a seat with its own calibration does not ask";
+}
+
+// A seat unit is the hardware: moved to another seat, it brings its calibration set with it, and
+// the unit that takes its old place does not inherit a set measured on another mat.
+TEST_F(AgentDds, AMovedSeatUnitBringsItsCalibrationSetAndItsHistory) {
+  use_domain(35);
+  start_hub();
+  const std::string rig = tmp("agent-dds-rig-unit");
+  const std::string cal_a = tmp("agent-dds-unit-a", ".calibration.json");
+  files_.push_back(cal_a + ".tmp");
+  const json unit_a = {{"unit_serial", "SU-2231-0001"}};
+  json config_a = unit_a;
+  config_a["calibration"] = cal_a;
+  Seat& first =
+      add_seat("12C", {"--empty", "--rig-pty", rig}, rig_maintenance(rig, cal_a), config_a);
+  ASSERT_NO_FATAL_FAILURE(wait_ready_for_maintenance(first));
+  ASSERT_EQ(ctl({"maintain", "12C", "normalize"}).code, 0);
+  json versions;
+  ASSERT_TRUE(poll_until(
+      [&] {
+        versions = calibration_versions("12C");
+        return versions.is_array() && !versions.empty();
+      },
+      40s))
+      << versions.dump() << hub_->output() << agent_logs();
+  EXPECT_EQ(versions[0]["unit"], "SU-2231-0001") << versions.dump(2);
+  const std::string set_id = versions[0]["set_id"];
+  json units = ctl_json({"units", "--db", db_});
+  ASSERT_EQ(units.size(), 1U) << units.dump();
+  EXPECT_EQ(units[0]["seat"], "12C");
+  EXPECT_EQ(units[0]["unit"], "SU-2231-0001");
+
+  // The unit (boards and mat) is moved to 14A, under a new seat computer with nothing of its own.
+  ASSERT_TRUE(WIFEXITED(first.agent->stop(5000ms))) << first.agent->output();
+  const std::string cal_b = tmp("agent-dds-unit-b", ".calibration.json");
+  files_.push_back(cal_b + ".tmp");
+  json config_b = unit_a;
+  config_b["calibration"] = cal_b;
+  Seat& moved = new_agent_files("14A", rig_maintenance(rig, cal_b), config_b);
+  moved.link = first.link;
+  moved.sim = first.sim;
+  start_agent(moved);
+  json c;
+  ASSERT_TRUE(poll_until(
+      [&] {
+        c = status_of(moved.socket)["calibration"];
+        return c.is_object() && c["source"] == "hub";
+      },
+      20s))
+      << c.dump() << hub_->output() << moved.agent->output();
+  EXPECT_EQ(c["set_id"], set_id) << "measured at 12C, on this unit";
+
+  // A new unit takes 12C: the set stored there was measured on the other unit's mat.
+  Seat& fresh = add_seat("12C", {"--empty"}, nullptr, {{"unit_serial", "SU-2231-0002"}});
+  ASSERT_TRUE(poll_until(
+      [&] {
+        return fresh.agent->output().find("no calibration set stored for unit SU-2231-0002") !=
+               std::string::npos;
+      },
+      20s))
+      << fresh.agent->output() << hub_->output();
+  EXPECT_EQ(status_of(fresh.socket)["calibration"]["source"], "factory");
+
+  units = ctl_json({"units", "--db", db_});
+  ASSERT_EQ(units.size(), 2U) << units.dump();
+  EXPECT_EQ(units[0]["seat"], "12C");
+  EXPECT_EQ(units[0]["unit"], "SU-2231-0002");
+  EXPECT_EQ(units[1]["seat"], "14A");
+  EXPECT_EQ(units[1]["unit"], "SU-2231-0001");
+  const json history = ctl_json({"units", "--unit", "SU-2231-0001", "--db", db_});
+  ASSERT_EQ(history.size(), 2U) << history.dump();
+  EXPECT_EQ(history[0]["seat"], "12C");
+  EXPECT_FALSE(history[0]["to_ms"].is_null()) << "ended when the unit was heard at 14A";
+  EXPECT_EQ(history[1]["seat"], "14A");
+  EXPECT_TRUE(history[1]["to_ms"].is_null());
+  EXPECT_EQ(ctl({"units", "--unit", "SU-9", "--db", db_}).code, 2) << "an unknown unit";
 }
 
 }  // namespace

@@ -68,7 +68,8 @@ HubDds::HubDds(const proto::ParticipantOptions& options, EventQueue& queue, cons
             return std::make_shared<const cabin::CalibrationSetMsg>(c);
           })),
       request_sub_(reader<cabin::CalibrationRequest>(*participant_, queue, log,
-                                                     as_is<cabin::CalibrationRequest>)) {}
+                                                     as_is<cabin::CalibrationRequest>)),
+      unit_sub_(reader<cabin::SeatUnit>(*participant_, queue, log, as_is<cabin::SeatUnit>)) {}
 
 HubDds::~HubDds() = default;
 
@@ -108,11 +109,13 @@ std::uint64_t HubDds::rejected() const {
   if (result_sub_) n += result_sub_->rejected();
   if (calibration_sub_) n += calibration_sub_->rejected();
   if (request_sub_) n += request_sub_->rejected();
+  if (unit_sub_) n += unit_sub_->rejected();
   return n;
 }
 
 // The newest reader first, as the destructor would.
 void HubDds::stop_readers() {
+  unit_sub_.reset();
   request_sub_.reset();
   calibration_sub_.reset();
   result_sub_.reset();

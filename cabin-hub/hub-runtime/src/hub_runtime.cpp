@@ -83,6 +83,7 @@ void dispatch(detail::Event& event, TimeMs t, Hub& hub, const detail::HubDds& dd
           [&](const cabin::CommandResult& r) { publish(hub.on_command_result(r, t)); },
           [&](const detail::CalibrationSetBox& set) { publish(hub.on_calibration_set(*set, t)); },
           [&](const cabin::CalibrationRequest& q) { publish(hub.on_calibration_request(q, t)); },
+          [&](const cabin::SeatUnit& u) { publish(hub.on_seat_unit(u, t)); },
           [&](detail::ControlCall& call) {
             // It may have waited behind other events: a caller that gave up must not see it
             // happen after all.

@@ -99,6 +99,7 @@ HubOutput Hub::start(TimeMs now_ms, const FlightRestore& restore) {
   } else {
     log(Level::kError, "seats_unreadable", {{"error", seats.error().message}});
   }
+  load_installations();
   const RestoredFlight restored = choose_restored(read_restored_flight(store_), restore);
   fsm_ = FlightPhaseMachine(config_.phases, restored.phase, now_ms, restored.seq);
   if (restored.crew != LockoutReason::kNone) (void)fsm_.crew_lockout(restored.crew, now_ms);

@@ -47,15 +47,16 @@ cabin::CalibrationRestore none_restored(const cabin::CalibrationRequest& request
   return r;
 }
 
-// The answer to a request, from the seat's latest stored set (or kNotFound); why_not says why
-// no set is in it.
+// The answer to a request, from the latest stored set of `owner` ("seat 12C", "unit SU-7") or
+// kNotFound; why_not says why no set is in it.
 cabin::CalibrationRestore restore_of(const cabin::CalibrationRequest& request,
                                      const storage::Result<storage::StoredCalibrationSet>& latest,
-                                     TimeMs now_ms, std::string& why_not) {
+                                     const std::string& owner, TimeMs now_ms,
+                                     std::string& why_not) {
   cabin::CalibrationRestore r = none_restored(request, now_ms);
   if (!latest.ok()) {
     why_not = latest.code() == storage::ErrorCode::kNotFound
-                  ? "no calibration set stored for seat " + request.seat_id().to_string()
+                  ? "no calibration set stored for " + owner
                   : latest.error().message;
   } else if (latest->calibration_json.size() >= cabin::CALIBRATION_JSON_MAX) {
     why_not = "stored set version " + std::to_string(latest->version) + " has " +
@@ -121,8 +122,22 @@ HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, 
   }
   const std::string id = request.seat_id().to_string();
   if (outside_seat_map(id, "CalibrationRequest")) return out;
+  const auto unit = units_.find(id);
+  const std::string owner = unit != units_.end() ? "unit " + unit->second : "seat " + id;
+  storage::Result<storage::StoredCalibrationSet> latest = set_to_restore(id);
+  if (latest.ok() && unit == units_.end() && !latest->unit_serial.empty()) {
+    // Measured on a named unit, and this seat's unit is not known (yet: its SeatUnit may arrive
+    // after the request; or never: its configuration names none). The seat asks again.
+    log(Level::kWarn, "calibration_request_waits_for_unit",
+        {{"seat", id},
+         {"request_id", request.request_id().to_string()},
+         {"set_unit", latest->unit_serial},
+         {"why", "the seat's latest set was measured on unit " + latest->unit_serial +
+                     " and the seat has not said which unit it is; unanswered until it does "
+                     "(its configuration's unit_serial)"}});
+    return out;
+  }
   ++counters_.calibration_requests;
-  storage::Result<storage::StoredCalibrationSet> latest = store_.latest_calibration(id);
   const bool none_stored = !latest.ok() && latest.code() == storage::ErrorCode::kNotFound;
   if (!latest.ok() && !none_stored) {
     // Locked or unreadable now is not "nothing stored": leave the request unanswered, and the
@@ -134,13 +149,15 @@ HubOutput Hub::on_calibration_request(const cabin::CalibrationRequest& request, 
     return out;
   }
   std::string why_not;
-  cabin::CalibrationRestore r = restore_of(request, latest, now_ms, why_not);
+  cabin::CalibrationRestore r = restore_of(request, latest, owner, now_ms, why_not);
+  if (none_stored && unit == units_.end()) answered_without_unit_.insert_or_assign(id, request);
   if (r.found()) ++counters_.calibrations_restored;
   log(r.found() || none_stored ? Level::kInfo : Level::kError,
       r.found() ? "calibration_restore" : "calibration_restore_none",
       {{"seat", id},
        {"request_id", request.request_id().to_string()},
        {"seat_mat", request.mat_name().to_string()},
+       {"from", owner},
        {"set_id", r.set_id().to_string()},
        {"version", r.version()},
        {"why_not", why_not}});

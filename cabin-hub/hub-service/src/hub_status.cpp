@@ -64,6 +64,8 @@ json counters_json(const HubCounters& c, std::size_t pending_writes) {
                    {"calibrations_duplicate", c.calibrations_duplicate},
                    {"calibrations_refused", c.calibrations_refused},
                    {"calibration_requests", c.calibration_requests},
+                   {"seat_units", c.seat_units},
+                   {"units_installed", c.units_installed},
                    {"calibrations_restored", c.calibrations_restored},
                    {"write_retries", c.write_retries},
                    {"write_failures", c.write_failures},
@@ -137,6 +139,8 @@ json Hub::seat_json(const std::string& seat_id, const SeatCompliance* compliance
     add_heard(s, *seat->last, compliance, now_ms - seat->last_ms);
   }
   s["drifting"] = drifting;
+  const auto unit = units_.find(seat_id);
+  s["unit"] = unit != units_.end() ? json(unit->second) : json(nullptr);
   if (seat == nullptr) return s;
   s["assigned_passenger"] = seat->assigned_passenger;
   if (const auto& last = seat->last_command) {

@@ -1,9 +1,9 @@
-// The database writes, in one ordered queue: seats, records, calibration sets, profiles and audit
-// entries. A write the storage cannot take now (busy, disk full, read-only, damaged: a storage
-// fault) stays at the front, retried with a doubling back-off, so nothing is lost or reordered;
-// a busy database raises the storage alarm after storage.alarm_after_ms, any other fault at
-// once. A write refused for its own fault is dropped (logged, counted). The queue is bounded:
-// beyond max_queued_writes a seat's record is left with the seat, which sends it again.
+// The database writes, in one ordered queue: seats, records, calibration sets, profiles, seat-unit
+// installations and audit entries. A write the storage cannot take now (busy, disk full, read-only,
+// damaged: a storage fault) stays at the front, retried with a doubling back-off, so nothing is
+// lost or reordered; a busy database raises the storage alarm after storage.alarm_after_ms, any
+// other fault at once. A write refused for its own fault is dropped (logged, counted). The queue is
+// bounded: beyond max_queued_writes a seat's record is left with the seat, which sends it again.
 #include <algorithm>
 #include <utility>
 
@@ -131,6 +131,7 @@ Hub::Kept Hub::apply(const Write& write, TimeMs now_ms, HubOutput& out) {
   if (auto* profile = std::get_if<storage::Profile>(&write)) return apply_profile(*profile);
   if (auto* set = std::get_if<CalibrationWrite>(&write))
     return apply_calibration(*set, now_ms, out);
+  if (auto* install = std::get_if<InstallWrite>(&write)) return apply_install(*install, now_ms);
   return apply_audit(std::get<storage::AuditEntry>(write));
 }
 

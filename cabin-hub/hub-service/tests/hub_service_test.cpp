@@ -630,6 +630,115 @@ TEST_F(HubTest, ARequestIsAnsweredWithTheSeatsLatestStoredSet) {
                    .found());
 }
 
+cabin::SeatUnit seat_unit(const std::string& seat, const std::string& serial) {
+  cabin::SeatUnit u;
+  u.seat_id(seat);
+  u.unit_serial(serial);
+  u.mat_name("thesis");
+  u.agent_time_ms(kT0);
+  return u;
+}
+
+// A set whose document names the unit it was measured on, as a seat with unit_serial makes it.
+cabin::CalibrationSetMsg unit_set(const std::string& seat, const std::string& record,
+                                  const std::string& serial) {
+  json doc = json::parse(proto::minimal_calibration_json("thesis", record));
+  doc["unit"] = serial;
+  return proto::make_calibration_set(seat, record, kT0 - 5000, doc.dump());
+}
+
+TEST_F(HubTest, ASeatUnitIsInstalledOnceAndAuditedAndTheStatusNamesIt) {
+  Hub& hub = start();
+  (void)hub.on_seat_unit(seat_unit("7B", "SU-A"), kT0);
+  (void)hub.on_seat_unit(seat_unit("7B", "SU-A"), kT0 + 100);  // an agent restarted: no change
+  auto current = store_->current_installations();
+  ASSERT_TRUE(current.ok()) << current.to_string();
+  ASSERT_EQ(current->size(), 1U);
+  EXPECT_EQ((*current)[0].seat_id, "7B");
+  EXPECT_EQ((*current)[0].unit_serial, "SU-A");
+  EXPECT_EQ((*current)[0].from_ms, kT0);
+  EXPECT_EQ(hub.counters().units_installed, 1U);
+  EXPECT_EQ(hub.status(kT0 + 200)["seats"][0]["unit"], "SU-A");
+
+  // The unit moves to 9C, a new one comes to 7B: both audited, with what each ended.
+  (void)hub.on_seat_unit(seat_unit("9C", "SU-A"), kT0 + 1000);
+  (void)hub.on_seat_unit(seat_unit("7B", "SU-B"), kT0 + 2000);
+  storage::AuditFilter f;
+  f.kind = std::string(storage::audit_kind::kUnitInstalled);
+  auto audit = store_->audit(f);
+  ASSERT_TRUE(audit.ok());
+  ASSERT_EQ(audit->size(), 3U);
+  const json moved = json::parse((*audit)[1].detail);
+  EXPECT_EQ(moved["installation"]["seat"], "9C");
+  ASSERT_EQ(moved["ended"].size(), 1U);
+  EXPECT_EQ(moved["ended"][0]["seat"], "7B");
+  EXPECT_EQ(moved["ended"][0]["to_ms"], kT0 + 1000);
+  auto history = store_->unit_history("SU-A");
+  ASSERT_TRUE(history.ok());
+  EXPECT_EQ(history->size(), 2U);
+
+  // A unit serial that breaks the rule is rejected before anything is stored.
+  (void)hub.on_seat_unit(seat_unit("11D", "su a"), kT0 + 3000);
+  EXPECT_EQ(hub.counters().rejected, 1U);
+  EXPECT_EQ(store_->current_installations()->size(), 2U);
+}
+
+TEST_F(HubTest, ASeatGetsItsUnitsOwnSetBackWhereverTheUnitWasMeasured) {
+  Hub& hub = start();
+  (void)hub.on_seat_unit(seat_unit("7B", "SU-A"), kT0);
+  (void)hub.on_calibration_set(unit_set("7B", "7B-1-1", "SU-A"), kT0 + 10);
+  // SU-A moves to 9C and SU-B takes its place at 7B.
+  (void)hub.on_seat_unit(seat_unit("9C", "SU-A"), kT0 + 1000);
+  (void)hub.on_seat_unit(seat_unit("7B", "SU-B"), kT0 + 1001);
+  HubOutput at_9c = hub.on_calibration_request(calibration_request("9C", "9C-1-req"), kT0 + 2000);
+  ASSERT_EQ(at_9c.calibration_restores.size(), 1U);
+  EXPECT_TRUE(at_9c.calibration_restores[0].found());
+  EXPECT_EQ(at_9c.calibration_restores[0].set_id().to_string(), "7B-1-1-cal");
+  // 7B's own set belongs to SU-A, measured on another mat: SU-B gets none.
+  HubOutput at_7b = hub.on_calibration_request(calibration_request("7B", "7B-2-req"), kT0 + 2000);
+  ASSERT_EQ(at_7b.calibration_restores.size(), 1U);
+  EXPECT_FALSE(at_7b.calibration_restores[0].found());
+  EXPECT_EQ(at_7b.calibration_restores[0].message().to_string(),
+            "no calibration set stored for unit SU-B");
+
+  // A restarted hub knows the installations from the database.
+  Hub& again = start();
+  at_9c = again.on_calibration_request(calibration_request("9C", "9C-2-req"), kT0 + 3000);
+  ASSERT_EQ(at_9c.calibration_restores.size(), 1U);
+  EXPECT_EQ(at_9c.calibration_restores[0].set_id().to_string(), "7B-1-1-cal");
+}
+
+TEST_F(HubTest, ARequestWaitsForTheSeatsUnitWhenItsSetWasMeasuredOnANamedUnit) {
+  Hub& hub = start();
+  (void)hub.on_calibration_set(unit_set("11D", "11D-1-1", "SU-C"), kT0);
+  // The request arrived before the seat's SeatUnit: unanswered, the seat asks again.
+  EXPECT_TRUE(hub.on_calibration_request(calibration_request("11D", "11D-1-req"), kT0 + 100)
+                  .calibration_restores.empty());
+  EXPECT_TRUE(logged("calibration_request_waits_for_unit"));
+  (void)hub.on_seat_unit(seat_unit("11D", "SU-C"), kT0 + 200);
+  const HubOutput out =
+      hub.on_calibration_request(calibration_request("11D", "11D-1-req"), kT0 + 1100);
+  ASSERT_EQ(out.calibration_restores.size(), 1U);
+  EXPECT_TRUE(out.calibration_restores[0].found());
+  // A request from a new position, before its SeatUnit: "none" at first, then the unit's set
+  // as soon as the hub learns which unit sits there.
+  const HubOutput none =
+      hub.on_calibration_request(calibration_request("13E", "13E-1-req"), kT0 + 2000);
+  ASSERT_EQ(none.calibration_restores.size(), 1U);
+  EXPECT_FALSE(none.calibration_restores[0].found());
+  const HubOutput installed = hub.on_seat_unit(seat_unit("13E", "SU-C"), kT0 + 2100);
+  ASSERT_EQ(installed.calibration_restores.size(), 1U);
+  EXPECT_TRUE(installed.calibration_restores[0].found());
+  EXPECT_EQ(installed.calibration_restores[0].request_id().to_string(), "13E-1-req");
+  EXPECT_EQ(installed.calibration_restores[0].set_id().to_string(), "11D-1-1-cal");
+  // A set that names no unit (made before units were named) goes to a seat that names none.
+  (void)hub.on_calibration_set(
+      proto::make_calibration_set("12C", "12C-1-1", kT0, proto::minimal_calibration_json()), kT0);
+  EXPECT_TRUE(hub.on_calibration_request(calibration_request("12C", "12C-1-req"), kT0 + 100)
+                  .calibration_restores[0]
+                  .found());
+}
+
 TEST_F(HubTest, ABusyDatabaseKeepsTheCalibrationSetUntilItIsStored) {
   Hub& hub = start();
   (void)hub.on_seat_status(status("7B", 1), kT0);

@@ -39,9 +39,10 @@ inline constexpr int kMaxDomainId = 232;  // the RTPS port formula's limit
 inline constexpr std::array<std::string_view, 5> kHubTopics = {
     "cabin/v2/cabin_state", "cabin/v2/seat_command", "cabin/v2/maintenance_ack",
     "cabin/v2/calibration_ack", "cabin/v2/calibration_restore"};
-inline constexpr std::array<std::string_view, 6> kSeatTopics = {
+inline constexpr std::array<std::string_view, 7> kSeatTopics = {
     "cabin/v2/seat_status",        "cabin/v2/seat_map",        "cabin/v2/command_result",
-    "cabin/v2/maintenance_record", "cabin/v2/calibration_set", "cabin/v2/calibration_request"};
+    "cabin/v2/maintenance_record", "cabin/v2/calibration_set", "cabin/v2/calibration_request",
+    "cabin/v2/seat_unit"};
 
 // The partitions the grants name are the cabin roles' (proto/roles.hpp): "hub", "seat-<id>",
 // "seat-*".

@@ -63,6 +63,8 @@ CABIN_TOPIC_WITH(CalibrationSetMsg, calibration_set, kRecord, kPerSample);
 CABIN_TOPIC(CalibrationAck, calibration_ack, kCommand);
 CABIN_TOPIC(CalibrationRequest, calibration_request, kCommand);
 CABIN_TOPIC_WITH(CalibrationRestore, calibration_restore, kCommand, kPerSample);
+// Seat units: added under version 2 as a new topic.
+CABIN_TOPIC(SeatUnit, seat_unit, kState);
 
 #undef CABIN_TOPIC
 #undef CABIN_TOPIC_WITH

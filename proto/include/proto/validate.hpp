@@ -54,6 +54,8 @@ std::string validate(const cabin::CalibrationSetMsg& m);
 std::string validate(const cabin::CalibrationAck& m);
 std::string validate(const cabin::CalibrationRequest& m);
 std::string validate(const cabin::CalibrationRestore& m);
+// The unit serial by common/unit_serial.hpp's rule (never empty: a seat without one sends none).
+std::string validate(const cabin::SeatUnit& m);
 // The document rule above on its own: empty when usable, else what is wrong.
 std::string check_calibration_json(std::string_view json_text, unsigned format_version,
                                    std::string_view mat_name);

@@ -53,6 +53,7 @@ DdsLinkOptions dds_options(const AgentConfig& config) {
   options.hub_silence_ms = config.cabin.hub_silence_ms;
   options.outbox_path = config.outbox_path();
   options.mat_name = config.mat.name;
+  options.unit_serial = config.unit_serial;
   options.manual_levels = config.controller.manual_levels;
   options.max_setpoint_kpa = config.controller.max_setpoint_kpa;
   options.watchdog_ms = config.watchdog_ms;

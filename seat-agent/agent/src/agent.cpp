@@ -585,6 +585,12 @@ CommandResult SeatAgent::restore_calibration(const StoredCalibration& stored, st
       throw CalibrationError("it belongs to mat '" + set.mat_name + "', this seat has mat '" +
                              config_.mat.name + "'");
     }
+    // A set measured on another unit describes another mat, however alike the two are.
+    if (!set.unit_serial.empty() && !config_.unit_serial.empty() &&
+        set.unit_serial != config_.unit_serial) {
+      throw CalibrationError("it was measured on unit " + set.unit_serial + ", this seat is unit " +
+                             config_.unit_serial);
+    }
     pipeline_ = PressurePipeline(config_.mat, set, config_.sensing);
   } catch (const std::exception& error) {
     return refuse(error.what());
@@ -682,6 +688,7 @@ void SeatAgent::end_maintenance(std::int64_t t_ms, const std::optional<std::stri
     try {
       pipeline_ = PressurePipeline(config_.mat, fitted, config_.sensing);
       out.calibration = fitted;
+      out.calibration->unit_serial = config_.unit_serial;  // measured on this unit
       calibration_status_ =
           CalibrationStatus{CalibrationSource::kMaintenance, fitted.id, {}, {}, {}};
       calibration_missing_ = false;

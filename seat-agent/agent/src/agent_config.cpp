@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/config_table.hpp"
+#include "common/unit_serial.hpp"
 #include "firmware_bridge/v1_protocol.hpp"
 #include "recording/files.hpp"
 
@@ -91,6 +92,11 @@ Table make_table() {
                       "1 to 3 digits and a letter A-K in upper case; required here or by "
                       "`--seat-id`")
               .example("12C"),
+          Table::text("unit_serial", &AgentConfig::unit_serial,
+                      "the seat unit's serial number (upper-case letters, digits, '-'; at most "
+                      "32): its calibration sets carry it and the hub records where it is "
+                      "installed; empty: not named, the hub keeps sets by seat position only")
+              .example("SU-2231-0457"),
           Table::path("device", &AgentConfig::device,
                       "the board's serial device or pty; required here or by `--device`")
               .example("/dev/ttyUSB0"),
@@ -580,6 +586,11 @@ void AgentConfig::validate(const std::string& where) const {
   };
   if (seat_id.empty()) fail("seat_id", "missing (give --seat-id, e.g. 12C)");
   if (!is_valid_seat_id(seat_id)) fail("seat_id", seat_id_problem(seat_id));
+  if (!unit_serial.empty()) {
+    if (std::string why = common::unit_serial_problem(unit_serial); !why.empty()) {
+      fail("unit_serial", why);
+    }
+  }
   if (device.empty()) fail("device", "missing (give --device PATH)");
   // The file's ranges hold for values from the command line or from code too.
   table_checked(where, [&] { table().check(*this); });

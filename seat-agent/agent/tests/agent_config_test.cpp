@@ -218,6 +218,21 @@ TEST(AgentConfig, the_example_config_loads_and_validates) {
   AgentConfig c = seat_agent::load_agent_config(SEAT_SOURCE_DIR "/config/seat-agent.example.json");
   EXPECT_NO_THROW(c.validate(c.origin));
   EXPECT_EQ(c.seat_id, "12C");
+  EXPECT_EQ(c.unit_serial, "SU-2231-0457");
+}
+
+TEST(AgentConfig, a_unit_serial_that_breaks_the_rule_names_the_key_and_why) {
+  AgentConfig c = parse_agent_config(R"({"seat_id": "12C", "unit_serial": "su-1"})", "seat.json");
+  c.device = "/dev/null";
+  try {
+    c.validate("seat.json");
+    FAIL() << "expected ConfigError";
+  } catch (const seat_agent::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "seat.json: unit_serial: must start with an upper-case letter or a digit");
+  }
+  c.unit_serial = "";  // not named: valid, the hub keeps sets by position only
+  EXPECT_NO_THROW(c.validate("seat.json"));
 }
 
 TEST(AgentConfig, maintenance_timings_and_the_rig_are_read_and_checked) {

@@ -246,6 +246,7 @@ TEST(SeatAgentMaintenance, normalization_on_the_rig_applies_new_gains) {
   // Another mat unit of the same design: its true gains are off the thesis's by ~15 %.
   const mat::MatSpec unit = sim::make_mat_unit(mat::MatSpec::thesis(), 0.15, 11);
   seat_agent::AgentConfig config = maintenance_config(true);
+  config.unit_serial = "SU-2231-0457";
   RigSeat seat(config, unit);
   seat.frames(10);
   const seat_agent::CalibrationSet before = seat.agent().calibration();
@@ -259,6 +260,7 @@ TEST(SeatAgentMaintenance, normalization_on_the_rig_applies_new_gains) {
   EXPECT_EQ(seat.rig_requests, 3) << "one uniform load per load point";
   ASSERT_TRUE(seat.outcome->calibration);
   EXPECT_EQ(seat.outcome->calibration->id, "normalized seat 12C");
+  EXPECT_EQ(seat.outcome->calibration->unit_serial, "SU-2231-0457") << "measured on this unit";
   // Applied to the pipeline: the agent now measures with the new gains.
   EXPECT_EQ(seat.agent().calibration().id, "normalized seat 12C");
   EXPECT_EQ(seat.agent().calibration().load_points_n,

@@ -444,6 +444,29 @@ TEST(SeatAgentCalibration, a_seat_with_its_own_calibration_file_never_takes_the_
   EXPECT_EQ(agent.calibration().id, "bench set 12C");
 }
 
+TEST(SeatAgentCalibration, a_set_measured_on_another_unit_is_refused) {
+  seat_agent::AgentConfig config = test_config(fb::Protocol::kV1);
+  config.unit_serial = "SU-2231-0457";
+  const auto stamped = [](const std::string& unit) {
+    StoredCalibration set = hub_set();
+    CalibrationSet cal = CalibrationSet::from_json_text(set.json_text, "t");
+    cal.unit_serial = unit;
+    set.json_text = cal.to_json_text();
+    return set;
+  };
+  SeatAgent agent(config);
+  const seat_agent::CommandResult r = agent.restore_calibration(stamped("SU-2231-0999"), 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("it was measured on unit SU-2231-0999, this seat is unit SU-2231-0457"),
+            std::string::npos)
+      << r.error;
+  EXPECT_EQ(agent.calibration().id, "thesis-default");
+  // Its own unit's set goes in, and so would one that names no unit (made before units were named).
+  EXPECT_TRUE(agent.restore_calibration(stamped("SU-2231-0457"), 0).ok);
+  SeatAgent unnamed_set(config);
+  EXPECT_TRUE(unnamed_set.restore_calibration(hub_set(), 0).ok);
+}
+
 TEST(SeatAgentCalibration, a_malformed_or_foreign_set_is_refused_and_the_factory_default_stays) {
   Seat seat;
   seat.frames(2);

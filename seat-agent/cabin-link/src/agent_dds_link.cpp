@@ -25,6 +25,7 @@
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 #include "proto/shm_cleanup.hpp"
+#include "proto/validate.hpp"
 
 namespace seat_agent {
 namespace asio = boost::asio;
@@ -81,6 +82,7 @@ struct DdsCabinLink::Impl {
   Writer<cabin::MaintenanceRecord> record_pub;
   Writer<cabin::CalibrationSetMsg> calibration_pub;
   Writer<cabin::CalibrationRequest> request_pub;
+  Writer<cabin::SeatUnit> unit_pub;  // only when the unit is named
   Reader<cabin::CabinState> state_sub;
   Reader<cabin::SeatCommand> command_sub;
   Reader<cabin::MaintenanceAck> ack_sub;
@@ -132,6 +134,7 @@ struct DdsCabinLink::Impl {
     make_writers();
     make_readers();
     log_started();
+    publish_unit();
     const auto now = Clock::now();
     status.start(now);
     next_map = now;
@@ -164,6 +167,23 @@ struct DdsCabinLink::Impl {
     record_pub = make_writer<cabin::MaintenanceRecord>(*participant);
     calibration_pub = make_writer<cabin::CalibrationSetMsg>(*participant);
     request_pub = make_writer<cabin::CalibrationRequest>(*participant);
+    if (!options.unit_serial.empty()) unit_pub = make_writer<cabin::SeatUnit>(*participant);
+  }
+
+  // Once: TRANSIENT_LOCAL keeps it for a hub that matches later, and the unit cannot change
+  // while the agent runs.
+  void publish_unit() {
+    if (!unit_pub) return;
+    cabin::SeatUnit u;
+    u.seat_id(options.seat_id);
+    u.unit_serial(options.unit_serial);
+    u.mat_name(options.mat_name.substr(0, cabin::MAT_NAME_MAX));
+    u.agent_time_ms(boot_ms);
+    if (std::string why = proto::validate(u); !why.empty()) {
+      log(EventLevel::kError, "cabin", "seat unit not published: " + why);
+      return;
+    }
+    if (!unit_pub->write(u)) log(EventLevel::kError, "cabin", "seat unit not published");
   }
 
   // A reader of this seat's samples only. What the hub addresses to a seat is read through a

@@ -54,14 +54,22 @@ void CalibrationRequester::on_tick(CalibrationSource source, std::size_t hub_rea
 }
 
 void CalibrationRequester::on_restore(AgentPort& agent, const cabin::CalibrationRestore& m) {
-  if (!open_ || m.request_id().to_string() != *open_) return;
+  const std::string id = m.request_id().to_string();
+  const bool answers_open = open_ && id == *open_;
+  // A second answer to a request the hub answered "none": it has learned this seat's unit since
+  // (the SeatUnit reached it after the request) and found the unit's set.
+  const bool answers_again = m.found() && answered_none_ && id == *answered_none_;
+  if (!answers_open && !answers_again) return;
   open_.reset();
+  answered_none_.reset();
   if (!m.found()) {
+    answered_none_ = id;
     log_(EventLevel::kInfo, "cabin",
          "the hub has no calibration set to restore (" + m.message().to_string() +
              "): the mat's factory default stays");
     return;
   }
+  if (agent.current_status().calibration.source != CalibrationSource::kFactory) return;
   const AgentReply reply = agent.handle(restore_request(m), "hub");
   if (reply.result.ok) {
     log_(EventLevel::kInfo, "cabin", "restored from the hub: " + reply.result.note);

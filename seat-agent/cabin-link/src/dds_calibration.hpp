@@ -36,7 +36,8 @@ class CalibrationRequester {
   void start(CalibrationSource source, Clock::time_point now);
   // Every control tick. hub_readers: the hub readers the request's writer has matched.
   void on_tick(CalibrationSource source, std::size_t hub_readers, Clock::time_point now);
-  // The hub's answer to the open request (others are ignored).
+  // The hub's answer to the open request, or a later found answer to a request it answered
+  // "none" (others are ignored).
   void on_restore(AgentPort& agent, const cabin::CalibrationRestore& m);
 
  private:
@@ -45,7 +46,8 @@ class CalibrationRequester {
   Options options_;
   Write<cabin::CalibrationRequest> write_;
   Log log_;
-  std::optional<std::string> open_;  // the request id, until answered or withdrawn
+  std::optional<std::string> open_;           // the request id, until answered or withdrawn
+  std::optional<std::string> answered_none_;  // the request the hub had no set for
   Clock::time_point next_{};
   std::chrono::milliseconds backoff_{0};
   std::size_t hub_readers_ = 0;  // at the last tick

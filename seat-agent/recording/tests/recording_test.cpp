@@ -230,3 +230,21 @@ TEST(CalibrationFile, RoundTripsAndNamesFileAndFieldOnErrors) {
               "bad.json: sensors[0]: field 'gains' needs 3 values (one per load point)");
   }
 }
+
+TEST(CalibrationFile, CarriesTheUnitItWasMeasuredOnWhenItNamesOne) {
+  CalibrationSet cal = CalibrationSet::from_mat(mat::MatSpec::thesis());
+  EXPECT_EQ(cal.to_json_text().find("\"unit\""), std::string::npos);  // the factory default
+  EXPECT_EQ(CalibrationSet::from_json_text(cal.to_json_text(), "t").unit_serial, "");
+  cal.unit_serial = "SU-2231-0457";
+  EXPECT_EQ(CalibrationSet::from_json_text(cal.to_json_text(), "t").unit_serial, "SU-2231-0457");
+
+  std::string text = cal.to_json_text();
+  text.replace(text.find("SU-2231-0457"), 12, "su 1");
+  try {
+    CalibrationSet::from_json_text(text, "bad.json");
+    FAIL() << "expected CalibrationError";
+  } catch (const CalibrationError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "bad.json: field 'unit' must start with an upper-case letter or a digit");
+  }
+}

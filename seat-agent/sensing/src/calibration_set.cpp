@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/json_fields.hpp"
+#include "common/unit_serial.hpp"
 #include "sensing/pchip.hpp"
 
 namespace seat_agent {
@@ -123,6 +124,12 @@ CalibrationSet CalibrationSet::from_json_text(std::string_view text, const std::
   CalibrationSet cal;
   cal.id = field<std::string>(root, "id", origin);
   cal.mat_name = field<std::string>(root, "mat", origin);
+  if (root.contains("unit")) {
+    cal.unit_serial = field<std::string>(root, "unit", origin);
+    if (std::string why = common::unit_serial_problem(cal.unit_serial); !why.empty()) {
+      fail(origin, "field 'unit' " + why);
+    }
+  }
   cal.load_points_n = field<std::vector<double>>(root, "load_points_n", origin);
   const auto curves = field<nlohmann::json>(root, "curves", origin);
   if (!curves.is_array()) fail(origin, "field 'curves' must be an array");
@@ -168,6 +175,7 @@ std::string CalibrationSet::to_json_text() const {
   root["version"] = kFormatVersion;
   root["id"] = id;
   root["mat"] = mat_name;
+  if (!unit_serial.empty()) root["unit"] = unit_serial;
   root["load_points_n"] = load_points_n;
   root["curves"] = nlohmann::ordered_json::array();
   for (const CurveCalibration& c : curves) {

@@ -113,6 +113,8 @@ struct StoredCalibrationSet {
   // Set by the store: 1, 2, 3, ... per seat in arrival order, and the arrival time.
   int version = 0;
   std::int64_t received_ms = 0;
+  // Set by the store: the seat unit the document names ("unit"), '' when it names none.
+  std::string unit_serial{};
 };
 
 // A calibration set without its JSON, for listing versions.
@@ -123,11 +125,30 @@ struct CalibrationVersion {
   std::string mat_name{};
   std::int64_t created_ms = 0;
   std::int64_t received_ms = 0;
+  std::string unit_serial{};  // '' when the set names no unit
 };
 
 struct CalibrationSaved {
   InsertOutcome outcome = InsertOutcome::kInserted;
   int version = 0;  // the new version, or the stored one for a duplicate
+};
+
+// A seat unit installed at a seat position: from when it was first heard there to when another
+// unit was heard there or it was heard at another seat.
+struct Installation {
+  std::int64_t installation_id = 0;  // set by the store, increasing
+  std::string unit_serial{};
+  std::string seat_id{};
+  std::int64_t from_ms = 0;             // UTC ms
+  std::optional<std::int64_t> to_ms{};  // none while installed
+};
+
+// What install_unit changed: nothing when the unit was installed there already; else the new
+// installation and those it ended (the seat's previous unit, the unit's previous seat).
+struct InstallChange {
+  bool changed = false;
+  Installation installed{};
+  std::vector<Installation> ended{};
 };
 
 // A seat and a routine procedure it has not passed since the cut-off (or never).
@@ -157,6 +178,8 @@ inline constexpr std::string_view kCommand = "command";  // a command sent to a 
 inline constexpr std::string_view kFinding = "finding";  // the hub found something
 // A seat's calibration set stored (its version and the record of the procedure that made it).
 inline constexpr std::string_view kCalibration = "calibration";
+// A seat unit installed at a seat (the installation, and the ones it ended).
+inline constexpr std::string_view kUnitInstalled = "unit_installed";
 }  // namespace audit_kind
 
 struct AuditEntry {
@@ -211,6 +234,16 @@ class CabinStore {
   Result<StoredCalibrationSet> latest_calibration(std::string_view seat_id);
   Result<StoredCalibrationSet> calibration(std::string_view seat_id, int version);
   Result<std::vector<CalibrationVersion>> calibration_versions(std::string_view seat_id);
+  // The unit's most recently received set, whichever seat it was measured at (kNotFound: none).
+  Result<StoredCalibrationSet> latest_unit_calibration(std::string_view unit_serial);
+
+  // Seat units. install_unit records that `unit_serial` is at `seat_id` from at_ms, ending the
+  // seat's and the unit's open installations, in one transaction; the seat must be registered.
+  Result<InstallChange> install_unit(std::string_view seat_id, std::string_view unit_serial,
+                                     std::int64_t at_ms);
+  Result<std::vector<Installation>> current_installations();  // in cabin order
+  // A unit's installations, oldest first (empty: never installed here).
+  Result<std::vector<Installation>> unit_history(std::string_view unit_serial);
 
   // Audit trail, append-only (the schema refuses UPDATE and DELETE). Returns the audit_id.
   Result<std::int64_t> append_audit(const AuditEntry& entry);

@@ -47,6 +47,7 @@ class HubDds {
   std::unique_ptr<proto::Subscriber<cabin::CommandResult>> result_sub_;
   std::unique_ptr<proto::Subscriber<cabin::CalibrationSetMsg>> calibration_sub_;
   std::unique_ptr<proto::Subscriber<cabin::CalibrationRequest>> request_sub_;
+  std::unique_ptr<proto::Subscriber<cabin::SeatUnit>> unit_sub_;
 };
 
 }  // namespace cabin_hub::detail

@@ -43,8 +43,9 @@ struct ReceivedStatus {
 // A calibration set is 32 KiB inline (its bounded JSON): boxed, so every other event stays small.
 using CalibrationSetBox = std::shared_ptr<const cabin::CalibrationSetMsg>;
 
-using Event = std::variant<ReceivedStatus, cabin::MaintenanceRecord, cabin::CommandResult,
-                           CalibrationSetBox, cabin::CalibrationRequest, ControlCall>;
+using Event =
+    std::variant<ReceivedStatus, cabin::MaintenanceRecord, cabin::CommandResult, CalibrationSetBox,
+                 cabin::CalibrationRequest, cabin::SeatUnit, ControlCall>;
 
 // Bounded: a loop held up (a slow disk, a flood of samples) costs at most kMaxEvents events of
 // memory. What does not fit is dropped and counted: a seat sends its status again within a

@@ -64,6 +64,8 @@ struct HubCounters {
   std::uint64_t calibrations_duplicate = 0;  // resends of a stored set (acknowledged again)
   std::uint64_t calibrations_refused = 0;    // conflict or invalid: acked with stored = false
   std::uint64_t calibration_requests = 0;    // CalibrationRequests answered
+  std::uint64_t seat_units = 0;              // SeatUnits received
+  std::uint64_t units_installed = 0;         // installations stored (a new unit at a seat)
   std::uint64_t calibrations_restored = 0;   // ... with a stored set (found = true)
   std::uint64_t write_retries = 0;           // busy writes retried
   std::uint64_t write_failures = 0;          // writes dropped on a non-busy error (logged)
@@ -111,6 +113,11 @@ class Hub {
   // A seat asks for its latest stored calibration set: one CalibrationRestore at once (found,
   // or not with the reason). A set still queued for writing is not in the answer yet.
   HubOutput on_calibration_request(const cabin::CalibrationRequest& request, TimeMs now_ms);
+  // A seat says which seat unit it is: a new unit at that seat is an installation (stored,
+  // audited), ending the seat's previous unit's and the unit's previous seat's; the unit's own
+  // calibration sets are what its seat gets back on request from then on. A request from that
+  // seat answered "none" before its unit was known is answered again when the unit has a set.
+  HubOutput on_seat_unit(const cabin::SeatUnit& unit, TimeMs now_ms);
   // Periodic work: CabinState every state_period_ms, pressure aggregation and depressurization,
   // drift findings, silence, retried writes.
   HubOutput tick(TimeMs now_ms);
@@ -188,8 +195,13 @@ class Hub {
     storage::StoredCalibrationSet set;
     std::string record_id;  // the procedure's record, for the audit entry
   };
-  using Write =
-      std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry, CalibrationWrite>;
+  struct InstallWrite {
+    std::string seat_id;
+    std::string unit_serial;
+    TimeMs at_ms = 0;
+  };
+  using Write = std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry,
+                             CalibrationWrite, InstallWrite>;
   // What keeps a write queued: the storage fault it met; none when it is done (stored, or
   // refused for its own fault).
   using Kept = std::optional<storage::Error>;
@@ -241,6 +253,13 @@ class Hub {
   Kept apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out);
   Kept apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
 
+  // hub_units.cpp: seat units and their installations
+  void load_installations();
+  Kept apply_install(const InstallWrite& write, TimeMs now_ms);
+  // The stored set to restore to a seat: its unit's latest when the seat's unit is known, else
+  // the seat's latest; kNotFound when there is none.
+  storage::Result<storage::StoredCalibrationSet> set_to_restore(const std::string& seat_id);
+
   // hub_control.cpp: a control request, checked, to the requests above
   Reply dispatch_request(const nlohmann::json& request, TimeMs now_ms);
 
@@ -281,6 +300,9 @@ class Hub {
   CabinPressureEstimate estimate_{};
   std::map<std::string, SeatEntry, SeatOrder> seats_;
   std::set<std::string, std::less<>> seats_in_db_;
+  std::map<std::string, std::string, std::less<>> units_;  // seat -> its unit (stored or queued)
+  // Requests answered "none" while their seat's unit was not known: answered again once it is.
+  std::map<std::string, cabin::CalibrationRequest, std::less<>> answered_without_unit_;
   std::set<std::string, std::less<>> seat_map_;       // empty: no seat map configured
   std::set<std::string, std::less<>> unknown_seats_;  // logged once each (bounded)
   std::map<std::string, std::pair<std::string, cabin::CommandKind>, std::less<>> open_commands_;

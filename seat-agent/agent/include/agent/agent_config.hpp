@@ -119,6 +119,7 @@ struct LoggingConfig {
 struct AgentConfig {
   std::string origin = "built-in defaults";  // the file it came from, for messages
   std::string seat_id;                       // "12C": 1-3 digits and a letter A-K
+  std::string unit_serial;                   // "SU-2231-0457"; empty: the unit is not named
   std::string device;                        // serial device or pty path
   firmware_bridge::Protocol protocol = firmware_bridge::Protocol::kV1;
   std::uint32_t baud = 0;             // 0: the protocol's default (thesis 2400, v1 115200)

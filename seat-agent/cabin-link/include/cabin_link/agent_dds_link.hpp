@@ -56,7 +56,8 @@ struct DdsLinkOptions {
       discovery_servers;  // "address:port,...": the servers (kClient), hub nodes (kHubPeers)
   std::int64_t hub_silence_ms = 3000;
   std::string outbox_path;  // JSON file of unacknowledged maintenance records and calibration sets
-  std::string mat_name;     // the seat's mat, named in a calibration request
+  std::string mat_name;     // the seat's mat, named in a calibration request and a SeatUnit
+  std::string unit_serial;  // the seat unit, published once as a SeatUnit; empty: none published
   std::int64_t status_period_ms = 500;
   std::int64_t map_period_ms = 1000;
   std::int64_t resend_period_ms = 1000;

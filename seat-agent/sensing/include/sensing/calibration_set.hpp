@@ -48,6 +48,9 @@ struct CalibrationSet {
 
   std::string id;        // free text, e.g. "thesis-default" or "normalized 2025-03-01 seat 12C"
   std::string mat_name;  // the MatSpec::name it belongs to
+  // The seat unit it was measured on (common/unit_serial.hpp); empty: not said (the factory
+  // default, or a set made before units were named). JSON "unit", absent when empty.
+  std::string unit_serial;
   // Normalization load points in N per sensor, strictly increasing (r >= 1). With r = 1 the gain
   // is constant in load.
   std::vector<double> load_points_n;
