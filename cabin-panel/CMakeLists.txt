@@ -35,10 +35,12 @@ if(SEAT_INSTALLED_PATHS)
 else()
   set(CABIN_PANEL_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web)
 endif()
-# Not in a Debian package yet (docs/cabin-panel.md "Deployment").
 seat_add_executable(cabin-panel
   SOURCES tools/cabin_panel_main.cpp
-  DEPS cabin_panel_server cabin_panel_core cabin_hub_control seat_common CLI11::CLI11)
+  DEPS cabin_panel_server cabin_panel_core cabin_hub_control seat_common CLI11::CLI11
+  COMPONENT cabin)
+install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/smart-seat/cabin-panel/web
+        COMPONENT cabin)
 target_compile_definitions(cabin-panel PRIVATE CABIN_PANEL_WEB_DIR="${CABIN_PANEL_WEB_DIR}")
 
 seat_add_tests()

@@ -5,7 +5,8 @@
 #   smart-seat-agent     seat       the seat computer: seat-agent, seat-agent-ctl, seat-link, the
 #                                   seat-agent@ unit, its user, /etc/smart-seat/seat-agent.json
 #   smart-seat-cabin     cabin      the cabin server: cabin-hub, cabin-ctl, cabin-pki,
-#                                   cabin-discovery-server, the cabin-hub unit, its user,
+#                                   cabin-discovery-server, cabin-panel and its page, the
+#                                   cabin-hub and cabin-panel units, their users,
 #                                   /etc/smart-seat/cabin-hub.json
 #   smart-seat-tools     tools      engineers and simulators: seat-lab, seat-board-sim, cabin-sim,
 #                                   cabin-seat-swarm, cabin-sim's flight scenarios
@@ -77,12 +78,14 @@ list(APPEND seat_control_extra ${CMAKE_CURRENT_BINARY_DIR}/seat/conffiles)
 
 # The cabin server.
 set(doc_cabin ${CMAKE_INSTALL_DATADIR}/doc/${package_cabin})
-install(FILES systemd/cabin-hub.service DESTINATION ${SEAT_SYSTEMD_UNIT_DIR} COMPONENT cabin)
+install(FILES systemd/cabin-hub.service systemd/cabin-panel.service
+        DESTINATION ${SEAT_SYSTEMD_UNIT_DIR} COMPONENT cabin)
 install(FILES sysusers/smart-seat-cabin.conf DESTINATION ${SEAT_SYSUSERS_DIR} COMPONENT cabin)
 install(FILES etc/cabin-hub.json DESTINATION ${SEAT_CONF_DIR} COMPONENT cabin)
 install(FILES ${PROJECT_SOURCE_DIR}/config/cabin-hub.example.json
         DESTINATION ${doc_cabin}/examples COMPONENT cabin)
 install(FILES ${docs}/deployment.md ${docs}/cabin-hub.md ${docs}/cabin-pki.md
+              ${docs}/cabin-panel.md
         DESTINATION ${doc_cabin} COMPONENT cabin)
 seat_package_scripts(cabin smart-seat-cabin.conf)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cabin/conffiles "${SEAT_CONF_DIR}/cabin-hub.json\n")
@@ -133,9 +136,10 @@ set(CPACK_COMPONENT_CABIN_DESCRIPTION
     "smart seat: the cabin server's hub and its tools
 cabin-hub keeps the cabin's flight phase, lockouts, cabin pressure, passenger
 profiles and maintenance history (SQLite) and commands every seat over DDS.
-cabin-ctl is the crew's and technicians' command line, cabin-pki makes the
-cabin network's DDS Security files, cabin-discovery-server is the cabin's
-second discovery server. Runs as cabin-hub.service.")
+cabin-ctl is the crew's and technicians' command line, cabin-panel their
+browser panel over HTTPS, cabin-pki makes the cabin network's DDS Security
+files, cabin-discovery-server is the cabin's second discovery server. Runs as
+cabin-hub.service and cabin-panel.service.")
 
 set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME ${package_tools})
 # cabin-sim starts the real hub, agents, PKI and discovery server.

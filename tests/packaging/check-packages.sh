@@ -78,7 +78,9 @@ contents)
     usr/share/doc/smart-seat-agent/examples/70-smart-seat-boards.rules \
     usr/share/doc/smart-seat-agent/deployment.md
   expect smart-seat-cabin usr/bin/cabin-hub usr/bin/cabin-ctl usr/bin/cabin-pki \
-    usr/bin/cabin-discovery-server lib/systemd/system/cabin-hub.service \
+    usr/bin/cabin-discovery-server usr/bin/cabin-panel lib/systemd/system/cabin-hub.service \
+    lib/systemd/system/cabin-panel.service usr/share/smart-seat/cabin-panel/web/index.html \
+    usr/share/smart-seat/cabin-panel/web/app.js usr/share/doc/smart-seat-cabin/cabin-panel.md \
     usr/lib/sysusers.d/smart-seat-cabin.conf etc/smart-seat/cabin-hub.json \
     usr/share/doc/smart-seat-cabin/examples/cabin-hub.example.json \
     usr/share/doc/smart-seat-cabin/deployment.md
@@ -109,10 +111,11 @@ units)
   # --man=no: the units name systemd's man pages, not this root's.
   cp -an /lib/systemd/system/. "$root/lib/systemd/system/"
   out=$(systemd-analyze --man=no --root="$root" verify seat-agent@12C.service cabin-hub.service \
-    2>&1) || fail "systemd-analyze verify refused a unit: $out"
+    cabin-panel.service 2>&1) || fail "systemd-analyze verify refused a unit: $out"
   # verify exits 0 on what it ignores (an unknown key, a bad value): those fail here too.
   [[ -z $out ]] || fail "systemd-analyze verify complained: $out"
-  echo "units: systemd-analyze verify accepts seat-agent@.service and cabin-hub.service"
+  echo "units: systemd-analyze verify accepts seat-agent@.service, cabin-hub.service and" \
+    "cabin-panel.service"
   ;;
 
 install)
@@ -129,12 +132,15 @@ install)
     fail "dpkg --root -i failed: $(cat "$scratch/dpkg.log")"
   grep -q '^seat-agent:' "$root/etc/passwd" || fail "postinst made no seat-agent user"
   grep -q '^cabin-hub:' "$root/etc/passwd" || fail "postinst made no cabin-hub user"
+  grep -q '^cabin-panel:' "$root/etc/passwd" || fail "postinst made no cabin-panel user"
+  grep -Eq '^cabin-hub:[^:]*:[0-9]+:(.*,)?cabin-panel(,|$)' "$root/etc/group" ||
+    fail "postinst did not put cabin-panel in the cabin-hub group"
   dpkg --root="$root" -s smart-seat-agent | grep -qx 'Status: install ok installed' ||
     fail "smart-seat-agent is not installed in the root"
 
   bin=$root/usr/bin
   for tool in seat-agent cabin-hub seat-agent-ctl seat-link cabin-ctl cabin-pki \
-    cabin-discovery-server seat-lab seat-board-sim cabin-sim cabin-seat-swarm; do
+    cabin-discovery-server cabin-panel seat-lab seat-board-sim cabin-sim cabin-seat-swarm; do
     version=$("$bin/$tool" --version) || fail "$tool --version failed"
     [[ $version =~ ^$tool\ [0-9]+\.[0-9]+\.[0-9]+\ \(commit\ [0-9a-f]{12}(-dirty)?\)$ ||
       $version =~ ^$tool\ [0-9]+\.[0-9]+\.[0-9]+\ \(commit\ unknown\)$ ]] ||
