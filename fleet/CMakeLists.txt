@@ -6,6 +6,12 @@
 #                         verdicts, sync bookkeeping, the profile merge
 #   fleet_pg              the adapter: libpq, the schema's migrations, FleetStore
 #   fleet_local_postgres  a throwaway PostgreSQL server for tests and benchmarks
+#   fleet_https           generic HTTPS server and client adapters (Beast, OpenSSL, mutual TLS)
+#   fleet_uplink          the aircraft's end: batches kept in a state file until confirmed
+#   fleet_cabin_reader    what the hub stored since the uplink's marks, from its SQLite file
+#   gate-sync             the aircraft's end of the gate link, a process beside cabin-hub
+#   fleet_ground          the fleet server's requests over FleetStore (GroundService, StorePool)
+#   fleet-server          the ground end of the gate link
 find_package(PostgreSQL REQUIRED)
 find_package(OpenSSL 3 REQUIRED)
 
@@ -16,7 +22,9 @@ seat_add_library(fleet_core
     src/ingest_plan.cpp
     src/sync.cpp
     src/profile_merge.cpp
-  PRIVATE_DEPS nlohmann_json::nlohmann_json OpenSSL::Crypto)
+    src/batch_json.cpp
+    src/sync_planner.cpp
+  PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_library(fleet_pg
   SOURCES
@@ -31,5 +39,35 @@ seat_add_library(fleet_local_postgres
   SOURCES src/local_postgres.cpp
   DEPS fleet_pg
   PRIVATE_DEPS PostgreSQL::PostgreSQL)
+
+seat_add_library(fleet_https
+  SOURCES
+    src/tls_context.cpp
+    src/https_server.cpp
+    src/https_client.cpp
+  DEPS fleet_core
+  PRIVATE_DEPS Boost::headers OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
+
+seat_add_library(fleet_uplink
+  SOURCES src/uplink.cpp
+  DEPS fleet_https
+  PRIVATE_DEPS seat_common)
+
+seat_add_library(fleet_cabin_reader
+  SOURCES src/cabin_reader.cpp
+  DEPS fleet_core seat_storage)
+
+seat_add_executable(gate-sync
+  SOURCES tools/gate_sync_main.cpp
+  DEPS fleet_uplink fleet_cabin_reader seat_common CLI11::CLI11)
+
+seat_add_library(fleet_ground
+  SOURCES src/ground_service.cpp
+  DEPS fleet_pg
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+seat_add_executable(fleet-server
+  SOURCES tools/fleet_server_main.cpp
+  DEPS fleet_ground fleet_https seat_common CLI11::CLI11 Threads::Threads)
 
 seat_add_tests()

@@ -4,6 +4,8 @@ seat_add_test(fleet_core_test
     ingest_plan_test.cpp
     profile_merge_test.cpp
     sync_test.cpp
+    batch_json_test.cpp
+    sync_planner_test.cpp
   DEPS fleet_core
   LABELS unit
   PREFIX fleet.)
@@ -19,3 +21,27 @@ seat_add_test(fleet_db_test
   LABELS fleet
   TIMEOUT 180
   PREFIX fleet.)
+
+# The gate link end to end: fleet-server processes (mutual TLS) on a PostgreSQL of each test's
+# own, the uplink through a proxy that cuts the link.
+seat_add_test(fleet_gate_test
+  SOURCES gate_link_test.cpp
+  DEPS fleet_https fleet_pg fleet_local_postgres fleet_uplink seat_pki seat_common
+       nlohmann_json::nlohmann_json
+  LABELS fleet
+  TIMEOUT 300
+  PREFIX fleet.)
+target_compile_definitions(fleet_gate_test PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>")
+seat_test_needs(fleet fleet-server)
+
+# gate-sync beside a hub's SQLite file, against fleet-server.
+seat_add_test(fleet_gate_sync_test
+  SOURCES gate_sync_test.cpp
+  DEPS fleet_core fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
+  LABELS fleet
+  TIMEOUT 300
+  PREFIX fleet.)
+target_compile_definitions(fleet_gate_sync_test PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
+                                                        GATE_SYNC="$<TARGET_FILE:gate-sync>")
+seat_test_needs(fleet fleet-server gate-sync)
+

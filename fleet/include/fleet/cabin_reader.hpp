@@ -1,0 +1,48 @@
+// What the cabin hub stored since the uplink's marks, read from the hub's SQLite file
+// (docs/storage.md) on a read-only connection of the reader's own: WAL lets the hub write while
+// this reads, and neither waits for the other.
+//
+//   auto reader = fleet::CabinReader::open("/var/lib/cabin/hub.db");
+//   auto delta = reader->read_since("C-GSEA", uplink.planner().state().marks, 5000);
+//   (void)uplink.enqueue(delta->items, delta->marks);
+//
+// What travels, from which table (one snapshot for all three):
+//   maintenance_records -> records; a record of kind "finding" (the hub's drift findings) also
+//                          as a finding, its id the record's, code "pressure_drift" for the
+//                          hub's drift records, else "finding"
+//   calibration_sets    -> calibration sets, the hub's version as cabin_version
+//   audit_log           -> audit rows
+// Errors: the storage layer's, as fleet errors: a busy or unreadable file kUnreachable (tried
+// again at the next sync), a file not at the hub's schema kInvalidArgument.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "fleet/items.hpp"
+#include "fleet/result.hpp"
+#include "fleet/sync_planner.hpp"
+#include "storage/database.hpp"
+
+namespace fleet {
+
+struct CabinDelta {
+  Batch items{};       // aircraft_id set, batch_seq 0: the uplink numbers the batches
+  CabinMarks marks{};  // how far this read went
+};
+
+class CabinReader {
+ public:
+  static Result<CabinReader> open(const std::string& hub_db_path);
+
+  // At most `limit` rows of each table past the marks, in the order the hub stored them.
+  Result<CabinDelta> read_since(std::string_view aircraft_id, const CabinMarks& marks,
+                                std::size_t limit);
+
+ private:
+  explicit CabinReader(storage::Database db) : db_(std::move(db)) {}
+  storage::Database db_;
+};
+
+}  // namespace fleet

@@ -1,0 +1,120 @@
+#include "fleet/ground_service.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "fleet/batch_json.hpp"
+
+namespace fleet {
+
+namespace {
+
+HttpsResponse error_response(int status, const Error& error) {
+  return HttpsResponse{.status = status,
+                       .body = nlohmann::json{{"error", std::string(to_string(error.code))},
+                                              {"message", error.message}}
+                                   .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
+}
+
+int http_status(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kInvalidArgument:
+      return 400;
+    case ErrorCode::kRefused:
+      return 403;
+    case ErrorCode::kNotFound:
+      return 404;
+    case ErrorCode::kUnreachable:
+    case ErrorCode::kRetry:
+      return 503;
+    default:
+      return 500;
+  }
+}
+
+}  // namespace
+
+Result<std::unique_ptr<FleetStore>> StorePool::acquire() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!idle_.empty()) {
+      auto store = std::move(idle_.back());
+      idle_.pop_back();
+      return store;
+    }
+  }
+  auto opened = FleetStore::open(conninfo_, options_);  // outside the lock: it may take seconds
+  if (!opened.ok()) return opened.error();
+  return std::make_unique<FleetStore>(std::move(*opened));
+}
+
+void StorePool::release(std::unique_ptr<FleetStore> store) {
+  std::lock_guard lock(mutex_);
+  idle_.push_back(std::move(store));
+}
+
+Status check_aircraft_identity(std::string_view certified_aircraft,
+                               std::string_view batch_aircraft) {
+  if (certified_aircraft.empty()) {
+    return Error{ErrorCode::kRefused, "no aircraft certificate: a batch for " +
+                                          std::string(batch_aircraft) + " is refused"};
+  }
+  if (certified_aircraft != batch_aircraft) {
+    return Error{ErrorCode::kRefused, "the certificate of " + std::string(certified_aircraft) +
+                                          " sent a batch for " + std::string(batch_aircraft)};
+  }
+  return {};
+}
+
+HttpsResponse GroundService::handle(const HttpsRequest& request) {
+  const std::string path = request.target.substr(0, request.target.find('?'));
+  if (path == "/v1/batches" && request.method == "POST") return post_batch(request);
+  if (path == "/v1/sync" && request.method == "GET") return get_sync(request);
+  return error_response(
+      404, Error{ErrorCode::kNotFound, "no such request: " + request.method + " " + path});
+}
+
+HttpsResponse GroundService::post_batch(const HttpsRequest& request) {
+  auto batch = batch_from_json(request.body);
+  if (!batch.ok()) {
+    log(request.peer_address + " " + request.peer_common_name + ": " + batch.error().message);
+    return error_response(400, batch.error());
+  }
+  if (options_.check_identity) {
+    if (auto s = check_aircraft_identity(request.peer_common_name, batch->aircraft_id); !s.ok()) {
+      log("refused " + request.peer_address + ": " + s.error().message);
+      return error_response(403, s.error());
+    }
+  }
+  auto report =
+      stores_.with_store<IngestReport>([&](FleetStore& store) { return store.ingest(*batch); });
+  if (!report.ok()) {
+    log(batch->aircraft_id + " batch " + std::to_string(batch->batch_seq) + ": " +
+        report.error().message);
+    return error_response(http_status(report.code()), report.error());
+  }
+  return HttpsResponse{.body = reply_to_json(BatchReply{.aircraft_id = report->aircraft_id,
+                                                        .batch_seq = report->batch_seq,
+                                                        .counts = report->counts,
+                                                        .batch_was_new = report->batch_was_new,
+                                                        .confirmed_seq = report->confirmed_seq})};
+}
+
+HttpsResponse GroundService::get_sync(const HttpsRequest& request) {
+  if (options_.check_identity && request.peer_common_name.empty()) {
+    return error_response(403, Error{ErrorCode::kRefused, "no aircraft certificate"});
+  }
+  const std::string aircraft = request.peer_common_name;
+  auto state =
+      stores_.with_store<SyncState>([&](FleetStore& store) { return store.sync_state(aircraft); });
+  if (!state.ok() && state.code() != ErrorCode::kNotFound) {
+    return error_response(http_status(state.code()), state.error());
+  }
+  const SyncState s = state.ok() ? *state : SyncState{.aircraft_id = aircraft};
+  return HttpsResponse{.body = nlohmann::json{{"aircraft_id", s.aircraft_id},
+                                              {"confirmed_seq", s.confirmed_seq},
+                                              {"highest_seq", s.highest_seq},
+                                              {"updated_ms", s.updated_ms}}
+                                   .dump()};
+}
+
+}  // namespace fleet

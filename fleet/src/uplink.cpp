@@ -1,0 +1,87 @@
+#include "fleet/uplink.hpp"
+
+#include "common/files.hpp"
+#include "fleet/batch_json.hpp"
+
+namespace fleet {
+
+Result<Uplink> Uplink::open(std::string aircraft_id, UplinkOptions options) {
+  UplinkState state{.aircraft_id = aircraft_id};
+  if (auto text = common::read_file(options.state_path)) {
+    auto loaded = state_from_json(*text);
+    if (!loaded.ok()) {
+      return Error{ErrorCode::kInvalidArgument, options.state_path + ": " + loaded.error().message};
+    }
+    if (loaded->aircraft_id != aircraft_id) {
+      return Error{
+          ErrorCode::kInvalidArgument,
+          options.state_path + ": the state of " + loaded->aircraft_id + ", not of " + aircraft_id};
+    }
+    state = std::move(*loaded);
+  }
+  SyncPlanner planner(std::move(state), options.backoff);
+  return Uplink(std::move(options), std::move(planner));
+}
+
+Status Uplink::save() const {
+  if (auto e = common::write_file_atomically(options_.state_path, state_to_json(planner_.state()),
+                                             common::Sync::kYes)) {
+    return Error{ErrorCode::kUnreachable, *e};
+  }
+  return {};
+}
+
+Status Uplink::enqueue(const Batch& items, const CabinMarks& marks) {
+  const UplinkState before = planner_.state();
+  for (Batch& b : cut_batches(items, options_.max_batch_items)) planner_.add(std::move(b));
+  planner_.mutable_state().marks = marks;
+  if (auto s = save(); !s.ok()) {
+    planner_.mutable_state() = before;
+    return s;
+  }
+  return {};
+}
+
+Result<BatchReply> Uplink::send_next(std::int64_t now_ms) {
+  const Batch* batch = planner_.next_to_send(now_ms);
+  if (batch == nullptr) return Error{ErrorCode::kNotFound, "no batch due"};
+  const std::int64_t seq = batch->batch_seq;
+  auto response = client_.request("POST", "/v1/batches", batch_to_json(*batch));
+  if (!response.ok()) {
+    planner_.on_failure(now_ms);
+    return Error{response.code(), "batch " + std::to_string(seq) + ": " + response.error().message};
+  }
+  if (response->status != 200) {
+    planner_.on_failure(now_ms);
+    return Error{response->status == 403 ? ErrorCode::kRefused : ErrorCode::kUnreachable,
+                 "batch " + std::to_string(seq) + ": the ground answered " +
+                     std::to_string(response->status) + ": " + response->body};
+  }
+  auto reply = reply_from_json(response->body);
+  if (!reply.ok() || reply->batch_seq != seq ||
+      reply->aircraft_id != planner_.state().aircraft_id) {
+    planner_.on_failure(now_ms);
+    return Error{ErrorCode::kInternal, "batch " + std::to_string(seq) + ": a reply not for it: " +
+                                           (reply.ok() ? response->body : reply.error().message)};
+  }
+  planner_.on_reply(*reply, now_ms);
+  if (auto s = save(); !s.ok()) return s.error();  // confirmed on the ground; resent harmlessly
+  return reply;
+}
+
+Result<SyncOutcome> Uplink::sync(std::int64_t now_ms, int max_requests) {
+  SyncOutcome out;
+  for (int i = 0; i < max_requests && planner_.next_to_send(now_ms) != nullptr; ++i) {
+    auto reply = send_next(now_ms);
+    if (!reply.ok()) return reply.error();
+    ++out.batches_confirmed;
+    out.counts.inserted += reply->counts.inserted;
+    out.counts.duplicates += reply->counts.duplicates;
+    out.counts.conflicts += reply->counts.conflicts;
+  }
+  out.confirmed_seq = planner_.state().confirmed_seq;
+  out.pending_batches = planner_.pending_batches();
+  return out;
+}
+
+}  // namespace fleet

@@ -1,0 +1,301 @@
+// The gate link end to end: fleet-server processes with mutual TLS on a PostgreSQL of the
+// test's own, the aircraft's uplink (fleet/uplink.hpp) sending through a proxy that cuts the
+// link (cut_proxy.hpp).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "cut_proxy.hpp"
+#include "fleet/batch_json.hpp"
+#include "fleet/uplink.hpp"
+#include "gate_fixture.hpp"
+
+namespace {
+
+using fleet::ItemKind;
+using fleet_test::client_options;
+using fleet_test::CutProxy;
+using fleet_test::FleetServerProcess;
+using fleet_test::kAircraft;
+using fleet_test::kOtherAircraft;
+
+// `count` items of every kind but removals, their ids numbered from `first` (unique per test).
+fleet::Batch items(int first, int count, const std::string& aircraft = kAircraft) {
+  fleet::Batch b{.aircraft_id = aircraft};
+  for (int n = first; n < first + count; ++n) {
+    fleet::Batch one = fleet_test::mixed_batch(1, n);
+    b.records.push_back(one.records[0]);
+    b.calibration_sets.push_back(one.calibration_sets[0]);
+    b.findings.push_back(one.findings[0]);
+    b.audit_rows.push_back(one.audit_rows[0]);
+    b.contributions.push_back(one.contributions[0]);
+    b.installations.push_back(one.installations[0]);
+  }
+  return b;
+}
+
+fleet::Batch numbered(fleet::Batch b, std::int64_t seq) {
+  b.batch_seq = seq;
+  return b;
+}
+
+class GateLink : public fleet_test::GateTest {
+ protected:
+  fleet::Result<fleet::HttpsResponse> post(const FleetServerProcess& server, const std::string& who,
+                                           const fleet::Batch& batch) {
+    fleet::HttpsClient client(client_options(pki_, who, server.port()));
+    return client.request("POST", "/v1/batches", fleet::batch_to_json(batch));
+  }
+
+  fleet::UplinkOptions uplink_options(std::uint16_t port, std::size_t max_items = 30) {
+    fleet::UplinkOptions o;
+    o.ground = client_options(pki_, kAircraft, port);
+    o.ground.timeout = std::chrono::milliseconds(5000);
+    o.state_path = pki_.path("uplink-state.json");
+    o.max_batch_items = max_items;
+    o.backoff = {.first_ms = 0, .max_ms = 0};  // the tests pass no time between attempts
+    return o;
+  }
+
+  std::int64_t confirmed(const std::string& aircraft = kAircraft) {
+    auto s = store().sync_state(aircraft);
+    return s.ok() ? s->confirmed_seq : 0;
+  }
+};
+
+TEST_F(GateLink, AClientWithoutACertificateIsServedOnlyWhereTheCheckIsOff) {
+  {  // the attack, where the server does not ask for a certificate
+    FleetServerProcess open_server(pki_, conninfo(), /*insecure=*/true);
+    ASSERT_TRUE(open_server.listening()) << open_server.log();
+    auto response = post(open_server, "", numbered(items(1, 1), 1));
+    ASSERT_TRUE(response.ok()) << response.to_string();
+    EXPECT_EQ(response->status, 200) << response->body;
+    EXPECT_EQ(count(ItemKind::kRecord), 1);
+  }
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto response = post(server, "", numbered(items(10, 1), 2));
+  ASSERT_FALSE(response.ok()) << response->status << " " << response->body;
+  EXPECT_EQ(response.code(), fleet::ErrorCode::kRefused) << response.to_string();
+  EXPECT_EQ(count(ItemKind::kRecord), 1);
+  EXPECT_NE(server.log().find("TLS handshake"), std::string::npos) << server.log();
+}
+
+TEST_F(GateLink, ACertificateFromAnotherCaWithTheSameNamesIsRefused) {
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto response = post(server, "impostor", numbered(items(1, 1), 1));
+  ASSERT_FALSE(response.ok()) << response->status << " " << response->body;
+  EXPECT_EQ(response.code(), fleet::ErrorCode::kRefused) << response.to_string();
+  EXPECT_EQ(count(ItemKind::kRecord), 0);
+  auto genuine = post(server, kAircraft, numbered(items(1, 1), 1));
+  ASSERT_TRUE(genuine.ok()) << genuine.to_string();
+  EXPECT_EQ(genuine->status, 200) << genuine->body;
+  EXPECT_EQ(count(ItemKind::kRecord), 1);
+}
+
+TEST_F(GateLink, TheClientRefusesAServerWhoseCertificateIsNotTheGrounds) {
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto options = client_options(pki_, kAircraft, server.port());
+  options.tls.peer_ca_path = pki_.path("aircraft-ca.pem");  // trusts another CA
+  auto response = fleet::HttpsClient(options).request("GET", "/v1/sync");
+  ASSERT_FALSE(response.ok());
+  EXPECT_EQ(response.code(), fleet::ErrorCode::kRefused);
+  EXPECT_NE(response.error().message.find("TLS handshake"), std::string::npos)
+      << response.error().message;
+}
+
+TEST_F(GateLink, AnAircraftCertificateCannotSendAnotherAircraftsBatch) {
+  {  // the attack, where the server does not compare the certificate with the batch
+    FleetServerProcess open_server(pki_, conninfo(), /*insecure=*/true);
+    ASSERT_TRUE(open_server.listening()) << open_server.log();
+    auto response = post(open_server, kOtherAircraft, numbered(items(1, 1), 1));
+    ASSERT_TRUE(response.ok()) << response.to_string();
+    EXPECT_EQ(response->status, 200) << response->body;
+    EXPECT_EQ(confirmed(kAircraft), 1);  // C-FTJP wrote into C-GSEA's history
+  }
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto response = post(server, kOtherAircraft, numbered(items(10, 1), 2));
+  ASSERT_TRUE(response.ok()) << response.to_string();
+  EXPECT_EQ(response->status, 403) << response->body;
+  EXPECT_EQ(nlohmann::json::parse(response->body).at("message"),
+            "the certificate of C-FTJP sent a batch for C-GSEA");
+  EXPECT_EQ(confirmed(kAircraft), 1);
+  EXPECT_EQ(count(ItemKind::kRecord), 1);
+  EXPECT_NE(server.log().find("refused 127.0.0.1:"), std::string::npos) << server.log();
+  EXPECT_NE(server.log().find("the certificate of C-FTJP sent a batch for C-GSEA"),
+            std::string::npos)
+      << server.log();
+  // and its own batch is taken
+  auto own = post(server, kOtherAircraft, numbered(items(20, 1, kOtherAircraft), 1));
+  ASSERT_TRUE(own.ok()) << own.to_string();
+  EXPECT_EQ(own->status, 200) << own->body;
+}
+
+TEST_F(GateLink, AMalformedBatchIsRefusedWithTheFieldNamedAndNothingStored) {
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  nlohmann::json doc = nlohmann::json::parse(fleet::batch_to_json(numbered(items(1, 2), 1)));
+  doc["records"][1].erase("kind");
+  auto response = fleet::HttpsClient(client_options(pki_, kAircraft, server.port()))
+                      .request("POST", "/v1/batches", doc.dump());
+  ASSERT_TRUE(response.ok()) << response.to_string();
+  EXPECT_EQ(response->status, 400);
+  EXPECT_EQ(nlohmann::json::parse(response->body).at("message"),
+            "batch: records[1]: missing field 'kind'");
+  EXPECT_EQ(count(ItemKind::kRecord), 0);
+}
+
+// 50 syncs, each with a new batch of items on top of whatever is still pending, each cut once at
+// a random byte (seeded): nothing lost, nothing stored twice, every batch confirmed at the end.
+TEST_F(GateLink, TheLinkCutAtRandomBytesFiftyTimesLosesAndDuplicatesNothing) {
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  CutProxy proxy(server.port());
+  auto uplink = fleet::Uplink::open(kAircraft, uplink_options(proxy.port()));
+  ASSERT_TRUE(uplink.ok()) << uplink.to_string();
+
+  // One uncut sync first: how many bytes a sync of one batch takes, to draw cuts within it.
+  FLEET_ASSERT_OK(uplink->enqueue(items(1, 5), {}));
+  auto first = uplink->sync(0, 10);
+  ASSERT_TRUE(first.ok()) << first.to_string();
+  const std::int64_t exchange_bytes = proxy.bytes_up() + proxy.bytes_down();
+  ASSERT_GT(exchange_bytes, 1000);
+
+  // Rounds until the link was cut 50 times: each adds a batch and draws the cut within 1.25 times
+  // the bytes of what is pending, so most syncs are cut somewhere and some get through.
+  std::mt19937 random(20261218);
+  constexpr int kCuts = 50;
+  constexpr int kMaxRounds = 200;
+  constexpr int kPerRound = 5;  // items of each kind per round: 30 items, one batch
+  int rounds = 0;
+  int failed_syncs = 0;
+  std::int64_t duplicates = 0;
+  while (proxy.cuts() < kCuts && rounds < kMaxRounds) {
+    ++rounds;
+    FLEET_ASSERT_OK(uplink->enqueue(items(1 + rounds * kPerRound, kPerRound), {}));
+    const auto pending = static_cast<std::int64_t>(uplink->planner().pending_batches());
+    std::uniform_int_distribution<std::int64_t> at(0, exchange_bytes * pending * 5 / 4);
+    proxy.cut_after(at(random));
+    auto outcome = uplink->sync(rounds, 20);
+    if (outcome.ok()) {
+      duplicates += static_cast<std::int64_t>(outcome->counts.duplicates);
+    } else {
+      ++failed_syncs;
+      EXPECT_EQ(outcome.code(), fleet::ErrorCode::kUnreachable) << outcome.to_string();
+    }
+  }
+  proxy.cut_after(CutProxy::kNever);
+  auto rest = uplink->sync(kMaxRounds + 1, 1000);
+  ASSERT_TRUE(rest.ok()) << rest.to_string();
+  duplicates += static_cast<std::int64_t>(rest->counts.duplicates);
+  EXPECT_EQ(proxy.cuts(), kCuts);
+  // Only a cut fails a sync; a cut after the reply's last byte (in the server's closing alert)
+  // fails none.
+  EXPECT_LE(failed_syncs, kCuts);
+  EXPECT_GT(failed_syncs, kCuts / 2);
+
+  const std::int64_t made = (rounds + 1) * kPerRound;
+  EXPECT_EQ(uplink->planner().pending_batches(), 0u);
+  EXPECT_EQ(confirmed(), uplink->planner().state().next_seq - 1);
+  for (ItemKind kind : {ItemKind::kRecord, ItemKind::kCalibrationSet, ItemKind::kFinding,
+                        ItemKind::kAuditRow, ItemKind::kContribution, ItemKind::kInstallation}) {
+    EXPECT_EQ(count(kind), made) << fleet::to_string(kind);
+  }
+  auto conflicts = store().conflicts();
+  ASSERT_TRUE(conflicts.ok()) << conflicts.to_string();
+  EXPECT_TRUE(conflicts->empty());
+  std::cout << rounds << " rounds, " << proxy.cuts() << " cuts, " << duplicates
+            << " items resent after a lost reply\n";
+}
+
+TEST_F(GateLink, ABatchStoredButItsReplyLostIsResentAndConfirmedAsDuplicates) {
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  CutProxy proxy(server.port());
+  auto uplink = fleet::Uplink::open(kAircraft, uplink_options(proxy.port(), 1000));
+  ASSERT_TRUE(uplink.ok()) << uplink.to_string();
+  FLEET_ASSERT_OK(uplink->enqueue(items(1, 3), {}));
+  ASSERT_TRUE(uplink->sync(0, 1).ok());
+  const std::int64_t request_bytes = proxy.bytes_up();  // handshake and request, all upward
+
+  FLEET_ASSERT_OK(uplink->enqueue(items(100, 4), {}));
+  proxy.reset_counts();
+  proxy.lose_reply_after_up(request_bytes);
+  auto lost = uplink->sync(1, 1);
+  ASSERT_FALSE(lost.ok()) << "the reply should have been lost";
+  EXPECT_EQ(lost.code(), fleet::ErrorCode::kUnreachable) << lost.to_string();
+  EXPECT_EQ(uplink->planner().pending_batches(), 1u);
+  // The ground stored it all the same (the server finishes its transaction).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (confirmed() < 2 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(confirmed(), 2);
+  EXPECT_EQ(count(ItemKind::kRecord), 7);
+
+  auto resent = uplink->sync(2, 1);
+  ASSERT_TRUE(resent.ok()) << resent.to_string();
+  EXPECT_EQ(resent->counts.inserted, 0u);
+  EXPECT_EQ(resent->counts.duplicates, 24u);  // 4 of each of 6 kinds
+  EXPECT_EQ(resent->counts.conflicts, 0u);
+  EXPECT_EQ(resent->confirmed_seq, 2);
+  EXPECT_EQ(uplink->planner().pending_batches(), 0u);
+  EXPECT_EQ(count(ItemKind::kRecord), 7);
+}
+
+// Two fleet-server processes on one database; four aircraft send each of their batches to both
+// at the same moment, from two threads each.
+TEST_F(GateLink, TwoServersOnOneDatabaseIngestAtOnceExactlyOnce) {
+  FleetServerProcess a(pki_, conninfo());
+  FleetServerProcess b(pki_, conninfo());
+  ASSERT_TRUE(a.listening()) << a.log();
+  ASSERT_TRUE(b.listening()) << b.log();
+  const std::vector<std::string> fleet_ids = {"C-GSEA", "C-FTJP", "C-GAAA", "C-GBBB"};
+  for (const auto& id : {"C-GAAA", "C-GBBB"}) pki_.add_aircraft(id);
+  constexpr int kBatches = 12;
+  constexpr int kPerBatch = 10;
+  std::atomic<std::int64_t> inserted{0};
+  std::atomic<int> failures{0};
+  std::vector<std::thread> senders;
+  for (std::size_t f = 0; f < fleet_ids.size(); ++f) {
+    for (const FleetServerProcess* server : {&a, &b}) {
+      senders.emplace_back([&, f, server] {
+        const std::string& id = fleet_ids[f];
+        fleet::HttpsClient client(client_options(pki_, id, server->port()));
+        for (int seq = 1; seq <= kBatches; ++seq) {
+          // ids unique per aircraft: records carry the seat's id, so prefix them
+          fleet::Batch batch =
+              numbered(items(static_cast<int>(f) * 10000 + seq * kPerBatch, kPerBatch, id), seq);
+          for (auto& r : batch.records) r.record_id = id + "-" + r.record_id;
+          for (auto& s : batch.calibration_sets) s.set_id = id + "-" + s.set_id;
+          for (auto& x : batch.findings) x.finding_id = id + "-" + x.finding_id;
+          for (auto& i : batch.installations) i.installation_id = id + "-" + i.installation_id;
+          auto response = client.request("POST", "/v1/batches", fleet::batch_to_json(batch));
+          if (!response.ok() || response->status != 200) {
+            ++failures;
+            continue;
+          }
+          inserted +=
+              static_cast<std::int64_t>(fleet::reply_from_json(response->body)->counts.inserted);
+        }
+      });
+    }
+  }
+  for (auto& t : senders) t.join();
+  EXPECT_EQ(failures.load(), 0) << a.log() << b.log();
+  const std::int64_t per_kind = static_cast<std::int64_t>(fleet_ids.size()) * kBatches * kPerBatch;
+  EXPECT_EQ(inserted.load(), per_kind * 6);  // each item new in exactly one of the two replies
+  EXPECT_EQ(count(ItemKind::kRecord), per_kind);
+  EXPECT_EQ(count(ItemKind::kAuditRow), per_kind);
+  for (const auto& id : fleet_ids) EXPECT_EQ(confirmed(id), kBatches) << id;
+  auto conflicts = store().conflicts();
+  ASSERT_TRUE(conflicts.ok());
+  EXPECT_TRUE(conflicts->empty());
+}
+
+}  // namespace
