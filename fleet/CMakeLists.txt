@@ -12,6 +12,7 @@
 #   gate-sync             the aircraft's end of the gate link, a process beside cabin-hub
 #   fleet_ground          the fleet server's requests over FleetStore (GroundService, StorePool)
 #   fleet-server          the ground end of the gate link
+#   fleet-ctl             the maintenance organisation's queries (FleetQueries, ReportTable)
 find_package(PostgreSQL REQUIRED)
 find_package(OpenSSL 3 REQUIRED)
 
@@ -24,6 +25,7 @@ seat_add_library(fleet_core
     src/profile_merge.cpp
     src/batch_json.cpp
     src/sync_planner.cpp
+    src/report_table.cpp
   PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_library(fleet_pg
@@ -32,6 +34,7 @@ seat_add_library(fleet_pg
     src/schema.cpp
     src/fleet_store.cpp
     src/ingest.cpp
+    src/fleet_queries.cpp
   DEPS fleet_core
   PRIVATE_DEPS PostgreSQL::PostgreSQL nlohmann_json::nlohmann_json)
 
@@ -69,5 +72,9 @@ seat_add_library(fleet_ground
 seat_add_executable(fleet-server
   SOURCES tools/fleet_server_main.cpp
   DEPS fleet_ground fleet_https seat_common CLI11::CLI11 Threads::Threads)
+
+seat_add_executable(fleet-ctl
+  SOURCES tools/fleet_ctl_main.cpp
+  DEPS fleet_pg seat_storage CLI11::CLI11)
 
 seat_add_tests()

@@ -6,6 +6,7 @@ seat_add_test(fleet_core_test
     sync_test.cpp
     batch_json_test.cpp
     sync_planner_test.cpp
+    report_table_test.cpp
   DEPS fleet_core
   LABELS unit
   PREFIX fleet.)
@@ -45,3 +46,12 @@ target_compile_definitions(fleet_gate_sync_test PRIVATE FLEET_SERVER="$<TARGET_F
                                                         GATE_SYNC="$<TARGET_FILE:gate-sync>")
 seat_test_needs(fleet fleet-server gate-sync)
 
+# fleet-ctl's queries as the maintenance organisation runs them, on a database of the test's own.
+seat_add_test(fleet_ctl_test
+  SOURCES fleet_ctl_test.cpp
+  DEPS fleet_pg fleet_local_postgres nlohmann_json::nlohmann_json
+  LABELS fleet
+  TIMEOUT 180
+  PREFIX fleet.)
+target_compile_definitions(fleet_ctl_test PRIVATE FLEET_CTL="$<TARGET_FILE:fleet-ctl>")
+seat_test_needs(fleet fleet-ctl)
