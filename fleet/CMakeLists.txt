@@ -26,6 +26,7 @@ seat_add_library(fleet_core
     src/batch_json.cpp
     src/sync_planner.cpp
     src/report_table.cpp
+    src/profiles_json.cpp
   PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_library(fleet_pg

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fleet/batch_json.hpp"
+#include "fleet/profiles_json.hpp"
 
 namespace fleet {
 
@@ -69,6 +70,7 @@ HttpsResponse GroundService::handle(const HttpsRequest& request) {
   const std::string path = request.target.substr(0, request.target.find('?'));
   if (path == "/v1/batches" && request.method == "POST") return post_batch(request);
   if (path == "/v1/sync" && request.method == "GET") return get_sync(request);
+  if (path == "/v1/profiles" && request.method == "GET") return get_profiles(request);
   return error_response(
       404, Error{ErrorCode::kNotFound, "no such request: " + request.method + " " + path});
 }
@@ -115,6 +117,39 @@ HttpsResponse GroundService::get_sync(const HttpsRequest& request) {
                                               {"highest_seq", s.highest_seq},
                                               {"updated_ms", s.updated_ms}}
                                    .dump()};
+}
+
+HttpsResponse GroundService::get_profiles(const HttpsRequest& request) {
+  if (options_.check_identity && request.peer_common_name.empty()) {
+    return error_response(403, Error{ErrorCode::kRefused, "no aircraft certificate"});
+  }
+  auto ids = passengers_from_target(request.target);
+  if (!ids.ok()) return error_response(400, ids.error());
+  if (ids->size() > kMaxManifestPassengers) {
+    return error_response(
+        400, Error{ErrorCode::kInvalidArgument, "profiles: " + std::to_string(ids->size()) +
+                                                    " passengers asked for, at most " +
+                                                    std::to_string(kMaxManifestPassengers)});
+  }
+  auto found =
+      stores_.with_store<ManifestProfiles>([&](FleetStore& store) -> Result<ManifestProfiles> {
+        ManifestProfiles out;
+        for (const std::string& id : *ids) {
+          auto profile = store.profile(id);
+          if (profile.ok()) {
+            out.profiles.push_back(std::move(*profile));
+          } else if (profile.code() == ErrorCode::kNotFound) {
+            out.unknown.push_back(id);
+          } else {
+            return profile.error();
+          }
+        }
+        return out;
+      });
+  if (!found.ok()) return error_response(http_status(found.code()), found.error());
+  log(request.peer_common_name + ": profiles of " + std::to_string(ids->size()) + " passengers, " +
+      std::to_string(found->unknown.size()) + " unknown");
+  return HttpsResponse{.body = profiles_to_json(*found)};
 }
 
 }  // namespace fleet

@@ -84,4 +84,15 @@ Result<SyncOutcome> Uplink::sync(std::int64_t now_ms, int max_requests) {
   return out;
 }
 
+Result<ManifestProfiles> Uplink::fetch_profiles(const std::vector<std::string>& passenger_ids) {
+  auto response = client_.request("GET", profiles_target(passenger_ids));
+  if (!response.ok()) return Error{response.code(), "profiles: " + response.error().message};
+  if (response->status != 200) {
+    return Error{response->status == 403 ? ErrorCode::kRefused : ErrorCode::kUnreachable,
+                 "profiles: the ground answered " + std::to_string(response->status) + ": " +
+                     response->body};
+  }
+  return profiles_from_json(response->body);
+}
+
 }  // namespace fleet

@@ -7,6 +7,7 @@ seat_add_test(fleet_core_test
     batch_json_test.cpp
     sync_planner_test.cpp
     report_table_test.cpp
+    profiles_json_test.cpp
   DEPS fleet_core
   LABELS unit
   PREFIX fleet.)

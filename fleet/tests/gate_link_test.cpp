@@ -298,4 +298,34 @@ TEST_F(GateLink, TwoServersOnOneDatabaseIngestAtOnceExactlyOnce) {
   EXPECT_TRUE(conflicts->empty());
 }
 
+TEST_F(GateLink, TheNextFlightsProfilesComeDownMergedAndUnknownPassengersListed) {
+  fleet::Batch flights{.aircraft_id = kAircraft, .batch_seq = 1};
+  flights.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC871-2026-03-01", 3.0, 2.0, 3'600'000));
+  flights.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC872-2026-03-02", 4.0, 3.0, 1'800'000));
+  FLEET_ASSERT_OK(store().ingest(flights));
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto uplink = fleet::Uplink::open(kOtherAircraft, [&] {
+    auto o = uplink_options(server.port());
+    o.ground = client_options(pki_, kOtherAircraft, server.port());  // another aircraft's flight
+    return o;
+  }());
+  ASSERT_TRUE(uplink.ok()) << uplink.to_string();
+  auto down = uplink->fetch_profiles({"p-7f3a", "p-new", "odd&id"});
+  ASSERT_TRUE(down.ok()) << down.to_string();
+  ASSERT_EQ(down->profiles.size(), 1u);
+  auto expected = store().profile("p-7f3a");
+  ASSERT_TRUE(expected.ok());
+  EXPECT_EQ(down->profiles[0], *expected);
+  EXPECT_EQ(down->profiles[0].flights, 2u);
+  EXPECT_EQ(down->unknown, (std::vector<std::string>{"p-new", "odd&id"}));
+
+  fleet::HttpsClient anonymous(client_options(pki_, "", server.port()));
+  auto refused = anonymous.request("GET", fleet::profiles_target({"p-7f3a"}));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.code(), fleet::ErrorCode::kRefused);
+}
+
 }  // namespace

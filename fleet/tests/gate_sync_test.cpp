@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "fleet/profiles_json.hpp"
 #include "fleet/sync_planner.hpp"
 #include "gate_fixture.hpp"
 #include "storage/cabin_store.hpp"
@@ -150,6 +151,38 @@ TEST_F(GateSync, OnceExits3WhileTheGroundIsUnreachableAnd0WhenAllIsConfirmed) {
   EXPECT_EQ(count(ItemKind::kRecord), 5);
   EXPECT_EQ(test_support::run_tool(argv), 0);  // nothing new: nothing sent
   EXPECT_EQ(count(ItemKind::kRecord), 5);
+}
+
+TEST_F(GateSync, AManifestBringsDownItsPassengersProfilesForTheHub) {
+  auto hub = storage::CabinStore::open(hub_db());
+  ASSERT_TRUE(hub.ok());
+  fleet::Batch earlier{.aircraft_id = "C-FTJP", .batch_seq = 1};
+  earlier.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC871-2026-03-01", 3.0, 2.0, 3'600'000));
+  FLEET_ASSERT_OK(store().ingest(earlier));
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  ASSERT_FALSE(
+      common::write_file_atomically(pki_.path("manifest.txt"), "# AC873\np-7f3a\np-new\n"));
+  auto argv = gate_sync_argv(server.port());
+  for (const char* a : {"--once", "--manifest"}) argv.emplace_back(a);
+  argv.push_back(pki_.path("manifest.txt"));
+  argv.emplace_back("--profiles-out");
+  argv.push_back(pki_.path("profiles.json"));
+  std::string output;
+  ASSERT_EQ(test_support::run_tool(argv, &output), 0) << output;
+  auto text = common::read_file(pki_.path("profiles.json"));
+  ASSERT_TRUE(text.has_value()) << output;
+  auto profiles = fleet::profiles_from_json(*text);
+  ASSERT_TRUE(profiles.ok()) << profiles.to_string();
+  ASSERT_EQ(profiles->profiles.size(), 1u);
+  EXPECT_EQ(profiles->profiles[0].passenger_id, "p-7f3a");
+  EXPECT_TRUE(profiles->profiles[0].has_learned);
+  EXPECT_EQ(profiles->unknown, std::vector<std::string>{"p-new"});
+
+  ASSERT_FALSE(common::write_file_atomically(pki_.path("manifest.txt"), "p 7f3a\n"));
+  EXPECT_EQ(test_support::run_tool(argv, &output), 3);
+  EXPECT_NE(output.find("manifest line 1"), std::string::npos) << output;
 }
 
 }  // namespace

@@ -10,7 +10,8 @@
 //
 // Exit codes: 0 stopped by SIGTERM/SIGINT, or with --once everything sent and confirmed;
 // 1 bad arguments; 2 the hub's database, the state file or the TLS files not usable;
-// 3 --once and something still pending (the ground unreachable or refusing).
+// 3 --once and something still pending (the ground unreachable or refusing), or the manifest's
+// profiles not brought down.
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
@@ -19,6 +20,7 @@
 #include <iostream>
 #include <thread>
 
+#include "common/files.hpp"
 #include "common/version.hpp"
 #include "fleet/cabin_reader.hpp"
 #include "fleet/uplink.hpp"
@@ -53,6 +55,8 @@ int main(int argc, char** argv) {
   int period_ms = 5000;
   int read_limit = 5000;
   bool once = false;
+  std::string manifest_path;
+  std::string profiles_path;
   app.add_option("--hub-db", hub_db, "the cabin hub's SQLite file")->required();
   app.add_option("--aircraft", aircraft, "this aircraft's id, the CN of its certificate")
       ->required();
@@ -70,6 +74,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 3'600'000));
   app.add_option("--read-limit", read_limit, "rows per table per read at most")
       ->check(CLI::Range(1, 1'000'000));
+  app.add_option("--manifest", manifest_path,
+                 "the next flight's passenger ids, one a line (from the crew or the airline)");
+  app.add_option("--profiles-out", profiles_path,
+                 "where their profiles from the ground are written (JSON, fleet-profiles)");
   app.add_flag("--once", once, "send everything stored so far, then exit (0: all confirmed)");
   CLI11_PARSE(app, argc, argv);
 
@@ -91,7 +99,14 @@ int main(int argc, char** argv) {
     log_line(uplink.error().message);
     return kExitUnusable;
   }
+  if (manifest_path.empty() != profiles_path.empty()) {
+    log_line("--manifest and --profiles-out go together");
+    return kExitUsage;
+  }
   std::optional<fleet::CabinReader> reader;
+  std::string manifest_fetched;  // the manifest text whose profiles were written
+  bool manifest_failed = false;
+  std::int64_t manifest_retry_ms = 0;
   std::int64_t next_read_ms = 0;
   while (!stop_requested) {
     const std::int64_t now = now_ms();
@@ -135,9 +150,40 @@ int main(int argc, char** argv) {
                std::to_string(sent->counts.duplicates) + " duplicates, " +
                std::to_string(sent->counts.conflicts) + " conflicts");
     }
-    if (once && !more_to_read && uplink->planner().pending_batches() == 0) return kExitOk;
+    if (!manifest_path.empty()) {
+      // A new or changed manifest: its passengers' profiles, written whole for the hub.
+      const auto text = common::read_file(manifest_path);
+      if (text && *text != manifest_fetched && now >= manifest_retry_ms) {
+        auto ids = fleet::parse_manifest(*text);
+        auto fetched = ids.ok() ? uplink->fetch_profiles(*ids)
+                                : fleet::Result<fleet::ManifestProfiles>(ids.error());
+        std::optional<std::string> write_error;
+        if (fetched.ok()) {
+          write_error = common::write_file_atomically(
+              profiles_path, fleet::profiles_to_json(*fetched), common::Sync::kYes);
+        }
+        if (fetched.ok() && !write_error) {
+          manifest_fetched = *text;
+          manifest_failed = false;
+          log_line("profiles of " + std::to_string(ids->size()) + " passengers written to " +
+                   profiles_path + " (" + std::to_string(fetched->unknown.size()) +
+                   " unknown to the ground)");
+        } else {
+          manifest_failed = true;
+          manifest_retry_ms = now + period_ms;
+          log_line(manifest_path + ": " + (write_error ? *write_error : fetched.error().message));
+          if (once) return kExitPending;
+        }
+      }
+    }
+    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest_failed) {
+      return kExitOk;
+    }
+    // Idle: the next read. Batches pending: the end of the backoff, or at once.
     const std::int64_t wake_ms =
-        std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10));
+        uplink->planner().pending_batches() == 0
+            ? next_read_ms
+            : std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10));
     for (std::int64_t t = now_ms(); t < wake_ms && !stop_requested; t = now_ms()) {
       std::this_thread::sleep_for(
           std::chrono::milliseconds(std::min<std::int64_t>(wake_ms - t, 100)));

@@ -2,6 +2,8 @@
 //
 //   POST /v1/batches     a batch (fleet/batch_json.hpp) -> 200 and the reply, with confirmed_seq
 //   GET  /v1/sync        this aircraft's sync state -> {"aircraft_id", "confirmed_seq", ...}
+//   GET  /v1/profiles?passengers=p-1,p-2   the next flight's passengers' merged profiles
+//                        (fleet/profiles_json.hpp), at most kMaxManifestPassengers
 //
 // An aircraft speaks only as itself: the aircraft id is the subject CN of its client
 // certificate, and a batch for any other aircraft is refused (403) and logged. Stateless apart
@@ -59,6 +61,8 @@ class StorePool {
 Status check_aircraft_identity(std::string_view certified_aircraft,
                                std::string_view batch_aircraft);
 
+inline constexpr std::size_t kMaxManifestPassengers = 1000;
+
 struct GroundServiceOptions {
   // false: the certificate's aircraft is not compared with the batch's: only to show what the
   // comparison stops. Never in service.
@@ -76,6 +80,7 @@ class GroundService {
  private:
   HttpsResponse post_batch(const HttpsRequest& request);
   HttpsResponse get_sync(const HttpsRequest& request);
+  HttpsResponse get_profiles(const HttpsRequest& request);
   void log(const std::string& line) const {
     if (options_.log) options_.log(line);
   }

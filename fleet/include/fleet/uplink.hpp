@@ -16,6 +16,7 @@
 #include <string>
 
 #include "fleet/https_client.hpp"
+#include "fleet/profiles_json.hpp"
 #include "fleet/result.hpp"
 #include "fleet/sync_planner.hpp"
 
@@ -48,6 +49,9 @@ class Uplink {
   // send_next until nothing is due or max_requests; the first failure ends it (after the
   // planner's backoff is set) and is returned.
   Result<SyncOutcome> sync(std::int64_t now_ms, int max_requests);
+
+  // The way down: the merged profiles of these passengers (a manifest), one request.
+  Result<ManifestProfiles> fetch_profiles(const std::vector<std::string>& passenger_ids);
 
   const SyncPlanner& planner() const { return planner_; }
   const UplinkOptions& options() const { return options_; }
