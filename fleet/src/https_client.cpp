@@ -63,6 +63,10 @@ class Exchange {
   }
 
   void handshake() {
+    // The handshake's last flight and the request are small writes in a row: without this,
+    // Nagle holds the second until the first is acknowledged.
+    beast::error_code ignored;
+    lowest().socket().set_option(tcp::no_delay(true), ignored);
     lowest().expires_after(options_.timeout);
     stream_.async_handshake(ssl::stream_base::client, [this](beast::error_code ec) {
       if (ec) return fail("TLS handshake", ec);

@@ -178,7 +178,11 @@ class Server final : public HttpsServer {
  private:
   void accept() {
     acceptor_.async_accept(net::make_strand(io_), [this](beast::error_code ec, tcp::socket s) {
-      if (!ec) std::make_shared<Session>(std::move(s), shared_)->run();
+      if (!ec) {
+        beast::error_code ignored;  // small writes in a row (handshake, reply): no Nagle delay
+        s.set_option(tcp::no_delay(true), ignored);
+        std::make_shared<Session>(std::move(s), shared_)->run();
+      }
       if (acceptor_.is_open()) accept();
     });
   }
