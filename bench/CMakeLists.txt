@@ -17,3 +17,12 @@ seat_add_benchmark(storage_bench
 seat_add_benchmark(fleet_ingest_bench
   SOURCES fleet_ingest_bench.cpp
   DEPS fleet_pg fleet_local_postgres)
+
+# The gate link end to end; starts fleet-server and gate-sync from this build tree.
+seat_add_executable(gate_link_bench
+  SOURCES gate_link_bench.cpp
+  DEPS fleet_uplink fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
+       seat_test_support CLI11::CLI11 Threads::Threads)
+target_compile_definitions(gate_link_bench PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
+                                                   GATE_SYNC="$<TARGET_FILE:gate-sync>")
+add_dependencies(gate_link_bench fleet-server gate-sync)
