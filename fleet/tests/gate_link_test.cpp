@@ -328,4 +328,41 @@ TEST_F(GateLink, TheNextFlightsProfilesComeDownMergedAndUnknownPassengersListed)
   EXPECT_EQ(refused.code(), fleet::ErrorCode::kRefused);
 }
 
+// The certificates as docs/fleet.md tells an airline to make them, with the openssl command.
+TEST_F(GateLink, CertificatesMadeWithTheOpensslCommandsOfTheDocsWork) {
+  const auto dir = [&](const std::string& name) { return pki_.path(name); };
+  const std::string ec = "ec_paramgen_curve:prime256v1";
+  const std::vector<std::vector<std::string>> commands = {
+      {"req", "-x509", "-newkey", "ec", "-pkeyopt", ec, "-nodes", "-days", "3650", "-subj",
+       "/O=airline/CN=aircraft-ca", "-keyout", dir("aircraft-ca.key"), "-out",
+       dir("aircraft-ca.pem")},
+      {"req", "-newkey", "ec", "-pkeyopt", ec, "-nodes", "-subj", "/O=airline/CN=C-GSEA", "-keyout",
+       dir("C-GSEA.key"), "-out", dir("C-GSEA.csr")},
+      {"x509", "-req", "-in", dir("C-GSEA.csr"), "-CA", dir("aircraft-ca.pem"), "-CAkey",
+       dir("aircraft-ca.key"), "-CAcreateserial", "-days", "730", "-out", dir("C-GSEA.pem")},
+      {"req", "-x509", "-newkey", "ec", "-pkeyopt", ec, "-nodes", "-days", "3650", "-subj",
+       "/O=airline/CN=ground-ca", "-keyout", dir("ground-ca.key"), "-out", dir("ground-ca.pem")},
+      {"req", "-newkey", "ec", "-pkeyopt", ec, "-nodes", "-subj", "/O=airline/CN=fleet.ground",
+       "-addext", "subjectAltName=DNS:fleet.ground", "-keyout", dir("ground.key"), "-out",
+       dir("ground.csr")},
+      {"x509", "-req", "-in", dir("ground.csr"), "-CA", dir("ground-ca.pem"), "-CAkey",
+       dir("ground-ca.key"), "-CAcreateserial", "-days", "730", "-copy_extensions", "copy", "-out",
+       dir("ground.pem")},
+  };
+  for (auto argv : commands) {  // over the files the fixture's PKI made
+    argv.insert(argv.begin(), "/usr/bin/openssl");
+    std::string output;
+    ASSERT_EQ(test_support::run_tool(argv, &output), 0) << argv[1] << ": " << output;
+  }
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto response = post(server, kAircraft, numbered(items(1, 1), 1));
+  ASSERT_TRUE(response.ok()) << response.to_string();
+  EXPECT_EQ(response->status, 200) << response->body;
+  // C-FTJP's certificate is still the fixture's, from a CA this server no longer trusts
+  auto other = post(server, kOtherAircraft, numbered(items(2, 1, kOtherAircraft), 1));
+  ASSERT_FALSE(other.ok());
+  EXPECT_EQ(other.code(), fleet::ErrorCode::kRefused);
+}
+
 }  // namespace
