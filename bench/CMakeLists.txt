@@ -22,7 +22,9 @@ seat_add_benchmark(fleet_ingest_bench
 seat_add_executable(gate_link_bench
   SOURCES gate_link_bench.cpp
   DEPS fleet_uplink fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
-       seat_test_support CLI11::CLI11 Threads::Threads)
+       CLI11::CLI11 Threads::Threads)
+# test_support's header-only ChildProcess, also in builds without tests (the release preset).
+target_include_directories(gate_link_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(gate_link_bench PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
                                                    GATE_SYNC="$<TARGET_FILE:gate-sync>")
 add_dependencies(gate_link_bench fleet-server gate-sync)
