@@ -36,6 +36,7 @@ seat_add_library(fleet_pg
     src/fleet_store.cpp
     src/ingest.cpp
     src/fleet_queries.cpp
+    src/erasure.cpp
   DEPS fleet_core
   PRIVATE_DEPS PostgreSQL::PostgreSQL nlohmann_json::nlohmann_json)
 

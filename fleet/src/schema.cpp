@@ -207,8 +207,37 @@ CREATE TRIGGER ingest_ledger_is_facts BEFORE UPDATE OR DELETE ON ingest_ledger
   FOR EACH ROW EXECUTE FUNCTION fleet_items_are_facts();
 )sql";
 
+// A passenger's erasure (fleet-ctl forget): their contributions may now be deleted, the request
+// is kept (the pseudonymous id only) with the aircraft that may still hold their profile. The
+// ledger keeps the contributions' keys and hashes, so an aircraft's resend of one is a duplicate
+// and is not stored again.
+constexpr std::string_view kV2 = R"sql(
+CREATE TABLE erasures (
+  passenger_id text PRIMARY KEY REFERENCES passengers,
+  requested_ms bigint NOT NULL
+);
+CREATE TABLE erasure_pending (
+  passenger_id text NOT NULL REFERENCES erasures,
+  aircraft_id  text NOT NULL REFERENCES aircraft,
+  PRIMARY KEY (passenger_id, aircraft_id)
+);
+CREATE FUNCTION fleet_contributions_erasable() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN
+  IF TG_OP = 'DELETE' AND EXISTS (SELECT 1 FROM erasures WHERE passenger_id = OLD.passenger_id)
+  THEN
+    RETURN OLD;
+  END IF;
+  RAISE EXCEPTION '% is append-only: an item is never overwritten', TG_TABLE_NAME
+    USING ERRCODE = 'integrity_constraint_violation';
+END $$;
+DROP TRIGGER contributions_are_facts ON profile_contributions;
+CREATE TRIGGER contributions_are_facts BEFORE UPDATE OR DELETE ON profile_contributions
+  FOR EACH ROW EXECUTE FUNCTION fleet_contributions_erasable();
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "aircraft, positions, units, items, ledger, conflicts, sync", kV1},
+    Migration{2, "erasures: a passenger's contributions deleted on request", kV2},
 };
 
 // pg_advisory_xact_lock's key: any constant that no other code on the database uses.

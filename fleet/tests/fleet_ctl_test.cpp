@@ -158,4 +158,40 @@ TEST_F(FleetCtl, UnknownNamesAndBadArgumentsHaveTheirOwnExitCodes) {
       << out;
 }
 
+TEST_F(FleetCtl, ForgetErasesAPassengersContributionsAndListsTheAircraftStillToHearOfIt) {
+  fleet::Batch flights{.aircraft_id = "C-GSEA", .batch_seq = 2};
+  flights.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC871-2026-03-01", 3.0, 2.0, 3'600'000));
+  FLEET_ASSERT_OK(store().ingest(flights));
+  fleet::Batch other{.aircraft_id = "C-FTJP", .batch_seq = 2};
+  other.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC872-2026-03-02", 4.0, 3.0, 1'800'000));
+  other.contributions.push_back(
+      fleet_test::contribution("p-other", "AC872-2026-03-02", 4.0, 3.0, 1'800'000));
+  FLEET_ASSERT_OK(store().ingest(other));
+  ASSERT_TRUE(store().profile("p-7f3a").ok());
+
+  const json erased = ctl_json({"forget", "p-7f3a"});
+  ASSERT_EQ(erased.size(), 2u) << erased.dump();
+  EXPECT_EQ(erased[0]["contributions_deleted"], 2);
+  EXPECT_EQ(erased[0]["pending_aircraft"], "C-FTJP");
+  EXPECT_EQ(erased[1]["pending_aircraft"], "C-GSEA");
+  EXPECT_EQ(store().profile("p-7f3a").code(), fleet::ErrorCode::kNotFound);
+  EXPECT_TRUE(store().profile("p-other").ok());
+  EXPECT_EQ(count(fleet::ItemKind::kContribution), 1);
+
+  // An aircraft resending what it had sent stores nothing again: the ledger knows the keys.
+  auto resent = store().ingest(flights);
+  ASSERT_TRUE(resent.ok()) << resent.to_string();
+  EXPECT_EQ(resent->counts.duplicates, 1u);
+  EXPECT_EQ(count(fleet::ItemKind::kContribution), 1);
+  const json again = ctl_json({"forget", "p-7f3a"});  // still pending where it was
+  EXPECT_EQ(again[0]["contributions_deleted"], 0);
+  EXPECT_EQ(again.size(), 2u);
+
+  std::string out;
+  EXPECT_EQ(ctl({"forget", "p-nobody"}, &out), 3);
+  EXPECT_NE(out.find("no passenger p-nobody in the fleet database"), std::string::npos) << out;
+}
+
 }  // namespace

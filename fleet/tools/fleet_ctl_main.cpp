@@ -6,9 +6,11 @@
 //   fleet-ctl --db ... history SU-1042 --json
 //   fleet-ctl --db ... sync
 //   fleet-ctl --db ... drift --limit 20
+//   fleet-ctl --db ... forget p-7f3a        # erased on the ground; the aircraft still to hear of
+//   it
 //
 // Exit codes: 0 answered (perhaps with no rows); 1 bad arguments; 2 the database not reachable
-// or refusing; 3 an unknown aircraft or unit; 4 any other failure.
+// or refusing; 3 an unknown aircraft, unit or passenger; 4 any other failure.
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
@@ -16,6 +18,7 @@
 #include <string>
 
 #include "common/version.hpp"
+#include "fleet/erasure.hpp"
 #include "fleet/fleet_queries.hpp"
 #include "fleet/pg.hpp"
 #include "storage/time_text.hpp"
@@ -92,6 +95,10 @@ int main(int argc, char** argv) {
   history->add_option("UNIT", unit, "the unit's serial number")->required();
   auto* sync = app.add_subcommand("sync", "each aircraft's last sync and what is pending");
   sync->add_option("AIRCRAFT", aircraft, "one aircraft only");
+  std::string passenger;
+  auto* forget = app.add_subcommand(
+      "forget", "erase a passenger's profile on the ground; lists the aircraft still to erase it");
+  forget->add_option("PASSENGER", passenger, "the pseudonymous passenger id")->required();
   auto* drift = app.add_subcommand("drift", "the fleet's sensor-drift findings, ranked");
   drift->add_option("--limit", limit, "positions at most")->check(CLI::Range(1, 100000));
   CLI11_PARSE(app, argc, argv);
@@ -125,6 +132,17 @@ int main(int argc, char** argv) {
     answer = queries.sync_status(optional_option(aircraft));
   } else if (drift->parsed()) {
     answer = queries.drift_ranking(limit);
+  } else if (forget->parsed()) {
+    auto erased = fleet::forget_passenger(*connection, passenger, storage::system_now_ms());
+    if (!erased.ok()) return fail(erased.error());
+    fleet::ReportTable t{{{"passenger_id"}, {"contributions_deleted", true}, {"pending_aircraft"}}};
+    for (const auto& pending : erased->pending_aircraft) {
+      t.rows.push_back({passenger, std::to_string(erased->contributions_deleted), pending});
+    }
+    if (t.rows.empty()) {
+      t.rows.push_back({passenger, std::to_string(erased->contributions_deleted), std::nullopt});
+    }
+    answer = std::move(t);
   }
   if (!answer.ok()) return fail(answer.error());
   std::cout << (json  ? fleet::to_json(*answer)
