@@ -1,8 +1,9 @@
 // A TCP proxy on loopback that cuts the link: it forwards byte for byte between the client and
 // the server and, once `cut_after_bytes` bytes (both ways together, across connections) have
 // passed, closes both sides at that exact byte. Or it loses a reply: once `lose_reply_after_up`
-// bytes went up, the first byte coming down closes the client's side while the server's side is
-// drained, as when a reply is lost on its way. One connection at a time, on a thread of its own.
+// bytes went up, whatever comes down is dropped (what goes up still passes) until the server
+// closes, and then the client's side is closed, as when a reply is lost on its way. One
+// connection at a time, on a thread of its own.
 #pragma once
 
 #include <arpa/inet.h>
@@ -96,13 +97,9 @@ class CutProxy {
   // Forwards until either side closes, the cut, or stop; every wait is 50 ms, re-checked.
   void pump(int client, int server) {
     char buffer[4096];
-    bool client_open = true;
-    const auto drain_deadline = [] {
-      return std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    };
-    auto deadline = std::chrono::steady_clock::time_point::max();
-    while (!stop_ && std::chrono::steady_clock::now() < deadline) {
-      pollfd p[2] = {{client_open ? client : -1, POLLIN, 0}, {server, POLLIN, 0}};
+    bool losing = false;  // the reply is being lost: nothing more goes down
+    while (!stop_) {
+      pollfd p[2] = {{client, POLLIN, 0}, {server, POLLIN, 0}};
       if (::poll(p, 2, 50) <= 0) continue;
       for (int side = 0; side < 2; ++side) {
         if (!(p[side].revents & (POLLIN | POLLHUP | POLLERR))) continue;
@@ -111,19 +108,17 @@ class CutProxy {
         {
           std::lock_guard lock(mutex_);
           allowed = std::min<std::int64_t>(allowed, budget_);
-          if (!up && client_open && lose_after_up_ != kNever && up_ >= lose_after_up_) {
-            // the reply is lost: the client hears nothing more; the server's side is drained
+          if (!up && !losing && lose_after_up_ != kNever && up_ >= lose_after_up_) {
             lose_after_up_ = kNever;
-            ::shutdown(client, SHUT_RDWR);
-            client_open = false;
+            losing = true;
             ++cuts_;
-            deadline = drain_deadline();
+          }
+          if (allowed == 0) {
+            budget_ = kNever;
+            ++cuts_;
           }
         }
         if (allowed == 0) {
-          std::lock_guard lock(mutex_);
-          budget_ = kNever;
-          ++cuts_;
           ::shutdown(client, SHUT_RDWR);
           ::close(client);
           ::close(server);
@@ -135,7 +130,7 @@ class CutProxy {
           ::close(server);
           return;
         }
-        if (up || client_open) {
+        if (up || !losing) {
           if (!write_all(up ? server : client, buffer, static_cast<std::size_t>(n))) {
             ::close(client);
             ::close(server);

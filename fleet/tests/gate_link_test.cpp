@@ -219,11 +219,15 @@ TEST_F(GateLink, ABatchStoredButItsReplyLostIsResentAndConfirmedAsDuplicates) {
   CutProxy proxy(server.port());
   auto uplink = fleet::Uplink::open(kAircraft, uplink_options(proxy.port(), 1000));
   ASSERT_TRUE(uplink.ok()) << uplink.to_string();
-  FLEET_ASSERT_OK(uplink->enqueue(items(1, 3), {}));
+  // Two batches of the same size in bytes (ids of as many digits): the first measures what goes
+  // up in a whole exchange (the handshake and the request); in the second, what comes down once
+  // nearly that much went up is lost (a signature's length varies by a few bytes, and the
+  // request's last bytes still pass).
+  FLEET_ASSERT_OK(uplink->enqueue(items(101, 4), {}));
   ASSERT_TRUE(uplink->sync(0, 1).ok());
-  const std::int64_t request_bytes = proxy.bytes_up();  // handshake and request, all upward
+  const std::int64_t request_bytes = proxy.bytes_up() - 16;
 
-  FLEET_ASSERT_OK(uplink->enqueue(items(100, 4), {}));
+  FLEET_ASSERT_OK(uplink->enqueue(items(201, 4), {}));
   proxy.reset_counts();
   proxy.lose_reply_after_up(request_bytes);
   auto lost = uplink->sync(1, 1);
@@ -236,7 +240,7 @@ TEST_F(GateLink, ABatchStoredButItsReplyLostIsResentAndConfirmedAsDuplicates) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_EQ(confirmed(), 2);
-  EXPECT_EQ(count(ItemKind::kRecord), 7);
+  EXPECT_EQ(count(ItemKind::kRecord), 8);
 
   auto resent = uplink->sync(2, 1);
   ASSERT_TRUE(resent.ok()) << resent.to_string();
@@ -245,7 +249,7 @@ TEST_F(GateLink, ABatchStoredButItsReplyLostIsResentAndConfirmedAsDuplicates) {
   EXPECT_EQ(resent->counts.conflicts, 0u);
   EXPECT_EQ(resent->confirmed_seq, 2);
   EXPECT_EQ(uplink->planner().pending_batches(), 0u);
-  EXPECT_EQ(count(ItemKind::kRecord), 7);
+  EXPECT_EQ(count(ItemKind::kRecord), 8);
 }
 
 // Two fleet-server processes on one database; four aircraft send each of their batches to both
