@@ -31,3 +31,14 @@ target_compile_definitions(panel_stream_bench PRIVATE
   CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
 add_dependencies(panel_stream_bench cabin-hub cabin-fake-seat cabin-panel)
+
+# The gate link end to end; starts fleet-server and gate-sync from this build tree.
+seat_add_executable(gate_link_bench
+  SOURCES gate_link_bench.cpp
+  DEPS fleet_uplink fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
+       CLI11::CLI11 Threads::Threads)
+# test_support's header-only ChildProcess, also in builds without tests (the release preset).
+target_include_directories(gate_link_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(gate_link_bench PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
+                                                   GATE_SYNC="$<TARGET_FILE:gate-sync>")
+add_dependencies(gate_link_bench fleet-server gate-sync)
