@@ -64,7 +64,8 @@ seat_add_library(fleet_cabin_reader
 
 seat_add_executable(gate-sync
   SOURCES tools/gate_sync_main.cpp
-  DEPS fleet_uplink fleet_cabin_reader seat_common CLI11::CLI11)
+  DEPS fleet_uplink fleet_cabin_reader seat_common CLI11::CLI11
+  COMPONENT cabin)
 
 seat_add_library(fleet_ground
   SOURCES src/ground_service.cpp
@@ -73,10 +74,12 @@ seat_add_library(fleet_ground
 
 seat_add_executable(fleet-server
   SOURCES tools/fleet_server_main.cpp
-  DEPS fleet_ground fleet_https seat_common CLI11::CLI11 Threads::Threads)
+  DEPS fleet_ground fleet_https seat_common CLI11::CLI11 Threads::Threads
+  COMPONENT ground)
 
 seat_add_executable(fleet-ctl
   SOURCES tools/fleet_ctl_main.cpp
-  DEPS fleet_pg seat_storage CLI11::CLI11)
+  DEPS fleet_pg seat_storage CLI11::CLI11
+  COMPONENT ground)
 
 seat_add_tests()

@@ -5,14 +5,13 @@
 #   smart-seat-agent     seat       the seat computer: seat-agent, seat-agent-ctl, seat-link, the
 #                                   seat-agent@ unit, its user, /etc/smart-seat/seat-agent.json
 #   smart-seat-cabin     cabin      the cabin server: cabin-hub, cabin-ctl, cabin-pki,
-#                                   cabin-discovery-server, cabin-panel and its page, the
-#                                   cabin-hub and cabin-panel units, their users,
-#                                   /etc/smart-seat/cabin-hub.json
+#                                   cabin-discovery-server, cabin-panel and its page,
+#                                   gate-sync (the aircraft's end of the gate link), their units
+#                                   and users, /etc/smart-seat/cabin-hub.json
 #   smart-seat-tools     tools      engineers and simulators: seat-lab, seat-board-sim, cabin-sim,
 #                                   cabin-seat-swarm, cabin-sim's flight scenarios
-#   smart-seat-ground    ground     the fleet server on the ground: not built yet. When it is,
-#                                   its executables take COMPONENT ground and it gets a block
-#                                   like smart-seat-cabin's below (unit, user, defaults).
+#   smart-seat-ground    ground     the ground: fleet-server (the gate link's ground end),
+#                                   fleet-ctl, the fleet-server unit and its user
 #
 # Executables join a package by seat_add_executable(... COMPONENT c); data files by install() in
 # their part (proto: the profiles; cabin-sim: the scenarios). The rest is here. Dependencies on
@@ -35,6 +34,7 @@ set(package_common smart-seat-common)
 set(package_seat smart-seat-agent)
 set(package_cabin smart-seat-cabin)
 set(package_tools smart-seat-tools)
+set(package_ground smart-seat-ground)
 set(docs ${PROJECT_SOURCE_DIR}/docs)
 
 # Every package: its copyright and changelog (gzip -n: the same bytes from every build).
@@ -45,7 +45,7 @@ execute_process(COMMAND gzip -9nf ${changelog} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "gzip of the packages' changelog failed")
 endif()
-foreach(component common seat cabin tools)
+foreach(component common seat cabin tools ground)
   set(doc ${CMAKE_INSTALL_DATADIR}/doc/${package_${component}})
   install(FILES debian/copyright ${changelog}.gz DESTINATION ${doc} COMPONENT ${component})
 endforeach()
@@ -78,18 +78,25 @@ list(APPEND seat_control_extra ${CMAKE_CURRENT_BINARY_DIR}/seat/conffiles)
 
 # The cabin server.
 set(doc_cabin ${CMAKE_INSTALL_DATADIR}/doc/${package_cabin})
-install(FILES systemd/cabin-hub.service systemd/cabin-panel.service
+install(FILES systemd/cabin-hub.service systemd/cabin-panel.service systemd/gate-sync.service
         DESTINATION ${SEAT_SYSTEMD_UNIT_DIR} COMPONENT cabin)
 install(FILES sysusers/smart-seat-cabin.conf DESTINATION ${SEAT_SYSUSERS_DIR} COMPONENT cabin)
 install(FILES etc/cabin-hub.json DESTINATION ${SEAT_CONF_DIR} COMPONENT cabin)
 install(FILES ${PROJECT_SOURCE_DIR}/config/cabin-hub.example.json
         DESTINATION ${doc_cabin}/examples COMPONENT cabin)
 install(FILES ${docs}/deployment.md ${docs}/cabin-hub.md ${docs}/cabin-pki.md
-              ${docs}/cabin-panel.md
+              ${docs}/cabin-panel.md ${docs}/fleet.md
         DESTINATION ${doc_cabin} COMPONENT cabin)
 seat_package_scripts(cabin smart-seat-cabin.conf)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cabin/conffiles "${SEAT_CONF_DIR}/cabin-hub.json\n")
 list(APPEND cabin_control_extra ${CMAKE_CURRENT_BINARY_DIR}/cabin/conffiles)
+
+# The ground.
+install(FILES systemd/fleet-server.service DESTINATION ${SEAT_SYSTEMD_UNIT_DIR} COMPONENT ground)
+install(FILES sysusers/smart-seat-ground.conf DESTINATION ${SEAT_SYSUSERS_DIR} COMPONENT ground)
+install(FILES ${docs}/deployment.md ${docs}/fleet.md
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/${package_ground} COMPONENT ground)
+seat_package_scripts(ground smart-seat-ground.conf)
 
 # The engineers' tools.
 install(FILES ${docs}/cabin-sim.md ${docs}/simulator.md
@@ -104,7 +111,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_PACKAGE_DIRECTORY ${CMAKE_BINARY_DIR}/packages)
 set(CPACK_STRIP_FILES ON)  # debug symbols stay in the build tree
 set(CPACK_DEB_COMPONENT_INSTALL ON)
-set(CPACK_COMPONENTS_ALL common seat cabin tools)
+set(CPACK_COMPONENTS_ALL common seat cabin tools ground)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
@@ -139,7 +146,8 @@ profiles and maintenance history (SQLite) and commands every seat over DDS.
 cabin-ctl is the crew's and technicians' command line, cabin-panel their
 browser panel over HTTPS, cabin-pki makes the cabin network's DDS Security
 files, cabin-discovery-server is the cabin's second discovery server. Runs as
-cabin-hub.service and cabin-panel.service.")
+cabin-hub.service and cabin-panel.service; gate-sync.service sends what the
+hub stored to the ground.")
 
 set(CPACK_DEBIAN_TOOLS_PACKAGE_NAME ${package_tools})
 # cabin-sim starts the real hub, agents, PKI and discovery server.
@@ -149,6 +157,16 @@ set(CPACK_COMPONENT_TOOLS_DESCRIPTION
 seat-lab (the bench in simulated time), seat-board-sim (a simulated seat's
 boards on a pseudo-terminal), cabin-sim (a whole simulated cabin flying a
 flight, with its scenarios) and cabin-seat-swarm (many light seats).")
+
+set(CPACK_DEBIAN_GROUND_PACKAGE_NAME ${package_ground})
+set(CPACK_DEBIAN_GROUND_PACKAGE_DEPENDS "systemd")
+set(CPACK_DEBIAN_GROUND_PACKAGE_CONTROL_EXTRA ${ground_control_extra})
+set(CPACK_COMPONENT_GROUND_DESCRIPTION
+    "smart seat: the fleet server on the ground
+fleet-server is the ground's end of the gate link: aircraft send what their
+cabins stored over HTTPS with mutual TLS, and it keeps it in PostgreSQL,
+exactly once. fleet-ctl is the maintenance organisation's queries over the
+fleet. Runs as fleet-server.service.")
 
 include(CPack)
 

@@ -27,7 +27,7 @@ deb_of() {  # package name -> its .deb
   [[ -n $f ]] || fail "no $1 package in $debs"
   echo "$f"
 }
-packages=(smart-seat-common smart-seat-agent smart-seat-cabin smart-seat-tools)
+packages=(smart-seat-common smart-seat-agent smart-seat-cabin smart-seat-tools smart-seat-ground)
 
 case $step in
 build)
@@ -78,20 +78,25 @@ contents)
     usr/share/doc/smart-seat-agent/examples/70-smart-seat-boards.rules \
     usr/share/doc/smart-seat-agent/deployment.md
   expect smart-seat-cabin usr/bin/cabin-hub usr/bin/cabin-ctl usr/bin/cabin-pki \
-    usr/bin/cabin-discovery-server usr/bin/cabin-panel lib/systemd/system/cabin-hub.service \
-    lib/systemd/system/cabin-panel.service usr/share/smart-seat/cabin-panel/web/index.html \
+    usr/bin/cabin-discovery-server usr/bin/cabin-panel usr/bin/gate-sync \
+    lib/systemd/system/cabin-hub.service lib/systemd/system/cabin-panel.service \
+    lib/systemd/system/gate-sync.service usr/share/smart-seat/cabin-panel/web/index.html \
     usr/share/smart-seat/cabin-panel/web/app.js usr/share/doc/smart-seat-cabin/cabin-panel.md \
     usr/lib/sysusers.d/smart-seat-cabin.conf etc/smart-seat/cabin-hub.json \
     usr/share/doc/smart-seat-cabin/examples/cabin-hub.example.json \
     usr/share/doc/smart-seat-cabin/deployment.md
   expect smart-seat-tools usr/bin/seat-lab usr/bin/seat-board-sim usr/bin/cabin-sim \
     usr/bin/cabin-seat-swarm usr/share/smart-seat/cabin-scenarios/normal-flight.scn
+  expect smart-seat-ground usr/bin/fleet-server usr/bin/fleet-ctl \
+    lib/systemd/system/fleet-server.service usr/lib/sysusers.d/smart-seat-ground.conf \
+    usr/share/doc/smart-seat-ground/fleet.md
   expect_conffiles smart-seat-agent /etc/smart-seat/seat-agent.json
   expect_conffiles smart-seat-cabin /etc/smart-seat/cabin-hub.json
   # Computed from the binaries (dpkg-shlibdeps), and the packages' own.
   expect_depends smart-seat-agent libc6 'libfastrtps2\.9' smart-seat-common systemd
   expect_depends smart-seat-cabin libc6 'libfastrtps2\.9' 'libsqlite3-0' 'libssl3' smart-seat-common
   expect_depends smart-seat-tools libc6 smart-seat-agent smart-seat-cabin
+  expect_depends smart-seat-ground libc6 'libpq5' 'libssl3' systemd
   [[ $(dpkg-deb -f "$(deb_of smart-seat-common)" Architecture) == all ]] ||
     fail "smart-seat-common is not Architecture: all"
   echo "contents: ${packages[*]} hold what they must"
@@ -111,11 +116,12 @@ units)
   # --man=no: the units name systemd's man pages, not this root's.
   cp -an /lib/systemd/system/. "$root/lib/systemd/system/"
   out=$(systemd-analyze --man=no --root="$root" verify seat-agent@12C.service cabin-hub.service \
-    cabin-panel.service 2>&1) || fail "systemd-analyze verify refused a unit: $out"
+    cabin-panel.service gate-sync.service fleet-server.service 2>&1) ||
+    fail "systemd-analyze verify refused a unit: $out"
   # verify exits 0 on what it ignores (an unknown key, a bad value): those fail here too.
   [[ -z $out ]] || fail "systemd-analyze verify complained: $out"
-  echo "units: systemd-analyze verify accepts seat-agent@.service, cabin-hub.service and" \
-    "cabin-panel.service"
+  echo "units: systemd-analyze verify accepts seat-agent@.service, cabin-hub.service," \
+    "cabin-panel.service, gate-sync.service and fleet-server.service"
   ;;
 
 install)
@@ -135,12 +141,15 @@ install)
   grep -q '^cabin-panel:' "$root/etc/passwd" || fail "postinst made no cabin-panel user"
   grep -Eq '^cabin-hub:[^:]*:[0-9]+:(.*,)?cabin-panel(,|$)' "$root/etc/group" ||
     fail "postinst did not put cabin-panel in the cabin-hub group"
+  grep -q '^gate-sync:' "$root/etc/passwd" || fail "postinst made no gate-sync user"
+  grep -q '^fleet-server:' "$root/etc/passwd" || fail "postinst made no fleet-server user"
   dpkg --root="$root" -s smart-seat-agent | grep -qx 'Status: install ok installed' ||
     fail "smart-seat-agent is not installed in the root"
 
   bin=$root/usr/bin
   for tool in seat-agent cabin-hub seat-agent-ctl seat-link cabin-ctl cabin-pki \
-    cabin-discovery-server cabin-panel seat-lab seat-board-sim cabin-sim cabin-seat-swarm; do
+    cabin-discovery-server cabin-panel gate-sync fleet-server fleet-ctl seat-lab seat-board-sim \
+    cabin-sim cabin-seat-swarm; do
     version=$("$bin/$tool" --version) || fail "$tool --version failed"
     [[ $version =~ ^$tool\ [0-9]+\.[0-9]+\.[0-9]+\ \(commit\ [0-9a-f]{12}(-dirty)?\)$ ||
       $version =~ ^$tool\ [0-9]+\.[0-9]+\.[0-9]+\ \(commit\ unknown\)$ ]] ||
