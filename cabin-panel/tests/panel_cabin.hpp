@@ -89,10 +89,12 @@ class PanelCabin : public ::testing::Test {
     argv.insert(argv.end(), panel_args.begin(), panel_args.end());
     panel_ = spawn(argv);
     const std::regex ready(R"("event":"ready".*"port":(\d+))");
+    // The match points into `out`, so `out` outlives the wait.
+    std::string out;
     std::smatch m;
     ASSERT_TRUE(test_support::wait_until(
         [&] {
-          const std::string out = panel_->output();
+          out = panel_->output();
           return std::regex_search(out, m, ready);
         },
         kStartLimit, milliseconds(50)))
