@@ -65,6 +65,12 @@ class GateLink : public fleet_test::GateTest {
   }
 };
 
+// The server may log a refusal after the client has seen it: waited for, up to 5 s.
+bool logs(const FleetServerProcess& server, const std::string& text) {
+  return test_support::wait_until([&] { return server.log().find(text) != std::string::npos; },
+                                  std::chrono::milliseconds(5000), std::chrono::milliseconds(20));
+}
+
 TEST_F(GateLink, AClientWithoutACertificateIsServedOnlyWhereTheCheckIsOff) {
   {  // the attack, where the server does not ask for a certificate
     FleetServerProcess open_server(pki_, conninfo(), /*insecure=*/true);
@@ -80,7 +86,7 @@ TEST_F(GateLink, AClientWithoutACertificateIsServedOnlyWhereTheCheckIsOff) {
   ASSERT_FALSE(response.ok()) << response->status << " " << response->body;
   EXPECT_EQ(response.code(), fleet::ErrorCode::kRefused) << response.to_string();
   EXPECT_EQ(count(ItemKind::kRecord), 1);
-  EXPECT_NE(server.log().find("TLS handshake"), std::string::npos) << server.log();
+  EXPECT_TRUE(logs(server, "TLS handshake")) << server.log();
 }
 
 TEST_F(GateLink, ACertificateFromAnotherCaWithTheSameNamesIsRefused) {
@@ -126,10 +132,8 @@ TEST_F(GateLink, AnAircraftCertificateCannotSendAnotherAircraftsBatch) {
             "the certificate of C-FTJP sent a batch for C-GSEA");
   EXPECT_EQ(confirmed(kAircraft), 1);
   EXPECT_EQ(count(ItemKind::kRecord), 1);
-  EXPECT_NE(server.log().find("refused 127.0.0.1:"), std::string::npos) << server.log();
-  EXPECT_NE(server.log().find("the certificate of C-FTJP sent a batch for C-GSEA"),
-            std::string::npos)
-      << server.log();
+  EXPECT_TRUE(logs(server, "refused 127.0.0.1:")) << server.log();
+  EXPECT_TRUE(logs(server, "the certificate of C-FTJP sent a batch for C-GSEA")) << server.log();
   // and its own batch is taken
   auto own = post(server, kOtherAircraft, numbered(items(20, 1, kOtherAircraft), 1));
   ASSERT_TRUE(own.ok()) << own.to_string();
