@@ -19,7 +19,7 @@ seat_add_library(cabin_panel_core
     src/seat_layout.cpp
     src/sessions.cpp
   DEPS nlohmann_json::nlohmann_json
-  PRIVATE_DEPS seat_pki OpenSSL::Crypto)
+  PRIVATE_DEPS seat_common seat_pki OpenSSL::Crypto)
 
 seat_add_library(cabin_panel_server
   SOURCES

@@ -8,6 +8,7 @@ seat_add_library(seat_common
     src/config_table.cpp
     src/exit_status.cpp
     src/files.cpp
+    src/hex.cpp
     src/local_control.cpp
     src/numbers.cpp
     src/service_notify.cpp

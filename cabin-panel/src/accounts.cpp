@@ -7,22 +7,12 @@
 #include <charconv>
 #include <sstream>
 
+#include "common/hex.hpp"
+
 namespace cabin_panel {
 namespace {
 
 constexpr int kMaxIterations = 100'000'000;
-
-std::string to_hex(std::string_view bytes) {
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(bytes.size() * 2);
-  for (const char c : bytes) {
-    const auto b = static_cast<unsigned char>(c);
-    out += kDigits[b >> 4];
-    out += kDigits[b & 0x0f];
-  }
-  return out;
-}
 
 std::optional<std::string> from_hex(std::string_view hex) {
   if (hex.size() % 2 != 0) return std::nullopt;
@@ -181,7 +171,7 @@ std::string Accounts::serialize() const {
       << " iterations salt(hex) hash(hex)\n";
   for (const Account& a : accounts_) {
     out << a.user << ' ' << to_string(a.role) << ' ' << kPasswordScheme << ' ' << a.iterations
-        << ' ' << to_hex(a.salt) << ' ' << to_hex(a.hash) << '\n';
+        << ' ' << common::to_hex(a.salt) << ' ' << common::to_hex(a.hash) << '\n';
   }
   return out.str();
 }

@@ -6,24 +6,14 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "common/hex.hpp"
+
 namespace cabin_panel {
 
 std::string openssl_random(std::size_t n) {
   std::string out(n, '\0');
   if (RAND_bytes(reinterpret_cast<unsigned char*>(out.data()), static_cast<int>(n)) != 1) {
     throw std::runtime_error("RAND_bytes failed (OpenSSL)");
-  }
-  return out;
-}
-
-std::string hex(std::string_view bytes) {
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(bytes.size() * 2);
-  for (const char c : bytes) {
-    const auto b = static_cast<unsigned char>(c);
-    out += kDigits[b >> 4];
-    out += kDigits[b & 0x0f];
   }
   return out;
 }
@@ -40,8 +30,8 @@ const Session& SessionStore::create(std::string user, Role role, std::int64_t no
     sessions_.erase(oldest);
   }
   Session s;
-  s.token = hex(random_(kTokenBytes));
-  s.csrf = hex(random_(kTokenBytes));
+  s.token = common::to_hex(random_(kTokenBytes));
+  s.csrf = common::to_hex(random_(kTokenBytes));
   if (s.token.size() != 2 * kTokenBytes || s.csrf.size() != 2 * kTokenBytes) {
     throw std::runtime_error("the random source gave too few bytes");
   }

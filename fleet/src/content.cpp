@@ -6,6 +6,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "common/hex.hpp"
+
 namespace fleet {
 
 namespace {
@@ -246,14 +248,8 @@ std::string sha256_hex(std::string_view bytes) {
   if (EVP_Digest(bytes.data(), bytes.size(), digest.data(), &size, EVP_sha256(), nullptr) != 1) {
     return {};
   }
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(2 * size);
-  for (unsigned int i = 0; i < size; ++i) {
-    out += kHex[digest[i] >> 4];
-    out += kHex[digest[i] & 0x0f];
-  }
-  return out;
+  return common::to_hex(std::string_view(reinterpret_cast<const char*>(digest.data()),
+                                         static_cast<std::size_t>(size)));
 }
 
 Status validate_aircraft_id(std::string_view aircraft_id) {
