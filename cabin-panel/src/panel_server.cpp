@@ -19,6 +19,7 @@
 #include "cabin_panel/seat_layout.hpp"
 #include "common/files.hpp"
 #include "common/local_control.hpp"
+#include "common/service_notify.hpp"
 #include "hub_runtime/control_socket.hpp"
 #include "pki/names.hpp"
 
@@ -130,6 +131,7 @@ struct PanelServer::Impl {
   asio::signal_set signals{ioc, SIGINT, SIGTERM};
   asio::steady_timer poll_timer{ioc};
   asio::steady_timer heartbeat_timer{ioc};
+  asio::steady_timer keepalive_timer{ioc};
   asio::thread_pool poll_pool{1};
   asio::thread_pool work_pool{2};
 
@@ -151,6 +153,12 @@ struct PanelServer::Impl {
   std::list<std::shared_ptr<HttpSession>> streams;  // the live clients: held here, not by I/O
   std::uint64_t events_sent = 0;
   std::uint64_t clients_dropped = 0;
+  // Under systemd: READY=1 once listening, WATCHDOG=1 from this thread's timer, so a stuck
+  // io_context (the thread that owns all state) is a hang the service manager sees.
+  common::ServiceNotifier notify{
+      common::ServiceNotifier::from_environment([this](const std::string& error) {
+        log.event("warn", "notify_failed", {{"error", error}});
+      })};
 
   void start();
   void accept();
@@ -158,6 +166,7 @@ struct PanelServer::Impl {
   void on_status(const cabin_hub::ControlReply& reply);
   void broadcast(const std::string& event_text);
   void heartbeat();
+  void keep_alive();
   std::string event_text(std::string_view name, const json& data) const;
   json full_view() const;
   std::int64_t now_ms() const { return common::wall_clock_ms(); }
@@ -363,6 +372,8 @@ void PanelServer::Impl::start() {
   accept();
   poll();
   heartbeat();
+  notify.ready();
+  keep_alive();
 }
 
 void PanelServer::Impl::accept() {
@@ -470,6 +481,17 @@ void PanelServer::Impl::broadcast(const std::string& text) {
     ++events_sent;
     ++it;
   }
+}
+
+void PanelServer::Impl::keep_alive() {
+  const std::optional<std::chrono::steady_clock::duration> interval = notify.keepalive_interval();
+  if (!interval) return;
+  notify.tick(std::chrono::steady_clock::now());
+  // Twice per interval: one late turn of the timer does not miss a keep-alive.
+  keepalive_timer.expires_after(*interval / 2);
+  keepalive_timer.async_wait([self = this](beast::error_code ec) {
+    if (!ec) self->keep_alive();
+  });
 }
 
 void PanelServer::Impl::heartbeat() {
@@ -751,6 +773,7 @@ void PanelServer::run() {
                     {"control_socket", impl_->options.control_socket},
                     {"accounts", impl_->accounts.all().size()}});
   impl_->ioc.run();
+  impl_->notify.stopping();
   impl_->log.event(
       "info", "stopped",
       {{"events_sent", impl_->events_sent}, {"clients_dropped", impl_->clients_dropped}});

@@ -14,6 +14,7 @@
 
 #include "https_client.hpp"
 #include "test_support/child_process.hpp"
+#include "test_support/notify_listener.hpp"
 #include "test_support/test_domain.hpp"
 
 namespace panel_test {
@@ -87,7 +88,12 @@ class PanelCabin : public ::testing::Test {
                                      "--poll-ms",
                                      "200"};
     argv.insert(argv.end(), panel_args.begin(), panel_args.end());
-    panel_ = spawn(argv);
+    if (notify_ != nullptr) {
+      children_.push_back(test_support::start_supervised(*notify_, argv));
+      panel_ = children_.back().get();
+    } else {
+      panel_ = spawn(argv);
+    }
     const std::regex ready(R"("event":"ready".*"port":(\d+))");
     // The match points into `out`, so `out` outlives the wait.
     std::string out;
@@ -142,6 +148,8 @@ class PanelCabin : public ::testing::Test {
   std::uint16_t port_ = 0;
   test_support::ChildProcess* hub_ = nullptr;
   test_support::ChildProcess* panel_ = nullptr;
+  // When set, the panel starts under this service manager's notify socket (the others do not).
+  test_support::NotifyListener* notify_ = nullptr;
 
  private:
   void make_certificate() {

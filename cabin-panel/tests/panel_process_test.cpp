@@ -213,5 +213,17 @@ TEST_F(PanelProcess, FailedLoginsAreRateLimited) {
   EXPECT_NE(panel_->output().find("\"login_limited\""), std::string::npos);
 }
 
+// Under systemd (Type=notify, WatchdogSec=1s; the test is the manager): READY=1 once the panel
+// listens, keep-alives from the thread that owns its state, none while it is stopped.
+TEST_F(PanelProcess, UnderItsServiceManagerReadyWhenListeningKeepAlivesFromItsLoop) {
+  test_support::NotifyListener listener("@panel-notify-test-" + std::to_string(::getpid()));
+  notify_ = &listener;
+  start_cabin(72);
+  ASSERT_TRUE(listener.wait_for("READY=1", kStartLimit)) << panel_->output();
+  EXPECT_EQ(https().request("GET", "/").status, 200);
+  test_support::expect_keepalives_stop_while_stalled(*panel_, listener);
+  test_support::expect_stopping_at_sigterm(*panel_, listener);
+}
+
 }  // namespace
 }  // namespace panel_test

@@ -3,12 +3,14 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/ssl.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 #include <exception>
+#include <future>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -166,6 +168,14 @@ class Server final : public HttpsServer {
   }
 
   std::uint16_t port() const override { return port_; }
+
+  bool answers_within(std::chrono::milliseconds limit) override {
+    if (stopped_) return false;
+    auto turned = std::make_shared<std::promise<void>>();
+    std::future<void> done = turned->get_future();
+    net::post(io_, [turned] { turned->set_value(); });
+    return done.wait_for(limit) == std::future_status::ready;
+  }
 
   void stop() override {
     if (stopped_) return;

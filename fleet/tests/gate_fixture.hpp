@@ -85,25 +85,32 @@ class GatePki {
   pki::KeyedCertificate aircraft_ca_{};
 };
 
+// fleet-server's arguments for the test's PKI and database, its port written to port_file.
+inline std::vector<std::string> fleet_server_argv(const GatePki& pki, const std::string& conninfo,
+                                                  std::uint16_t port,
+                                                  const std::string& port_file) {
+  return {FLEET_SERVER,
+          "--db",
+          conninfo,
+          "--listen",
+          "127.0.0.1:" + std::to_string(port),
+          "--cert",
+          pki.path("ground.pem"),
+          "--key",
+          pki.path("ground.key"),
+          "--aircraft-ca",
+          pki.path("aircraft-ca.pem"),
+          "--port-file",
+          port_file};
+}
+
 // One fleet-server process; its port read from --port-file once it listens (bounded wait).
 class FleetServerProcess {
  public:
   FleetServerProcess(const GatePki& pki, const std::string& conninfo, bool insecure = false,
                      std::uint16_t port = 0) {
     port_file_ = pki.path("port-" + std::to_string(counter()++));
-    std::vector<std::string> argv = {FLEET_SERVER,
-                                     "--db",
-                                     conninfo,
-                                     "--listen",
-                                     "127.0.0.1:" + std::to_string(port),
-                                     "--cert",
-                                     pki.path("ground.pem"),
-                                     "--key",
-                                     pki.path("ground.key"),
-                                     "--aircraft-ca",
-                                     pki.path("aircraft-ca.pem"),
-                                     "--port-file",
-                                     port_file_};
+    std::vector<std::string> argv = fleet_server_argv(pki, conninfo, port, port_file_);
     if (insecure) argv.push_back("--insecure");
     process_ = std::make_unique<test_support::ChildProcess>(argv);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);

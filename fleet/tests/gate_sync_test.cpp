@@ -10,6 +10,7 @@
 #include "fleet/sync_planner.hpp"
 #include "gate_fixture.hpp"
 #include "storage/cabin_store.hpp"
+#include "test_support/notify_listener.hpp"
 
 namespace {
 
@@ -183,6 +184,29 @@ TEST_F(GateSync, AManifestBringsDownItsPassengersProfilesForTheHub) {
   ASSERT_FALSE(common::write_file_atomically(pki_.path("manifest.txt"), "p 7f3a\n"));
   EXPECT_EQ(test_support::run_tool(argv, &output), 3);
   EXPECT_NE(output.find("manifest line 1"), std::string::npos) << output;
+}
+
+// Both ends under systemd (Type=notify, WatchdogSec=1s; the test is the manager): READY=1 once
+// each can do its work, keep-alives from its loop, none while it is stopped, STOPPING=1 at
+// SIGTERM. gate-sync is ready with the ground unreachable: an aircraft at a remote stand is not
+// a failed service.
+TEST_F(GateSync, UnderItsServiceManagerReadyWithTheGroundAwayAndKeepAlivesFromItsLoop) {
+  test_support::NotifyListener listener("@gate-notify-test-" + std::to_string(::getpid()));
+  auto gate = test_support::start_supervised(listener, gate_sync_argv(free_port()));
+  ASSERT_TRUE(listener.wait_for("READY=1", std::chrono::seconds(10))) << gate->output();
+  test_support::expect_keepalives_stop_while_stalled(*gate, listener);
+  test_support::expect_stopping_at_sigterm(*gate, listener);
+}
+
+TEST_F(GateSync, TheFleetServerUnderItsServiceManagerKeepsAliveWhileItServes) {
+  test_support::NotifyListener listener("@fleet-notify-test-" + std::to_string(::getpid()));
+  const std::string port_file = pki_.path("notify-port");
+  auto server = test_support::start_supervised(
+      listener, fleet_test::fleet_server_argv(pki_, conninfo(), 0, port_file));
+  ASSERT_TRUE(listener.wait_for("READY=1", std::chrono::seconds(20))) << server->output();
+  EXPECT_TRUE(common::read_file(port_file).has_value()) << "ready before listening";
+  test_support::expect_keepalives_stop_while_stalled(*server, listener);
+  test_support::expect_stopping_at_sigterm(*server, listener);
 }
 
 }  // namespace

@@ -10,12 +10,14 @@
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdint>
 #include <iostream>
 #include <mutex>
 #include <string>
 
 #include "common/files.hpp"
+#include "common/service_notify.hpp"
 #include "common/version.hpp"
 #include "fleet/fleet_store.hpp"
 #include "fleet/ground_service.hpp"
@@ -107,8 +109,25 @@ int main(int argc, char** argv) {
       return kExitUnusable;
     }
   }
+  // Under systemd: ready once listening; a keep-alive only when a server thread still takes new
+  // work, so a server whose every thread is stuck is restarted by the watchdog.
+  common::ServiceNotifier notify = common::ServiceNotifier::from_environment(
+      [](const std::string& error) { log_line("notify: " + error); });
+  notify.ready();
   int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
+  if (const auto interval = notify.keepalive_interval()) {
+    const auto probe = std::chrono::duration_cast<std::chrono::milliseconds>(*interval / 2);
+    const auto wait_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(probe).count();
+    const timespec wait{.tv_sec = static_cast<time_t>(wait_ns / 1'000'000'000),
+                        .tv_nsec = static_cast<long>(wait_ns % 1'000'000'000)};
+    while (signal_number <= 0) {
+      if ((*server)->answers_within(probe)) notify.tick(std::chrono::steady_clock::now());
+      signal_number = sigtimedwait(&stop_signals, nullptr, &wait);  // -1: time out or EINTR
+    }
+  } else {
+    sigwait(&stop_signals, &signal_number);
+  }
+  notify.stopping();
   log_line("stopping on signal " + std::to_string(signal_number));
   (*server)->stop();
   return kExitOk;

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "common/files.hpp"
+#include "common/service_notify.hpp"
 #include "common/version.hpp"
 #include "fleet/cabin_reader.hpp"
 #include "fleet/uplink.hpp"
@@ -103,12 +104,18 @@ int main(int argc, char** argv) {
     log_line("--manifest and --profiles-out go together");
     return kExitUsage;
   }
+  // Under systemd: ready once its state and TLS files are usable (the hub's database and the
+  // ground may come later); keep-alives from this loop, so a sync stuck past WatchdogSec is a
+  // hang the service manager restarts (the batches wait in the state file).
+  common::ServiceNotifier notify = common::ServiceNotifier::from_environment(log_line);
+  notify.ready();
   std::optional<fleet::CabinReader> reader;
   std::string manifest_fetched;  // the manifest text whose profiles were written
   bool manifest_failed = false;
   std::int64_t manifest_retry_ms = 0;
   std::int64_t next_read_ms = 0;
   while (!stop_requested) {
+    notify.tick(std::chrono::steady_clock::now());
     const std::int64_t now = now_ms();
     bool more_to_read = false;
     if (now >= next_read_ms) {
@@ -185,9 +192,11 @@ int main(int argc, char** argv) {
             ? next_read_ms
             : std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10));
     for (std::int64_t t = now_ms(); t < wake_ms && !stop_requested; t = now_ms()) {
+      notify.tick(std::chrono::steady_clock::now());
       std::this_thread::sleep_for(
           std::chrono::milliseconds(std::min<std::int64_t>(wake_ms - t, 100)));
     }
   }
+  notify.stopping();
   return kExitOk;
 }

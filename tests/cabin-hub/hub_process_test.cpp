@@ -31,6 +31,7 @@
 #include "test_support/agent_socket.hpp"
 #include "test_support/as_user.hpp"
 #include "test_support/child_process.hpp"
+#include "test_support/notify_listener.hpp"
 #include "test_support/test_domain.hpp"
 
 namespace {
@@ -675,4 +676,18 @@ TEST_F(HubProcess, AFullDiskLosesNothingDelaysNoLockoutAndShowsTheAlarm) {
   ASSERT_TRUE(history.is_array()) << history.dump();
   EXPECT_EQ(history.size(), 1U) << history.dump(2);
   children_.clear();  // stopped before the disk goes
+}
+
+// Under systemd (Type=notify, WatchdogSec=1s; the test is the manager): READY=1 once the hub is
+// up (database open, DDS up, its control socket answering), keep-alives from its loop that stop
+// while it is stopped, STOPPING=1 at SIGTERM.
+TEST_F(HubProcess, UnderItsServiceManagerReadyWhenUpKeepAlivesFromItsLoop) {
+  use_domain(63);
+  test_support::NotifyListener listener("@hub-notify-test-" + std::to_string(::getpid()));
+  children_.push_back(test_support::start_supervised(listener, hub_args()));
+  ChildProcess& hub = *children_.back();
+  ASSERT_TRUE(listener.wait_for("READY=1", kStartLimit)) << hub.output();
+  EXPECT_EQ(ctl({"status"}).code, 0) << hub.output();
+  test_support::expect_keepalives_stop_while_stalled(hub, listener);
+  test_support::expect_stopping_at_sigterm(hub, listener);
 }

@@ -50,6 +50,9 @@ class HttpsServer {
                                                     HttpsHandler handler);
   virtual ~HttpsServer() = default;
   virtual std::uint16_t port() const = 0;
+  // Whether one of the threads takes new work within limit: false when every thread is stuck
+  // (in a handler waiting on a database that does not answer, say). The watchdog's question.
+  virtual bool answers_within(std::chrono::milliseconds limit) = 0;
   // Stops accepting, closes the connections and joins the threads; also done on destruction.
   virtual void stop() = 0;
 };
