@@ -22,3 +22,11 @@ foreach(bench alas-bench accuracy-bench)
   set_tests_properties(seat_lab.${bench}_matches_golden PROPERTIES LABELS integration TIMEOUT 300)
 endforeach()
 seat_test_needs(integration seat-lab)
+
+# seat-lab calibrate and analyze --calibration as processes, on CSV grids the test makes.
+seat_add_test(calibrate_cli_test
+  SOURCES calibrate_cli_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS integration)
+target_compile_definitions(calibrate_cli_test PRIVATE SEAT_LAB="$<TARGET_FILE:seat-lab>")
+add_dependencies(calibrate_cli_test seat-lab)
