@@ -6,6 +6,9 @@ add_library(seat_test_support INTERFACE)
 target_include_directories(seat_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 if(SEAT_BUILD_TESTS)
+  seat_add_test(test_support_test
+    SOURCES support/tests/child_process_test.cpp
+    LABELS integration)
   add_subdirectory(seat-agent)
   add_subdirectory(cabin-hub)
   add_subdirectory(cabin-sim)

@@ -1,6 +1,6 @@
-// A child process for integration tests: started with posix_spawn, stopped by its PID (SIGTERM,
-// then SIGKILL after a grace period), never left behind. Its stdout and stderr go to a file so a
-// failing test can show them.
+// A child process for integration tests: forked and exec'd, stopped by its PID (SIGTERM, then
+// SIGKILL after a grace period), never left behind, even when the test itself is killed. Its
+// stdout and stderr go to a file so a failing test can show them.
 //
 //   test_support::ChildProcess sim({SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link", link});
 //   sim.signal(SIGUSR1);
@@ -9,7 +9,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -30,18 +30,34 @@ class ChildProcess {
   explicit ChildProcess(std::vector<std::string> argv) : argv_(std::move(argv)) {
     log_path_ =
         "/tmp/seat-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter()++) + ".log";
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    if (argv_.empty() || ::access(argv_[0].c_str(), X_OK) != 0) {
+      throw std::runtime_error("cannot run '" + (argv_.empty() ? "" : argv_[0]) + "'");
+    }
+    const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (log_fd < 0) throw std::runtime_error("cannot create " + log_path_);
     std::vector<char*> args;
     for (auto& arg : argv_) args.push_back(arg.data());
     args.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error("posix_spawn " + argv_[0] + " failed");
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    if (pid_ < 0) {
+      ::close(log_fd);
+      throw std::runtime_error("fork for " + argv_[0] + " failed");
+    }
+    if (pid_ == 0) {
+      // Only async-signal-safe calls until exec. A test killed by its timeout or by a sanitizer
+      // takes its children with it (SIGTERM: a cabin-sim among them stops its own), so no
+      // process of one test outlives it to load the next.
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(127);
+      const int in = ::open("/dev/null", O_RDONLY);
+      ::dup2(in, STDIN_FILENO);
+      ::dup2(log_fd, STDOUT_FILENO);
+      ::dup2(log_fd, STDERR_FILENO);
+      ::execve(args[0], args.data(), environ);
+      ::_exit(127);
+    }
+    ::close(log_fd);
   }
   ~ChildProcess() {
     stop();
