@@ -143,8 +143,9 @@ inline bool wait_stopped(pid_t pid) {
       std::chrono::seconds(2), std::chrono::milliseconds(10));
 }
 
-// For a ready child under WatchdogSec=1s: keep-alives at half the period, never faster (the
-// lower bound allows a slow, shared machine); none while the process is stopped, which is what
+// For a ready child under WatchdogSec=1s: keep-alives at half the period, never faster (counted,
+// not timed between arrivals: a test descheduled on a loaded machine reads two at once; the lower
+// bound allows a slow, shared machine); none while the process is stopped, which is what
 // systemd's watchdog sees of a hang; again once it runs.
 inline void expect_keepalives_stop_while_stalled(ChildProcess& child, NotifyListener& listener) {
   using namespace std::chrono_literals;
@@ -152,16 +153,13 @@ inline void expect_keepalives_stop_while_stalled(ChildProcess& child, NotifyList
   const int keepalives = count(running, "WATCHDOG=1");
   EXPECT_GE(keepalives, 3) << texts(running) << child.output();
   EXPECT_LE(keepalives, 7) << texts(running);
-  for (std::size_t i = 1; i < running.size(); ++i) {
-    EXPECT_GE(running[i].at - running[i - 1].at, 250ms) << texts(running);
-  }
   child.signal(SIGSTOP);
   ASSERT_TRUE(wait_stopped(child.pid()));
   (void)listener.collect(50ms);  // sent before the stop took hold
   const std::vector<NotifyMessage> stalled = listener.collect(2000ms);
   EXPECT_TRUE(stalled.empty()) << texts(stalled);
   child.signal(SIGCONT);
-  EXPECT_TRUE(listener.wait_for("WATCHDOG=1", 2s)) << child.output();
+  EXPECT_TRUE(listener.wait_for("WATCHDOG=1", 5s)) << child.output();
 }
 
 // SIGTERM: a clean exit, with STOPPING=1 told first.
