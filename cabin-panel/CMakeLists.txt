@@ -1,7 +1,8 @@
 # cabin-panel: the crew's and technicians' browser panel (docs/cabin-panel.md).
 #   cabin_panel_core    pure: accounts and their hashes, sessions and CSRF tokens, the login rate
 #                       limiter, the seat layout, the alarms, the pressure trend, the cabin view
-#                       built from the hub's status, the actions as control requests
+#                       built from the hub's status, the actions as control requests, the
+#                       seats' latest maps and comfort figures
 #   cabin_panel_server  the HTTPS server (Boost.Beast, OpenSSL), the live stream, the hub's
 #                       control socket behind it, the maintenance pages from the hub's database
 #   cabin-panel         the process: serve, add-user
@@ -14,6 +15,7 @@ seat_add_library(cabin_panel_core
     src/actions.cpp
     src/alarm_book.cpp
     src/cabin_view.cpp
+    src/live_seats.cpp
     src/pressure_trend.cpp
     src/rate_limiter.cpp
     src/seat_layout.cpp
