@@ -3,6 +3,8 @@
 #                       limiter, the seat layout, the alarms, the pressure trend, the cabin view
 #                       built from the hub's status, the actions as control requests, the
 #                       seats' latest maps and comfort figures
+#   cabin_panel_dds     the panel's reader on the cabin network: every seat's latest pressure map
+#                       and comfort figures (a thin adapter over proto's, into live_seats)
 #   cabin_panel_server  the HTTPS server (Boost.Beast, OpenSSL), the live stream, the hub's
 #                       control socket behind it, the maintenance pages from the hub's database
 #   cabin-panel         the process: serve, add-user
@@ -23,13 +25,18 @@ seat_add_library(cabin_panel_core
   DEPS nlohmann_json::nlohmann_json
   PRIVATE_DEPS seat_common seat_pki OpenSSL::Crypto)
 
+seat_add_library(cabin_panel_dds
+  SOURCES src/panel_dds.cpp
+  DEPS cabin_panel_core
+  PRIVATE_DEPS cabin_dds)
+
 seat_add_library(cabin_panel_server
   SOURCES
     src/maintenance_view.cpp
     src/panel_log.cpp
     src/panel_server.cpp
   DEPS cabin_panel_core
-  PRIVATE_DEPS cabin_hub_control seat_common seat_storage seat_pki OpenSSL::SSL OpenSSL::Crypto
+  PRIVATE_DEPS cabin_panel_dds cabin_hub_control seat_common seat_storage seat_pki OpenSSL::SSL OpenSSL::Crypto
                Threads::Threads)
 
 if(SEAT_INSTALLED_PATHS)

@@ -1,5 +1,6 @@
 #include "cabin_panel/panel_server.hpp"
 
+#include <atomic>
 #include <boost/asio.hpp>
 #include <boost/asio/ssl.hpp>
 #include <boost/beast.hpp>
@@ -15,6 +16,7 @@
 #include "cabin_panel/alarm_book.hpp"
 #include "cabin_panel/cabin_view.hpp"
 #include "cabin_panel/maintenance_view.hpp"
+#include "cabin_panel/panel_dds.hpp"
 #include "cabin_panel/pressure_trend.hpp"
 #include "cabin_panel/seat_layout.hpp"
 #include "common/files.hpp"
@@ -151,6 +153,11 @@ struct PanelServer::Impl {
   std::list<std::shared_ptr<HttpSession>> streams;  // the live clients: held here, not by I/O
   std::uint64_t events_sent = 0;
   std::uint64_t clients_dropped = 0;
+  // Set by a DDS thread when a seat's sample arrived and the server has not yet looked: one post
+  // however many samples arrive meanwhile.
+  std::atomic<bool> live_pending{false};
+  // Last: destroyed first, so no DDS callback posts into what is gone.
+  std::unique_ptr<PanelDds> dds;
 
   void start();
   void accept();
@@ -158,6 +165,9 @@ struct PanelServer::Impl {
   void on_status(const cabin_hub::ControlReply& reply);
   void broadcast(const std::string& event_text);
   void heartbeat();
+  void on_live_change();  // a DDS thread's
+  void push_live();       // to each live client whose seat has moved
+  nlohmann::json live_of(const std::string& seat) const;
   std::string event_text(std::string_view name, const json& data) const;
   json full_view() const;
   std::int64_t now_ms() const { return common::wall_clock_ms(); }
@@ -187,6 +197,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   const std::string& remote() const { return remote_; }
   const std::string& stream_token() const { return stream_token_; }
+  // The seat whose live readings this stream carries ("" none), and their change count sent.
+  const std::string& watched_seat() const { return watched_seat_; }
+  void watch(std::string seat) { watched_seat_ = std::move(seat); }
+  std::uint64_t live_sent = 0;
 
   void start() {
     beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(10));
@@ -280,6 +294,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::string remote_;
   std::string stream_token_;
+  std::string watched_seat_;
   std::deque<std::string> queue_;
   bool writing_ = false;
   bool streaming_ = false;
@@ -349,6 +364,14 @@ PanelServer::Impl::Impl(PanelOptions o, PanelLog& l)
     layout = make_layout({}, options.layout);
   }
   view = unreachable_view("not asked yet", layout, alarms.to_json());
+  if (options.dds_enabled) {
+    dds = std::make_unique<PanelDds>(PanelDdsOptions{.domain_id = options.dds_domain,
+                                                     .cabin_network = options.dds_cabin_network,
+                                                     .profiles_file = options.dds_profiles_file,
+                                                     .security_dir = options.dds_security_dir,
+                                                     .name = "cabin-panel"},
+                                     [this] { on_live_change(); });
+  }
   const tcp::endpoint ep(asio::ip::make_address(options.address), options.port);
   acceptor.open(ep.protocol());
   acceptor.set_option(asio::socket_base::reuse_address(true));
@@ -487,6 +510,55 @@ void PanelServer::Impl::heartbeat() {
   });
 }
 
+void PanelServer::Impl::on_live_change() {
+  if (live_pending.exchange(true)) return;
+  asio::post(ioc, [self = this] {
+    self->live_pending = false;
+    self->push_live();
+  });
+}
+
+json PanelServer::Impl::live_of(const std::string& seat) const {
+  json out = dds ? dds->seat_json(seat, now_ms()) : json::object();
+  out["seat"] = seat;
+  return out;
+}
+
+void PanelServer::Impl::push_live() {
+  if (!dds) return;
+  std::map<std::string, std::pair<std::uint64_t, std::string>> events;  // one text per seat
+  for (auto it = streams.begin(); it != streams.end();) {
+    const std::shared_ptr<HttpSession>& s = *it;
+    const std::string& seat = s->watched_seat();
+    if (s->closed()) {
+      it = streams.erase(it);
+      continue;
+    }
+    if (seat.empty()) {
+      ++it;
+      continue;
+    }
+    auto e = events.find(seat);
+    if (e == events.end()) {
+      e = events.emplace(seat, std::pair{dds->changes(seat), std::string()}).first;
+    }
+    if (e->second.first == s->live_sent) {
+      ++it;
+      continue;
+    }
+    if (e->second.second.empty()) e->second.second = event_text("seat", live_of(seat));
+    s->live_sent = e->second.first;
+    if (!s->push(e->second.second)) {
+      ++clients_dropped;
+      log.event("warn", "client_dropped", {{"remote", s->remote()}, {"why", "too far behind"}});
+      it = streams.erase(it);
+      continue;
+    }
+    ++events_sent;
+    ++it;
+  }
+}
+
 void PanelServer::Impl::route(const std::shared_ptr<HttpSession>& s,
                               http::request<http::string_body>&& req) {
   const std::string target(sv(req.target()));
@@ -550,17 +622,30 @@ void PanelServer::Impl::route(const std::shared_ptr<HttpSession>& s,
       return s->send(
           error_response(http::status::service_unavailable, req, "busy", "too many live clients"));
     }
+    const auto query = query_of(target);
+    const std::string seat = query.contains("seat") ? query.at("seat") : "";
+    if (!seat.empty() && !pki::is_valid_seat_id(seat)) {
+      return s->send(
+          error_response(http::status::bad_request, req, "bad_request", "seat: not a seat id"));
+    }
     streams.push_back(s);
-    s->start_stream(session->token, event_text("cabin", view));
+    std::string first = event_text("cabin", view);
+    if (!seat.empty() && dds) {
+      s->watch(seat);
+      s->live_sent = dds->changes(seat);
+      first += event_text("seat", live_of(seat));
+    }
+    s->start_stream(session->token, std::move(first));
     return;
   }
   if (get && path.starts_with("/api/seats/")) {
     const std::string seat = path.substr(std::string_view("/api/seats/").size());
-    const std::optional<json> detail = seat_detail(status, seat);
+    std::optional<json> detail = seat_detail(status, seat);
     if (!detail) {
       return s->send(error_response(http::status::not_found, req, "unknown_seat",
                                     "the hub reports no seat '" + seat + "'"));
     }
+    if (dds) detail->update(dds->seat_json(seat, now_ms()));
     return s->send(json_response(http::status::ok, req, *detail));
   }
   if (get && path.starts_with("/api/maintenance/")) {
@@ -749,11 +834,19 @@ void PanelServer::run() {
                    {{"port", port()},
                     {"address", impl_->options.address},
                     {"control_socket", impl_->options.control_socket},
-                    {"accounts", impl_->accounts.all().size()}});
+                    {"accounts", impl_->accounts.all().size()},
+                    {"dds", !impl_->dds             ? "off"
+                            : impl_->dds->secured() ? impl_->options.dds_security_dir
+                                                    : "insecure"}});
   impl_->ioc.run();
-  impl_->log.event(
-      "info", "stopped",
-      {{"events_sent", impl_->events_sent}, {"clients_dropped", impl_->clients_dropped}});
+  json stopped = {{"events_sent", impl_->events_sent}, {"clients_dropped", impl_->clients_dropped}};
+  if (impl_->dds) {
+    const PanelDdsCounters c = impl_->dds->counters();
+    stopped["dds_maps"] = c.maps;
+    stopped["dds_statuses"] = c.statuses;
+    stopped["dds_rejected"] = c.rejected;
+  }
+  impl_->log.event("info", "stopped", stopped);
 }
 
 void PanelServer::stop() { impl_->ioc.stop(); }

@@ -81,6 +81,16 @@ int main(int argc, char** argv) {
   serve->add_option("--seat-map", o.seat_map_file, "the hub's seat map (default: the hub's seats)");
   serve->add_option("--layout", o.layout, "seat letters between aisles, e.g. ABC-DEF");
   serve->add_option("--db", o.db, "the hub's database, read-only, for the maintenance pages");
+  std::string dds_profile = "loopback";
+  bool dds_insecure = false;
+  serve->add_option("--dds-security", o.dds_security_dir,
+                    "read the seats' maps on the cabin network as this crew node (cabin-pki)");
+  serve->add_flag("--dds-insecure", dds_insecure,
+                  "read the seats' maps without DDS Security (an insecure cabin, tests)");
+  serve->add_option("--dds-profile", dds_profile, "participant profile: loopback or cabin")
+      ->check(CLI::IsMember({"loopback", "cabin"}))
+      ->capture_default_str();
+  serve->add_option("--profiles", o.dds_profiles_file, "Fast DDS XML profiles file");
   serve->add_option("--web-dir", o.web_dir, "the page's files")->capture_default_str();
   serve->add_option("--poll-ms", o.poll_ms, "how often the hub is asked for its status")
       ->check(CLI::Range(100, 60000))
@@ -111,6 +121,13 @@ int main(int argc, char** argv) {
   if (*add) return add_user(accounts_file, user, role, iterations);
 
   if (o.control_socket.empty()) o.control_socket = cabin_hub::default_control_socket(domain);
+  if (dds_insecure && !o.dds_security_dir.empty()) {
+    std::cerr << "cabin-panel: --dds-security and --dds-insecure exclude each other\n";
+    return kExitUsage;
+  }
+  o.dds_enabled = dds_insecure || !o.dds_security_dir.empty();
+  o.dds_domain = domain;
+  o.dds_cabin_network = dds_profile == "cabin";
   cabin_panel::PanelLog log;
   std::unique_ptr<cabin_panel::PanelServer> server;
   try {

@@ -1,10 +1,13 @@
 // The cabin-panel process's server: HTTPS (Boost.Beast over OpenSSL) serving the static page and
 // the JSON API, a live stream of the cabin (server-sent events), logins, sessions and CSRF
-// checks, and the hub's control socket behind it: polled for `status`, asked for the actions.
+// checks, and the hub's control socket behind it: polled for `status`, asked for the actions;
+// with dds_enabled, the seats' own pressure maps and comfort figures from the cabin network
+// (panel_dds.hpp) in the seat detail and, for a live client watching that seat, its stream.
 // docs/cabin-panel.md.
 //
 // Threads: one runs the io_context and owns every piece of state (sessions, alarms, the view);
-// one polls the hub; two others run what may take long (a password hash, an action the hub takes
+// one polls the hub; Fast DDS's deliver the seats' samples into a locked store and wake the
+// first; two others run what may take long (a password hash, an action the hub takes
 // up to 5 s to answer) and post their results back. Nothing waits on a browser: each live
 // client has a bounded queue, and one that falls behind or stops reading is dropped.
 //
@@ -34,6 +37,13 @@ struct PanelOptions {
   std::string seat_map_file;   // the hub's seat map; empty: the seats the hub reports
   std::string layout;          // "ABC-DEF"; empty: from the letters in use
   std::string db;              // the hub's database, read-only, for maintenance; empty: none
+  // The panel's reader of the seats' maps and comfort figures on the cabin network (panel_dds.hpp):
+  // off unless dds_enabled; dds_security_dir the crew node directory (empty: no DDS Security).
+  bool dds_enabled = false;
+  int dds_domain = 0;
+  bool dds_cabin_network = false;  // false: the loopback profile
+  std::string dds_profiles_file;
+  std::string dds_security_dir;
   std::int64_t poll_ms = 500;
   std::int64_t action_timeout_ms = 5000;
   std::size_t max_connections = 128;
