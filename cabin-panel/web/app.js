@@ -25,6 +25,7 @@ let me = null;
 let view = null;
 let trend = [];
 let selected = null;
+let live = null;  // the selected seat's own readings (pressure map, comfort), from the stream
 let events = null;
 
 function fmt(n, digits = 1) { return typeof n === 'number' ? n.toFixed(digits) : '–'; }
@@ -154,20 +155,24 @@ function heatColour(v, max) {
 }
 
 function selectSeat(id) {
+  if (selected !== id) live = null;
   selected = id;
   renderSeatMap();
   renderSeatDetail();
   $('seat-section').hidden = false;
+  startEvents();  // the stream now carries this seat's own readings too
 }
 
-// The selected seat from the live view, so it follows the stream as the seat map does.
+// The selected seat from the live view, so it follows the stream as the seat map does, with its
+// own readings (pressure map, BRD%, air-springs) when the panel reads the cabin network.
 function renderSeatDetail() {
   if (!selected) return;
   const box = $('seat-detail');
   $('seat-h').textContent = `Seat ${selected}`;
   box.replaceChildren();
-  const s = view.seats.find((seat) => seat.seat === selected);
-  if (!s) { box.append(el('p', { class: 'error' }, 'not in the seat map')); return; }
+  const hubSeat = view.seats.find((seat) => seat.seat === selected);
+  if (!hubSeat) { box.append(el('p', { class: 'error' }, 'not in the seat map')); return; }
+  const s = { ...hubSeat, ...(live && live.seat === selected ? live : {}) };
   const dl = el('dl', { 'data-detail': s.seat, 'data-mode': s.mode });
   const add = (k, v) => dl.append(el('dt', {}, k), el('dd', {}, v == null || v === '' ? '–' : String(v)));
   add('Mode', s.mode); add('State', (STATES[s.state] || [])[1] || s.state);
@@ -177,17 +182,67 @@ function renderSeatDetail() {
   add('Drifting', s.drifting ? 'yes' : 'no');
   add('Seat cabin pressure', s.cabin_pressure_kpa != null ? `${fmt(s.cabin_pressure_kpa, 2)} kPa` : null);
   if (s.last_command) add('Last command', `${s.last_command.kind}${s.last_command.ok === undefined ? ' (no result yet)' : s.last_command.ok ? ' ok' : ' failed: ' + s.last_command.message}`);
+  const c = s.comfort;
+  if (c) {
+    add('BRD%', `${fmt(c.brd_pct, 1)} %`);
+    add('Peak contact pressure', `${fmt(c.peak_kpa, 1)} kPa`);
+    add('Contact area', `${fmt(c.contact_area_m2 * 1e4, 0)} cm²`);
+    add('Load share A1…A5', Object.entries(c.region_share).map(([r, f]) => `${r} ${fmt(f * 100, 0)} %`).join(', '));
+    add('Air-springs (gauge)', `lower ${fmt(c.air_spring_kpa.lower, 2)} kPa, upper ${fmt(c.air_spring_kpa.upper, 2)} kPa`);
+    add('Learned this flight', `lower ${fmt(c.learned_air_spring_kpa.lower, 2)} kPa, upper ${fmt(c.learned_air_spring_kpa.upper, 2)} kPa`);
+  }
+  if (s.pressure_map) add('Pressure map', `${s.pressure_map.rows} × ${s.pressure_map.cols}, ${ago(s.pressure_map.age_ms)} old`);
   box.append(dl);
   if (s.pressure_map) box.append(renderHeatMap(s.pressure_map));
+  else box.append(el('p', { id: 'no-map' }, 'No pressure map from this seat (the panel reads none, or the seat sends none).'));
   $('maint-form').hidden = ROLE_RANK[me.role] < 2;
 }
 
+// The map as the passenger's back: row 0 (lumbar end) at the bottom, the passenger's left on the
+// left; the backrest regions outlined and named; a colour scale in kPa on the right.
+const CELL = 24;
+const SCALE_W = 64;
 function renderHeatMap(m) {
-  const canvas = el('canvas', { id: 'heatmap', width: m.cols * 12, height: m.rows * 12, role: 'img',
+  const w = m.cols * CELL, h = m.rows * CELL;
+  const max = Math.max(m.max_kpa, 1);
+  const canvas = el('canvas', { id: 'heatmap', width: w + SCALE_W, height: h + 2, role: 'img',
+    'data-max-kpa': String(m.max_kpa),
     'aria-label': `pressure map ${m.rows} by ${m.cols}, max ${fmt(m.max_kpa, 1)} kPa` });
   const g = canvas.getContext('2d');
-  m.kpa.forEach((v, i) => { g.fillStyle = heatColour(v, m.max_kpa); g.fillRect((i % m.cols) * 12, Math.floor(i / m.cols) * 12, 12, 12); });
-  return canvas;
+  const x = (col) => col * CELL, y = (row) => (m.rows - 1 - row) * CELL + 1;
+  m.kpa.forEach((v, i) => { g.fillStyle = heatColour(v, max); g.fillRect(x(i % m.cols), y(Math.floor(i / m.cols)), CELL, CELL); });
+  if (m.regions) {
+    const at = (r, c) => (r < 0 || c < 0 || r >= m.rows || c >= m.cols ? null : m.regions[r * m.cols + c]);
+    g.strokeStyle = '#fff'; g.lineWidth = 2; g.beginPath();
+    for (let r = 0; r < m.rows; r++) {
+      for (let c = 0; c < m.cols; c++) {
+        if (at(r, c) !== at(r, c + 1) && c + 1 < m.cols) { g.moveTo(x(c + 1), y(r)); g.lineTo(x(c + 1), y(r) + CELL); }
+        if (at(r, c) !== at(r + 1, c) && r + 1 < m.rows) { g.moveTo(x(c), y(r)); g.lineTo(x(c) + CELL, y(r)); }
+      }
+    }
+    g.stroke();
+    const centres = {};
+    m.regions.forEach((name, i) => {
+      if (!name) return;
+      const p = centres[name] || (centres[name] = [0, 0, 0]);
+      p[0] += x(i % m.cols) + CELL / 2; p[1] += y(Math.floor(i / m.cols)) + CELL / 2; p[2] += 1;
+    });
+    g.font = 'bold 11px system-ui, sans-serif'; g.textAlign = 'center'; g.textBaseline = 'middle';
+    for (const [name, [sx, sy, n]] of Object.entries(centres)) {
+      g.fillStyle = 'rgba(255,255,255,0.85)'; g.fillRect(sx / n - 11, sy / n - 7, 22, 14);
+      g.fillStyle = '#111'; g.fillText(name, sx / n, sy / n);
+    }
+  }
+  const bx = w + 8, bw = 14;
+  for (let py = 0; py < h; py++) { g.fillStyle = heatColour(max * (1 - py / (h - 1)), max); g.fillRect(bx, py + 1, bw, 1); }
+  g.fillStyle = '#111'; g.font = '11px system-ui, sans-serif'; g.textAlign = 'left';
+  g.textBaseline = 'top'; g.fillText(`${fmt(max, 1)}`, bx + bw + 3, 1);
+  g.textBaseline = 'middle'; g.fillText(`${fmt(max / 2, 1)}`, bx + bw + 3, h / 2 + 1);
+  g.textBaseline = 'bottom'; g.fillText('0', bx + bw + 3, h + 1);
+  g.fillText('kPa', bx + bw + 3, h - 14);
+  const figure = el('figure', { class: 'heatmap' }, canvas,
+    el('figcaption', {}, `Contact pressure, kPa (scale 0–${fmt(max, 1)}). Top: upper back (A1); bottom: lumbar (A5); A2 and A3 the sides, A4 mid back; seen from the front, passenger's left on the left.`));
+  return figure;
 }
 
 function showResult(r) {
@@ -202,8 +257,12 @@ function render() {
 
 function startEvents() {
   if (events) events.close();
-  events = new EventSource('/api/events');
+  events = new EventSource(selected ? `/api/events?seat=${encodeURIComponent(selected)}` : '/api/events');
   events.addEventListener('cabin', (e) => { view = JSON.parse(e.data); render(); });
+  events.addEventListener('seat', (e) => {
+    live = JSON.parse(e.data);
+    if (live.seat === selected) renderSeatDetail();
+  });
   events.addEventListener('trend', (e) => { trend.push(JSON.parse(e.data)); renderTrend(); });
   events.onerror = async () => {
     const r = await get('/api/session');
