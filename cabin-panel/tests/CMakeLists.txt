@@ -14,6 +14,8 @@ seat_add_test(panel_process_test
   LABELS dds
   PREFIX "panel.")
 target_compile_definitions(panel_process_test PRIVATE
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
   CABIN_HUB="$<TARGET_FILE:cabin-hub>"
   CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
   CABIN_FAKE_SEAT="$<TARGET_FILE:cabin-fake-seat>"
@@ -30,10 +32,13 @@ seat_add_test(panel_browser_test
   TIMEOUT 240
   PREFIX "panel.")
 target_compile_definitions(panel_browser_test PRIVATE
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
   CABIN_HUB="$<TARGET_FILE:cabin-hub>"
   CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
   CABIN_FAKE_SEAT="$<TARGET_FILE:cabin-fake-seat>"
   CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
-add_dependencies(panel_browser_test cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
-seat_test_needs(panel cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
+add_dependencies(panel_browser_test cabin-hub cabin-ctl cabin-fake-seat cabin-panel seat-agent
+                 seat-board-sim)
+seat_test_needs(panel cabin-hub cabin-ctl cabin-fake-seat cabin-panel seat-agent seat-board-sim)

@@ -1,12 +1,15 @@
 // A cabin for the panel's process tests: a real cabin-hub on loopback DDS (its own domain),
 // three cabin-fake-seat seats (1A, 1B, 1C), a throwaway certificate made with openssl, accounts
-// made with `cabin-panel add-user`, and cabin-panel serving HTTPS on a free port. Every child is
-// stopped by its PID and every file removed; every wait is bounded.
+// made with `cabin-panel add-user`, and cabin-panel serving HTTPS on a free port. With
+// real_seat, 1C is a real seat-agent on a simulated seat (seat-board-sim, a 50th-percentile man
+// at 100 deg) publishing its pressure maps, and the panel reads them (--dds-insecure). Every
+// child is stopped by its PID and every file removed; every wait is bounded.
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <regex>
 #include <string>
@@ -47,7 +50,8 @@ class PanelCabin : public ::testing::Test {
   }
 
   // The whole cabin, the panel last; `panel_args` are added to cabin-panel serve's.
-  void start_cabin(int domain_offset, std::vector<std::string> panel_args = {}) {
+  void start_cabin(int domain_offset, std::vector<std::string> panel_args = {},
+                   bool real_seat = false) {
     dir_ = test_support::unique_tmp_path("panel-test");
     std::filesystem::create_directories(dir_);
     make_certificate();
@@ -61,8 +65,18 @@ class PanelCabin : public ::testing::Test {
                   dir_ + "/seats.txt"});
     ASSERT_TRUE(test_support::wait_for_path(socket_, kStartLimit)) << hub_->output();
     for (const char* seat : {"1A", "1B", "1C"}) {
+      if (real_seat && std::string(seat) == "1C") {
+        start_real_seat(seat);
+        continue;
+      }
       spawn({CABIN_FAKE_SEAT, "--domain", std::to_string(domain_), "--profiles", CABIN_DDS_PROFILES,
              "--seat", seat, "--pressure-kpa", "80.0"});
+    }
+    if (real_seat) {
+      for (const char* arg : {"--dds-insecure", "--profiles", CABIN_DDS_PROFILES, "--domain"}) {
+        panel_args.emplace_back(arg);
+      }
+      panel_args.push_back(std::to_string(domain_));
     }
     std::vector<std::string> argv = {CABIN_PANEL,
                                      "serve",
@@ -144,6 +158,27 @@ class PanelCabin : public ::testing::Test {
   test_support::ChildProcess* panel_ = nullptr;
 
  private:
+  // A seat-agent on its simulated boards, joined to the hub's domain without DDS Security.
+  void start_real_seat(const std::string& seat) {
+    const std::string stem = dir_ + "/seat-" + seat;
+    spawn({SEAT_BOARD_SIM, "--protocol", "v1", "--pty-link", stem + ".pty", "--passenger", "m50",
+           "--recline", "100", "--seed", "7"});
+    ASSERT_TRUE(test_support::wait_for_path(stem + ".pty", kStartLimit));
+    const nlohmann::json config = {
+        {"controller", {{"mode", "auto"}}},
+        {"lockout", {{"source", "hub"}}},
+        {"paths", {{"status_file", stem + ".status.json"}, {"control_socket", stem + ".sock"}}},
+        {"cabin",
+         {{"domain_id", domain_},
+          {"dds_profile", "loopback"},
+          {"profiles_file", CABIN_DDS_PROFILES},
+          {"outbox", stem + ".outbox.json"}}},
+        {"logging", {{"format", "json"}}}};
+    std::ofstream(stem + ".agent.json") << config.dump(2);
+    spawn({SEAT_AGENT, "--seat-id", seat, "--device", stem + ".pty", "--protocol", "v1", "--config",
+           stem + ".agent.json", "--insecure"});
+  }
+
   void make_certificate() {
     cert_ = dir_ + "/panel.crt";
     const test_support::RunResult r = test_support::run_to_end(
