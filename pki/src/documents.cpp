@@ -54,9 +54,12 @@ std::vector<AllowRule> rules_of(std::string_view node) {
       return {rule};
     }
     case NodeKind::kCrew:
-      // Two rules, as one rule's partitions would apply to all of its topics.
-      return {subscribing({"cabin/v2/cabin_state"}, {hub}),
-              subscribing({"cabin/v2/seat_status", "cabin/v2/seat_map"}, {any_seat})};
+      // One rule with both partitions: a display's readers (proto::Role::kObserver) subscribe
+      // in "hub" and "seat-*" alike, and Fast DDS refuses a reader any of whose partitions its
+      // rule lacks. Only the hub writes in "hub" and only seats write seat topics; the adapter
+      // still refuses a seat sample from outside its seat's partition.
+      return {subscribing({"cabin/v2/cabin_state", "cabin/v2/seat_status", "cabin/v2/seat_map"},
+                          {hub, any_seat})};
     case NodeKind::kTech: {
       Topics every = all(kHubTopics);
       every.insert(every.end(), kSeatTopics.begin(), kSeatTopics.end());

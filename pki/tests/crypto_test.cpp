@@ -249,11 +249,13 @@ TEST_F(Documents, ASeatPublishesInItsOwnPartitionOnly) {
 TEST_F(Documents, CrewReadsStateStatusAndMapsAndPublishesNothing) {
   const std::vector<Rule> r =
       rules(pki::permissions_xml("crew-1", "CN=crew-1,O=cabin", ten_years_));
-  ASSERT_EQ(r.size(), 2U);  // one rule per partition list: Fast DDS mixes a rule's lists
-  EXPECT_TRUE(r[0].publish.empty() && r[1].publish.empty());
-  EXPECT_EQ(r[0].subscribe, (std::vector<Criteria>{{{"cabin/v2/cabin_state"}, {"hub"}}}));
-  EXPECT_EQ(r[1].subscribe,
-            (std::vector<Criteria>{{{"cabin/v2/seat_status", "cabin/v2/seat_map"}, {"seat-*"}}}));
+  // One rule, both partitions: a display's readers subscribe in both (proto::Role::kObserver).
+  ASSERT_EQ(r.size(), 1U);
+  EXPECT_TRUE(r[0].publish.empty());
+  EXPECT_EQ(
+      r[0].subscribe,
+      (std::vector<Criteria>{{{"cabin/v2/cabin_state", "cabin/v2/seat_status", "cabin/v2/seat_map"},
+                              {"hub", "seat-*"}}}));
 }
 
 TEST_F(Documents, TechReadsEveryTopicAndPublishesNothing) {
