@@ -28,6 +28,7 @@ seat_add_library(cabin_sim_run
     src/database_report.cpp
     src/flight_director.cpp
     src/lockout_watch.cpp
+    src/panel.cpp
     src/process.cpp
     src/report.cpp
     src/report_parts.cpp
@@ -59,20 +60,22 @@ if(SEAT_INSTALLED_PATHS)
   set(CABIN_SIM_PROGRAMS
     CABIN_SIM_HUB="${bin}/cabin-hub" CABIN_SIM_AGENT="${bin}/seat-agent"
     CABIN_SIM_BOARD="${bin}/seat-board-sim" CABIN_SIM_PKI="${bin}/cabin-pki"
-    CABIN_SIM_DISCOVERY_SERVER="${bin}/cabin-discovery-server"
+    CABIN_SIM_DISCOVERY_SERVER="${bin}/cabin-discovery-server" CABIN_SIM_PANEL="${bin}/cabin-panel"
     CABIN_SIM_SCENARIO_DIR="${SEAT_FULL_DATA_DIR}/cabin-scenarios")
 else()
   set(CABIN_SIM_PROGRAMS
     CABIN_SIM_HUB="$<TARGET_FILE:cabin-hub>" CABIN_SIM_AGENT="$<TARGET_FILE:seat-agent>"
     CABIN_SIM_BOARD="$<TARGET_FILE:seat-board-sim>" CABIN_SIM_PKI="$<TARGET_FILE:cabin-pki>"
     CABIN_SIM_DISCOVERY_SERVER="$<TARGET_FILE:cabin-discovery-server>"
+    CABIN_SIM_PANEL="$<TARGET_FILE:cabin-panel>"
     CABIN_SIM_SCENARIO_DIR="${CABIN_SIM_SCENARIO_DIR}")
 endif()
 target_compile_definitions(cabin-sim PRIVATE ${CABIN_SIM_PROGRAMS}
   CABIN_SIM_DDS_PROFILES="${SEAT_DDS_PROFILES}")
 install(DIRECTORY ${CABIN_SIM_SCENARIO_DIR}/ DESTINATION ${SEAT_DATA_DIR}/cabin-scenarios
         COMPONENT tools)
-add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki cabin-discovery-server)
+add_dependencies(cabin-sim cabin-hub seat-agent seat-board-sim cabin-pki cabin-discovery-server
+                 cabin-panel)
 
 # Many light seats in one process: the hub and the network at widebody sizes (docs/cabin-sim.md).
 seat_add_executable(cabin-seat-swarm

@@ -95,6 +95,13 @@ void Cabin::prepare() {
     throw std::runtime_error(o_.scenario.origin + ":" + std::to_string(a->line) + ": " + a->name +
                              " acts on the cabin's network: run it with --hosts netns");
   }
+  if (!o_.panel.empty()) {
+    parse_panel_address(o_.panel);  // throws, before anything starts
+    if (o_.hosts == RunOptions::Hosts::kNetns) {
+      throw std::runtime_error(
+          "--panel runs beside the cabin on this machine: not with --hosts netns");
+    }
+  }
   if (o_.scenario.contains("lose_node") && !o_.discovery_backup) {
     throw std::runtime_error(o_.scenario.origin +
                              ": lose_node backup needs the backup discovery server: "
@@ -147,6 +154,10 @@ void Cabin::check_binaries() const {
                                             &o_.binaries.seat_board_sim, &o_.binaries.dds_profiles};
   if (!o_.insecure) needed.push_back(&o_.binaries.cabin_pki);
   if (o_.discovery_backup) needed.push_back(&o_.binaries.cabin_discovery_server);
+  if (!o_.panel.empty()) {
+    needed.push_back(&o_.binaries.cabin_panel);
+    needed.push_back(&o_.binaries.openssl);
+  }
   for (const std::string* bin : needed) {
     if (bin->empty() || ::access(bin->c_str(), R_OK) != 0) {
       throw std::runtime_error("missing: '" + *bin + "' (build the project, or --bin-dir)");

@@ -9,6 +9,7 @@
 //   toggle_bench.cpp     the lockout benchmark and the CPU around each toggle
 //   network_faults.cpp   faults on the wire (loss, cuts, the backup node lost), the cut-off
 //                        seats followed, and their checks
+//   panel.cpp            cabin-panel beside the cabin (--panel)
 //   resources.cpp        CPU and memory of the processes, and their scheduling
 //   database_report.cpp  what the hub's database holds at the end, and its checks
 //   report.cpp           the report and its checks; report_seats.cpp its per-seat section
@@ -42,6 +43,14 @@ inline constexpr double kProgressEveryMs = 1000;
 // after it, which the network checks hold the seat to.
 inline constexpr std::int64_t kAgentHubSilenceMs = 3000;
 inline constexpr const char* kBackupHost = "backup";
+
+// Where cabin-sim --panel serves the crew's panel.
+struct PanelAddress {
+  std::string host;        // IPv4
+  std::uint16_t port = 0;  // 0: any free one
+};
+// "127.0.0.1:8443"; throws std::runtime_error saying what is wrong.
+PanelAddress parse_panel_address(const std::string& text);
 
 struct LockoutSection;
 struct SeatSection;
@@ -89,6 +98,8 @@ class Cabin {
   void start_hub();
   void start_board(SeatRun& s);
   void start_agent(SeatRun& s);
+  // --panel (panel.cpp): its certificate, demo account and panel.json; cabin-panel serving.
+  void start_panel();
   Scheduling cabin_scheduling() const;
   // --discovery server or hub_peers: the hub's address:port
   std::string discovery_servers() const;
@@ -194,6 +205,7 @@ class Cabin {
   Seats seats_;
   std::unique_ptr<Process> hub_;
   std::unique_ptr<Process> backup_;  // --discovery-backup
+  std::unique_ptr<Process> panel_;   // --panel
   std::set<std::string> links_down_;
   std::vector<NetCut> cuts_;
   ojson net_losses_ = ojson::array();

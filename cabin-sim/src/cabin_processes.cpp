@@ -43,6 +43,7 @@ std::string seconds_text(milliseconds ms) {
 
 void Cabin::start() {
   start_hub();
+  if (!o_.panel.empty()) start_panel();
   if (o_.discovery_backup) start_backup();
   for (auto& s : seats_) start_board(*s);
   wait_for_ptys();
@@ -209,6 +210,7 @@ void Cabin::watch_children() {
     report_unexpected_exit(*s->board, "seat " + s->plan.seat_id + ": seat-board-sim");
   }
   if (hub_) report_unexpected_exit(*hub_, "cabin-hub");
+  if (panel_) report_unexpected_exit(*panel_, "cabin-panel");
   if (backup_) report_unexpected_exit(*backup_, "the backup discovery server");
 }
 
@@ -245,6 +247,7 @@ void Cabin::stop_for_report() {
   for (auto& s : seats_) {
     stop_and_report(*s->agent, "seat " + s->plan.seat_id + ": seat-agent", milliseconds(5000));
   }
+  if (panel_) stop_and_report(*panel_, "cabin-panel", milliseconds(3000));
   if (hub_down_) event("the hub was down at the end");
   stop_and_report(*hub_, "cabin-hub", milliseconds(5000));
   if (backup_ && !backup_->stop_requested()) {
@@ -259,6 +262,7 @@ void Cabin::stop_all() {
   for (auto& s : seats_) {
     if (s->board) s->board->stop(milliseconds(3000));
   }
+  if (panel_) panel_->stop(milliseconds(3000));
   if (hub_) hub_->stop(milliseconds(5000));
   if (backup_) backup_->stop(milliseconds(3000));
 }

@@ -170,6 +170,9 @@ int main(int argc, char** argv) {
   app.add_flag("--discovery-backup", o.discovery_backup,
                "with --discovery server: a second discovery server on a node of its own, the "
                "seats clients of both (the scenario's `lose_node backup` loses it)");
+  app.add_option("--panel", o.panel,
+                 "HOST:PORT: run cabin-panel there beside the cabin (port 0: any); panel.json in "
+                 "the work directory names its URL and a demo crew login");
   app.add_flag("--json", json_out, "print the report as one JSON object");
   app.add_option("--report", report_path, "also write the JSON report to this file");
   app.add_flag("--quiet", quiet, "no progress display");
@@ -194,7 +197,9 @@ int main(int argc, char** argv) {
                 locate(bin_dir, "seat-board-sim", CABIN_SIM_BOARD),
                 CABIN_SIM_DDS_PROFILES,
                 locate(bin_dir, "cabin-pki", CABIN_SIM_PKI),
-                locate(bin_dir, "cabin-discovery-server", CABIN_SIM_DISCOVERY_SERVER)};
+                locate(bin_dir, "cabin-discovery-server", CABIN_SIM_DISCOVERY_SERVER),
+                locate(bin_dir, "cabin-panel", CABIN_SIM_PANEL),
+                "/usr/bin/openssl"};
   try {
     if (scenario_path.empty()) {
       o.scenario = cabin_sim::FlightScenario::parse(cabin_sim::kDefaultScenario,

@@ -1,9 +1,12 @@
 # The whole cabin as processes (hub, agents, board simulators) on the shipped flight scenarios.
+find_package(OpenSSL 3 REQUIRED)
 seat_add_test(cabin_test
   SOURCES cabin_test.cpp
-  DEPS nlohmann_json::nlohmann_json
+  DEPS nlohmann_json::nlohmann_json Boost::boost OpenSSL::SSL OpenSSL::Crypto Threads::Threads
   LABELS cabin
   TIMEOUT 400)
+# The panel's HTTPS client (--panel).
+target_include_directories(cabin_test PRIVATE ${PROJECT_SOURCE_DIR}/cabin-panel/tests)
 target_compile_definitions(cabin_test PRIVATE
   CABIN_SIM="$<TARGET_FILE:cabin-sim>"
   CABIN_SCENARIOS="${PROJECT_SOURCE_DIR}/config/cabin-scenarios")

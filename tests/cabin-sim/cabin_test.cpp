@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cabin_run_support.hpp"
+#include "https_client.hpp"
 #include "test_support/child_process.hpp"
 #include "test_support/test_domain.hpp"
 
@@ -176,6 +177,75 @@ TEST(Cabin, CtrlCStopsEveryProcessItStartedAndStillReports) {
     stopped = stopped || e["what"].get<std::string>().find("stopped by a signal") == 0;
   }
   EXPECT_TRUE(stopped) << r["events"].dump(1);
+}
+
+// cabin-sim --panel: the panel's URL in panel.json answers, its demo crew login logs in, and
+// the seats' own pressure maps reach the seat detail through the secured cabin (crew-1).
+TEST(Cabin, ThePanelBesideTheCabinAnswersAtTheUrlItsPanelJsonNames) {
+  const std::string dir = test_support::unique_tmp_path("cabin-test-panel");
+  const std::string report = dir + ".report.json";
+  json panel;
+  json detail;
+  int login_status = 0;
+  int cabin_status = 0;
+  json r;
+  {
+    ChildProcess child({CABIN_SIM, "--seats", "2", "--domain",
+                        std::to_string(proto_test::test_domain(27)), "--work-dir", dir, "--report",
+                        report, "--panel", "127.0.0.1:0", "--quiet"});
+    ASSERT_TRUE(test_support::wait_until(
+        [&] {
+          std::ifstream in(dir + "/panel.json");
+          panel = json::parse(in, nullptr, false);
+          return panel.is_object() || !child.running();
+        },
+        std::chrono::seconds(60), std::chrono::milliseconds(200)))
+        << child.output();
+    ASSERT_TRUE(panel.is_object()) << child.output();
+    const std::string url = panel.value("url", "");
+    ASSERT_EQ(url.rfind("https://127.0.0.1:", 0), 0U) << panel.dump();
+    const auto port = static_cast<std::uint16_t>(std::stoi(url.substr(url.rfind(':') + 1)));
+    const std::string cert = panel.value("certificate", "");
+    const panel_test::Reply login =
+        panel_test::Https(port, cert)
+            .request("POST", "/login",
+                     json{{"user", panel["user"]}, {"password", panel["password"]}}.dump());
+    login_status = login.status;
+    const std::string set_cookie =
+        login.headers.count("Set-Cookie") ? login.headers.at("Set-Cookie") : "";
+    const std::string cookie = set_cookie.substr(0, set_cookie.find(';'));
+    cabin_status =
+        panel_test::Https(port, cert).request("GET", "/api/cabin", "", {{"Cookie", cookie}}).status;
+    // The seat's map: once the hub knows the seat and the panel has read a map (1 a second).
+    test_support::wait_until(
+        [&] {
+          const panel_test::Reply d =
+              panel_test::Https(port, cert)
+                  .request("GET", "/api/seats/1A", "", {{"Cookie", cookie}});
+          detail = d.json();
+          return d.status == 200 && detail.contains("pressure_map");
+        },
+        std::chrono::seconds(60), std::chrono::milliseconds(500));
+    child.signal(SIGINT);
+    const auto stop_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (child.running() && std::chrono::steady_clock::now() < stop_deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_FALSE(child.running()) << child.output();
+    std::ifstream in(report);
+    r = json::parse(in, nullptr, false);
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+  std::filesystem::remove(report, ignored);
+  EXPECT_EQ(panel.value("user", ""), "demo-crew");
+  EXPECT_EQ(panel.value("role", ""), "crew");
+  EXPECT_GE(panel.value("password", "").size(), 12U);
+  EXPECT_EQ(login_status, 200);
+  EXPECT_EQ(cabin_status, 200);
+  EXPECT_TRUE(detail.contains("pressure_map")) << detail.dump();
+  ASSERT_TRUE(r.is_object());
+  EXPECT_TRUE(r["checks"]["no_process_left"].value("passed", false)) << r["checks"].dump();
 }
 
 TEST(Cabin, AMaintenanceCampaignRecalibratesEverySeatWithOneRecordEach) {

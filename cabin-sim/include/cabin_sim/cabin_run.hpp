@@ -29,9 +29,11 @@ struct Binaries {
   std::string cabin_hub;
   std::string seat_agent;
   std::string seat_board_sim;
-  std::string dds_profiles;            // Fast DDS XML profiles (loopback)
-  std::string cabin_pki;               // makes the flight's throwaway PKI
-  std::string cabin_discovery_server;  // the backup discovery server (--discovery-backup)
+  std::string dds_profiles;                  // Fast DDS XML profiles (loopback)
+  std::string cabin_pki;                     // makes the flight's throwaway PKI
+  std::string cabin_discovery_server;        // the backup discovery server (--discovery-backup)
+  std::string cabin_panel;                   // the crew's panel (--panel)
+  std::string openssl = "/usr/bin/openssl";  // the panel's self-signed certificate
 };
 
 struct RunOptions {
@@ -65,6 +67,9 @@ struct RunOptions {
   // With "server": a second discovery server (cabin-discovery-server, server 1) on a node of its
   // own ("backup"), every seat a client of both; the scenario's `lose_node backup` loses it.
   bool discovery_backup = false;
+  // "HOST:PORT" (IPv4; port 0: any free one): cabin-panel serves the crew's panel there, and
+  // panel.json in the work directory names its URL and a demo crew login; empty: no panel.
+  std::string panel;
   // Bounds the checks hold the cabin to (wall time).
   double ack_bound_ms = 1000;      // every seat has acknowledged a lockout change
   double compliance_bound_s = 30;  // every seat is at its take-off/landing state
