@@ -42,3 +42,18 @@ target_include_directories(gate_link_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/s
 target_compile_definitions(gate_link_bench PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
                                                    GATE_SYNC="$<TARGET_FILE:gate-sync>")
 add_dependencies(gate_link_bench fleet-server gate-sync)
+
+# The crew's view of a lockout, hub to the page's DOM in chromium, beside N real seats streaming
+# their maps to the panel (docs/benchmarks.md "The crew panel").
+seat_add_benchmark(panel_live_bench
+  SOURCES panel_live_bench.cpp
+  DEPS Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json Threads::Threads
+       seat_test_support cabin_hub_control)
+target_include_directories(panel_live_bench PRIVATE ${PROJECT_SOURCE_DIR}/cabin-panel/tests)
+target_compile_definitions(panel_live_bench PRIVATE
+  CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
+  SEAT_AGENT="$<TARGET_FILE:seat-agent>"
+  SEAT_BOARD_SIM="$<TARGET_FILE:seat-board-sim>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+add_dependencies(panel_live_bench cabin-hub cabin-panel seat-agent seat-board-sim)
