@@ -4,6 +4,7 @@
 //   cabin-ctl phase takeoff
 //   cabin-ctl lockout on --reason turbulence
 //   cabin-ctl assign 12C --passenger p-7f3a
+//   cabin-ctl erase p-7f3a                   # the passenger's profile, on the ground's request
 //   cabin-ctl maintain 12C recalibrate
 //   cabin-ctl history 12C --since 2026-03-01 --kind recalibrate --json
 //   cabin-ctl due --older-than 90d --csv
@@ -613,6 +614,7 @@ struct Subcommands {
   CLI::App* lockout = nullptr;
   CLI::App* assign = nullptr;
   CLI::App* clear = nullptr;
+  CLI::App* erase = nullptr;
   CLI::App* maintain = nullptr;
   CLI::App* reset = nullptr;
   CLI::App* history = nullptr;
@@ -657,6 +659,9 @@ void add_hub_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.assign->add_option("--lumbar", a.lumbar, "lumbar preference -1..1");
   s.clear = app.add_subcommand("clear", "clear a seat's passenger");
   s.clear->add_option("SEAT", a.seat, "seat id")->required();
+  s.erase = app.add_subcommand(
+      "erase", "erase a passenger's profile (asked for on the ground; gate-sync does it)");
+  s.erase->add_option("PASSENGER", a.passenger, "pseudonymous passenger id")->required();
   s.maintain = app.add_subcommand("maintain", "start a maintenance procedure on a seat");
   s.maintain->add_option("SEAT", a.seat, "seat id")->required();
   s.maintain
@@ -681,7 +686,8 @@ void add_database_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.audit->add_option("SEAT", t.seat, "only this seat");
   s.audit->add_option("--since", t.since, "from this day (YYYY-MM-DD, UTC)");
   s.audit->add_option("--until", t.until, "before this day (YYYY-MM-DD, UTC)");
-  s.audit->add_option("--kind", t.kind, "phase, lockout, ack, assign, deboard, command, finding");
+  s.audit->add_option("--kind", t.kind,
+                      "phase, lockout, ack, assign, deboard, command, finding, erasure");
   s.audit->add_option("--limit", t.limit, "at most this many")->check(CLI::Range(1, 1'000'000));
   s.due = app.add_subcommand("due", "routine maintenance due (reads the database)");
   s.due->add_option("--older-than", a.older_than, "age, e.g. 90d, 12w, 36h")->required();
@@ -715,6 +721,8 @@ void run_hub_command(const Options& o, const Arguments& a, const Subcommands& s)
     print_result(o, ask_hub(o, request));
   } else if (s.clear->parsed()) {
     print_result(o, ask_hub(o, {{"cmd", "clear"}, {"seat", a.seat}}));
+  } else if (s.erase->parsed()) {
+    print_result(o, ask_hub(o, {{"cmd", "erase"}, {"passenger", a.passenger}}));
   } else if (s.maintain->parsed()) {
     print_result(o, ask_hub(o, {{"cmd", "maintain"}, {"seat", a.seat}, {"kind", a.procedure}}));
   } else if (s.reset->parsed()) {

@@ -200,6 +200,8 @@ constexpr std::string_view kSelectSeats = R"sql(
 SELECT seat_id, mat_name, first_seen_ms, last_seen_ms FROM seats
 ORDER BY CAST(substr(seat_id, 1, length(seat_id) - 1) AS INTEGER), substr(seat_id, -1))sql";
 
+constexpr std::string_view kDeleteProfile = "DELETE FROM profiles WHERE passenger_id = ?1";
+
 constexpr std::string_view kSelectProfile = R"sql(
 SELECT passenger_id, ideal_model, lumbar_preference, learned_settings_json, updated_ms
 FROM profiles WHERE passenger_id = ?1)sql";
@@ -472,6 +474,16 @@ Result<Profile> CabinStore::profile(std::string_view passenger_id) {
   if (!model.ok()) return Error{ErrorCode::kCorrupt, what + ": " + model.error().message};
   return Profile{(*stmt)->column_text(0), *model, (*stmt)->column_double(2),
                  (*stmt)->column_text(3), (*stmt)->column_int64(4)};
+}
+
+Result<bool> CabinStore::erase_profile(std::string_view passenger_id) {
+  const std::string what = "erase profile " + in_quotes(passenger_id);
+  if (Status s = validate_id(passenger_id, "passenger_id", what); !s.ok()) return s;
+  Result<CachedStatement> stmt = db_.cached(kDeleteProfile);
+  if (!stmt.ok()) return with_context(stmt.error(), what);
+  (*stmt)->bind(1, passenger_id);
+  if (Status s = (*stmt)->run(); !s.ok()) return with_context(s.error(), what);
+  return db_.changes() == 1;
 }
 
 // Maintenance ------------------------------------------------------------------------------------

@@ -39,6 +39,8 @@ Reply Hub::dispatch_request(const nlohmann::json& request, TimeMs now_ms) {
       return start_maintenance(r.seat, r.kind, r.actor, now_ms);
     case ControlCommand::kResetDepressurization:
       return reset_depressurization(r.actor, now_ms);
+    case ControlCommand::kErase:
+      return erase_passenger(r.passenger, r.actor, now_ms);
   }
   return {};
 }

@@ -103,6 +103,11 @@ std::optional<Reply> command_fields(const Fields& f, const std::string& cmd, Con
     if (auto bad = f.only({"seat"})) return bad;
     return f.text("seat", true, r.seat);
   }
+  if (cmd == "erase") {
+    r.command = C::kErase;
+    if (auto bad = f.only({"passenger"})) return bad;
+    return f.text("passenger", true, r.passenger);
+  }
   if (cmd == "maintain") {
     r.command = C::kMaintain;
     if (auto bad = f.only({"seat", "kind"})) return bad;
@@ -110,7 +115,7 @@ std::optional<Reply> command_fields(const Fields& f, const std::string& cmd, Con
     return f.text("kind", true, r.kind);
   }
   return bad_request("unknown cmd \"" + cmd +
-                     "\" (status, phase, lockout, assign, clear, maintain, reset, "
+                     "\" (status, phase, lockout, assign, clear, erase, maintain, reset, "
                      "reset_depressurization)");
 }
 

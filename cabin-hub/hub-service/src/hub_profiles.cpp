@@ -149,6 +149,7 @@ Reply Hub::assign_passenger(std::string_view seat_id, std::string_view passenger
     return std::move(*bad);
   }
   const std::string pid(passenger_id);
+  erased_.erase(pid);  // assigned again after an erasure: a new boarding, learned from again
   auto found = find_profile(pid);
   if (!found.ok()) return failure(RequestError::kStorage, found.error().message);
   const bool is_new = !found->has_value();
@@ -192,6 +193,34 @@ Reply Hub::clear_passenger(std::string_view seat_id, std::string_view actor, Tim
   return reply;
 }
 
+Reply Hub::erase_passenger(std::string_view passenger_id, std::string_view actor, TimeMs now_ms) {
+  std::optional<storage::IdealModel> unused;
+  if (auto bad = check_assignment(passenger_id, std::nullopt, std::nullopt, unused)) {
+    return std::move(*bad);
+  }
+  const std::string pid(passenger_id);
+  auto found = find_profile(pid);
+  if (!found.ok()) return failure(RequestError::kStorage, found.error().message);
+  const bool had_profile = found->has_value();
+  profiles_.erase(pid);
+  erased_.insert(pid);
+  writes_.push_back(ErasureWrite{pid});  // after any queued write of the profile: it goes too
+  json seats = json::array();
+  for (auto& [id, seat] : seats_) {
+    if (seat.assigned_passenger == pid) {
+      seat.assigned_passenger.clear();
+      seats.push_back(id);
+    }
+  }
+  audit(now_ms, actor, storage::audit_kind::kErasure, std::nullopt,
+        {{"passenger", pid}, {"had_profile", had_profile}, {"seats", seats}});
+  log(Level::kInfo, "profile_erased", {{"passenger", pid}, {"had_profile", had_profile}});
+  Reply reply;
+  reply.result = {{"passenger", pid}, {"had_profile", had_profile}, {"seats", seats}};
+  flush(now_ms, reply.output, false);
+  return reply;
+}
+
 // A seat that reports no passenger while one is assigned has restarted (a new seat computer,
 // a crashed agent): it gets the profile again, so the passenger keeps their settings.
 void Hub::resend_profile_if_restarted(const SeatEntry& seat, const std::string& seat_id,
@@ -224,6 +253,10 @@ void Hub::deboard_seat(const std::string& seat_id, SeatEntry& seat, std::string_
   if (pid.empty()) pid = seat.assigned_passenger;
   seat.assigned_passenger.clear();
   if (pid.empty()) return;
+  if (erased_.count(pid) > 0) {  // erased on request: nothing of this flight is kept
+    log(Level::kInfo, "deboard", {{"passenger", pid}, {"merged", false}, {"note", "erased"}});
+    return;
+  }
   auto found = find_profile(pid);
   if (!found.ok()) {
     log(Level::kError, "profile_unreadable",

@@ -132,6 +132,7 @@ Hub::Kept Hub::apply(const Write& write, TimeMs now_ms, HubOutput& out) {
   if (auto* set = std::get_if<CalibrationWrite>(&write))
     return apply_calibration(*set, now_ms, out);
   if (auto* install = std::get_if<InstallWrite>(&write)) return apply_install(*install, now_ms);
+  if (auto* erasure = std::get_if<ErasureWrite>(&write)) return apply_erasure(*erasure);
   return apply_audit(std::get<storage::AuditEntry>(write));
 }
 
@@ -149,6 +150,13 @@ Hub::Kept Hub::apply_seat(const SeatWrite& write) {
   } else {
     seats_in_db_.insert(write.seat_id);
   }
+  return std::nullopt;
+}
+
+Hub::Kept Hub::apply_erasure(const ErasureWrite& write) {
+  storage::Result<bool> erased = store_.erase_profile(write.passenger_id);
+  if (!erased.ok() && storage_fault(erased.code())) return erased.error();
+  if (!erased.ok()) write_failed("erasure " + write.passenger_id, erased.error());
   return std::nullopt;
 }
 

@@ -397,6 +397,42 @@ TEST_F(HubTest, DeboardingMergesTheLearnedSettingsIntoTheProfile) {
   EXPECT_FLOAT_EQ(again.output.commands[0].profile().learned_air_spring_kpa()[1], 1.5F);
 }
 
+TEST_F(HubTest, AnErasureDeletesTheProfileAuditsItAndNothingOfTheFlightIsLearnedAgain) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("12C", 1), kT0);
+  ASSERT_TRUE(hub.assign_passenger("12C", "p-1", std::string("zenk"), 0.0, "crew", kT0).ok());
+  cabin::SeatStatus s = status("12C", 1);
+  s.passenger_id("p-1");
+  s.learned_air_spring_kpa({2.0F, 1.5F});
+  s.auto_mode_s(1800);
+  (void)hub.on_seat_status(s, kT0 + 1000);
+  ASSERT_TRUE(store_->profile("p-1").ok());
+
+  cabin_hub::Reply erased = hub.handle_request(
+      json{{"cmd", "erase"}, {"actor", "gate-sync"}, {"passenger", "p-1"}}, kT0 + 1500);
+  ASSERT_TRUE(erased.ok()) << erased.message;
+  EXPECT_EQ(erased.result["had_profile"], true);
+  EXPECT_EQ(erased.result["seats"], json::array({"12C"}));
+  EXPECT_EQ(store_->profile("p-1").code(), storage::ErrorCode::kNotFound);
+  auto audited = store_->audit({.kind = std::string(storage::audit_kind::kErasure)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 1U);
+  EXPECT_EQ(audited->front().actor, "gate-sync");
+
+  // The seat still reports the passenger: deboarding keeps nothing of them.
+  ASSERT_TRUE(hub.request_phase("deboarding", "crew", kT0 + 2000).ok());
+  EXPECT_EQ(store_->profile("p-1").code(), storage::ErrorCode::kNotFound);
+  // Asked again (a confirmation lost on the way up): harmless, and says there was none.
+  cabin_hub::Reply again = hub.handle_request(
+      json{{"cmd", "erase"}, {"actor", "gate-sync"}, {"passenger", "p-1"}}, kT0 + 3000);
+  ASSERT_TRUE(again.ok()) << again.message;
+  EXPECT_EQ(again.result["had_profile"], false);
+  const cabin_hub::Reply bad =
+      hub.handle_request(json{{"cmd", "erase"}, {"passenger", "p 1"}}, kT0 + 3000);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message.find("passenger id"), std::string::npos) << bad.message;
+}
+
 TEST_F(HubTest, AMaintenanceRecordIsStoredOnceAndAckedEvenWhenResent) {
   Hub& hub = start();
   for (int i = 0; i < 3; ++i) {

@@ -180,6 +180,8 @@ inline constexpr std::string_view kFinding = "finding";  // the hub found someth
 inline constexpr std::string_view kCalibration = "calibration";
 // A seat unit installed at a seat (the installation, and the ones it ended).
 inline constexpr std::string_view kUnitInstalled = "unit_installed";
+// A passenger's profile erased on request (the erasure the ground sent down).
+inline constexpr std::string_view kErasure = "erasure";
 }  // namespace audit_kind
 
 struct AuditEntry {
@@ -220,6 +222,9 @@ class CabinStore {
   // Profiles.
   Result<ProfileWrite> put_profile(const Profile& profile);
   Result<Profile> profile(std::string_view passenger_id);
+  // Deletes the passenger's profile (an erasure asked for on the ground, docs/fleet.md); true
+  // when there was one, false when there was none (already erased, or never here).
+  Result<bool> erase_profile(std::string_view passenger_id);
 
   // Maintenance history. The record's seat must be registered (upsert_seat) first.
   Result<InsertOutcome> record_maintenance(const StoredRecord& record);

@@ -25,6 +25,7 @@ enum class ControlCommand : std::uint8_t {
   kReset,
   kMaintain,
   kResetDepressurization,
+  kErase,
 };
 
 // The fields a command uses; the others stay empty.
@@ -35,7 +36,7 @@ struct ControlRequest {
   bool on = false;                     // kLockout
   std::string reason{};                // kLockout (required when on)
   std::string seat{};                  // kAssign, kClear, kReset, kMaintain
-  std::string passenger{};             // kAssign
+  std::string passenger{};             // kAssign, kErase
   std::optional<std::string> model{};  // kAssign, when given and not empty
   std::optional<double> lumbar{};      // kAssign
   std::string kind{};                  // kMaintain

@@ -130,6 +130,10 @@ class Hub {
                          std::optional<double> lumbar_preference, std::string_view actor,
                          TimeMs now_ms);
   Reply clear_passenger(std::string_view seat_id, std::string_view actor, TimeMs now_ms);
+  // The ground asked for the passenger's erasure (gate-sync, docs/fleet.md): their profile is
+  // deleted (queued, like every write), audited, forgotten by any seat entry assigned them, and
+  // not learned again at this run's deboarding. Answers whether the hub held a profile.
+  Reply erase_passenger(std::string_view passenger_id, std::string_view actor, TimeMs now_ms);
   Reply start_maintenance(std::string_view seat_id, std::string_view kind, std::string_view actor,
                           TimeMs now_ms);
   Reply reset_faults(std::string_view seat_id, std::string_view actor, TimeMs now_ms);
@@ -200,8 +204,11 @@ class Hub {
     std::string unit_serial;
     TimeMs at_ms = 0;
   };
+  struct ErasureWrite {
+    std::string passenger_id;
+  };
   using Write = std::variant<SeatWrite, RecordWrite, storage::Profile, storage::AuditEntry,
-                             CalibrationWrite, InstallWrite>;
+                             CalibrationWrite, InstallWrite, ErasureWrite>;
   // What keeps a write queued: the storage fault it met; none when it is done (stored, or
   // refused for its own fault).
   using Kept = std::optional<storage::Error>;
@@ -277,6 +284,7 @@ class Hub {
   Kept apply(const Write& write, TimeMs now_ms, HubOutput& out);
   Kept apply_seat(const SeatWrite& write);
   Kept apply_profile(const storage::Profile& profile);
+  Kept apply_erasure(const ErasureWrite& write);
   Kept apply_audit(const storage::AuditEntry& entry);
   void write_failed(const std::string& what, const storage::Error& error);
 
@@ -307,6 +315,7 @@ class Hub {
   std::set<std::string, std::less<>> unknown_seats_;  // logged once each (bounded)
   std::map<std::string, std::pair<std::string, cabin::CommandKind>, std::less<>> open_commands_;
   std::map<std::string, storage::Profile, std::less<>> profiles_;  // cache of stored + queued
+  std::set<std::string, std::less<>> erased_;  // erased in this run: not learned again
   std::deque<Write> writes_;
   std::set<std::string, std::less<>> queued_seat_writes_;  // ids of the records and sets queued
   nlohmann::json caller_;  // the control request being handled: its peer, for audit()
