@@ -9,6 +9,7 @@
 #   fleet_https           generic HTTPS server and client adapters (Beast, OpenSSL, mutual TLS)
 #   fleet_uplink          the aircraft's end: batches kept in a state file until confirmed
 #   fleet_cabin_reader    what the hub stored since the uplink's marks, from its SQLite file
+#   fleet_hub_link        what comes down handed to the hub through its control socket
 #   gate-sync             the aircraft's end of the gate link, a process beside cabin-hub
 #   fleet_ground          the fleet server's requests over FleetStore (GroundService, StorePool)
 #   fleet-server          the ground end of the gate link
@@ -27,6 +28,8 @@ seat_add_library(fleet_core
     src/sync_planner.cpp
     src/report_table.cpp
     src/profiles_json.cpp
+    src/erasure_plan.cpp
+    src/retention.cpp
   PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_library(fleet_pg
@@ -62,9 +65,14 @@ seat_add_library(fleet_cabin_reader
   SOURCES src/cabin_reader.cpp
   DEPS fleet_core seat_storage)
 
+seat_add_library(fleet_hub_link
+  SOURCES src/hub_link.cpp
+  DEPS fleet_uplink fleet_cabin_reader
+  PRIVATE_DEPS cabin_hub_control seat_common nlohmann_json::nlohmann_json)
+
 seat_add_executable(gate-sync
   SOURCES tools/gate_sync_main.cpp
-  DEPS fleet_uplink fleet_cabin_reader seat_common CLI11::CLI11
+  DEPS fleet_uplink fleet_cabin_reader fleet_hub_link seat_common CLI11::CLI11
   COMPONENT cabin)
 
 seat_add_library(fleet_ground

@@ -1,5 +1,7 @@
 #include "fleet/cabin_reader.hpp"
 
+#include <algorithm>
+
 namespace fleet {
 
 namespace {
@@ -17,8 +19,26 @@ constexpr std::string_view kAuditSince = R"sql(
 SELECT audit_id, time_ms, actor, kind, seat_id, detail
 FROM audit_log WHERE audit_id > ?1 ORDER BY audit_id LIMIT ?2)sql";
 
+constexpr std::string_view kInstallationsSince = R"sql(
+SELECT installation_id, unit_serial, seat_id, from_ms, to_ms
+FROM seat_installations WHERE installation_id > ?1 ORDER BY installation_id LIMIT ?2)sql";
+
+constexpr std::string_view kInstallationEnd =
+    "SELECT unit_serial, seat_id, from_ms, to_ms FROM seat_installations WHERE installation_id = "
+    "?1";
+
+constexpr std::string_view kProfileHeld = "SELECT 1 FROM profiles WHERE passenger_id = ?1";
+
 // The hub's own drift records are named "hub-drift-<seat>-<since>" (cabin-hub's hub_pressure).
 constexpr std::string_view kDriftPrefix = "hub-drift-";
+
+// The ground's key for an installation: what it is, not the hub's row number, so a hub whose file
+// was replaced (its numbers counting from 1 again) sends the same installation under the same id.
+std::string installation_key(std::string_view aircraft_id, const std::string& seat_id,
+                             const std::string& unit_serial, std::int64_t from_ms) {
+  return std::string(aircraft_id) + "/" + seat_id + "/" + unit_serial + "/" +
+         std::to_string(from_ms);
+}
 
 Error from_storage(const storage::Error& e, std::string_view what) {
   const bool later = e.code == storage::ErrorCode::kBusy || e.code == storage::ErrorCode::kIo;
@@ -114,7 +134,69 @@ Result<CabinDelta> CabinReader::read_since(std::string_view aircraft_id, const C
                                       .detail = s.column_text(5)});
     }
   }
+  if (auto s = read_installations(aircraft_id, n, out); !s.ok()) return s.error();
   return out;
+}
+
+// New installations past the mark (and the removal of any already ended), then the end of those
+// sent while open.
+Status CabinReader::read_installations(std::string_view aircraft_id, std::int64_t limit,
+                                       CabinDelta& out) {
+  std::vector<std::int64_t> still_open;
+  for (std::int64_t id : out.marks.open_installations) {
+    auto stmt = db_.cached(kInstallationEnd);
+    if (!stmt.ok()) return from_storage(stmt.error(), "seat installations");
+    (*stmt)->bind(1, id);
+    auto row = (*stmt)->step();
+    if (!row.ok()) return from_storage(row.error(), "seat installations");
+    const auto& s = **stmt;
+    if (*row && s.column_optional_int64(3)) {
+      out.items.removals.push_back(
+          {.installation_id =
+               installation_key(aircraft_id, s.column_text(1), s.column_text(0), s.column_int64(2)),
+           .to_ms = *s.column_optional_int64(3)});
+    } else if (*row) {
+      still_open.push_back(id);
+    }
+  }
+  auto stmt = db_.cached(kInstallationsSince);
+  if (!stmt.ok()) return from_storage(stmt.error(), "seat installations");
+  (*stmt)->bind(1, out.marks.installation_id).bind(2, limit);
+  while (true) {
+    auto row = (*stmt)->step();
+    if (!row.ok()) return from_storage(row.error(), "seat installations");
+    if (!*row) break;
+    const auto& s = **stmt;
+    out.marks.installation_id = s.column_int64(0);
+    Installation i{.installation_id = installation_key(aircraft_id, s.column_text(2),
+                                                       s.column_text(1), s.column_int64(3)),
+                   .unit_serial = s.column_text(1),
+                   .seat_id = s.column_text(2),
+                   .from_ms = s.column_int64(3)};
+    if (const auto to_ms = s.column_optional_int64(4)) {
+      out.items.removals.push_back({.installation_id = i.installation_id, .to_ms = *to_ms});
+    } else {
+      still_open.push_back(s.column_int64(0));
+    }
+    out.items.installations.push_back(std::move(i));
+  }
+  std::sort(still_open.begin(), still_open.end());
+  out.marks.open_installations = std::move(still_open);
+  return {};
+}
+
+Result<std::set<std::string>> CabinReader::profiles_held(
+    const std::vector<std::string>& passenger_ids) {
+  std::set<std::string> held;
+  for (const std::string& id : passenger_ids) {
+    auto stmt = db_.cached(kProfileHeld);
+    if (!stmt.ok()) return from_storage(stmt.error(), "profiles");
+    (*stmt)->bind(1, id);
+    auto row = (*stmt)->step();
+    if (!row.ok()) return from_storage(row.error(), "profiles");
+    if (*row) held.insert(id);
+  }
+  return held;
 }
 
 }  // namespace fleet

@@ -60,7 +60,9 @@ ORDER BY time_ms, event, id)sql";
 
 constexpr std::string_view kSyncStatus = R"sql(
 SELECT s.aircraft_id, s.confirmed_seq, s.highest_seq, s.highest_seq - s.confirmed_seq AS gap,
-       s.updated_ms AS last_sync_ms, b.items AS last_batch_items
+       s.updated_ms AS last_sync_ms, b.items AS last_batch_items,
+       (SELECT count(*) FROM erasure_pending e WHERE e.aircraft_id = s.aircraft_id)
+         AS erasures_pending
 FROM sync_state s
 LEFT JOIN ingest_batches b ON b.aircraft_id = s.aircraft_id AND b.batch_seq = s.highest_seq
 WHERE ($1::text IS NULL OR s.aircraft_id = $1)
@@ -170,7 +172,8 @@ Result<ReportTable> FleetQueries::sync_status(const std::optional<std::string>& 
                           {"highest_seq", true},
                           {"gap", true},
                           {"last_sync_ms", true},
-                          {"last_batch_items", true}});
+                          {"last_batch_items", true},
+                          {"erasures_pending", true}});
 }
 
 Result<ReportTable> FleetQueries::drift_ranking(int limit) {

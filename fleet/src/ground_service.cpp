@@ -1,8 +1,11 @@
 #include "fleet/ground_service.hpp"
 
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "fleet/batch_json.hpp"
+#include "fleet/erasure.hpp"
+#include "fleet/erasure_plan.hpp"
 #include "fleet/profiles_json.hpp"
 
 namespace fleet {
@@ -14,6 +17,12 @@ HttpsResponse error_response(int status, const Error& error) {
                        .body = nlohmann::json{{"error", std::string(to_string(error.code))},
                                               {"message", error.message}}
                                    .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
+}
+
+TimeMs system_now_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 int http_status(ErrorCode code) {
@@ -71,6 +80,8 @@ HttpsResponse GroundService::handle(const HttpsRequest& request) {
   if (path == "/v1/batches" && request.method == "POST") return post_batch(request);
   if (path == "/v1/sync" && request.method == "GET") return get_sync(request);
   if (path == "/v1/profiles" && request.method == "GET") return get_profiles(request);
+  if (path == "/v1/erasures" && request.method == "GET") return get_erasures(request);
+  if (path == "/v1/erasures" && request.method == "POST") return post_erasures(request);
   return error_response(
       404, Error{ErrorCode::kNotFound, "no such request: " + request.method + " " + path});
 }
@@ -150,6 +161,38 @@ HttpsResponse GroundService::get_profiles(const HttpsRequest& request) {
   log(request.peer_common_name + ": profiles of " + std::to_string(ids->size()) + " passengers, " +
       std::to_string(found->unknown.size()) + " unknown");
   return HttpsResponse{.body = profiles_to_json(*found)};
+}
+
+HttpsResponse GroundService::get_erasures(const HttpsRequest& request) {
+  if (request.peer_common_name.empty()) {
+    return error_response(403, Error{ErrorCode::kRefused, "no aircraft certificate"});
+  }
+  const std::string aircraft = request.peer_common_name;
+  auto pending = stores_.with_store<std::vector<std::string>>([&](FleetStore& store) {
+    return pending_erasures(store.connection(), aircraft, kMaxErasuresPerRequest);
+  });
+  if (!pending.ok()) return error_response(http_status(pending.code()), pending.error());
+  return HttpsResponse{
+      .body = erasures_to_json({.aircraft_id = aircraft, .passengers = *pending}, kErasuresFormat)};
+}
+
+// An aircraft confirms only its own erasures: the list's aircraft must be the certificate's.
+HttpsResponse GroundService::post_erasures(const HttpsRequest& request) {
+  auto done = erasures_from_json(request.body, kErasuresDoneFormat);
+  if (!done.ok()) return error_response(400, done.error());
+  if (auto s = check_aircraft_identity(request.peer_common_name, done->aircraft_id); !s.ok()) {
+    log("refused " + request.peer_address + ": " + s.error().message);
+    return error_response(403, s.error());
+  }
+  auto moved = stores_.with_store<std::vector<std::string>>([&](FleetStore& store) {
+    return confirm_erasures(store.connection(), done->aircraft_id, done->passengers,
+                            options_.now_ms ? options_.now_ms() : system_now_ms());
+  });
+  if (!moved.ok()) return error_response(http_status(moved.code()), moved.error());
+  log(done->aircraft_id + ": " + std::to_string(moved->size()) + " erasures done on board");
+  return HttpsResponse{
+      .body = erasures_to_json({.aircraft_id = done->aircraft_id, .passengers = *moved},
+                               kErasuresConfirmedFormat)};
 }
 
 }  // namespace fleet

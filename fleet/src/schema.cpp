@@ -235,9 +235,21 @@ CREATE TRIGGER contributions_are_facts BEFORE UPDATE OR DELETE ON profile_contri
   FOR EACH ROW EXECUTE FUNCTION fleet_contributions_erasable();
 )sql";
 
+// Erasures on board: an aircraft that erased a passenger's profile from its hub says so, and the
+// pending row moves here, so the ground shows where it is done and where it is still to do.
+constexpr std::string_view kV3 = R"sql(
+CREATE TABLE erasure_done (
+  passenger_id text NOT NULL REFERENCES erasures,
+  aircraft_id  text NOT NULL REFERENCES aircraft,
+  done_ms      bigint NOT NULL,
+  PRIMARY KEY (passenger_id, aircraft_id)
+);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "aircraft, positions, units, items, ledger, conflicts, sync", kV1},
     Migration{2, "erasures: a passenger's contributions deleted on request", kV2},
+    Migration{3, "erasures done on board, per aircraft", kV3},
 };
 
 // pg_advisory_xact_lock's key: any constant that no other code on the database uses.

@@ -87,7 +87,9 @@ std::string state_to_json(const UplinkState& state) {
               {"marks",
                {{"record_rowid", state.marks.record_rowid},
                 {"calibration_rowid", state.marks.calibration_rowid},
-                {"audit_id", state.marks.audit_id}}},
+                {"audit_id", state.marks.audit_id},
+                {"installation_id", state.marks.installation_id},
+                {"open_installations", state.marks.open_installations}}},
               {"next_seq", state.next_seq},
               {"confirmed_seq", state.confirmed_seq},
               {"pending", std::move(pending)}}
@@ -108,6 +110,9 @@ Result<UplinkState> state_from_json(std::string_view text) {
     const json& m = root.at("marks");
     s.marks = {m.at("record_rowid").get<std::int64_t>(),
                m.at("calibration_rowid").get<std::int64_t>(), m.at("audit_id").get<std::int64_t>()};
+    // Absent from a state written before installations were sent: none sent yet.
+    s.marks.installation_id = m.value("installation_id", std::int64_t{0});
+    s.marks.open_installations = m.value("open_installations", std::vector<std::int64_t>{});
     s.next_seq = root.at("next_seq").get<std::int64_t>();
     s.confirmed_seq = root.at("confirmed_seq").get<std::int64_t>();
     for (const json& b : root.at("pending")) {

@@ -95,4 +95,43 @@ Result<ManifestProfiles> Uplink::fetch_profiles(const std::vector<std::string>& 
   return profiles_from_json(response->body);
 }
 
+namespace {
+
+Result<ErasureList> erasure_reply(const Result<HttpsResponse>& response, std::string_view format,
+                                  const std::string& aircraft_id) {
+  if (!response.ok()) return Error{response.code(), "erasures: " + response.error().message};
+  if (response->status != 200) {
+    return Error{response->status == 403 ? ErrorCode::kRefused : ErrorCode::kUnreachable,
+                 "erasures: the ground answered " + std::to_string(response->status) + ": " +
+                     response->body};
+  }
+  auto list = erasures_from_json(response->body, format);
+  if (!list.ok()) return list.error();
+  if (list->aircraft_id != aircraft_id) {
+    return Error{ErrorCode::kInternal,
+                 "erasures: a reply for " + list->aircraft_id + ", not for " + aircraft_id};
+  }
+  return list;
+}
+
+}  // namespace
+
+Result<std::vector<std::string>> Uplink::fetch_erasures() {
+  const std::string& aircraft = planner_.state().aircraft_id;
+  auto list = erasure_reply(client_.request("GET", "/v1/erasures"), kErasuresFormat, aircraft);
+  if (!list.ok()) return list.error();
+  return std::move(list->passengers);
+}
+
+Result<std::vector<std::string>> Uplink::confirm_erasures(
+    const std::vector<std::string>& passengers) {
+  const std::string& aircraft = planner_.state().aircraft_id;
+  const std::string body =
+      erasures_to_json({.aircraft_id = aircraft, .passengers = passengers}, kErasuresDoneFormat);
+  auto list = erasure_reply(client_.request("POST", "/v1/erasures", body), kErasuresConfirmedFormat,
+                            aircraft);
+  if (!list.ok()) return list.error();
+  return std::move(list->passengers);
+}
+
 }  // namespace fleet

@@ -8,6 +8,8 @@ seat_add_test(fleet_core_test
     sync_planner_test.cpp
     report_table_test.cpp
     profiles_json_test.cpp
+    erasure_plan_test.cpp
+    retention_test.cpp
   DEPS fleet_core
   LABELS unit
   PREFIX fleet.)
@@ -36,7 +38,8 @@ seat_add_test(fleet_gate_test
 target_compile_definitions(fleet_gate_test PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>")
 seat_test_needs(fleet fleet-server)
 
-# gate-sync beside a hub's SQLite file, against fleet-server.
+# gate-sync beside a hub's SQLite file, against fleet-server; a cabin-hub process where what
+# comes down goes through the hub.
 seat_add_test(fleet_gate_sync_test
   SOURCES gate_sync_test.cpp
   DEPS fleet_core fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
@@ -44,8 +47,9 @@ seat_add_test(fleet_gate_sync_test
   TIMEOUT 300
   PREFIX fleet.)
 target_compile_definitions(fleet_gate_sync_test PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
-                                                        GATE_SYNC="$<TARGET_FILE:gate-sync>")
-seat_test_needs(fleet fleet-server gate-sync)
+  GATE_SYNC="$<TARGET_FILE:gate-sync>" CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
+seat_test_needs(fleet fleet-server gate-sync cabin-hub)
 
 # fleet-ctl's queries as the maintenance organisation runs them, on a database of the test's own.
 seat_add_test(fleet_ctl_test

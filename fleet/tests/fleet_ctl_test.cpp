@@ -4,6 +4,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include "fleet/erasure.hpp"
 #include "fleet_db_fixture.hpp"
 #include "test_support/child_process.hpp"
 
@@ -158,7 +159,7 @@ TEST_F(FleetCtl, UnknownNamesAndBadArgumentsHaveTheirOwnExitCodes) {
       << out;
 }
 
-TEST_F(FleetCtl, ForgetErasesAPassengersContributionsAndListsTheAircraftStillToHearOfIt) {
+TEST_F(FleetCtl, ForgetErasesAPassengersContributionsAndShowsEachAircraftPendingOrDone) {
   fleet::Batch flights{.aircraft_id = "C-GSEA", .batch_seq = 2};
   flights.contributions.push_back(
       fleet_test::contribution("p-7f3a", "AC871-2026-03-01", 3.0, 2.0, 3'600'000));
@@ -174,8 +175,10 @@ TEST_F(FleetCtl, ForgetErasesAPassengersContributionsAndListsTheAircraftStillToH
   const json erased = ctl_json({"forget", "p-7f3a"});
   ASSERT_EQ(erased.size(), 2u) << erased.dump();
   EXPECT_EQ(erased[0]["contributions_deleted"], 2);
-  EXPECT_EQ(erased[0]["pending_aircraft"], "C-FTJP");
-  EXPECT_EQ(erased[1]["pending_aircraft"], "C-GSEA");
+  EXPECT_EQ(erased[0]["aircraft_id"], "C-FTJP");
+  EXPECT_EQ(erased[0]["erasure"], "pending");
+  EXPECT_EQ(erased[1]["aircraft_id"], "C-GSEA");
+  EXPECT_EQ(erased[1]["erasure"], "pending");
   EXPECT_EQ(store().profile("p-7f3a").code(), fleet::ErrorCode::kNotFound);
   EXPECT_TRUE(store().profile("p-other").ok());
   EXPECT_EQ(count(fleet::ItemKind::kContribution), 1);
@@ -189,9 +192,60 @@ TEST_F(FleetCtl, ForgetErasesAPassengersContributionsAndListsTheAircraftStillToH
   EXPECT_EQ(again[0]["contributions_deleted"], 0);
   EXPECT_EQ(again.size(), 2u);
 
+  // C-GSEA's hub erased the profile: done there, still pending on C-FTJP; confirming twice
+  // changes nothing.
+  auto moved =
+      fleet::confirm_erasures(store().connection(), "C-GSEA", {"p-7f3a", "p-other"}, real_now_ms());
+  ASSERT_TRUE(moved.ok()) << moved.to_string();
+  EXPECT_EQ(*moved, std::vector<std::string>{"p-7f3a"});
+  EXPECT_TRUE(
+      fleet::confirm_erasures(store().connection(), "C-GSEA", {"p-7f3a"}, real_now_ms())->empty());
+  const json after = ctl_json({"forget", "p-7f3a"});
+  ASSERT_EQ(after.size(), 2u) << after.dump();
+  EXPECT_EQ(after[0]["aircraft_id"], "C-FTJP");
+  EXPECT_EQ(after[0]["erasure"], "pending");
+  EXPECT_EQ(after[1]["aircraft_id"], "C-GSEA");
+  EXPECT_EQ(after[1]["erasure"], "done");
+  const json sync = ctl_json({"sync"});
+  ASSERT_EQ(sync.size(), 2u) << sync.dump();
+  EXPECT_EQ(sync[0]["aircraft_id"], "C-FTJP");
+  EXPECT_EQ(sync[0]["erasures_pending"], 1);
+  EXPECT_EQ(sync[1]["erasures_pending"], 0);
+
   std::string out;
   EXPECT_EQ(ctl({"forget", "p-nobody"}, &out), 3);
   EXPECT_NE(out.find("no passenger p-nobody in the fleet database"), std::string::npos) << out;
+}
+
+TEST_F(FleetCtl, RetentionForgetsOnlyThePassengersUnusedForLongerThanThePeriod) {
+  const fleet::TimeMs now = real_now_ms();
+  fleet::Batch flights{.aircraft_id = "C-GSEA", .batch_seq = 2};
+  flights.contributions.push_back(
+      fleet_test::contribution("p-old", "AC871-old", 3.0, 2.0, 3'600'000, now - 800 * kDay));
+  flights.contributions.push_back(
+      fleet_test::contribution("p-back", "AC871-old", 3.0, 2.0, 3'600'000, now - 800 * kDay));
+  flights.contributions.push_back(
+      fleet_test::contribution("p-back", "AC871-new", 3.0, 2.0, 3'600'000, now - 10 * kDay));
+  FLEET_ASSERT_OK(store().ingest(flights));
+
+  const json listed = ctl_json({"retention", "--older-than", "730d", "--dry-run"});
+  ASSERT_EQ(listed.size(), 1u) << listed.dump();
+  EXPECT_EQ(listed[0]["passenger_id"], "p-old");
+  EXPECT_EQ(listed[0]["erasure"], "expired");
+  EXPECT_TRUE(store().profile("p-old").ok());  // a dry run forgets nothing
+
+  const json forgotten = ctl_json({"retention", "--older-than", "730d"});
+  ASSERT_EQ(forgotten.size(), 1u) << forgotten.dump();
+  EXPECT_EQ(forgotten[0]["passenger_id"], "p-old");
+  EXPECT_EQ(forgotten[0]["aircraft_id"], "C-GSEA");
+  EXPECT_EQ(forgotten[0]["erasure"], "pending");  // the aircraft still to erase it
+  EXPECT_EQ(store().profile("p-old").code(), fleet::ErrorCode::kNotFound);
+  EXPECT_TRUE(store().profile("p-back").ok());
+  EXPECT_TRUE(ctl_json({"retention", "--older-than", "730d"}).empty());
+
+  std::string out;
+  EXPECT_EQ(ctl({"retention", "--older-than", "two-years"}, &out), 1);
+  EXPECT_NE(out.find("--older-than 'two-years'"), std::string::npos) << out;
 }
 
 }  // namespace

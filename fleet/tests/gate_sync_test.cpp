@@ -6,10 +6,14 @@
 
 #include <filesystem>
 
+#include "fleet/erasure.hpp"
+#include "fleet/fleet_queries.hpp"
 #include "fleet/profiles_json.hpp"
+#include "fleet/report_table.hpp"
 #include "fleet/sync_planner.hpp"
 #include "gate_fixture.hpp"
 #include "storage/cabin_store.hpp"
+#include "test_support/test_domain.hpp"
 
 namespace {
 
@@ -49,22 +53,24 @@ class GateSync : public fleet_test::GateTest {
  protected:
   std::string hub_db() const { return pki_.path("hub.db"); }
 
-  std::vector<std::string> gate_sync_argv(std::uint16_t port) const {
+  std::vector<std::string> gate_sync_argv(std::uint16_t port,
+                                          const std::string& aircraft = kAircraft) const {
+    const bool other = aircraft != kAircraft;
     return {GATE_SYNC,
             "--hub-db",
-            hub_db(),
+            other ? pki_.path("hub-" + aircraft + ".db") : hub_db(),
             "--aircraft",
-            kAircraft,
+            aircraft,
             "--state",
-            pki_.path("gate-state.json"),
+            pki_.path(other ? "gate-state-" + aircraft + ".json" : "gate-state.json"),
             "--ground",
             "127.0.0.1:" + std::to_string(port),
             "--server-name",
             fleet_test::kGroundName,
             "--cert",
-            pki_.path(std::string(kAircraft) + ".pem"),
+            pki_.path(aircraft + ".pem"),
             "--key",
-            pki_.path(std::string(kAircraft) + ".key"),
+            pki_.path(aircraft + ".key"),
             "--ground-ca",
             pki_.path("ground-ca.pem"),
             "--period-ms",
@@ -183,6 +189,153 @@ TEST_F(GateSync, AManifestBringsDownItsPassengersProfilesForTheHub) {
   ASSERT_FALSE(common::write_file_atomically(pki_.path("manifest.txt"), "p 7f3a\n"));
   EXPECT_EQ(test_support::run_tool(argv, &output), 3);
   EXPECT_NE(output.find("manifest line 1"), std::string::npos) << output;
+}
+
+TEST_F(GateSync, AUnitInstalledOnOneAircraftThenOnAnotherShowsBothOnTheGround) {
+  const std::int64_t hour = 3'600'000;
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  std::string output;
+  // C-GSEA: SU-1042 at 12C; sent while it is still there.
+  auto a = storage::CabinStore::open(hub_db());
+  ASSERT_TRUE(a.ok()) << a.status().to_string();
+  ASSERT_TRUE(a->upsert_seat("12C", "thesis", kNowMs).ok());
+  ASSERT_TRUE(a->install_unit("12C", "SU-1042", kNowMs).ok());
+  auto argv_a = gate_sync_argv(server.port());
+  argv_a.emplace_back("--once");
+  ASSERT_EQ(test_support::run_tool(argv_a, &output), 0) << output;
+  EXPECT_EQ(count(ItemKind::kInstallation), 1);
+  EXPECT_EQ(count(ItemKind::kRemoval), 0);
+  // SU-2231 replaces it at 12C: the end of SU-1042's installation goes at the next sync.
+  ASSERT_TRUE(a->install_unit("12C", "SU-2231", kNowMs + hour).ok());
+  ASSERT_EQ(test_support::run_tool(argv_a, &output), 0) << output;
+  // C-FTJP: SU-1042 at 3B.
+  const std::string other = fleet_test::kOtherAircraft;
+  auto b = storage::CabinStore::open(pki_.path("hub-" + other + ".db"));
+  ASSERT_TRUE(b.ok()) << b.status().to_string();
+  ASSERT_TRUE(b->upsert_seat("3B", "thesis", kNowMs).ok());
+  ASSERT_TRUE(b->install_unit("3B", "SU-1042", kNowMs + 2 * hour).ok());
+  auto argv_b = gate_sync_argv(server.port(), other);
+  argv_b.emplace_back("--once");
+  ASSERT_EQ(test_support::run_tool(argv_b, &output), 0) << output;
+
+  EXPECT_EQ(count(ItemKind::kInstallation), 3);
+  EXPECT_EQ(count(ItemKind::kRemoval), 1);
+  fleet::FleetQueries queries(store().connection());
+  auto history = queries.unit_history("SU-1042");
+  ASSERT_TRUE(history.ok()) << history.to_string();
+  ASSERT_EQ(history->rows.size(), 3u) << fleet::to_text(*history);
+  const auto event = [&](std::size_t r) {
+    return *history->rows[r][0] + " " + *history->rows[r][1] + " " + *history->rows[r][2] + " " +
+           *history->rows[r][3];
+  };
+  EXPECT_EQ(event(0), "installed C-GSEA 12C " + std::to_string(kNowMs));
+  EXPECT_EQ(event(1), "removed C-GSEA 12C " + std::to_string(kNowMs + hour));
+  EXPECT_EQ(event(2), "installed C-FTJP 3B " + std::to_string(kNowMs + 2 * hour));
+  EXPECT_EQ(*history->rows[0][4], "C-GSEA/12C/SU-1042/" + std::to_string(kNowMs));
+  // Sent again (a state file lost): the same ids, so duplicates and no conflict.
+  std::filesystem::remove(pki_.path("gate-state.json"));
+  ASSERT_EQ(test_support::run_tool(argv_a, &output), 0) << output;
+  EXPECT_EQ(count(ItemKind::kInstallation), 3);
+  auto conflicts = store().conflicts();
+  ASSERT_TRUE(conflicts.ok());
+  EXPECT_TRUE(conflicts->empty());
+}
+
+// A cabin-hub process on the hub's file, its control socket in the test's directory, on a DDS
+// domain of the test's own (loopback, no security: the hub's cabin network plays no part here).
+class HubProcess {
+ public:
+  HubProcess(const std::string& db, const std::string& socket, int domain_offset)
+      : socket_(socket),
+        process_({CABIN_HUB, "--db", db, "--domain",
+                  std::to_string(proto_test::test_domain(domain_offset)), "--profiles",
+                  CABIN_DDS_PROFILES, "--control-socket", socket, "--insecure"}) {}
+  bool ready() { return test_support::wait_for_path(socket_, std::chrono::seconds(20)); }
+  std::string output() const { return process_.output(); }
+
+ private:
+  std::string socket_;
+  test_support::ChildProcess process_;
+};
+
+storage::Profile hub_profile(const std::string& passenger) {
+  return storage::Profile{passenger, storage::IdealModel::kZenk, 0.2,
+                          R"({"air_spring_kpa": [3.0, 2.0], "flights": 1})", kNowMs};
+}
+
+TEST_F(GateSync, AnErasureOnTheGroundReachesTheNextSyncedHubAndStaysPendingElsewhere) {
+  proto_test::ignore_profiles_from_environment();
+  // p-7f3a flew on both aircraft; the ground forgets them.
+  for (const char* aircraft : {kAircraft, fleet_test::kOtherAircraft}) {
+    fleet::Batch flights{.aircraft_id = aircraft, .batch_seq = 1};
+    flights.contributions.push_back(
+        fleet_test::contribution("p-7f3a", std::string("AC871-") + aircraft, 3.0, 2.0, 3'600'000));
+    FLEET_ASSERT_OK(store().ingest(flights));
+  }
+  auto forgotten = fleet::forget_passenger(store().connection(), "p-7f3a", kNowMs);
+  ASSERT_TRUE(forgotten.ok()) << forgotten.to_string();
+  EXPECT_EQ(forgotten->pending_aircraft,
+            (std::vector<std::string>{fleet_test::kOtherAircraft, kAircraft}));
+
+  // C-GSEA's hub holds their profile and another passenger's.
+  {
+    auto hub = storage::CabinStore::open(hub_db());
+    ASSERT_TRUE(hub.ok()) << hub.status().to_string();
+    for (const char* p : {"p-7f3a", "p-keep"}) ASSERT_TRUE(hub->put_profile(hub_profile(p)).ok());
+  }
+  HubProcess hub(hub_db(), pki_.path("hub.sock"), 78);
+  ASSERT_TRUE(hub.ready()) << hub.output();
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto argv = gate_sync_argv(server.port());
+  for (const char* a : {"--once", "--hub-socket"}) argv.emplace_back(a);
+  argv.push_back(pki_.path("hub.sock"));
+  std::string output;
+  ASSERT_EQ(test_support::run_tool(argv, &output), 0) << output << hub.output();
+
+  // The hub erased it, audited, and kept the other; the ground shows C-GSEA done, C-FTJP pending.
+  auto read = storage::CabinStore::open(hub_db(), {.database = {.read_only = true}});
+  ASSERT_TRUE(read.ok()) << read.status().to_string();
+  EXPECT_EQ(read->profile("p-7f3a").code(), storage::ErrorCode::kNotFound);
+  EXPECT_TRUE(read->profile("p-keep").ok());
+  auto audited = read->audit({.kind = std::string(storage::audit_kind::kErasure)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 1u);
+  EXPECT_EQ(audited->front().actor, "gate-sync");
+  EXPECT_NE(audited->front().detail.find("p-7f3a"), std::string::npos);
+  auto after = fleet::forget_passenger(store().connection(), "p-7f3a", kNowMs);
+  ASSERT_TRUE(after.ok()) << after.to_string();
+  EXPECT_EQ(after->pending_aircraft, std::vector<std::string>{fleet_test::kOtherAircraft});
+  EXPECT_EQ(after->done_aircraft, std::vector<std::string>{kAircraft});
+
+  // Nothing is left for C-GSEA: a second sync asks nothing more of the hub.
+  ASSERT_EQ(test_support::run_tool(argv, &output), 0) << output;
+  EXPECT_EQ(read->audit({.kind = std::string(storage::audit_kind::kErasure)})->size(), 1u);
+}
+
+TEST_F(GateSync, OnceExits3WhenAnErasureCannotBeHandedToTheHub) {
+  fleet::Batch flights{.aircraft_id = kAircraft, .batch_seq = 1};
+  flights.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC871-2026-03-01", 3.0, 2.0, 3'600'000));
+  FLEET_ASSERT_OK(store().ingest(flights));
+  ASSERT_TRUE(fleet::forget_passenger(store().connection(), "p-7f3a", kNowMs).ok());
+  {
+    auto hub = storage::CabinStore::open(hub_db());
+    ASSERT_TRUE(hub.ok());
+    ASSERT_TRUE(hub->put_profile(hub_profile("p-7f3a")).ok());
+  }
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto argv = gate_sync_argv(server.port());
+  for (const char* a : {"--once", "--hub-socket"}) argv.emplace_back(a);
+  argv.push_back(pki_.path("no-hub.sock"));
+  std::string output;
+  EXPECT_EQ(test_support::run_tool(argv, &output), 3);
+  EXPECT_NE(output.find("no-hub.sock"), std::string::npos) << output;
+  auto still = fleet::forget_passenger(store().connection(), "p-7f3a", kNowMs);
+  ASSERT_TRUE(still.ok());
+  EXPECT_EQ(still->pending_aircraft, std::vector<std::string>{kAircraft});
 }
 
 }  // namespace

@@ -6,8 +6,8 @@
 //   fleet-ctl --db ... history SU-1042 --json
 //   fleet-ctl --db ... sync
 //   fleet-ctl --db ... drift --limit 20
-//   fleet-ctl --db ... forget p-7f3a        # erased on the ground; the aircraft still to hear of
-//   it
+//   fleet-ctl --db ... forget p-7f3a        # erased on the ground; each aircraft pending or done
+//   fleet-ctl --db ... retention --older-than 730d [--dry-run]   # forget profiles unused that long
 //
 // Exit codes: 0 answered (perhaps with no rows); 1 bad arguments; 2 the database not reachable
 // or refusing; 3 an unknown aircraft, unit or passenger; 4 any other failure.
@@ -61,6 +61,22 @@ std::optional<std::string> optional_option(const std::string& text) {
   return text.empty() ? std::nullopt : std::optional<std::string>(text);
 }
 
+// forget's and retention's answer: one row per aircraft that carried the passenger, "pending"
+// until its hub has erased the profile and its gate-sync said so, then "done".
+fleet::ReportTable erasure_table() {
+  return {{{"passenger_id"}, {"contributions_deleted", true}, {"aircraft_id"}, {"erasure"}}};
+}
+
+void add_erasure_rows(fleet::ReportTable& t, const fleet::Erasure& erased) {
+  const std::string deleted = std::to_string(erased.contributions_deleted);
+  const std::string& p = erased.passenger_id;
+  for (const auto& a : erased.pending_aircraft) t.rows.push_back({p, deleted, a, "pending"});
+  for (const auto& a : erased.done_aircraft) t.rows.push_back({p, deleted, a, "done"});
+  if (erased.pending_aircraft.empty() && erased.done_aircraft.empty()) {
+    t.rows.push_back({p, deleted, std::nullopt, std::nullopt});
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,8 +113,14 @@ int main(int argc, char** argv) {
   sync->add_option("AIRCRAFT", aircraft, "one aircraft only");
   std::string passenger;
   auto* forget = app.add_subcommand(
-      "forget", "erase a passenger's profile on the ground; lists the aircraft still to erase it");
+      "forget", "erase a passenger's profile on the ground; lists each aircraft, pending or done");
   forget->add_option("PASSENGER", passenger, "the pseudonymous passenger id")->required();
+  std::string unused_for;
+  bool dry_run = false;
+  auto* retention = app.add_subcommand(
+      "retention", "forget every passenger whose latest flight is older than the period");
+  retention->add_option("--older-than", unused_for, "e.g. 730d (two years)")->required();
+  retention->add_flag("--dry-run", dry_run, "list them, forget nothing");
   auto* drift = app.add_subcommand("drift", "the fleet's sensor-drift findings, ranked");
   drift->add_option("--limit", limit, "positions at most")->check(CLI::Range(1, 100000));
   CLI11_PARSE(app, argc, argv);
@@ -135,12 +157,30 @@ int main(int argc, char** argv) {
   } else if (forget->parsed()) {
     auto erased = fleet::forget_passenger(*connection, passenger, storage::system_now_ms());
     if (!erased.ok()) return fail(erased.error());
-    fleet::ReportTable t{{{"passenger_id"}, {"contributions_deleted", true}, {"pending_aircraft"}}};
-    for (const auto& pending : erased->pending_aircraft) {
-      t.rows.push_back({passenger, std::to_string(erased->contributions_deleted), pending});
+    fleet::ReportTable t = erasure_table();
+    add_erasure_rows(t, *erased);
+    answer = std::move(t);
+  } else if (retention->parsed()) {
+    auto period = storage::parse_age_ms(unused_for);
+    auto rule = period.ok() ? fleet::RetentionRule::make(*period)
+                            : fleet::Result<fleet::RetentionRule>(fleet::Error{
+                                  fleet::ErrorCode::kInvalidArgument, period.error().message});
+    if (!rule.ok()) {
+      std::cerr << "fleet-ctl: --older-than '" << unused_for << "': " << rule.error().message
+                << "\n";
+      return kExitUsage;
     }
-    if (t.rows.empty()) {
-      t.rows.push_back({passenger, std::to_string(erased->contributions_deleted), std::nullopt});
+    auto uses = fleet::profile_uses(*connection);
+    if (!uses.ok()) return fail(uses.error());
+    fleet::ReportTable t = erasure_table();
+    for (const std::string& p : rule->expired_passengers(*uses, storage::system_now_ms())) {
+      if (dry_run) {
+        t.rows.push_back({p, std::nullopt, std::nullopt, std::string("expired")});
+        continue;
+      }
+      auto erased = fleet::forget_passenger(*connection, p, storage::system_now_ms());
+      if (!erased.ok()) return fail(erased.error());
+      add_erasure_rows(t, *erased);
     }
     answer = std::move(t);
   }

@@ -10,8 +10,8 @@
 //
 // Exit codes: 0 stopped by SIGTERM/SIGINT, or with --once everything sent and confirmed;
 // 1 bad arguments; 2 the hub's database, the state file or the TLS files not usable;
-// 3 --once and something still pending (the ground unreachable or refusing), or the manifest's
-// profiles not brought down.
+// 3 --once and something still pending (the ground unreachable or refusing), the manifest's
+// profiles not brought down, or an erasure not handed to the hub (no hub on --hub-socket).
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
@@ -23,6 +23,7 @@
 #include "common/files.hpp"
 #include "common/version.hpp"
 #include "fleet/cabin_reader.hpp"
+#include "fleet/hub_link.hpp"
 #include "fleet/uplink.hpp"
 
 namespace {
@@ -31,6 +32,8 @@ constexpr int kExitOk = 0;
 constexpr int kExitUsage = 1;
 constexpr int kExitUnusable = 2;
 constexpr int kExitPending = 3;
+// With --once, how many erasure rounds (100 ms apart) the hub's write-behind is waited for.
+constexpr int kOnceErasureRounds = 50;
 
 std::atomic<bool> stop_requested{false};
 void request_stop(int) { stop_requested = true; }
@@ -57,6 +60,7 @@ int main(int argc, char** argv) {
   bool once = false;
   std::string manifest_path;
   std::string profiles_path;
+  std::string hub_socket = "/run/cabin-hub/cabin-hub-0.sock";
   app.add_option("--hub-db", hub_db, "the cabin hub's SQLite file")->required();
   app.add_option("--aircraft", aircraft, "this aircraft's id, the CN of its certificate")
       ->required();
@@ -78,6 +82,8 @@ int main(int argc, char** argv) {
                  "the next flight's passenger ids, one a line (from the crew or the airline)");
   app.add_option("--profiles-out", profiles_path,
                  "where their profiles from the ground are written (JSON, fleet-profiles)");
+  app.add_option("--hub-socket", hub_socket,
+                 "the hub's control socket, where the ground's erasures are handed to it");
   app.add_flag("--once", once, "send everything stored so far, then exit (0: all confirmed)");
   CLI11_PARSE(app, argc, argv);
 
@@ -108,6 +114,10 @@ int main(int argc, char** argv) {
   bool manifest_failed = false;
   std::int64_t manifest_retry_ms = 0;
   std::int64_t next_read_ms = 0;
+  fleet::HubControl hub(hub_socket, "gate-sync", 5000);
+  bool erasures_pending = false;   // asked of the hub, not yet seen gone, or a round failed
+  int erasure_rounds_waiting = 0;  // with --once: rounds the hub's writes are waited for
+  std::int64_t next_erasures_ms = 0;
   while (!stop_requested) {
     const std::int64_t now = now_ms();
     bool more_to_read = false;
@@ -176,14 +186,34 @@ int main(int argc, char** argv) {
         }
       }
     }
-    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest_failed) {
+    if (reader && now >= next_erasures_ms) {
+      // The ground's erasures for this aircraft, handed to the hub and confirmed once done.
+      auto round = fleet::sync_erasures(*uplink, *reader, hub);
+      erasures_pending = !round.ok() || round->pending > 0;
+      next_erasures_ms = erasures_pending && round.ok() ? now + 100 : now + period_ms;
+      erasure_rounds_waiting = erasures_pending ? erasure_rounds_waiting + 1 : 0;
+      if (!round.ok() || (once && erasure_rounds_waiting > kOnceErasureRounds)) {
+        log_line("erasures: " +
+                 (round.ok() ? std::to_string(round->pending) + " still held by the hub after " +
+                                   std::to_string(kOnceErasureRounds) + " rounds"
+                             : round.error().message));
+        if (once) return kExitPending;
+      } else if (round->asked_hub > 0 || round->confirmed > 0) {
+        log_line("erasures: " + std::to_string(round->asked_hub) + " asked of the hub, " +
+                 std::to_string(round->confirmed) + " confirmed to the ground, " +
+                 std::to_string(round->pending) + " pending");
+      }
+    }
+    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest_failed &&
+        !erasures_pending) {
       return kExitOk;
     }
     // Idle: the next read. Batches pending: the end of the backoff, or at once.
     const std::int64_t wake_ms =
-        uplink->planner().pending_batches() == 0
-            ? next_read_ms
-            : std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10));
+        std::min(erasures_pending ? next_erasures_ms : next_read_ms,
+                 uplink->planner().pending_batches() == 0
+                     ? next_read_ms
+                     : std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10)));
     for (std::int64_t t = now_ms(); t < wake_ms && !stop_requested; t = now_ms()) {
       std::this_thread::sleep_for(
           std::chrono::milliseconds(std::min<std::int64_t>(wake_ms - t, 100)));

@@ -12,11 +12,15 @@
 //                          hub's drift records, else "finding"
 //   calibration_sets    -> calibration sets, the hub's version as cabin_version
 //   audit_log           -> audit rows
+//   seat_installations  -> installations (by installation_id), and a removal once an
+//                          installation has ended (to_ms written); the key is
+//                          "<aircraft>/<seat>/<unit>/<from_ms>"
 // Errors: the storage layer's, as fleet errors: a busy or unreadable file kUnreachable (tried
 // again at the next sync), a file not at the hub's schema kInvalidArgument.
 #pragma once
 
 #include <cstddef>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -40,8 +44,12 @@ class CabinReader {
   Result<CabinDelta> read_since(std::string_view aircraft_id, const CabinMarks& marks,
                                 std::size_t limit);
 
+  // Which of these passengers the hub's profiles table holds now (for the erasures).
+  Result<std::set<std::string>> profiles_held(const std::vector<std::string>& passenger_ids);
+
  private:
   explicit CabinReader(storage::Database db) : db_(std::move(db)) {}
+  Status read_installations(std::string_view aircraft_id, std::int64_t limit, CabinDelta& out);
   storage::Database db_;
 };
 

@@ -4,6 +4,9 @@
 //   GET  /v1/sync        this aircraft's sync state -> {"aircraft_id", "confirmed_seq", ...}
 //   GET  /v1/profiles?passengers=p-1,p-2   the next flight's passengers' merged profiles
 //                        (fleet/profiles_json.hpp), at most kMaxManifestPassengers
+//   GET  /v1/erasures    the passengers whose profile this aircraft is still to erase
+//   POST /v1/erasures    those it erased on board -> the ones moved to done
+//                        (fleet/erasure_plan.hpp, fleet/erasure.hpp)
 //
 // An aircraft speaks only as itself: the aircraft id is the subject CN of its client
 // certificate, and a batch for any other aircraft is refused (403) and logged. Stateless apart
@@ -68,6 +71,7 @@ struct GroundServiceOptions {
   // comparison stops. Never in service.
   bool check_identity = true;
   std::function<void(std::string_view)> log{};
+  std::function<TimeMs()> now_ms{};  // the ground's clock (UTC ms); empty: the system's
 };
 
 class GroundService {
@@ -81,6 +85,8 @@ class GroundService {
   HttpsResponse post_batch(const HttpsRequest& request);
   HttpsResponse get_sync(const HttpsRequest& request);
   HttpsResponse get_profiles(const HttpsRequest& request);
+  HttpsResponse get_erasures(const HttpsRequest& request);
+  HttpsResponse post_erasures(const HttpsRequest& request);
   void log(const std::string& line) const {
     if (options_.log) options_.log(line);
   }

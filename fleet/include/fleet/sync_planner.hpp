@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "fleet/batch_json.hpp"
 #include "fleet/items.hpp"
@@ -29,6 +30,11 @@ struct CabinMarks {
   std::int64_t record_rowid = 0;
   std::int64_t calibration_rowid = 0;
   std::int64_t audit_id = 0;
+  // seat_installations: the highest installation_id sent, and those sent while open (to_ms
+  // NULL), whose end the hub writes later into the same row: each read looks at them again, and
+  // one that has ended goes as a removal and leaves the list. At most one per seat and unit.
+  std::int64_t installation_id = 0;
+  std::vector<std::int64_t> open_installations{};  // sorted
   friend bool operator==(const CabinMarks&, const CabinMarks&) = default;
 };
 

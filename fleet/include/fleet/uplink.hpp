@@ -15,6 +15,7 @@
 #include <functional>
 #include <string>
 
+#include "fleet/erasure_plan.hpp"
 #include "fleet/https_client.hpp"
 #include "fleet/profiles_json.hpp"
 #include "fleet/result.hpp"
@@ -52,6 +53,10 @@ class Uplink {
 
   // The way down: the merged profiles of these passengers (a manifest), one request.
   Result<ManifestProfiles> fetch_profiles(const std::vector<std::string>& passenger_ids);
+  // Erasures: the passengers whose profile the ground asks this aircraft to erase, and those it
+  // erased on board (the ones the ground moved to done come back).
+  Result<std::vector<std::string>> fetch_erasures();
+  Result<std::vector<std::string>> confirm_erasures(const std::vector<std::string>& passengers);
 
   const SyncPlanner& planner() const { return planner_; }
   const UplinkOptions& options() const { return options_; }

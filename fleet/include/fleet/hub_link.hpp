@@ -1,0 +1,54 @@
+// The aircraft's end of the way down: what gate-sync hands the cabin hub, through the hub's own
+// control socket (docs/cabin-hub.md), since the hub alone writes its SQLite file. Each request is
+// one line the hub checks, audits and answers like a cabin-ctl request.
+//
+//   fleet::HubControl hub("/run/cabin-hub/cabin-hub-0.sock", "gate-sync", 5000);
+//   auto erased = hub.erase("p-7f3a");      // queued in the hub, audited "erasure"
+//
+//   auto round = fleet::sync_erasures(uplink, reader, hub);   // one round of the erasures
+//   round->pending;   // asked of the hub, not yet seen gone from its file: the next round
+//
+// Errors: kUnreachable when no hub answers on the socket (tried again at the next round),
+// kRefused when the hub says no (bad request, forbidden), kInternal for an answer that is not one.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "fleet/cabin_reader.hpp"
+#include "fleet/result.hpp"
+#include "fleet/uplink.hpp"
+
+namespace fleet {
+
+class HubControl {
+ public:
+  HubControl(std::string socket_path, std::string actor, int timeout_ms)
+      : socket_path_(std::move(socket_path)), actor_(std::move(actor)), timeout_ms_(timeout_ms) {}
+
+  // {"cmd": "erase", "passenger": ...}: true when the hub held a profile for them.
+  Result<bool> erase(const std::string& passenger_id);
+
+  const std::string& socket_path() const { return socket_path_; }
+
+ private:
+  std::string socket_path_;
+  std::string actor_;
+  int timeout_ms_;
+};
+
+struct ErasureRound {
+  std::size_t requested = 0;  // pending for this aircraft on the ground
+  std::size_t asked_hub = 0;  // held by the hub: asked to erase
+  std::size_t confirmed = 0;  // seen gone from the hub's file and moved to done on the ground
+  std::size_t pending = 0;    // still held by the hub after this round
+};
+
+// One round: the ground's pending erasures for this aircraft, the hub asked to erase the profiles
+// its file still holds (fleet::plan_erasures), the others confirmed to the ground. A passenger is
+// confirmed only once the hub's file no longer holds them: the hub writes behind its answer, so
+// the file is read again after asking, and whatever is still there waits for the next round.
+// The first failure ends the round and is returned; what was confirmed before it stays done.
+Result<ErasureRound> sync_erasures(Uplink& uplink, CabinReader& reader, HubControl& hub);
+
+}  // namespace fleet
