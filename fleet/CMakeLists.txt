@@ -63,7 +63,8 @@ seat_add_library(fleet_uplink
 
 seat_add_library(fleet_cabin_reader
   SOURCES src/cabin_reader.cpp
-  DEPS fleet_core seat_storage)
+  DEPS fleet_core seat_storage
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 seat_add_library(fleet_hub_link
   SOURCES src/hub_link.cpp

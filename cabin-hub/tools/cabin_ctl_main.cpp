@@ -5,6 +5,7 @@
 //   cabin-ctl lockout on --reason turbulence
 //   cabin-ctl assign 12C --passenger p-7f3a
 //   cabin-ctl erase p-7f3a                   # the passenger's profile, on the ground's request
+//   cabin-ctl manifest next-flight.txt       # the next flight's passengers (gate-sync reads it)
 //   cabin-ctl maintain 12C recalibrate
 //   cabin-ctl history 12C --since 2026-03-01 --kind recalibrate --json
 //   cabin-ctl due --older-than 90d --csv
@@ -33,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "common/files.hpp"
 #include "common/local_control.hpp"
 #include "common/numbers.hpp"
 #include "common/version.hpp"
@@ -606,6 +608,7 @@ struct Arguments {
   std::string calibration_seat;
   std::optional<int> calibration_version;
   std::string unit;
+  std::string manifest_file;
 };
 
 struct Subcommands {
@@ -615,6 +618,7 @@ struct Subcommands {
   CLI::App* assign = nullptr;
   CLI::App* clear = nullptr;
   CLI::App* erase = nullptr;
+  CLI::App* manifest = nullptr;
   CLI::App* maintain = nullptr;
   CLI::App* reset = nullptr;
   CLI::App* history = nullptr;
@@ -662,6 +666,10 @@ void add_hub_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.erase = app.add_subcommand(
       "erase", "erase a passenger's profile (asked for on the ground; gate-sync does it)");
   s.erase->add_option("PASSENGER", a.passenger, "pseudonymous passenger id")->required();
+  s.manifest = app.add_subcommand(
+      "manifest", "the next flight's passengers, for their profiles from the ground (gate-sync)");
+  s.manifest->add_option("FILE", a.manifest_file, "one passenger id a line, '#' comments")
+      ->required();
   s.maintain = app.add_subcommand("maintain", "start a maintenance procedure on a seat");
   s.maintain->add_option("SEAT", a.seat, "seat id")->required();
   s.maintain
@@ -703,6 +711,30 @@ void add_database_commands(CLI::App& app, Arguments& a, Subcommands& s) {
   s.units->add_option("--unit", a.unit, "this unit's installations, oldest first");
 }
 
+// A manifest file's passenger ids: one a line, blank lines and '#' comments skipped. Throws
+// Failure naming the file and line of one that is not an id.
+std::vector<std::string> manifest_ids(const std::string& path) {
+  const auto text = common::read_file(path);
+  if (!text) fail(kExitUsage, "manifest " + path + ": cannot be read");
+  std::vector<std::string> ids;
+  std::istringstream lines(*text);
+  std::string line;
+  for (int n = 1; std::getline(lines, line); ++n) {
+    line = line.substr(0, line.find('#'));
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    const bool id =
+        std::all_of(line.begin(), line.end(), [](char c) { return c > ' ' && c < 127; });
+    if (!id) {
+      fail(kExitUsage, "manifest " + path + " line " + std::to_string(n) +
+                           ": a passenger id has no spaces (a pseudonym, never a name)");
+    }
+    ids.push_back(line);
+  }
+  return ids;
+}
+
 // Throws Failure.
 void run_hub_command(const Options& o, const Arguments& a, const Subcommands& s) {
   if (s.phase->parsed()) {
@@ -721,6 +753,9 @@ void run_hub_command(const Options& o, const Arguments& a, const Subcommands& s)
     print_result(o, ask_hub(o, request));
   } else if (s.clear->parsed()) {
     print_result(o, ask_hub(o, {{"cmd", "clear"}, {"seat", a.seat}}));
+  } else if (s.manifest->parsed()) {
+    print_result(o,
+                 ask_hub(o, {{"cmd", "manifest"}, {"passengers", manifest_ids(a.manifest_file)}}));
   } else if (s.erase->parsed()) {
     print_result(o, ask_hub(o, {{"cmd", "erase"}, {"passenger", a.passenger}}));
   } else if (s.maintain->parsed()) {

@@ -1,6 +1,7 @@
 #include "fleet/cabin_reader.hpp"
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
 namespace fleet {
 
@@ -26,6 +27,9 @@ FROM seat_installations WHERE installation_id > ?1 ORDER BY installation_id LIMI
 constexpr std::string_view kInstallationEnd =
     "SELECT unit_serial, seat_id, from_ms, to_ms FROM seat_installations WHERE installation_id = "
     "?1";
+
+constexpr std::string_view kLatestManifest =
+    "SELECT audit_id, detail FROM audit_log WHERE kind = 'manifest' ORDER BY audit_id DESC LIMIT 1";
 
 constexpr std::string_view kProfileHeld = "SELECT 1 FROM profiles WHERE passenger_id = ?1";
 
@@ -183,6 +187,25 @@ Status CabinReader::read_installations(std::string_view aircraft_id, std::int64_
   std::sort(still_open.begin(), still_open.end());
   out.marks.open_installations = std::move(still_open);
   return {};
+}
+
+Result<std::optional<HubManifest>> CabinReader::latest_manifest() {
+  auto stmt = db_.cached(kLatestManifest);
+  if (!stmt.ok()) return from_storage(stmt.error(), "manifest");
+  auto row = (*stmt)->step();
+  if (!row.ok()) return from_storage(row.error(), "manifest");
+  if (!*row) return std::optional<HubManifest>();
+  HubManifest m{.audit_id = (*stmt)->column_int64(0)};
+  const auto detail = nlohmann::json::parse((*stmt)->column_text(1), nullptr, false);
+  const auto ids = detail.is_object() ? detail.find("passengers") : detail.end();
+  if (!detail.is_object() || ids == detail.end() || !ids->is_array()) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "manifest: audit row " + std::to_string(m.audit_id) + " lists no passengers"};
+  }
+  for (const auto& id : *ids) {
+    if (id.is_string()) m.passengers.push_back(id.get<std::string>());
+  }
+  return std::optional<HubManifest>(std::move(m));
 }
 
 Result<std::set<std::string>> CabinReader::profiles_held(

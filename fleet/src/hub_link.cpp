@@ -1,7 +1,9 @@
 #include "fleet/hub_link.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "common/files.hpp"
 #include "common/local_control.hpp"
 #include "fleet/erasure_plan.hpp"
 #include "hub_runtime/control_socket.hpp"
@@ -49,6 +51,69 @@ Result<bool> HubControl::erase(const std::string& passenger_id) {
                  "cabin-hub on " + socket_path_ + ": erase answered " + result->dump()};
   }
   return had->get<bool>();
+}
+
+Result<std::size_t> HubControl::load_profiles(const ManifestProfiles& profiles) {
+  const json all = json::parse(profiles_to_json(profiles))["profiles"];
+  std::size_t taken = 0;
+  for (std::size_t at = 0; at < all.size(); at += kProfilesPerRequest) {
+    json chunk = json::array();
+    for (std::size_t i = at; i < std::min(all.size(), at + kProfilesPerRequest); ++i) {
+      chunk.push_back(all[i]);
+    }
+    auto result =
+        ask(socket_path_, {{"cmd", "load_profiles"}, {"actor", actor_}, {"profiles", chunk}},
+            timeout_ms_);
+    if (!result.ok()) return result.error();
+    const auto loaded = result->find("loaded");
+    if (loaded == result->end() || !loaded->is_array()) {
+      return Error{ErrorCode::kInternal,
+                   "cabin-hub on " + socket_path_ + ": load_profiles answered " + result->dump()};
+    }
+    taken += loaded->size();
+  }
+  return taken;
+}
+
+Result<std::string> ManifestDown::step(Uplink& uplink, CabinReader* reader, HubControl& hub) {
+  std::string key;
+  Result<std::vector<std::string>> ids = std::vector<std::string>{};
+  std::string where = manifest_path_;
+  if (!manifest_path_.empty()) {
+    const auto text = common::read_file(manifest_path_);
+    if (!text) return std::string();  // not there yet
+    key = *text;
+    ids = parse_manifest(*text);
+  } else {
+    if (reader == nullptr) return std::string();
+    auto latest = reader->latest_manifest();
+    if (!latest.ok()) return latest.error();
+    if (!*latest) return std::string();  // the crew has handed the hub none yet
+    key = "audit " + std::to_string((*latest)->audit_id);
+    where = "the hub's manifest (audit row " + std::to_string((*latest)->audit_id) + ")";
+    ids = std::move((*latest)->passengers);
+  }
+  if (key == done_key_) return std::string();
+  failed_ = true;
+  if (!ids.ok()) return Error{ids.code(), where + ": " + ids.error().message};
+  auto fetched = uplink.fetch_profiles(*ids);
+  if (!fetched.ok()) return Error{fetched.code(), where + ": " + fetched.error().message};
+  std::string to;
+  if (!profiles_path_.empty()) {
+    if (auto e = common::write_file_atomically(profiles_path_, profiles_to_json(*fetched),
+                                               common::Sync::kYes)) {
+      return Error{ErrorCode::kUnreachable, where + ": " + *e};
+    }
+    to = "written to " + profiles_path_;
+  } else {
+    auto taken = hub.load_profiles(*fetched);
+    if (!taken.ok()) return Error{taken.code(), where + ": " + taken.error().message};
+    to = "handed to the hub (" + std::to_string(*taken) + " taken)";
+  }
+  done_key_ = key;
+  failed_ = false;
+  return "profiles of " + std::to_string(ids->size()) + " passengers of " + where + " " + to +
+         " (" + std::to_string(fetched->unknown.size()) + " unknown to the ground)";
 }
 
 Result<ErasureRound> sync_erasures(Uplink& uplink, CabinReader& reader, HubControl& hub) {

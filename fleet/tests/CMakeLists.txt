@@ -43,13 +43,15 @@ seat_test_needs(fleet fleet-server)
 seat_add_test(fleet_gate_sync_test
   SOURCES gate_sync_test.cpp
   DEPS fleet_core fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
+       nlohmann_json::nlohmann_json
   LABELS fleet
   TIMEOUT 300
   PREFIX fleet.)
 target_compile_definitions(fleet_gate_sync_test PRIVATE FLEET_SERVER="$<TARGET_FILE:fleet-server>"
   GATE_SYNC="$<TARGET_FILE:gate-sync>" CABIN_HUB="$<TARGET_FILE:cabin-hub>"
+  CABIN_CTL="$<TARGET_FILE:cabin-ctl>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
-seat_test_needs(fleet fleet-server gate-sync cabin-hub)
+seat_test_needs(fleet fleet-server gate-sync cabin-hub cabin-ctl)
 
 # fleet-ctl's queries as the maintenance organisation runs them, on a database of the test's own.
 seat_add_test(fleet_ctl_test

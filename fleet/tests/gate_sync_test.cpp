@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "fleet/erasure.hpp"
 #include "fleet/fleet_queries.hpp"
@@ -336,6 +337,58 @@ TEST_F(GateSync, OnceExits3WhenAnErasureCannotBeHandedToTheHub) {
   auto still = fleet::forget_passenger(store().connection(), "p-7f3a", kNowMs);
   ASSERT_TRUE(still.ok());
   EXPECT_EQ(still->pending_aircraft, std::vector<std::string>{kAircraft});
+}
+
+TEST_F(GateSync, TheCrewsManifestBringsItsPassengersProfilesIntoTheHub) {
+  proto_test::ignore_profiles_from_environment();
+  fleet::Batch flights{.aircraft_id = fleet_test::kOtherAircraft, .batch_seq = 1};
+  flights.contributions.push_back(
+      fleet_test::contribution("p-7f3a", "AC871-2026-03-01", 3.0, 2.0, 3'600'000));
+  FLEET_ASSERT_OK(store().ingest(flights));
+  HubProcess hub(hub_db(), pki_.path("hub.sock"), 79);
+  ASSERT_TRUE(hub.ready()) << hub.output();
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+
+  // The crew hands the hub the next flight's manifest; gate-sync brings its profiles down.
+  ASSERT_FALSE(common::write_file_atomically(pki_.path("next.txt"), "# AC873\np-7f3a\np-new\n"));
+  const std::vector<std::string> ctl = {CABIN_CTL, "--control-socket", pki_.path("hub.sock")};
+  auto manifest = ctl;
+  for (const std::string& a : {std::string("manifest"), pki_.path("next.txt")}) {
+    manifest.push_back(a);
+  }
+  std::string output;
+  ASSERT_EQ(test_support::run_tool(manifest, &output), 0) << output << hub.output();
+  auto argv = gate_sync_argv(server.port());
+  for (const char* a : {"--once", "--hub-socket"}) argv.emplace_back(a);
+  argv.push_back(pki_.path("hub.sock"));
+  ASSERT_EQ(test_support::run_tool(argv, &output), 0) << output << hub.output();
+  EXPECT_NE(output.find("1 taken"), std::string::npos) << output;
+
+  // The hub writes behind its answer: its file has the profile soon after (bounded wait).
+  auto read = storage::CabinStore::open(hub_db(), {.database = {.read_only = true}});
+  ASSERT_TRUE(read.ok()) << read.status().to_string();
+  auto profile = read->profile("p-7f3a");
+  for (int i = 0; i < 100 && !profile.ok(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    profile = read->profile("p-7f3a");
+  }
+  ASSERT_TRUE(profile.ok()) << profile.to_string() << hub.output();
+  const auto learned = nlohmann::json::parse(profile->learned_settings_json);
+  EXPECT_DOUBLE_EQ(learned["air_spring_kpa"][0].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(learned["air_spring_kpa"][1].get<double>(), 2.0);
+  EXPECT_EQ(learned["flights"], 1);
+  EXPECT_EQ(read->profile("p-new").code(), storage::ErrorCode::kNotFound);  // unknown: cold
+  EXPECT_EQ(read->audit({.kind = std::string(storage::audit_kind::kManifest)})->size(), 1u);
+  EXPECT_EQ(read->audit({.kind = std::string(storage::audit_kind::kProfilesLoaded)})->size(), 1u);
+
+  // A new gate-sync brings the latest manifest down again: the hub already knows that flight and
+  // takes nothing twice. A manifest line that is not an id is refused by name.
+  ASSERT_EQ(test_support::run_tool(argv, &output), 0) << output;
+  EXPECT_NE(output.find("(0 taken)"), std::string::npos) << output;
+  ASSERT_FALSE(common::write_file_atomically(pki_.path("next.txt"), "p-1\np 7f3a\n"));
+  EXPECT_EQ(test_support::run_tool(manifest, &output), 2);
+  EXPECT_NE(output.find("line 2"), std::string::npos) << output;
 }
 
 }  // namespace

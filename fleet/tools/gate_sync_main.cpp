@@ -79,9 +79,11 @@ int main(int argc, char** argv) {
   app.add_option("--read-limit", read_limit, "rows per table per read at most")
       ->check(CLI::Range(1, 1'000'000));
   app.add_option("--manifest", manifest_path,
-                 "the next flight's passenger ids, one a line (from the crew or the airline)");
+                 "the next flight's passenger ids, one a line (default: the crew's latest, "
+                 "cabin-ctl manifest)");
   app.add_option("--profiles-out", profiles_path,
-                 "where their profiles from the ground are written (JSON, fleet-profiles)");
+                 "write their profiles here (JSON, fleet-profiles) instead of handing them to "
+                 "the hub");
   app.add_option("--hub-socket", hub_socket,
                  "the hub's control socket, where the ground's erasures are handed to it");
   app.add_flag("--once", once, "send everything stored so far, then exit (0: all confirmed)");
@@ -105,16 +107,11 @@ int main(int argc, char** argv) {
     log_line(uplink.error().message);
     return kExitUnusable;
   }
-  if (manifest_path.empty() != profiles_path.empty()) {
-    log_line("--manifest and --profiles-out go together");
-    return kExitUsage;
-  }
   std::optional<fleet::CabinReader> reader;
-  std::string manifest_fetched;  // the manifest text whose profiles were written
-  bool manifest_failed = false;
   std::int64_t manifest_retry_ms = 0;
   std::int64_t next_read_ms = 0;
   fleet::HubControl hub(hub_socket, "gate-sync", 5000);
+  fleet::ManifestDown manifest(manifest_path, profiles_path);
   bool erasures_pending = false;   // asked of the hub, not yet seen gone, or a round failed
   int erasure_rounds_waiting = 0;  // with --once: rounds the hub's writes are waited for
   std::int64_t next_erasures_ms = 0;
@@ -160,30 +157,15 @@ int main(int argc, char** argv) {
                std::to_string(sent->counts.duplicates) + " duplicates, " +
                std::to_string(sent->counts.conflicts) + " conflicts");
     }
-    if (!manifest_path.empty()) {
-      // A new or changed manifest: its passengers' profiles, written whole for the hub.
-      const auto text = common::read_file(manifest_path);
-      if (text && *text != manifest_fetched && now >= manifest_retry_ms) {
-        auto ids = fleet::parse_manifest(*text);
-        auto fetched = ids.ok() ? uplink->fetch_profiles(*ids)
-                                : fleet::Result<fleet::ManifestProfiles>(ids.error());
-        std::optional<std::string> write_error;
-        if (fetched.ok()) {
-          write_error = common::write_file_atomically(
-              profiles_path, fleet::profiles_to_json(*fetched), common::Sync::kYes);
-        }
-        if (fetched.ok() && !write_error) {
-          manifest_fetched = *text;
-          manifest_failed = false;
-          log_line("profiles of " + std::to_string(ids->size()) + " passengers written to " +
-                   profiles_path + " (" + std::to_string(fetched->unknown.size()) +
-                   " unknown to the ground)");
-        } else {
-          manifest_failed = true;
-          manifest_retry_ms = now + period_ms;
-          log_line(manifest_path + ": " + (write_error ? *write_error : fetched.error().message));
-          if (once) return kExitPending;
-        }
+    if (now >= manifest_retry_ms) {
+      // A new or changed manifest: its passengers' profiles, for the hub.
+      auto brought = manifest.step(*uplink, reader ? &*reader : nullptr, hub);
+      if (!brought.ok()) {
+        manifest_retry_ms = now + period_ms;
+        log_line(brought.error().message);
+        if (once) return kExitPending;
+      } else if (!brought->empty()) {
+        log_line(*brought);
       }
     }
     if (reader && now >= next_erasures_ms) {
@@ -204,7 +186,7 @@ int main(int argc, char** argv) {
                  std::to_string(round->pending) + " pending");
       }
     }
-    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest_failed &&
+    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest.failed() &&
         !erasures_pending) {
       return kExitOk;
     }

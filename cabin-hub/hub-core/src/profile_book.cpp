@@ -42,6 +42,32 @@ std::string validate_profile(const PassengerProfile& profile, const ProfileLimit
   return {};
 }
 
+MergeResult warm_from_ground(const std::optional<PassengerProfile>& hub,
+                             const GroundProfile& ground, const ProfileLimits& limits) {
+  PassengerProfile base;
+  base.passenger_id = ground.passenger_id;
+  if (hub) base = *hub;
+  MergeResult result{base, false, {}};
+  if (!ground.has_learned) {
+    result.note = "the ground has learned nothing for this passenger";
+    return result;
+  }
+  if (hub && hub->updated_ms >= ground.last_recorded_ms) {
+    result.note = "the hub knows a flight at least as recent";
+    return result;
+  }
+  PassengerProfile warm = base;
+  warm.has_learned = true;
+  warm.learned_air_spring_kpa = ground.air_spring_kpa;
+  warm.flights_learned = ground.flights;
+  warm.updated_ms = ground.last_recorded_ms;
+  if (std::string why = validate_profile(warm, limits); !why.empty()) {
+    result.note = why;
+    return result;
+  }
+  return {warm, true, {}};
+}
+
 MergeResult merge_learned(const PassengerProfile& profile, const LearnedSettings& learned,
                           TimeMs now_ms, const ProfileLimits& limits) {
   MergeResult result{profile, false, {}};

@@ -77,5 +77,37 @@ TEST(ProfileBook, InvalidProfilesAreRefused) {
   EXPECT_TRUE(validate_profile(regular()).empty());
 }
 
+TEST(WarmFromGround, ANewPassengerStartsFromTheGroundsLearnedValues) {
+  const GroundProfile g{"p-7f3a", 3, true, {3.0, 2.0}, 1000};
+  const MergeResult r = warm_from_ground(std::nullopt, g);
+  ASSERT_TRUE(r.merged) << r.note;
+  EXPECT_EQ(r.profile.passenger_id, "p-7f3a");
+  EXPECT_EQ(r.profile.ideal_model, IdealModel::kZenk);  // the defaults for one new here
+  EXPECT_TRUE(r.profile.has_learned);
+  EXPECT_DOUBLE_EQ(r.profile.learned_air_spring_kpa[0], 3.0);
+  EXPECT_EQ(r.profile.flights_learned, 3U);
+  EXPECT_EQ(r.profile.updated_ms, 1000);
+}
+
+TEST(WarmFromGround, TheCrewsChoicesStayAndANewerHubProfileWins) {
+  PassengerProfile hub = regular();  // mergl, lumbar 0.2
+  hub.updated_ms = 500;
+  const GroundProfile g{"p-7f3a", 4, true, {3.5, 2.5}, 1000};
+  const MergeResult newer_ground = warm_from_ground(hub, g);
+  ASSERT_TRUE(newer_ground.merged) << newer_ground.note;
+  EXPECT_EQ(newer_ground.profile.ideal_model, IdealModel::kMergl);
+  EXPECT_DOUBLE_EQ(newer_ground.profile.lumbar_preference, 0.2);
+  EXPECT_DOUBLE_EQ(newer_ground.profile.learned_air_spring_kpa[1], 2.5);
+  hub.updated_ms = 1000;  // the hub knows that flight already
+  EXPECT_FALSE(warm_from_ground(hub, g).merged);
+}
+
+TEST(WarmFromGround, NothingLearnedOrOutOfRangeIsNotTaken) {
+  EXPECT_FALSE(warm_from_ground(std::nullopt, GroundProfile{"p-1", 0, false, {0, 0}, 9}).merged);
+  const MergeResult bad = warm_from_ground(std::nullopt, GroundProfile{"p-1", 1, true, {9, 1}, 9});
+  EXPECT_FALSE(bad.merged);
+  EXPECT_NE(bad.note.find("learned_air_spring_kpa[0]"), std::string::npos) << bad.note;
+}
+
 }  // namespace
 }  // namespace cabin_hub

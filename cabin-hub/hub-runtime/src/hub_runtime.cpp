@@ -115,7 +115,8 @@ bool file_exists(const std::string& path) { return ::access(path.c_str(), F_OK) 
 // the hub refuses it as a bad request.
 common::Permission control_command_level(std::string_view cmd) {
   using common::Permission;
-  if (cmd == "phase" || cmd == "lockout" || cmd == "assign" || cmd == "clear" || cmd == "erase") {
+  if (cmd == "phase" || cmd == "lockout" || cmd == "assign" || cmd == "clear" || cmd == "erase" ||
+      cmd == "manifest" || cmd == "load_profiles") {
     return Permission::kCrew;
   }
   if (cmd == "maintain" || cmd == "reset" || cmd == "reset_depressurization") {

@@ -41,6 +41,10 @@ Reply Hub::dispatch_request(const nlohmann::json& request, TimeMs now_ms) {
       return reset_depressurization(r.actor, now_ms);
     case ControlCommand::kErase:
       return erase_passenger(r.passenger, r.actor, now_ms);
+    case ControlCommand::kManifest:
+      return take_manifest(r.passengers, r.actor, now_ms);
+    case ControlCommand::kLoadProfiles:
+      return load_profiles(r.profiles, r.actor, now_ms);
   }
   return {};
 }

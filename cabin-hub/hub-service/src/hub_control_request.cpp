@@ -108,6 +108,31 @@ std::optional<Reply> command_fields(const Fields& f, const std::string& cmd, Con
     if (auto bad = f.only({"passenger"})) return bad;
     return f.text("passenger", true, r.passenger);
   }
+  if (cmd == "manifest") {
+    r.command = C::kManifest;
+    if (auto bad = f.only({"passengers"})) return bad;
+    auto it = f.request().find("passengers");
+    if (it == f.request().end() || !it->is_array()) {
+      return bad_request("\"passengers\" must be an array of passenger ids");
+    }
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      if (!(*it)[i].is_string()) {
+        return bad_request("passengers[" + std::to_string(i) + "] must be a string");
+      }
+      r.passengers.push_back((*it)[i].get<std::string>());
+    }
+    return std::nullopt;
+  }
+  if (cmd == "load_profiles") {
+    r.command = C::kLoadProfiles;
+    if (auto bad = f.only({"profiles"})) return bad;
+    auto it = f.request().find("profiles");
+    if (it == f.request().end() || !it->is_array()) {
+      return bad_request("\"profiles\" must be an array");
+    }
+    r.profiles = *it;
+    return std::nullopt;
+  }
   if (cmd == "maintain") {
     r.command = C::kMaintain;
     if (auto bad = f.only({"seat", "kind"})) return bad;
@@ -115,8 +140,8 @@ std::optional<Reply> command_fields(const Fields& f, const std::string& cmd, Con
     return f.text("kind", true, r.kind);
   }
   return bad_request("unknown cmd \"" + cmd +
-                     "\" (status, phase, lockout, assign, clear, erase, maintain, reset, "
-                     "reset_depressurization)");
+                     "\" (status, phase, lockout, assign, clear, erase, manifest, load_profiles, "
+                     "maintain, reset, reset_depressurization)");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <utility>
+#include <variant>
 
 #include "hub_service/hub_service.hpp"
 #include "internal/shared.hpp"
@@ -217,6 +218,93 @@ Reply Hub::erase_passenger(std::string_view passenger_id, std::string_view actor
   log(Level::kInfo, "profile_erased", {{"passenger", pid}, {"had_profile", had_profile}});
   Reply reply;
   reply.result = {{"passenger", pid}, {"had_profile", had_profile}, {"seats", seats}};
+  flush(now_ms, reply.output, false);
+  return reply;
+}
+
+namespace {
+
+constexpr std::size_t kMaxManifestPassengers = 1000;
+
+// One ground profile (fleet's "fleet-profiles" entry) from the request, or what is wrong with it.
+std::variant<GroundProfile, std::string> ground_profile(const json& p) {
+  if (!p.is_object()) return std::string("is not an object");
+  try {
+    GroundProfile g;
+    g.passenger_id = p.at("passenger_id").get<std::string>();
+    g.flights = p.at("flights").get<std::uint32_t>();
+    g.has_learned = p.at("has_learned").get<bool>();
+    g.air_spring_kpa = p.at("air_spring_kpa").get<std::array<double, 2>>();
+    g.last_recorded_ms = p.at("last_recorded_ms").get<TimeMs>();
+    return g;
+  } catch (const json::exception& e) {
+    return std::string(e.what());
+  }
+}
+
+}  // namespace
+
+Reply Hub::take_manifest(const std::vector<std::string>& passengers, std::string_view actor,
+                         TimeMs now_ms) {
+  if (passengers.size() > kMaxManifestPassengers) {
+    return failure(RequestError::kBadRequest,
+                   "a manifest lists at most " + std::to_string(kMaxManifestPassengers) +
+                       " passengers, this one " + std::to_string(passengers.size()));
+  }
+  std::optional<storage::IdealModel> unused;
+  for (std::size_t i = 0; i < passengers.size(); ++i) {
+    if (auto bad = check_assignment(passengers[i], std::nullopt, std::nullopt, unused)) {
+      bad->message = "passengers[" + std::to_string(i) + "]: " + bad->message;
+      return std::move(*bad);
+    }
+  }
+  audit(now_ms, actor, storage::audit_kind::kManifest, std::nullopt, {{"passengers", passengers}});
+  log(Level::kInfo, "manifest", {{"passengers", passengers.size()}});
+  Reply reply;
+  reply.result = {{"passengers", passengers.size()}};
+  flush(now_ms, reply.output, false);
+  return reply;
+}
+
+Reply Hub::load_profiles(const json& profiles, std::string_view actor, TimeMs now_ms) {
+  if (profiles.size() > kMaxManifestPassengers) {
+    return failure(RequestError::kBadRequest,
+                   "at most " + std::to_string(kMaxManifestPassengers) + " profiles at once");
+  }
+  std::vector<GroundProfile> ground;
+  for (std::size_t i = 0; i < profiles.size(); ++i) {
+    auto parsed = ground_profile(profiles[i]);
+    if (auto* why = std::get_if<std::string>(&parsed)) {
+      return failure(RequestError::kBadRequest, "profiles[" + std::to_string(i) + "]: " + *why);
+    }
+    ground.push_back(std::get<GroundProfile>(parsed));
+  }
+  json loaded = json::array();
+  json kept = json::array();
+  for (const GroundProfile& g : ground) {
+    if (erased_.count(g.passenger_id) > 0) {
+      kept.push_back({{"passenger", g.passenger_id}, {"note", "erased"}});
+      continue;
+    }
+    auto found = find_profile(g.passenger_id);
+    if (!found.ok()) return failure(RequestError::kStorage, found.error().message);
+    std::optional<PassengerProfile> hub;
+    if (found->has_value()) hub = to_core(**found);
+    const MergeResult warm = warm_from_ground(hub, g, config_.profiles);
+    if (!warm.merged) {
+      kept.push_back({{"passenger", g.passenger_id}, {"note", warm.note}});
+      continue;
+    }
+    const storage::Profile updated = to_store(warm.profile);
+    profiles_[g.passenger_id] = updated;
+    writes_.push_back(updated);
+    loaded.push_back(g.passenger_id);
+  }
+  audit(now_ms, actor, storage::audit_kind::kProfilesLoaded, std::nullopt,
+        {{"loaded", loaded}, {"kept", kept}});
+  log(Level::kInfo, "profiles_loaded", {{"loaded", loaded.size()}, {"kept", kept.size()}});
+  Reply reply;
+  reply.result = {{"loaded", loaded}, {"kept", kept}};
   flush(now_ms, reply.output, false);
   return reply;
 }

@@ -433,6 +433,47 @@ TEST_F(HubTest, AnErasureDeletesTheProfileAuditsItAndNothingOfTheFlightIsLearned
   EXPECT_NE(bad.message.find("passenger id"), std::string::npos) << bad.message;
 }
 
+TEST_F(HubTest, AManifestIsAuditedAndTheGroundsProfilesMakeTheNextAssignmentWarm) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("12C", 1), kT0);
+  cabin_hub::Reply manifest =
+      hub.handle_request(json{{"cmd", "manifest"}, {"passengers", {"p-1", "p-2"}}}, kT0 + 100);
+  ASSERT_TRUE(manifest.ok()) << manifest.message;
+  EXPECT_EQ(manifest.result["passengers"], 2);
+  auto audited = store_->audit({.kind = std::string(storage::audit_kind::kManifest)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 1U);
+  EXPECT_EQ(json::parse(audited->front().detail)["passengers"], json({"p-1", "p-2"}));
+
+  const json ground = {{{"passenger_id", "p-1"},
+                        {"flights", 3},
+                        {"time_in_auto_ms", 9000000},
+                        {"has_learned", true},
+                        {"air_spring_kpa", {3.25, 2.5}},
+                        {"last_recorded_ms", kT0 - 1000},
+                        {"last_seat_id", "4A"}}};
+  cabin_hub::Reply loaded =
+      hub.handle_request(json{{"cmd", "load_profiles"}, {"profiles", ground}}, kT0 + 200);
+  ASSERT_TRUE(loaded.ok()) << loaded.message;
+  EXPECT_EQ(loaded.result["loaded"], json({"p-1"}));
+  cabin_hub::Reply r =
+      hub.assign_passenger("12C", "p-1", std::nullopt, std::nullopt, "crew", kT0 + 300);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.output.commands.size(), 1U);
+  EXPECT_TRUE(r.output.commands[0].profile().has_learned());
+  EXPECT_FLOAT_EQ(r.output.commands[0].profile().learned_air_spring_kpa()[0], 3.25F);
+  EXPECT_EQ(r.output.commands[0].profile().flights_learned(), 3U);
+
+  cabin_hub::Reply bad =
+      hub.handle_request(json{{"cmd", "manifest"}, {"passengers", {"p-1", "p 2"}}}, kT0 + 400);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message.find("passengers[1]"), std::string::npos) << bad.message;
+  cabin_hub::Reply no_field = hub.handle_request(
+      json{{"cmd", "load_profiles"}, {"profiles", {{{"passenger_id", "p-3"}}}}}, kT0 + 400);
+  EXPECT_FALSE(no_field.ok());
+  EXPECT_NE(no_field.message.find("profiles[0]"), std::string::npos) << no_field.message;
+}
+
 TEST_F(HubTest, AMaintenanceRecordIsStoredOnceAndAckedEvenWhenResent) {
   Hub& hub = start();
   for (int i = 0; i < 3; ++i) {

@@ -20,9 +20,11 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fleet/items.hpp"
 #include "fleet/result.hpp"
@@ -30,6 +32,12 @@
 #include "storage/database.hpp"
 
 namespace fleet {
+
+// The crew's latest manifest handed to the hub (cabin-ctl manifest: its audit row "manifest").
+struct HubManifest {
+  std::int64_t audit_id = 0;  // which one: a new manifest is a new row
+  std::vector<std::string> passengers{};
+};
 
 struct CabinDelta {
   Batch items{};       // aircraft_id set, batch_seq 0: the uplink numbers the batches
@@ -46,6 +54,8 @@ class CabinReader {
 
   // Which of these passengers the hub's profiles table holds now (for the erasures).
   Result<std::set<std::string>> profiles_held(const std::vector<std::string>& passenger_ids);
+  // The latest manifest the crew handed the hub; none before the first.
+  Result<std::optional<HubManifest>> latest_manifest();
 
  private:
   explicit CabinReader(storage::Database db) : db_(std::move(db)) {}

@@ -4,6 +4,7 @@
 //
 //   fleet::HubControl hub("/run/cabin-hub/cabin-hub-0.sock", "gate-sync", 5000);
 //   auto erased = hub.erase("p-7f3a");      // queued in the hub, audited "erasure"
+//   auto taken = hub.load_profiles(fetched);  // the manifest's profiles: assignment starts warm
 //
 //   auto round = fleet::sync_erasures(uplink, reader, hub);   // one round of the erasures
 //   round->pending;   // asked of the hub, not yet seen gone from its file: the next round
@@ -16,6 +17,7 @@
 #include <string>
 
 #include "fleet/cabin_reader.hpp"
+#include "fleet/profiles_json.hpp"
 #include "fleet/result.hpp"
 #include "fleet/uplink.hpp"
 
@@ -28,6 +30,10 @@ class HubControl {
 
   // {"cmd": "erase", "passenger": ...}: true when the hub held a profile for them.
   Result<bool> erase(const std::string& passenger_id);
+  // {"cmd": "load_profiles", "profiles": [...]}, kProfilesPerRequest at a time: the manifest's
+  // profiles from the ground into the hub's. Returns how many the hub took.
+  Result<std::size_t> load_profiles(const ManifestProfiles& profiles);
+  static constexpr std::size_t kProfilesPerRequest = 100;  // a request line stays < 64 KiB
 
   const std::string& socket_path() const { return socket_path_; }
 
@@ -35,6 +41,27 @@ class HubControl {
   std::string socket_path_;
   std::string actor_;
   int timeout_ms_;
+};
+
+// The way down for the next flight: the manifest (--manifest FILE, or else the crew's latest
+// handed to the hub, `cabin-ctl manifest`), its passengers' profiles fetched from the ground, and
+// written whole to --profiles-out when given, else handed to the hub (load_profiles). Nothing is
+// done again until the manifest changes; a failure is tried again at the next step.
+class ManifestDown {
+ public:
+  ManifestDown(std::string manifest_path, std::string profiles_path)
+      : manifest_path_(std::move(manifest_path)), profiles_path_(std::move(profiles_path)) {}
+
+  // A line for the log when profiles were brought down, "" when there was nothing new to do;
+  // the error (naming the manifest's file or line) otherwise.
+  Result<std::string> step(Uplink& uplink, CabinReader* reader, HubControl& hub);
+  bool failed() const { return failed_; }
+
+ private:
+  std::string manifest_path_;
+  std::string profiles_path_;
+  std::string done_key_;  // the manifest (its text, or its audit row) last brought down
+  bool failed_ = false;
 };
 
 struct ErasureRound {

@@ -182,6 +182,10 @@ inline constexpr std::string_view kCalibration = "calibration";
 inline constexpr std::string_view kUnitInstalled = "unit_installed";
 // A passenger's profile erased on request (the erasure the ground sent down).
 inline constexpr std::string_view kErasure = "erasure";
+// The next flight's passengers, from the crew (their ids in the detail: gate-sync reads them).
+inline constexpr std::string_view kManifest = "manifest";
+// Their profiles from the ground taken into the hub's (which, and which were kept as they were).
+inline constexpr std::string_view kProfilesLoaded = "profiles_loaded";
 }  // namespace audit_kind
 
 struct AuditEntry {

@@ -61,6 +61,24 @@ struct MergeResult {
 MergeResult merge_learned(const PassengerProfile& profile, const LearnedSettings& learned,
                           TimeMs now_ms, const ProfileLimits& limits = {});
 
+// A passenger's profile as the ground merged it from all their flights (docs/fleet.md
+// "Profiles"), brought down for the next flight's manifest.
+struct GroundProfile {
+  std::string passenger_id;
+  std::uint32_t flights = 0;
+  bool has_learned = false;
+  std::array<double, 2> air_spring_kpa = {0.0, 0.0};  // gauge, [0] lower, [1] upper
+  TimeMs last_recorded_ms = 0;                        // the latest flight's deboarding
+};
+
+// The profile the hub starts the flight from: its own when the ground learned nothing or the hub
+// knows a flight at least as recent (its updated_ms >= the ground's last_recorded_ms; merged
+// false, note says why); else the ground's learned values and flight count, keeping the hub's
+// ideal model and lumbar preference (the crew's choices), the defaults for a passenger new here,
+// updated_ms the ground's last flight. Values outside the limits are not taken (note says which).
+MergeResult warm_from_ground(const std::optional<PassengerProfile>& hub,
+                             const GroundProfile& ground, const ProfileLimits& limits = {});
+
 class ProfileBook {
  public:
   explicit ProfileBook(ProfileLimits limits = {});

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "hub_service/reply.hpp"
 
@@ -26,20 +27,24 @@ enum class ControlCommand : std::uint8_t {
   kMaintain,
   kResetDepressurization,
   kErase,
+  kManifest,
+  kLoadProfiles,
 };
 
 // The fields a command uses; the others stay empty.
 struct ControlRequest {
   ControlCommand command = ControlCommand::kStatus;
-  std::string actor = "crew";          // 1..128 printable characters without spaces
-  std::string phase{};                 // kPhase
-  bool on = false;                     // kLockout
-  std::string reason{};                // kLockout (required when on)
-  std::string seat{};                  // kAssign, kClear, kReset, kMaintain
-  std::string passenger{};             // kAssign, kErase
-  std::optional<std::string> model{};  // kAssign, when given and not empty
-  std::optional<double> lumbar{};      // kAssign
-  std::string kind{};                  // kMaintain
+  std::string actor = "crew";             // 1..128 printable characters without spaces
+  std::string phase{};                    // kPhase
+  bool on = false;                        // kLockout
+  std::string reason{};                   // kLockout (required when on)
+  std::string seat{};                     // kAssign, kClear, kReset, kMaintain
+  std::string passenger{};                // kAssign, kErase
+  std::optional<std::string> model{};     // kAssign, when given and not empty
+  std::optional<double> lumbar{};         // kAssign
+  std::string kind{};                     // kMaintain
+  std::vector<std::string> passengers{};  // kManifest
+  nlohmann::json profiles{};              // kLoadProfiles: an array of objects, checked by the hub
 };
 
 // The request, or a Reply with RequestError::kBadRequest and the reason. Whether the hub can do

@@ -134,6 +134,14 @@ class Hub {
   // deleted (queued, like every write), audited, forgotten by any seat entry assigned them, and
   // not learned again at this run's deboarding. Answers whether the hub held a profile.
   Reply erase_passenger(std::string_view passenger_id, std::string_view actor, TimeMs now_ms);
+  // The crew's manifest of the next flight's passengers (cabin-ctl manifest): checked, audited
+  // ("manifest", the ids in its detail), which is where gate-sync reads it from.
+  Reply take_manifest(const std::vector<std::string>& passengers, std::string_view actor,
+                      TimeMs now_ms);
+  // Their profiles as the ground merged them (gate-sync): each taken by warm_from_ground into
+  // the passenger's profile (stored through the queue), so the next assignment starts warm; a
+  // passenger erased in this run is not taken. Audited ("profiles_loaded").
+  Reply load_profiles(const nlohmann::json& profiles, std::string_view actor, TimeMs now_ms);
   Reply start_maintenance(std::string_view seat_id, std::string_view kind, std::string_view actor,
                           TimeMs now_ms);
   Reply reset_faults(std::string_view seat_id, std::string_view actor, TimeMs now_ms);
