@@ -200,12 +200,17 @@ Reply Hub::erase_passenger(std::string_view passenger_id, std::string_view actor
     return std::move(*bad);
   }
   const std::string pid(passenger_id);
+  if (erased_.count(pid) > 0) {
+    // Asked before in this run, and not assigned since: its delete is queued or done already.
+    Reply again;
+    again.result = {{"passenger", pid}, {"had_profile", false}, {"seats", json::array()}};
+    return again;
+  }
   auto found = find_profile(pid);
   if (!found.ok()) return failure(RequestError::kStorage, found.error().message);
   const bool had_profile = found->has_value();
   profiles_.erase(pid);
   erased_.insert(pid);
-  writes_.push_back(ErasureWrite{pid});  // after any queued write of the profile: it goes too
   json seats = json::array();
   for (auto& [id, seat] : seats_) {
     if (seat.assigned_passenger == pid) {
@@ -215,6 +220,9 @@ Reply Hub::erase_passenger(std::string_view passenger_id, std::string_view actor
   }
   audit(now_ms, actor, storage::audit_kind::kErasure, std::nullopt,
         {{"passenger", pid}, {"had_profile", had_profile}, {"seats", seats}});
+  // After any queued write of the profile (it goes too), and after its audit entry: once the
+  // profile is gone from the file, the erasure is audited there.
+  writes_.push_back(ErasureWrite{pid});
   log(Level::kInfo, "profile_erased", {{"passenger", pid}, {"had_profile", had_profile}});
   Reply reply;
   reply.result = {{"passenger", pid}, {"had_profile", had_profile}, {"seats", seats}};
