@@ -14,7 +14,14 @@ INSERT INTO erasures (passenger_id, requested_ms) VALUES ($1, $2)
 ON CONFLICT (passenger_id) DO NOTHING RETURNING 1)sql";
 constexpr std::string_view kPending = R"sql(
 INSERT INTO erasure_pending (passenger_id, aircraft_id)
-SELECT DISTINCT passenger_id, aircraft_id FROM profile_contributions WHERE passenger_id = $1
+SELECT passenger_id, aircraft_id FROM profile_contributions WHERE passenger_id = $1
+UNION
+SELECT passenger_id, aircraft_id FROM profile_deliveries WHERE passenger_id = $1
+ON CONFLICT DO NOTHING)sql";
+constexpr std::string_view kRegisterAircraft =
+    "INSERT INTO aircraft (aircraft_id, first_seen_ms) VALUES ($1, $2) ON CONFLICT DO NOTHING";
+constexpr std::string_view kDelivered = R"sql(
+INSERT INTO profile_deliveries (passenger_id, aircraft_id, first_ms) VALUES ($1, $2, $3)
 ON CONFLICT DO NOTHING)sql";
 constexpr std::string_view kDelete =
     "DELETE FROM profile_contributions WHERE passenger_id = $1 RETURNING 1";
@@ -76,6 +83,26 @@ Result<Erasure> forget_passenger(pg::Connection& db, const std::string& passenge
   for (int r = 0; r < done->rows(); ++r) out.done_aircraft.push_back(done->text(r, 0));
   if (auto s = txn->commit(); !s.ok()) return in_context(s.error(), passenger_id);
   return out;
+}
+
+Status record_deliveries(pg::Connection& db, const std::string& aircraft_id,
+                         const std::vector<std::string>& passengers, TimeMs now_ms) {
+  if (passengers.empty()) return {};
+  auto txn = pg::Transaction::begin(db);
+  if (!txn.ok()) return txn.error();
+  const auto in_context = [&](const Error& e) {
+    return Error{e.code, "profiles delivered to " + aircraft_id + ": " + e.message};
+  };
+  if (auto r = db.run(kRegisterAircraft, {aircraft_id, pg::param(now_ms)}); !r.ok()) {
+    return in_context(r.error());
+  }
+  for (const std::string& p : passengers) {
+    if (auto r = db.run(kDelivered, {p, aircraft_id, pg::param(now_ms)}); !r.ok()) {
+      return in_context(r.error());
+    }
+  }
+  if (auto s = txn->commit(); !s.ok()) return in_context(s.error());
+  return {};
 }
 
 Result<std::vector<ProfileUse>> profile_uses(pg::Connection& db) {

@@ -145,14 +145,24 @@ HttpsResponse GroundService::get_profiles(const HttpsRequest& request) {
   auto found =
       stores_.with_store<ManifestProfiles>([&](FleetStore& store) -> Result<ManifestProfiles> {
         ManifestProfiles out;
+        std::vector<std::string> delivered;
         for (const std::string& id : *ids) {
           auto profile = store.profile(id);
           if (profile.ok()) {
+            delivered.push_back(id);
             out.profiles.push_back(std::move(*profile));
           } else if (profile.code() == ErrorCode::kNotFound) {
             out.unknown.push_back(id);
           } else {
             return profile.error();
+          }
+        }
+        // The asking aircraft's hub may keep them: an erasure must reach it too.
+        if (!request.peer_common_name.empty()) {
+          if (auto s = record_deliveries(store.connection(), request.peer_common_name, delivered,
+                                         options_.now_ms ? options_.now_ms() : system_now_ms());
+              !s.ok()) {
+            return s.error();
           }
         }
         return out;

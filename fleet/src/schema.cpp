@@ -246,10 +246,22 @@ CREATE TABLE erasure_done (
 );
 )sql";
 
+// Which aircraft a passenger's profile was brought down to (GET /v1/profiles, a manifest): that
+// aircraft's hub may hold it too, so an erasure is pending there as well.
+constexpr std::string_view kV4 = R"sql(
+CREATE TABLE profile_deliveries (
+  passenger_id text NOT NULL REFERENCES passengers,
+  aircraft_id  text NOT NULL REFERENCES aircraft,
+  first_ms     bigint NOT NULL,
+  PRIMARY KEY (passenger_id, aircraft_id)
+);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "aircraft, positions, units, items, ledger, conflicts, sync", kV1},
     Migration{2, "erasures: a passenger's contributions deleted on request", kV2},
     Migration{3, "erasures done on board, per aircraft", kV3},
+    Migration{4, "profiles brought down, per aircraft", kV4},
 };
 
 // pg_advisory_xact_lock's key: any constant that no other code on the database uses.

@@ -186,6 +186,10 @@ TEST_F(GateSync, AManifestBringsDownItsPassengersProfilesForTheHub) {
   EXPECT_EQ(profiles->profiles[0].passenger_id, "p-7f3a");
   EXPECT_TRUE(profiles->profiles[0].has_learned);
   EXPECT_EQ(profiles->unknown, std::vector<std::string>{"p-new"});
+  // C-GSEA may keep p-7f3a's profile now: forgetting them leaves an erasure pending there too.
+  auto forgotten = fleet::forget_passenger(store().connection(), "p-7f3a", kNowMs);
+  ASSERT_TRUE(forgotten.ok()) << forgotten.to_string();
+  EXPECT_EQ(forgotten->pending_aircraft, (std::vector<std::string>{"C-FTJP", kAircraft}));
 
   ASSERT_FALSE(common::write_file_atomically(pki_.path("manifest.txt"), "p 7f3a\n"));
   EXPECT_EQ(test_support::run_tool(argv, &output), 3);
@@ -359,17 +363,27 @@ TEST_F(GateSync, TheCrewsManifestBringsItsPassengersProfilesIntoTheHub) {
   }
   std::string output;
   ASSERT_EQ(test_support::run_tool(manifest, &output), 0) << output << hub.output();
+  // The hub writes behind its answer: the manifest's audit row is in its file soon after.
+  auto read = storage::CabinStore::open(hub_db(), {.database = {.read_only = true}});
+  ASSERT_TRUE(read.ok()) << read.status().to_string();
+  const auto audited = [&](std::string_view kind) {
+    auto rows = read->audit({.kind = std::string(kind)});
+    return rows.ok() ? rows->size() : 0u;
+  };
+  for (int i = 0; i < 100 && audited(storage::audit_kind::kManifest) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(audited(storage::audit_kind::kManifest), 1u) << hub.output();
   auto argv = gate_sync_argv(server.port());
   for (const char* a : {"--once", "--hub-socket"}) argv.emplace_back(a);
   argv.push_back(pki_.path("hub.sock"));
   ASSERT_EQ(test_support::run_tool(argv, &output), 0) << output << hub.output();
   EXPECT_NE(output.find("1 taken"), std::string::npos) << output;
 
-  // The hub writes behind its answer: its file has the profile soon after (bounded wait).
-  auto read = storage::CabinStore::open(hub_db(), {.database = {.read_only = true}});
-  ASSERT_TRUE(read.ok()) << read.status().to_string();
+  // Again behind the answer: the profile and the audit row soon after (bounded wait).
   auto profile = read->profile("p-7f3a");
-  for (int i = 0; i < 100 && !profile.ok(); ++i) {
+  for (int i = 0; i < 100 && (!profile.ok() || audited(storage::audit_kind::kProfilesLoaded) == 0);
+       ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     profile = read->profile("p-7f3a");
   }
@@ -379,8 +393,7 @@ TEST_F(GateSync, TheCrewsManifestBringsItsPassengersProfilesIntoTheHub) {
   EXPECT_DOUBLE_EQ(learned["air_spring_kpa"][1].get<double>(), 2.0);
   EXPECT_EQ(learned["flights"], 1);
   EXPECT_EQ(read->profile("p-new").code(), storage::ErrorCode::kNotFound);  // unknown: cold
-  EXPECT_EQ(read->audit({.kind = std::string(storage::audit_kind::kManifest)})->size(), 1u);
-  EXPECT_EQ(read->audit({.kind = std::string(storage::audit_kind::kProfilesLoaded)})->size(), 1u);
+  EXPECT_EQ(audited(storage::audit_kind::kProfilesLoaded), 1u);
 
   // A new gate-sync brings the latest manifest down again: the hub already knows that flight and
   // takes nothing twice. A manifest line that is not an id is refused by name.

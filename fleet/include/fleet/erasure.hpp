@@ -34,6 +34,11 @@ struct Erasure {
 Result<Erasure> forget_passenger(pg::Connection& db, const std::string& passenger_id,
                                  TimeMs now_ms);
 
+// These passengers' profiles were brought down to this aircraft (GET /v1/profiles): a later
+// erasure of any of them is pending there too. The aircraft is registered if new.
+Status record_deliveries(pg::Connection& db, const std::string& aircraft_id,
+                         const std::vector<std::string>& passengers, TimeMs now_ms);
+
 // Every passenger with a contribution on the ground, and their latest flight's recorded_ms
 // (for fleet::RetentionRule).
 Result<std::vector<ProfileUse>> profile_uses(pg::Connection& db);
