@@ -10,8 +10,8 @@
 //
 // Exit codes: 0 stopped by SIGTERM/SIGINT, or with --once everything sent and confirmed;
 // 1 bad arguments; 2 the hub's database, the state file or the TLS files not usable;
-// 3 --once and something still pending (the ground unreachable or refusing), or the manifest's
-// profiles not brought down.
+// 3 --once and something still pending (the ground unreachable or refusing), the manifest's
+// profiles not brought down, or an erasure not handed to the hub (no hub on --hub-socket).
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
@@ -24,6 +24,7 @@
 #include "common/service_notify.hpp"
 #include "common/version.hpp"
 #include "fleet/cabin_reader.hpp"
+#include "fleet/hub_link.hpp"
 #include "fleet/uplink.hpp"
 
 namespace {
@@ -32,6 +33,8 @@ constexpr int kExitOk = 0;
 constexpr int kExitUsage = 1;
 constexpr int kExitUnusable = 2;
 constexpr int kExitPending = 3;
+// With --once, how many erasure rounds (100 ms apart) the hub's write-behind is waited for.
+constexpr int kOnceErasureRounds = 50;
 
 std::atomic<bool> stop_requested{false};
 void request_stop(int) { stop_requested = true; }
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
   bool once = false;
   std::string manifest_path;
   std::string profiles_path;
+  std::string hub_socket = "/run/cabin-hub/cabin-hub-0.sock";
   app.add_option("--hub-db", hub_db, "the cabin hub's SQLite file")->required();
   app.add_option("--aircraft", aircraft, "this aircraft's id, the CN of its certificate")
       ->required();
@@ -76,9 +80,13 @@ int main(int argc, char** argv) {
   app.add_option("--read-limit", read_limit, "rows per table per read at most")
       ->check(CLI::Range(1, 1'000'000));
   app.add_option("--manifest", manifest_path,
-                 "the next flight's passenger ids, one a line (from the crew or the airline)");
+                 "the next flight's passenger ids, one a line (default: the crew's latest, "
+                 "cabin-ctl manifest)");
   app.add_option("--profiles-out", profiles_path,
-                 "where their profiles from the ground are written (JSON, fleet-profiles)");
+                 "write their profiles here (JSON, fleet-profiles) instead of handing them to "
+                 "the hub");
+  app.add_option("--hub-socket", hub_socket,
+                 "the hub's control socket, where the ground's erasures are handed to it");
   app.add_flag("--once", once, "send everything stored so far, then exit (0: all confirmed)");
   CLI11_PARSE(app, argc, argv);
 
@@ -100,20 +108,19 @@ int main(int argc, char** argv) {
     log_line(uplink.error().message);
     return kExitUnusable;
   }
-  if (manifest_path.empty() != profiles_path.empty()) {
-    log_line("--manifest and --profiles-out go together");
-    return kExitUsage;
-  }
   // Under systemd: ready once its state and TLS files are usable (the hub's database and the
   // ground may come later); keep-alives from this loop, so a sync stuck past WatchdogSec is a
   // hang the service manager restarts (the batches wait in the state file).
   common::ServiceNotifier notify = common::ServiceNotifier::from_environment(log_line);
   notify.ready();
   std::optional<fleet::CabinReader> reader;
-  std::string manifest_fetched;  // the manifest text whose profiles were written
-  bool manifest_failed = false;
   std::int64_t manifest_retry_ms = 0;
   std::int64_t next_read_ms = 0;
+  fleet::HubControl hub(hub_socket, "gate-sync", 5000);
+  fleet::ManifestDown manifest(manifest_path, profiles_path);
+  bool erasures_pending = false;   // asked of the hub, not yet seen gone, or a round failed
+  int erasure_rounds_waiting = 0;  // with --once: rounds the hub's writes are waited for
+  std::int64_t next_erasures_ms = 0;
   while (!stop_requested) {
     notify.tick(std::chrono::steady_clock::now());
     const std::int64_t now = now_ms();
@@ -157,40 +164,45 @@ int main(int argc, char** argv) {
                std::to_string(sent->counts.duplicates) + " duplicates, " +
                std::to_string(sent->counts.conflicts) + " conflicts");
     }
-    if (!manifest_path.empty()) {
-      // A new or changed manifest: its passengers' profiles, written whole for the hub.
-      const auto text = common::read_file(manifest_path);
-      if (text && *text != manifest_fetched && now >= manifest_retry_ms) {
-        auto ids = fleet::parse_manifest(*text);
-        auto fetched = ids.ok() ? uplink->fetch_profiles(*ids)
-                                : fleet::Result<fleet::ManifestProfiles>(ids.error());
-        std::optional<std::string> write_error;
-        if (fetched.ok()) {
-          write_error = common::write_file_atomically(
-              profiles_path, fleet::profiles_to_json(*fetched), common::Sync::kYes);
-        }
-        if (fetched.ok() && !write_error) {
-          manifest_fetched = *text;
-          manifest_failed = false;
-          log_line("profiles of " + std::to_string(ids->size()) + " passengers written to " +
-                   profiles_path + " (" + std::to_string(fetched->unknown.size()) +
-                   " unknown to the ground)");
-        } else {
-          manifest_failed = true;
-          manifest_retry_ms = now + period_ms;
-          log_line(manifest_path + ": " + (write_error ? *write_error : fetched.error().message));
-          if (once) return kExitPending;
-        }
+    if (now >= manifest_retry_ms) {
+      // A new or changed manifest: its passengers' profiles, for the hub.
+      auto brought = manifest.step(*uplink, reader ? &*reader : nullptr, hub);
+      if (!brought.ok()) {
+        manifest_retry_ms = now + period_ms;
+        log_line(brought.error().message);
+        if (once) return kExitPending;
+      } else if (!brought->empty()) {
+        log_line(*brought);
       }
     }
-    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest_failed) {
+    if (reader && now >= next_erasures_ms) {
+      // The ground's erasures for this aircraft, handed to the hub and confirmed once done.
+      auto round = fleet::sync_erasures(*uplink, *reader, hub);
+      erasures_pending = !round.ok() || round->pending > 0;
+      next_erasures_ms = erasures_pending && round.ok() ? now + 100 : now + period_ms;
+      erasure_rounds_waiting = erasures_pending ? erasure_rounds_waiting + 1 : 0;
+      if (!round.ok() || (once && erasure_rounds_waiting > kOnceErasureRounds)) {
+        log_line("erasures: " +
+                 (round.ok() ? std::to_string(round->pending) + " still held by the hub after " +
+                                   std::to_string(kOnceErasureRounds) + " rounds"
+                             : round.error().message));
+        if (once) return kExitPending;
+      } else if (round->asked_hub > 0 || round->confirmed > 0) {
+        log_line("erasures: " + std::to_string(round->asked_hub) + " asked of the hub, " +
+                 std::to_string(round->confirmed) + " confirmed to the ground, " +
+                 std::to_string(round->pending) + " pending");
+      }
+    }
+    if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest.failed() &&
+        !erasures_pending) {
       return kExitOk;
     }
     // Idle: the next read. Batches pending: the end of the backoff, or at once.
     const std::int64_t wake_ms =
-        uplink->planner().pending_batches() == 0
-            ? next_read_ms
-            : std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10));
+        std::min(erasures_pending ? next_erasures_ms : next_read_ms,
+                 uplink->planner().pending_batches() == 0
+                     ? next_read_ms
+                     : std::min(next_read_ms, std::max(uplink->planner().retry_at_ms(), now + 10)));
     for (std::int64_t t = now_ms(); t < wake_ms && !stop_requested; t = now_ms()) {
       notify.tick(std::chrono::steady_clock::now());
       std::this_thread::sleep_for(

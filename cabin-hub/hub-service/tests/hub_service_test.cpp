@@ -397,6 +397,83 @@ TEST_F(HubTest, DeboardingMergesTheLearnedSettingsIntoTheProfile) {
   EXPECT_FLOAT_EQ(again.output.commands[0].profile().learned_air_spring_kpa()[1], 1.5F);
 }
 
+TEST_F(HubTest, AnErasureDeletesTheProfileAuditsItAndNothingOfTheFlightIsLearnedAgain) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("12C", 1), kT0);
+  ASSERT_TRUE(hub.assign_passenger("12C", "p-1", std::string("zenk"), 0.0, "crew", kT0).ok());
+  cabin::SeatStatus s = status("12C", 1);
+  s.passenger_id("p-1");
+  s.learned_air_spring_kpa({2.0F, 1.5F});
+  s.auto_mode_s(1800);
+  (void)hub.on_seat_status(s, kT0 + 1000);
+  ASSERT_TRUE(store_->profile("p-1").ok());
+
+  cabin_hub::Reply erased = hub.handle_request(
+      json{{"cmd", "erase"}, {"actor", "gate-sync"}, {"passenger", "p-1"}}, kT0 + 1500);
+  ASSERT_TRUE(erased.ok()) << erased.message;
+  EXPECT_EQ(erased.result["had_profile"], true);
+  EXPECT_EQ(erased.result["seats"], json::array({"12C"}));
+  EXPECT_EQ(store_->profile("p-1").code(), storage::ErrorCode::kNotFound);
+  auto audited = store_->audit({.kind = std::string(storage::audit_kind::kErasure)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 1U);
+  EXPECT_EQ(audited->front().actor, "gate-sync");
+
+  // The seat still reports the passenger: deboarding keeps nothing of them.
+  ASSERT_TRUE(hub.request_phase("deboarding", "crew", kT0 + 2000).ok());
+  EXPECT_EQ(store_->profile("p-1").code(), storage::ErrorCode::kNotFound);
+  // Asked again (a confirmation lost on the way up): harmless, and says there was none.
+  cabin_hub::Reply again = hub.handle_request(
+      json{{"cmd", "erase"}, {"actor", "gate-sync"}, {"passenger", "p-1"}}, kT0 + 3000);
+  ASSERT_TRUE(again.ok()) << again.message;
+  EXPECT_EQ(again.result["had_profile"], false);
+  const cabin_hub::Reply bad =
+      hub.handle_request(json{{"cmd", "erase"}, {"passenger", "p 1"}}, kT0 + 3000);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message.find("passenger id"), std::string::npos) << bad.message;
+}
+
+TEST_F(HubTest, AManifestIsAuditedAndTheGroundsProfilesMakeTheNextAssignmentWarm) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("12C", 1), kT0);
+  cabin_hub::Reply manifest =
+      hub.handle_request(json{{"cmd", "manifest"}, {"passengers", {"p-1", "p-2"}}}, kT0 + 100);
+  ASSERT_TRUE(manifest.ok()) << manifest.message;
+  EXPECT_EQ(manifest.result["passengers"], 2);
+  auto audited = store_->audit({.kind = std::string(storage::audit_kind::kManifest)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 1U);
+  EXPECT_EQ(json::parse(audited->front().detail)["passengers"], json({"p-1", "p-2"}));
+
+  const json ground = {{{"passenger_id", "p-1"},
+                        {"flights", 3},
+                        {"time_in_auto_ms", 9000000},
+                        {"has_learned", true},
+                        {"air_spring_kpa", {3.25, 2.5}},
+                        {"last_recorded_ms", kT0 - 1000},
+                        {"last_seat_id", "4A"}}};
+  cabin_hub::Reply loaded =
+      hub.handle_request(json{{"cmd", "load_profiles"}, {"profiles", ground}}, kT0 + 200);
+  ASSERT_TRUE(loaded.ok()) << loaded.message;
+  EXPECT_EQ(loaded.result["loaded"], json({"p-1"}));
+  cabin_hub::Reply r =
+      hub.assign_passenger("12C", "p-1", std::nullopt, std::nullopt, "crew", kT0 + 300);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.output.commands.size(), 1U);
+  EXPECT_TRUE(r.output.commands[0].profile().has_learned());
+  EXPECT_FLOAT_EQ(r.output.commands[0].profile().learned_air_spring_kpa()[0], 3.25F);
+  EXPECT_EQ(r.output.commands[0].profile().flights_learned(), 3U);
+
+  cabin_hub::Reply bad =
+      hub.handle_request(json{{"cmd", "manifest"}, {"passengers", {"p-1", "p 2"}}}, kT0 + 400);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message.find("passengers[1]"), std::string::npos) << bad.message;
+  cabin_hub::Reply no_field = hub.handle_request(
+      json{{"cmd", "load_profiles"}, {"profiles", {{{"passenger_id", "p-3"}}}}}, kT0 + 400);
+  EXPECT_FALSE(no_field.ok());
+  EXPECT_NE(no_field.message.find("profiles[0]"), std::string::npos) << no_field.message;
+}
+
 TEST_F(HubTest, AMaintenanceRecordIsStoredOnceAndAckedEvenWhenResent) {
   Hub& hub = start();
   for (int i = 0; i < 3; ++i) {

@@ -12,13 +12,19 @@
 //                          hub's drift records, else "finding"
 //   calibration_sets    -> calibration sets, the hub's version as cabin_version
 //   audit_log           -> audit rows
+//   seat_installations  -> installations (by installation_id), and a removal once an
+//                          installation has ended (to_ms written); the key is
+//                          "<aircraft>/<seat>/<unit>/<from_ms>"
 // Errors: the storage layer's, as fleet errors: a busy or unreadable file kUnreachable (tried
 // again at the next sync), a file not at the hub's schema kInvalidArgument.
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fleet/items.hpp"
 #include "fleet/result.hpp"
@@ -26,6 +32,12 @@
 #include "storage/database.hpp"
 
 namespace fleet {
+
+// The crew's latest manifest handed to the hub (cabin-ctl manifest: its audit row "manifest").
+struct HubManifest {
+  std::int64_t audit_id = 0;  // which one: a new manifest is a new row
+  std::vector<std::string> passengers{};
+};
 
 struct CabinDelta {
   Batch items{};       // aircraft_id set, batch_seq 0: the uplink numbers the batches
@@ -40,8 +52,14 @@ class CabinReader {
   Result<CabinDelta> read_since(std::string_view aircraft_id, const CabinMarks& marks,
                                 std::size_t limit);
 
+  // Which of these passengers the hub's profiles table holds now (for the erasures).
+  Result<std::set<std::string>> profiles_held(const std::vector<std::string>& passenger_ids);
+  // The latest manifest the crew handed the hub; none before the first.
+  Result<std::optional<HubManifest>> latest_manifest();
+
  private:
   explicit CabinReader(storage::Database db) : db_(std::move(db)) {}
+  Status read_installations(std::string_view aircraft_id, std::int64_t limit, CabinDelta& out);
   storage::Database db_;
 };
 
