@@ -32,6 +32,7 @@
 #include "https_client.hpp"
 #include "hub_runtime/control_socket.hpp"
 #include "test_support/child_process.hpp"
+#include "test_support/proc_sample.hpp"
 
 namespace {
 
@@ -42,30 +43,8 @@ using Clock = std::chrono::steady_clock;
 constexpr milliseconds kStartLimit{240'000};
 constexpr milliseconds kChangeLimit{10'000};
 
-struct ProcSample {
-  double cpu_s = 0;
-  double rss_mib = 0;
-};
-
-ProcSample sample(pid_t pid) {
-  ProcSample s;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
-  const std::size_t close = text.rfind(')');
-  if (close != std::string::npos) {
-    std::istringstream rest(text.substr(close + 2));
-    std::vector<std::string> f;
-    for (std::string w; rest >> w && f.size() < 13;) f.push_back(w);
-    if (f.size() >= 13) {  // fields 14 and 15 of stat(5): utime, stime
-      s.cpu_s = (std::stod(f[11]) + std::stod(f[12])) / static_cast<double>(::sysconf(_SC_CLK_TCK));
-    }
-  }
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(status, line);) {
-    if (line.rfind("VmRSS:", 0) == 0) s.rss_mib = std::stod(line.substr(6)) / 1024.0;
-  }
-  return s;
-}
+using test_support::ProcSample;
+using test_support::sample;
 
 double wall_ms() {
   return std::chrono::duration<double, std::milli>(
