@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -50,6 +51,14 @@ TEST(ChildProcess, AChildDiesWithTheTestThatStartedIt) {
   EXPECT_TRUE(test_support::wait_until([&] { return gone(sleeper); }, 5s, 20ms))
       << "the child outlived the test that started it";
   if (!gone(sleeper)) ::kill(sleeper, SIGKILL);
+  // The killed test could not remove its child's log: it goes here.
+  const std::string prefix = "seat-test-" + std::to_string(test) + "-";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/tmp", ec)) {
+    if (entry.path().filename().string().rfind(prefix, 0) == 0) {
+      std::filesystem::remove(entry.path(), ec);
+    }
+  }
 }
 
 TEST(ChildProcess, AProgramThatCannotRunIsAnErrorAtOnce) {
