@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "https_client.hpp"
+#include "panel_files.hpp"
 #include "test_support/child_process.hpp"
 #include "test_support/proc_sample.hpp"
 
@@ -60,17 +61,8 @@ int main(int argc, char** argv) {
   const std::string dir = test_support::unique_tmp_path("panel-bench");
   std::filesystem::create_directories(dir);
   const std::string cert = dir + "/panel.crt";
-  if (test_support::run_to_end(
-          {"/usr/bin/openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt",
-           "ec_paramgen_curve:P-256", "-nodes", "-keyout", dir + "/panel.key", "-out", cert,
-           "-days", "1", "-subj", "/CN=127.0.0.1", "-addext", "subjectAltName=IP:127.0.0.1"},
-          std::chrono::seconds(20))
-              .code != 0 ||
-      test_support::run_to_end({"/bin/sh", "-c",
-                                "echo bench-password | \"$0\" add-user --accounts \"$1\" --user "
-                                "bench --role crew --iterations 1000",
-                                CABIN_PANEL, dir + "/users"},
-                               std::chrono::seconds(20))
+  if (panel_test::make_self_signed_certificate(dir).code != 0 ||
+      panel_test::add_account(CABIN_PANEL, dir + "/users", "bench", "crew", "bench-password")
               .code != 0) {
     std::fprintf(stderr, "panel_stream_bench: cannot make the certificate or the account\n");
     return 1;

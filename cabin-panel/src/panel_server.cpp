@@ -172,6 +172,8 @@ struct PanelServer::Impl {
   void poll();
   void on_status(const cabin_hub::ControlReply& reply);
   void broadcast(const std::string& event_text);
+  std::list<std::shared_ptr<HttpSession>>::iterator deliver(
+      std::list<std::shared_ptr<HttpSession>>::iterator it, const std::string& text);
   void heartbeat();
   void keep_alive();
   void on_live_change();  // a DDS thread's
@@ -488,6 +490,20 @@ json PanelServer::Impl::full_view() const {
   return v;
 }
 
+// One event to one live client: queued, or the client dropped for falling too far behind. The
+// next client's position either way.
+std::list<std::shared_ptr<HttpSession>>::iterator PanelServer::Impl::deliver(
+    std::list<std::shared_ptr<HttpSession>>::iterator it, const std::string& text) {
+  const std::shared_ptr<HttpSession>& s = *it;
+  if (!s->push(text)) {
+    ++clients_dropped;
+    log.event("warn", "client_dropped", {{"remote", s->remote()}, {"why", "too far behind"}});
+    return streams.erase(it);
+  }
+  ++events_sent;
+  return std::next(it);
+}
+
 void PanelServer::Impl::broadcast(const std::string& text) {
   for (auto it = streams.begin(); it != streams.end();) {
     const std::shared_ptr<HttpSession>& s = *it;
@@ -495,14 +511,7 @@ void PanelServer::Impl::broadcast(const std::string& text) {
       it = streams.erase(it);
       continue;
     }
-    if (!s->push(text)) {
-      ++clients_dropped;
-      log.event("warn", "client_dropped", {{"remote", s->remote()}, {"why", "too far behind"}});
-      it = streams.erase(it);
-      continue;
-    }
-    ++events_sent;
-    ++it;
+    it = deliver(it, text);
   }
 }
 
@@ -570,14 +579,7 @@ void PanelServer::Impl::push_live() {
     }
     if (e->second.second.empty()) e->second.second = event_text("seat", live_of(seat));
     s->live_sent = e->second.first;
-    if (!s->push(e->second.second)) {
-      ++clients_dropped;
-      log.event("warn", "client_dropped", {{"remote", s->remote()}, {"why", "too far behind"}});
-      it = streams.erase(it);
-      continue;
-    }
-    ++events_sent;
-    ++it;
+    it = deliver(it, e->second.second);
   }
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "https_client.hpp"
+#include "panel_files.hpp"
 #include "test_support/child_process.hpp"
 #include "test_support/notify_listener.hpp"
 #include "test_support/test_domain.hpp"
@@ -189,21 +190,13 @@ class PanelCabin : public ::testing::Test {
 
   void make_certificate() {
     cert_ = dir_ + "/panel.crt";
-    const test_support::RunResult r = test_support::run_to_end(
-        {"/usr/bin/openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:P-256",
-         "-nodes", "-keyout", dir_ + "/panel.key", "-out", cert_, "-days", "1", "-subj",
-         "/CN=127.0.0.1", "-addext", "subjectAltName=IP:127.0.0.1"},
-        std::chrono::seconds(20));
+    const test_support::RunResult r = make_self_signed_certificate(dir_);
     ASSERT_EQ(r.code, 0) << r.output;
   }
   void make_accounts() {
     for (const auto& [user, role_password] : kAccounts) {
-      const test_support::RunResult r = test_support::run_to_end(
-          {"/bin/sh", "-c",
-           "printf '%s\\n' \"$0\" | \"$1\" add-user --accounts \"$2\" --user \"$3\" --role "
-           "\"$4\" --iterations 1000",
-           role_password.second, CABIN_PANEL, dir_ + "/users", user, role_password.first},
-          std::chrono::seconds(20));
+      const test_support::RunResult r = add_account(CABIN_PANEL, dir_ + "/users", user,
+                                                    role_password.first, role_password.second);
       ASSERT_EQ(r.code, 0) << r.output;
     }
   }
