@@ -1,15 +1,29 @@
 #include "cabin_panel/panel_dds.hpp"
 
 #include <optional>
+#include <tuple>
 
 #include "proto/dds.hpp"
 #include "proto/samples.hpp"
 
 namespace cabin_panel {
+namespace {
+
+// What the crew sees of a CabinState; the pressure figures move all the time and reach the page
+// through the poll's trend.
+auto crew_visible(const cabin::CabinState& s) {
+  return std::make_tuple(s.phase(), s.lockout_active(), s.lockout_reason(), s.lockout_seq(),
+                         s.cabin_pressure_valid(), s.depressurized(), s.seats_reporting(),
+                         s.seats_pending(), s.hub_alarms());
+}
+
+}  // namespace
 
 struct PanelDds::Impl {
-  Impl(const PanelDdsOptions& o, std::function<void()> changed)
-      : on_change(std::move(changed)),
+  Impl(const PanelDdsOptions& o, std::function<void()> seat_changed,
+       std::function<void()> cabin_changed)
+      : on_change(std::move(seat_changed)),
+        on_cabin_change(std::move(cabin_changed)),
         participant(
             {.domain_id = o.domain_id,
              .network = o.cabin_network ? proto::Network::kCabin : proto::Network::kLoopback,
@@ -26,6 +40,20 @@ struct PanelDds::Impl {
     statuses.emplace(
         participant, [this](const cabin::SeatStatus& s, const proto::SampleMeta&) { on_status(s); },
         [this](const std::string&) { rejected(); });
+    states.emplace(
+        participant, [this](const cabin::CabinState& s, const proto::SampleMeta&) { on_state(s); },
+        [this](const std::string&) { rejected(); });
+  }
+
+  void on_state(const cabin::CabinState& s) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const auto seen = crew_visible(s);
+      if (last_state == seen) return;
+      last_state = seen;
+      ++counts.cabin_changes;
+    }
+    on_cabin_change();
   }
 
   void on_map(const cabin::SeatPressureMap& m) {
@@ -76,17 +104,22 @@ struct PanelDds::Impl {
   }
 
   std::function<void()> on_change;
+  std::function<void()> on_cabin_change;
   mutable std::mutex mutex;  // the Fast DDS threads' and the server's
+  std::optional<decltype(crew_visible(cabin::CabinState{}))> last_state;
   LiveSeats live{kMaxLiveSeats, thesis_regions()};
   PanelDdsCounters counts;
   proto::Participant participant;
   // Last: destroyed first, so no callback outlives what it uses.
   std::optional<proto::Subscriber<cabin::SeatPressureMap>> maps;
   std::optional<proto::Subscriber<cabin::SeatStatus>> statuses;
+  std::optional<proto::Subscriber<cabin::CabinState>> states;
 };
 
-PanelDds::PanelDds(const PanelDdsOptions& options, std::function<void()> on_change)
-    : impl_(std::make_unique<Impl>(options, std::move(on_change))) {}
+PanelDds::PanelDds(const PanelDdsOptions& options, std::function<void()> on_seat_change,
+                   std::function<void()> on_cabin_change)
+    : impl_(
+          std::make_unique<Impl>(options, std::move(on_seat_change), std::move(on_cabin_change))) {}
 
 PanelDds::~PanelDds() = default;
 

@@ -151,6 +151,7 @@ struct PanelServer::Impl {
   json view = json::object();
   std::string view_text;  // the last view sent, to send only changes
   bool poll_in_flight = false;
+  bool ask_again = false;  // a reason to ask the hub came while a request was out
   std::size_t hashes_in_flight = 0;
   std::list<std::shared_ptr<HttpSession>> streams;  // the live clients: held here, not by I/O
   std::uint64_t events_sent = 0;
@@ -169,7 +170,8 @@ struct PanelServer::Impl {
 
   void start();
   void accept();
-  void poll();
+  void poll();     // ask the hub now and again after poll_ms
+  void ask_hub();  // a status request now, unless one is out
   void on_status(const cabin_hub::ControlReply& reply);
   void broadcast(const std::string& event_text);
   std::list<std::shared_ptr<HttpSession>>::iterator deliver(
@@ -376,12 +378,13 @@ PanelServer::Impl::Impl(PanelOptions o, PanelLog& l)
   }
   view = unreachable_view("not asked yet", layout, alarms.to_json());
   if (options.dds_enabled) {
-    dds = std::make_unique<PanelDds>(PanelDdsOptions{.domain_id = options.dds_domain,
-                                                     .cabin_network = options.dds_cabin_network,
-                                                     .profiles_file = options.dds_profiles_file,
-                                                     .security_dir = options.dds_security_dir,
-                                                     .name = "cabin-panel"},
-                                     [this] { on_live_change(); });
+    dds = std::make_unique<PanelDds>(
+        PanelDdsOptions{.domain_id = options.dds_domain,
+                        .cabin_network = options.dds_cabin_network,
+                        .profiles_file = options.dds_profiles_file,
+                        .security_dir = options.dds_security_dir,
+                        .name = "cabin-panel"},
+        [this] { on_live_change(); }, [this] { asio::post(ioc, [this] { ask_hub(); }); });
   }
   const tcp::endpoint ep(asio::ip::make_address(options.address), options.port);
   acceptor.open(ep.protocol());
@@ -416,22 +419,31 @@ void PanelServer::Impl::accept() {
 }
 
 void PanelServer::Impl::poll() {
-  if (!poll_in_flight) {
-    poll_in_flight = true;
-    const std::string line =
-        json{{"cmd", "status"}, {"deadline_ms", now_ms() + kPollTimeoutMs}}.dump();
-    asio::post(poll_pool, [self = this, line] {
-      cabin_hub::ControlReply reply =
-          cabin_hub::control_request(self->options.control_socket, line, kPollTimeoutMs);
-      asio::post(self->ioc, [self, reply = std::move(reply)] {
-        self->poll_in_flight = false;
-        self->on_status(reply);
-      });
-    });
-  }
+  ask_hub();
   poll_timer.expires_after(std::chrono::milliseconds(options.poll_ms));
   poll_timer.async_wait([self = this](beast::error_code ec) {
     if (!ec) self->poll();
+  });
+}
+
+// One status request at a time; one asked for meanwhile is sent when it returns, so a burst of
+// reasons to ask costs at most one request more.
+void PanelServer::Impl::ask_hub() {
+  if (poll_in_flight) {
+    ask_again = true;
+    return;
+  }
+  poll_in_flight = true;
+  const std::string line =
+      json{{"cmd", "status"}, {"deadline_ms", now_ms() + kPollTimeoutMs}}.dump();
+  asio::post(poll_pool, [self = this, line] {
+    cabin_hub::ControlReply reply =
+        cabin_hub::control_request(self->options.control_socket, line, kPollTimeoutMs);
+    asio::post(self->ioc, [self, reply = std::move(reply)] {
+      self->poll_in_flight = false;
+      self->on_status(reply);
+      if (std::exchange(self->ask_again, false)) self->ask_hub();
+    });
   });
 }
 
@@ -813,7 +825,7 @@ void PanelServer::Impl::action(const std::shared_ptr<HttpSession>& s,
       fields["ok"] = answer.value("ok", false);
       if (!answer.value("ok", false)) fields["error"] = answer.value("error", std::string());
       self->log.event("info", "action", fields);
-      self->poll();  // the seat map shows the effect at once
+      self->ask_hub();  // the seat map shows the effect at once
       if (answer.value("ok", false)) return s->send(json_response(http::status::ok, req, answer));
       const int code = http_status_for_hub_error(answer.value("error", std::string()));
       s->send(json_response(static_cast<http::status>(code), req, answer));
@@ -870,6 +882,7 @@ void PanelServer::run() {
     stopped["dds_maps"] = c.maps;
     stopped["dds_statuses"] = c.statuses;
     stopped["dds_rejected"] = c.rejected;
+    stopped["dds_cabin_changes"] = c.cabin_changes;
   }
   impl_->log.event("info", "stopped", stopped);
 }

@@ -2,12 +2,14 @@
 // three cabin-fake-seat seats (1A, 1B, 1C), a throwaway certificate made with openssl, accounts
 // made with `cabin-panel add-user`, and cabin-panel serving HTTPS on a free port. With
 // real_seat, 1C is a real seat-agent on a simulated seat (seat-board-sim, a 50th-percentile man
-// at 100 deg) publishing its pressure maps, and the panel reads them (--dds-insecure). Every
-// child is stopped by its PID and every file removed; every wait is bounded.
+// at 100 deg) publishing its pressure maps, and the panel reads them (--dds-insecure), as it also
+// does with panel_on_dds_ set. Every child is stopped by its PID and every file removed; every
+// wait is bounded.
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -74,7 +76,7 @@ class PanelCabin : public ::testing::Test {
       spawn({CABIN_FAKE_SEAT, "--domain", std::to_string(domain_), "--profiles", CABIN_DDS_PROFILES,
              "--seat", seat, "--pressure-kpa", "80.0"});
     }
-    if (real_seat) {
+    if (real_seat || panel_on_dds_) {
       for (const char* arg : {"--dds-insecure", "--profiles", CABIN_DDS_PROFILES, "--domain"}) {
         panel_args.emplace_back(arg);
       }
@@ -99,9 +101,10 @@ class PanelCabin : public ::testing::Test {
                                      "--layout",
                                      "AB-C",
                                      "--db",
-                                     db_,
-                                     "--poll-ms",
-                                     "200"};
+                                     db_};
+    if (std::find(panel_args.begin(), panel_args.end(), "--poll-ms") == panel_args.end()) {
+      argv.insert(argv.end(), {"--poll-ms", "200"});
+    }
     argv.insert(argv.end(), panel_args.begin(), panel_args.end());
     if (notify_ != nullptr) {
       children_.push_back(test_support::start_supervised(*notify_, argv));
@@ -165,6 +168,7 @@ class PanelCabin : public ::testing::Test {
   test_support::ChildProcess* panel_ = nullptr;
   // When set, the panel starts under this service manager's notify socket (the others do not).
   test_support::NotifyListener* notify_ = nullptr;
+  bool panel_on_dds_ = false;  // set before start_cabin: the panel reads the cabin network
 
  private:
   // A seat-agent on its simulated boards, joined to the hub's domain without DDS Security.

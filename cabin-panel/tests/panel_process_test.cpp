@@ -78,6 +78,38 @@ TEST_F(PanelProcess, LogsInReadsTheCabinAndFollowsALockoutLive) {
       << audit().output;
 }
 
+// The hub's CabinState on the cabin network rings the panel: a lockout the crew set with
+// cabin-ctl reaches the live stream long before the next poll, which is a minute away. Without
+// the doorbell the stream stays silent for that minute.
+TEST_F(PanelProcess, ALockoutAtTheHubReachesTheStreamBeforeTheNextPoll) {
+  panel_on_dds_ = true;
+  start_cabin(73, {"--poll-ms", "60000"});
+  const Login crew = login("fa2");
+  // The seats come up through the doorbell too (seats reporting is part of what it compares).
+  ASSERT_TRUE(wait_for_view(crew, [](const json& v) { return all_seats(v, "auto"); }))
+      << panel_->output();
+  EventStream events(port_, cert_, crew.cookie);
+  const std::optional<Event> initial = events.next(milliseconds(5000));
+  ASSERT_TRUE(initial);
+  ASSERT_FALSE(initial->data["lockout"].value("active", true));
+
+  const test_support::RunResult on = test_support::run_to_end(
+      {CABIN_CTL, "--control-socket", socket_, "lockout", "on", "--reason", "turbulence"},
+      std::chrono::seconds(10));
+  ASSERT_EQ(on.code, 0) << on.output;
+
+  bool locked = false;
+  for (int i = 0; i < 50 && !locked; ++i) {
+    const std::optional<Event> e = events.next(milliseconds(20'000));
+    ASSERT_TRUE(e) << "no event after " << i << ": " << events.last_error() << "\n"
+                   << panel_->output();
+    if (e->name == "cabin") {
+      locked = e->data["lockout"].value("active", false) && all_seats(e->data, "locked");
+    }
+  }
+  EXPECT_TRUE(locked);
+}
+
 TEST_F(PanelProcess, WithoutASessionOrItsCsrfTokenNothingIsReadOrChanged) {
   start_cabin(67);
   const Login crew = login("fa2");

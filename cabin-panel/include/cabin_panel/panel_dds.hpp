@@ -1,8 +1,12 @@
 // The panel's reader on the cabin network: a display node (proto::Role::kObserver; in a secured
 // cabin the crew identity crew-<name> that cabin-pki makes, whose permissions let it read
-// seat_map and seat_status in every seat's partition and write nothing). It reads every seat's
-// SeatPressureMap and SeatStatus and keeps the latest of each in a LiveSeats; the rest of the
-// panel still comes from the hub's control socket (decision 041).
+// cabin_state, and seat_map and seat_status in every seat's partition, and write nothing). It
+// reads every seat's SeatPressureMap and SeatStatus and keeps the latest of each in a LiveSeats;
+// the rest of the panel still comes from the hub's control socket (decision 041). The hub's
+// CabinState is read only as a doorbell: when what the crew sees of it changes (the phase, the
+// lockout, compliance, alarms, seats reporting), on_cabin_change asks the server to ask the hub
+// at once instead of at its next poll. What the page shows still comes from the hub's answer, so
+// a forged sample (in a cabin without DDS Security) costs one status request, no more.
 //
 // The seats are never slowed: the map topic is BEST_EFFORT, so a seat's writer sends a map and
 // forgets it, and a status writer keeps one sample per seat (KEEP_LAST 1) whatever the panel
@@ -10,7 +14,7 @@
 // on_change, which the server coalesces into one post to its own thread.
 //
 //   cabin_panel::PanelDds dds({.domain_id = 0, .security_dir = "/etc/smart-seat/dds/crew-1"},
-//                             [&] { wake_server(); });          // throws std::runtime_error
+//                             [&] { push_maps(); }, [&] { ask_hub(); });  // std::runtime_error
 //   nlohmann::json extra = dds.seat_json("14C", now_ms);        // LiveSeats::seat_json
 #pragma once
 
@@ -38,11 +42,14 @@ struct PanelDdsCounters {
   std::uint64_t maps = 0;      // [count] SeatPressureMap samples kept
   std::uint64_t statuses = 0;  // [count] SeatStatus samples kept
   std::uint64_t rejected = 0;  // [count] refused by the adapter (validation, partition) or core
+  std::uint64_t cabin_changes = 0;  // [count] CabinState samples that changed what the crew sees
 };
 
 class PanelDds {
  public:
-  PanelDds(const PanelDdsOptions& options, std::function<void()> on_change);
+  // Both callbacks run on Fast DDS threads: post, don't work.
+  PanelDds(const PanelDdsOptions& options, std::function<void()> on_seat_change,
+           std::function<void()> on_cabin_change);
   ~PanelDds();
   PanelDds(const PanelDds&) = delete;
   PanelDds& operator=(const PanelDds&) = delete;
