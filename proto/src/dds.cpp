@@ -49,14 +49,6 @@ std::map<std::string, std::string>& loaded_profiles() {
   static std::map<std::string, std::string> files;  // path -> error ("" = loaded)
   return files;
 }
-bool any_profiles_loaded() {
-  std::lock_guard<std::mutex> lock(profiles_mutex());
-  for (const auto& [path, error] : loaded_profiles()) {
-    if (error.empty()) return true;
-  }
-  return false;
-}
-
 std::string profiles_env() {
   const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
   return env != nullptr ? std::string(env) : std::string{};
@@ -510,15 +502,17 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
   }
 
   // An explicit file must load; the environment's file is Fast DDS's own default, so a broken
-  // one falls back to code defaults (Fast DDS has logged why).
+  // one falls back to code defaults (Fast DDS has logged why). Fast DDS keeps loaded profiles for
+  // the whole process, so a participant given neither uses the code's defaults even after another
+  // one in the same process loaded a file.
   if (!options.profiles_file.empty()) {
     if (std::string error = load_profiles_file(options.profiles_file); !error.empty()) {
       throw std::runtime_error(where + error);
     }
+    impl_->profiles = true;
   } else if (const std::string env = profiles_env(); !env.empty()) {
-    (void)load_profiles_file(env);
+    impl_->profiles = load_profiles_file(env).empty();
   }
-  impl_->profiles = any_profiles_loaded();
 
   dds::DomainParticipantQos qos;
   if (impl_->profiles &&
