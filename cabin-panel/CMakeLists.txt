@@ -27,7 +27,7 @@ seat_add_library(cabin_panel_core
 
 seat_add_library(cabin_panel_dds
   SOURCES src/panel_dds.cpp
-  DEPS cabin_panel_core
+  DEPS cabin_panel_core cabin_proto
   PRIVATE_DEPS cabin_dds)
 
 seat_add_library(cabin_panel_server
@@ -35,7 +35,7 @@ seat_add_library(cabin_panel_server
     src/maintenance_view.cpp
     src/panel_log.cpp
     src/panel_server.cpp
-  DEPS cabin_panel_core
+  DEPS cabin_panel_core cabin_proto
   PRIVATE_DEPS cabin_panel_dds cabin_hub_control seat_common seat_storage seat_pki OpenSSL::SSL OpenSSL::Crypto
                Threads::Threads)
 

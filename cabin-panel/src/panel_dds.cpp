@@ -32,7 +32,7 @@ struct PanelDds::Impl {
              .role = proto::Role::kObserver,
              .seat_id = {},
              .security_dir = o.security_dir,
-             .discovery = {}}) {
+             .discovery = o.discovery}) {
     maps.emplace(
         participant,
         [this](const cabin::SeatPressureMap& m, const proto::SampleMeta&) { on_map(m); },

@@ -383,7 +383,8 @@ PanelServer::Impl::Impl(PanelOptions o, PanelLog& l)
                         .cabin_network = options.dds_cabin_network,
                         .profiles_file = options.dds_profiles_file,
                         .security_dir = options.dds_security_dir,
-                        .name = "cabin-panel"},
+                        .name = "cabin-panel",
+                        .discovery = options.dds_discovery},
         [this] { on_live_change(); }, [this] { asio::post(ioc, [this] { ask_hub(); }); });
   }
   const tcp::endpoint ep(asio::ip::make_address(options.address), options.port);

@@ -10,7 +10,8 @@ endforeach()
 # cabin-panel as a process before a real hub and seats (loopback DDS, each test its own domain).
 seat_add_test(panel_process_test
   SOURCES panel_process_test.cpp
-  DEPS Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json Threads::Threads
+  DEPS cabin_proto Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json
+       Threads::Threads
   LABELS dds
   PREFIX "panel.")
 target_compile_definitions(panel_process_test PRIVATE
@@ -21,13 +22,15 @@ target_compile_definitions(panel_process_test PRIVATE
   CABIN_FAKE_SEAT="$<TARGET_FILE:cabin-fake-seat>"
   CABIN_PANEL="$<TARGET_FILE:cabin-panel>"
   CABIN_DDS_PROFILES="${PROJECT_SOURCE_DIR}/proto/config/cabin-dds.xml")
-add_dependencies(panel_process_test cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
-seat_test_needs(dds cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
+add_dependencies(panel_process_test seat-agent seat-board-sim cabin-hub cabin-ctl cabin-fake-seat
+                 cabin-panel)
+seat_test_needs(dds seat-agent seat-board-sim cabin-hub cabin-ctl cabin-fake-seat cabin-panel)
 
 # The page in Debian's chromium, headless, over the DevTools protocol (label panel).
 seat_add_test(panel_browser_test
   SOURCES panel_browser_test.cpp
-  DEPS Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json Threads::Threads
+  DEPS cabin_proto Boost::boost OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json
+       Threads::Threads
   LABELS panel
   TIMEOUT 240
   PREFIX "panel.")

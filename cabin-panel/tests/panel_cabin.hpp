@@ -3,8 +3,9 @@
 // made with `cabin-panel add-user`, and cabin-panel serving HTTPS on a free port. With
 // real_seat, 1C is a real seat-agent on a simulated seat (seat-board-sim, a 50th-percentile man
 // at 100 deg) publishing its pressure maps, and the panel reads them (--dds-insecure), as it also
-// does with panel_on_dds_ set. Every child is stopped by its PID and every file removed; every
-// wait is bounded.
+// does with panel_on_dds_ set; with hub_peers_, the hub and the panel are the hub's listed nodes
+// and the real seat announces itself to those two only. Every child is stopped by its PID and every
+// file removed; every wait is bounded.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -19,6 +20,7 @@
 
 #include "https_client.hpp"
 #include "panel_files.hpp"
+#include "proto/discovery.hpp"
 #include "test_support/child_process.hpp"
 #include "test_support/notify_listener.hpp"
 #include "test_support/test_domain.hpp"
@@ -64,9 +66,25 @@ class PanelCabin : public ::testing::Test {
     db_ = dir_ + "/hub.db";
     socket_ = dir_ + "/hub.sock";
     std::ofstream(dir_ + "/seats.txt") << "1A\n1B\n1C\n2A\n";
-    hub_ = spawn({CABIN_HUB, "--db", db_, "--domain", std::to_string(domain_), "--profiles",
-                  CABIN_DDS_PROFILES, "--control-socket", socket_, "--insecure", "--seat-map",
-                  dir_ + "/seats.txt"});
+    std::vector<std::string> hub_argv = {CABIN_HUB,
+                                         "--db",
+                                         db_,
+                                         "--domain",
+                                         std::to_string(domain_),
+                                         "--profiles",
+                                         CABIN_DDS_PROFILES,
+                                         "--control-socket",
+                                         socket_,
+                                         "--insecure",
+                                         "--seat-map",
+                                         dir_ + "/seats.txt"};
+    if (hub_peers_) {
+      listed_nodes_ = "127.0.0.1:" + std::to_string(proto::default_discovery_port(domain_, 0)) +
+                      ",127.0.0.1:" + std::to_string(proto::default_discovery_port(domain_, 1));
+      hub_argv.insert(hub_argv.end(), {"--discovery", "hub_peers", "--discovery-servers",
+                                       listed_nodes_, "--discovery-server-id", "0"});
+    }
+    hub_ = spawn(hub_argv);
     ASSERT_TRUE(test_support::wait_for_path(socket_, kStartLimit)) << hub_->output();
     for (const char* seat : {"1A", "1B", "1C"}) {
       if (real_seat && std::string(seat) == "1C") {
@@ -81,6 +99,10 @@ class PanelCabin : public ::testing::Test {
         panel_args.emplace_back(arg);
       }
       panel_args.push_back(std::to_string(domain_));
+    }
+    if (hub_peers_) {
+      panel_args.insert(panel_args.end(), {"--discovery", "hub_peers", "--discovery-servers",
+                                           listed_nodes_, "--discovery-server-id", "1"});
     }
     std::vector<std::string> argv = {CABIN_PANEL,
                                      "serve",
@@ -169,6 +191,10 @@ class PanelCabin : public ::testing::Test {
   // When set, the panel starts under this service manager's notify socket (the others do not).
   test_support::NotifyListener* notify_ = nullptr;
   bool panel_on_dds_ = false;  // set before start_cabin: the panel reads the cabin network
+  // Set before start_cabin: the hub's listed nodes are the hub (entry 0) and the panel (entry 1),
+  // and the real seat announces itself to them only.
+  bool hub_peers_ = false;
+  std::string listed_nodes_;
 
  private:
   // A seat-agent on its simulated boards, joined to the hub's domain without DDS Security.
@@ -188,8 +214,13 @@ class PanelCabin : public ::testing::Test {
           {"outbox", stem + ".outbox.json"}}},
         {"logging", {{"format", "json"}}}};
     std::ofstream(stem + ".agent.json") << config.dump(2);
-    spawn({SEAT_AGENT, "--seat-id", seat, "--device", stem + ".pty", "--protocol", "v1", "--config",
-           stem + ".agent.json", "--insecure"});
+    std::vector<std::string> argv = {SEAT_AGENT,           "--seat-id",  seat, "--device",
+                                     stem + ".pty",        "--protocol", "v1", "--config",
+                                     stem + ".agent.json", "--insecure"};
+    if (hub_peers_) {
+      argv.insert(argv.end(), {"--discovery", "hub_peers", "--discovery-servers", listed_nodes_});
+    }
+    spawn(argv);
   }
 
   void make_certificate() {

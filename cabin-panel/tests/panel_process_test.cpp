@@ -110,6 +110,47 @@ TEST_F(PanelProcess, ALockoutAtTheHubReachesTheStreamBeforeTheNextPoll) {
   EXPECT_TRUE(locked);
 }
 
+// In a hub_peers cabin a seat announces itself to the hub's listed nodes only, so a panel that
+// reads the seats' maps is one of them: here entry 1, beside the hub at entry 0.
+TEST_F(PanelProcess, AsAListedNodeOfAHubPeersCabinItReadsARealSeatsMap) {
+  hub_peers_ = true;
+  start_cabin(74, {}, /*real_seat=*/true);
+  EXPECT_NE(panel_->output().find(R"("event":"ready")"), std::string::npos) << panel_->output();
+  const Login crew = login("fa2");
+  json detail;
+  ASSERT_TRUE(test_support::wait_until(
+      [&] {
+        const Reply r = https().request("GET", "/api/seats/1C", "", {{"Cookie", crew.cookie}});
+        if (r.status != 200) return false;
+        detail = r.json();
+        return detail.contains("pressure_map") && detail.contains("comfort");
+      },
+      milliseconds(60'000), milliseconds(500)))
+      << detail.dump() << "\n"
+      << panel_->output();
+  EXPECT_EQ(detail["pressure_map"]["kpa"].size(), 72U);
+  // The hub heard the seat through the same list.
+  ASSERT_TRUE(wait_for_view(crew, [](const json& v) { return mode_of(v, "1C") == "auto"; }))
+      << hub_->output();
+}
+
+TEST(PanelArguments, HubPeersNeedsTheListAndThePanelsEntryInIt) {
+  for (const std::vector<std::string>& extra :
+       {std::vector<std::string>{"--discovery", "hub_peers"},
+        std::vector<std::string>{"--discovery", "hub_peers", "--discovery-servers",
+                                 "127.0.0.1:7600", "--discovery-server-id", "1"},
+        std::vector<std::string>{"--discovery", "hub_peers", "--discovery-servers", "hub:7600",
+                                 "--discovery-server-id", "0"}}) {
+    std::vector<std::string> argv = {CABIN_PANEL,        "serve",       "--cert",
+                                     "/nonexistent.crt", "--key",       "/nonexistent.key",
+                                     "--accounts",       "/nonexistent"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    const test_support::RunResult r = test_support::run_to_end(argv, std::chrono::seconds(10));
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("--discovery hub_peers: "), std::string::npos) << r.output;
+  }
+}
+
 TEST_F(PanelProcess, WithoutASessionOrItsCsrfTokenNothingIsReadOrChanged) {
   start_cabin(67);
   const Login crew = login("fa2");

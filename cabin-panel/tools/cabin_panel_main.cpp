@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "cabin_panel/accounts.hpp"
@@ -22,6 +23,7 @@
 #include "common/files.hpp"
 #include "common/version.hpp"
 #include "hub_runtime/control_socket.hpp"
+#include "proto/discovery.hpp"
 
 namespace {
 
@@ -91,6 +93,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"loopback", "cabin"}))
       ->capture_default_str();
   serve->add_option("--profiles", o.dds_profiles_file, "Fast DDS XML profiles file");
+  std::string discovery = "simple";
+  std::string discovery_servers;
+  int discovery_entry = -1;
+  serve
+      ->add_option("--discovery", discovery,
+                   "simple, or hub_peers: the panel is one of the hub's listed nodes, which every "
+                   "seat announces itself to")
+      ->check(CLI::IsMember({"simple", "hub_peers"}))
+      ->capture_default_str();
+  serve->add_option("--discovery-servers", discovery_servers,
+                    "the hub's listed nodes, address:port,... as the seats have them (hub_peers)");
+  serve->add_option("--discovery-server-id", discovery_entry,
+                    "the panel's entry in that list (hub_peers)");
   serve->add_option("--web-dir", o.web_dir, "the page's files")->capture_default_str();
   serve->add_option("--poll-ms", o.poll_ms, "how often the hub is asked for its status")
       ->check(CLI::Range(100, 60000))
@@ -126,6 +141,16 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   o.dds_enabled = dds_insecure || !o.dds_security_dir.empty();
+  if (discovery == "hub_peers") {
+    std::string why;
+    const std::optional<proto::Discovery> listed =
+        proto::listed_node_discovery(discovery_servers, discovery_entry, &why);
+    if (!listed) {
+      std::cerr << "cabin-panel: --discovery hub_peers: " << why << "\n";
+      return kExitUsage;
+    }
+    o.dds_discovery = *listed;
+  }
   o.dds_domain = domain;
   o.dds_cabin_network = dds_profile == "cabin";
   cabin_panel::PanelLog log;

@@ -96,6 +96,24 @@ std::optional<Discovery> seat_discovery(DiscoveryMode mode, std::string_view ser
   return out;
 }
 
+std::optional<Discovery> listed_node_discovery(std::string_view servers, int entry,
+                                               std::string* error) {
+  std::string why;
+  const auto list = parse_discovery_servers(servers, &why);
+  if (!list || list->empty()) {
+    if (error != nullptr) *error = list ? "needed with hub_peers" : why;
+    return std::nullopt;
+  }
+  if (entry < 0 || static_cast<std::size_t>(entry) >= list->size()) {
+    if (error != nullptr) {
+      *error = "entry " + std::to_string(entry) + " is not one of the " +
+               std::to_string(list->size()) + " listed nodes";
+    }
+    return std::nullopt;
+  }
+  return Discovery{.mode = DiscoveryMode::kHubPeers, .servers = *list, .server_id = entry};
+}
+
 std::uint16_t default_discovery_port(int domain_id, int index) {
   constexpr int kPortBase = 7400;
   constexpr int kDomainGain = 250;

@@ -214,6 +214,21 @@ TEST(DiscoveryServers, ASeatIsNeverOneOfTheHubsNodes) {
   EXPECT_FALSE(proto::seat_discovery(proto::DiscoveryMode::kServer, "10.0.0.1:7600", &why));
 }
 
+TEST(DiscoveryServers, ADisplayIsListedAtItsOwnEntry) {
+  std::string why;
+  const auto panel = proto::listed_node_discovery("10.0.0.1:7600,10.0.0.1:7602", 1, &why);
+  ASSERT_TRUE(panel) << why;
+  EXPECT_EQ(panel->mode, proto::DiscoveryMode::kHubPeers);
+  EXPECT_EQ(panel->server_id, 1);
+  EXPECT_EQ(panel->servers.size(), 2u);
+  EXPECT_FALSE(proto::listed_node_discovery("10.0.0.1:7600", 1, &why));
+  EXPECT_EQ(why, "entry 1 is not one of the 1 listed nodes");
+  EXPECT_FALSE(proto::listed_node_discovery("10.0.0.1:7600", -1, &why));
+  EXPECT_FALSE(proto::listed_node_discovery("", 0, &why));
+  EXPECT_EQ(why, "needed with hub_peers");
+  EXPECT_FALSE(proto::listed_node_discovery("hub:7600", 0, &why));
+}
+
 TEST(DiscoveryServers, ThePortOfAServerIsAboveEveryParticipantsPortsOfItsDomain) {
   // Domain 3: participants' unicast ports are 7400 + 750 + 10 + 2p (and +1), p = 0..94.
   EXPECT_EQ(proto::default_discovery_port(3, 0), 7400 + 750 + 200);

@@ -27,6 +27,7 @@
 #include <string_view>
 
 #include "cabin_panel/live_seats.hpp"
+#include "proto/discovery.hpp"
 
 namespace cabin_panel {
 
@@ -36,6 +37,9 @@ struct PanelDdsOptions {
   std::string profiles_file;   // Fast DDS XML profiles; empty: the environment's or the code's
   std::string security_dir;    // a crew node directory from cabin-pki; empty: no DDS Security
   std::string name = "cabin-panel";
+  // Simple, or one of the hub's listed nodes (proto::listed_node_discovery) in a hub_peers cabin,
+  // where a seat announces itself to the listed nodes only.
+  proto::Discovery discovery;
 };
 
 struct PanelDdsCounters {

@@ -23,6 +23,7 @@
 #include "cabin_panel/panel_log.hpp"
 #include "cabin_panel/rate_limiter.hpp"
 #include "cabin_panel/sessions.hpp"
+#include "proto/discovery.hpp"
 
 namespace cabin_panel {
 
@@ -44,6 +45,7 @@ struct PanelOptions {
   bool dds_cabin_network = false;  // false: the loopback profile
   std::string dds_profiles_file;
   std::string dds_security_dir;
+  proto::Discovery dds_discovery;  // simple, or a listed node of a hub_peers cabin
   std::int64_t poll_ms = 500;
   std::int64_t action_timeout_ms = 5000;
   std::size_t max_connections = 128;

@@ -72,6 +72,11 @@ std::string format_discovery_servers(const std::vector<DiscoveryServer>& servers
 // list's fault) when the list is missing or bad, or the mode is not a seat's.
 std::optional<Discovery> seat_discovery(DiscoveryMode mode, std::string_view servers,
                                         std::string* error);
+// A listed node of the hub's that is not the hub (a crew display reading the seats' maps, a
+// backup): kHubPeers at `entry` of `servers`, so every seat announces itself to it as to the hub.
+// An empty optional with why in *error when the list is missing or bad, or entry is not in it.
+std::optional<Discovery> listed_node_discovery(std::string_view servers, int entry,
+                                               std::string* error);
 // A port for server `index` of a cabin on `domain_id` that no participant of that domain uses:
 // 7400 + 250 x domain + 200 + 2 x index (RTPS gives participant p ports +10 + 2p and +11 + 2p,
 // so this holds up to 94 participants per host and domain). Tests and cabin-sim use it.
