@@ -30,6 +30,7 @@ seat_add_library(fleet_core
     src/profiles_json.cpp
     src/erasure_plan.cpp
     src/retention.cpp
+    src/unit_calibrations.cpp
   PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_library(fleet_pg

@@ -10,6 +10,7 @@ seat_add_test(fleet_core_test
     profiles_json_test.cpp
     erasure_plan_test.cpp
     retention_test.cpp
+    unit_calibrations_test.cpp
   DEPS fleet_core
   LABELS unit
   PREFIX fleet.)
