@@ -41,6 +41,7 @@ seat_add_library(fleet_pg
     src/ingest.cpp
     src/fleet_queries.cpp
     src/erasure.cpp
+    src/unit_calibration_query.cpp
   DEPS fleet_core
   PRIVATE_DEPS PostgreSQL::PostgreSQL nlohmann_json::nlohmann_json)
 

@@ -7,6 +7,7 @@
 #include "fleet/erasure.hpp"
 #include "fleet/erasure_plan.hpp"
 #include "fleet/profiles_json.hpp"
+#include "fleet/unit_calibration_query.hpp"
 
 namespace fleet {
 
@@ -82,6 +83,7 @@ HttpsResponse GroundService::handle(const HttpsRequest& request) {
   if (path == "/v1/profiles" && request.method == "GET") return get_profiles(request);
   if (path == "/v1/erasures" && request.method == "GET") return get_erasures(request);
   if (path == "/v1/erasures" && request.method == "POST") return post_erasures(request);
+  if (path == "/v1/calibrations" && request.method == "GET") return get_calibrations(request);
   return error_response(
       404, Error{ErrorCode::kNotFound, "no such request: " + request.method + " " + path});
 }
@@ -184,6 +186,23 @@ HttpsResponse GroundService::get_erasures(const HttpsRequest& request) {
   if (!pending.ok()) return error_response(http_status(pending.code()), pending.error());
   return HttpsResponse{
       .body = erasures_to_json({.aircraft_id = aircraft, .passengers = *pending}, kErasuresFormat)};
+}
+
+// The latest set of each unit installed on the certificate's aircraft, made on another one.
+HttpsResponse GroundService::get_calibrations(const HttpsRequest& request) {
+  if (request.peer_common_name.empty()) {
+    return error_response(403, Error{ErrorCode::kRefused, "no aircraft certificate"});
+  }
+  const std::string aircraft = request.peer_common_name;
+  auto sets = stores_.with_store<std::vector<UnitCalibration>>([&](FleetStore& store) {
+    return unit_calibrations_for(store.connection(), aircraft, kMaxUnitCalibrationsPerRequest);
+  });
+  if (!sets.ok()) return error_response(http_status(sets.code()), sets.error());
+  if (!sets->empty()) {
+    log(aircraft + ": " + std::to_string(sets->size()) + " units' calibration sets from elsewhere");
+  }
+  return HttpsResponse{
+      .body = unit_calibrations_to_json({.aircraft_id = aircraft, .sets = std::move(*sets)})};
 }
 
 // An aircraft confirms only its own erasures: the list's aircraft must be the certificate's.

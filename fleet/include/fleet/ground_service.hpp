@@ -86,6 +86,7 @@ class GroundService {
   HttpsResponse get_sync(const HttpsRequest& request);
   HttpsResponse get_profiles(const HttpsRequest& request);
   HttpsResponse get_erasures(const HttpsRequest& request);
+  HttpsResponse get_calibrations(const HttpsRequest& request);
   HttpsResponse post_erasures(const HttpsRequest& request);
   void log(const std::string& line) const {
     if (options_.log) options_.log(line);
