@@ -116,7 +116,7 @@ bool file_exists(const std::string& path) { return ::access(path.c_str(), F_OK) 
 common::Permission control_command_level(std::string_view cmd) {
   using common::Permission;
   if (cmd == "phase" || cmd == "lockout" || cmd == "assign" || cmd == "clear" || cmd == "erase" ||
-      cmd == "manifest" || cmd == "load_profiles") {
+      cmd == "manifest" || cmd == "load_profiles" || cmd == "import_calibration") {
     return Permission::kCrew;
   }
   if (cmd == "maintain" || cmd == "reset" || cmd == "reset_depressurization") {

@@ -45,6 +45,8 @@ Reply Hub::dispatch_request(const nlohmann::json& request, TimeMs now_ms) {
       return take_manifest(r.passengers, r.actor, now_ms);
     case ControlCommand::kLoadProfiles:
       return load_profiles(r.profiles, r.actor, now_ms);
+    case ControlCommand::kImportCalibration:
+      return import_calibration(r.set, r.actor, now_ms);
   }
   return {};
 }

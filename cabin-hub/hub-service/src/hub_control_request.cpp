@@ -133,6 +133,16 @@ std::optional<Reply> command_fields(const Fields& f, const std::string& cmd, Con
     r.profiles = *it;
     return std::nullopt;
   }
+  if (cmd == "import_calibration") {
+    r.command = C::kImportCalibration;
+    if (auto bad = f.only({"set"})) return bad;
+    auto it = f.request().find("set");
+    if (it == f.request().end() || !it->is_object()) {
+      return bad_request("\"set\" must be an object (a unit's calibration set)");
+    }
+    r.set = *it;
+    return std::nullopt;
+  }
   if (cmd == "maintain") {
     r.command = C::kMaintain;
     if (auto bad = f.only({"seat", "kind"})) return bad;
@@ -141,7 +151,7 @@ std::optional<Reply> command_fields(const Fields& f, const std::string& cmd, Con
   }
   return bad_request("unknown cmd \"" + cmd +
                      "\" (status, phase, lockout, assign, clear, erase, manifest, load_profiles, "
-                     "maintain, reset, reset_depressurization)");
+                     "import_calibration, maintain, reset, reset_depressurization)");
 }
 
 }  // namespace

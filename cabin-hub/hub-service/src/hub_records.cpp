@@ -9,6 +9,7 @@
 namespace cabin_hub {
 namespace {
 
+using nlohmann::json;
 using Level = LogEvent::Level;
 using detail::kHubActor;
 
@@ -107,6 +108,13 @@ HubOutput Hub::on_calibration_set(const cabin::CalibrationSetMsg& set, TimeMs no
     return out;
   }
   if (outside_seat_map(set.seat_id().to_string(), "CalibrationSetMsg")) return out;
+  if (set.set_id().to_string().find('/') != std::string::npos) {
+    // "<aircraft>/<set_id>" is the id of a set brought from another aircraft (import_calibration).
+    reject("CalibrationSetMsg " + set.set_id().to_string() +
+               ": a seat's set id holds no '/' (reserved for sets from other aircraft)",
+           now_ms);
+    return out;
+  }
   if (!take_seat_write(set.set_id().to_string(), "calibration set", now_ms)) return out;
   register_seat(set.seat_id().to_string(), now_ms);  // queued first: the set's foreign key
   writes_.push_back(CalibrationWrite{to_storage(set), set.record_id().to_string()});
@@ -205,6 +213,7 @@ Hub::Kept Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, H
   const storage::StoredCalibrationSet& set = write.set;
   storage::Result<storage::CalibrationSaved> saved = store_.save_calibration(set);
   if (!saved.ok() && detail::storage_fault(saved.code())) return saved.error();
+  if (!write.imported_by.empty()) return imported_calibration(write, saved, now_ms);
   cabin::CalibrationAck ack;
   ack.seat_id(set.seat_id);
   ack.set_id(set.set_id);
@@ -245,6 +254,40 @@ Hub::Kept Hub::apply_calibration(const CalibrationWrite& write, TimeMs now_ms, H
     }
   }
   out.calibration_acks.push_back(std::move(ack));
+  return std::nullopt;
+}
+
+// A set brought from another aircraft: audited as a calibration of the seat it now sits at, with
+// where it was measured; no seat is waiting for an acknowledgement.
+Hub::Kept Hub::imported_calibration(const CalibrationWrite& write,
+                                    const storage::Result<storage::CalibrationSaved>& saved,
+                                    TimeMs now_ms) {
+  const storage::StoredCalibrationSet& set = write.set;
+  if (!saved.ok()) {
+    ++counters_.calibrations_refused;
+    write_failed("imported calibration set " + set.set_id, saved.error());
+    if (saved.code() == storage::ErrorCode::kConflict) {
+      audit(now_ms, write.imported_by, storage::audit_kind::kFinding, set.seat_id,
+            {{"set_id", set.set_id}, {"conflict", saved.error().message}});
+    }
+    return std::nullopt;
+  }
+  const bool inserted = saved->outcome == storage::InsertOutcome::kInserted;
+  ++(inserted ? counters_.calibrations_stored : counters_.calibrations_duplicate);
+  log(Level::kInfo, inserted ? "calibration_imported" : "calibration_duplicate",
+      {{"seat", set.seat_id},
+       {"set_id", set.set_id},
+       {"version", saved->version},
+       {"from", write.origin}});
+  if (inserted) {
+    audit(now_ms, write.imported_by, storage::audit_kind::kCalibration, set.seat_id,
+          {{"set_id", set.set_id},
+           {"version", saved->version},
+           {"mat", set.mat_name},
+           {"created_ms", set.created_ms},
+           {"unit", set.unit_serial.empty() ? json(nullptr) : json(set.unit_serial)},
+           {"imported_from", write.origin}});
+  }
   return std::nullopt;
 }
 

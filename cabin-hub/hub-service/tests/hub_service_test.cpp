@@ -785,6 +785,83 @@ TEST_F(HubTest, ASeatGetsItsUnitsOwnSetBackWhereverTheUnitWasMeasured) {
   EXPECT_EQ(at_9c.calibration_restores[0].set_id().to_string(), "7B-1-1-cal");
 }
 
+// What gate-sync hands the hub for a unit's set measured on another aircraft.
+json imported(const std::string& set_id, const std::string& unit, std::int64_t created_ms,
+              double gain = 1.0) {
+  json doc = json::parse(proto::minimal_calibration_json("thesis", set_id, gain));
+  doc["unit"] = unit;
+  return json{{"aircraft_id", "C-GSEA"},  {"set_id", set_id},
+              {"seat_id", "12C"},         {"unit", unit},
+              {"format_version", 1},      {"mat_name", "thesis"},
+              {"created_ms", created_ms}, {"calibration_json", doc.dump()}};
+}
+
+cabin_hub::Reply import_set(Hub& hub, const json& set, std::int64_t now_ms) {
+  return hub.handle_request(
+      json{{"cmd", "import_calibration"}, {"actor", "gate-sync"}, {"set", set}}, now_ms);
+}
+
+TEST_F(HubTest, AUnitsSetFromAnotherAircraftIsStoredUnderItsOriginAndRestoredToItsSeat) {
+  Hub& hub = start();
+  // This hub's own set of 12C has the same seat-made id as the one from C-GSEA.
+  (void)hub.on_seat_unit(seat_unit("12C", "SU-X"), kT0);
+  (void)hub.on_calibration_set(unit_set("12C", "12C-1-1", "SU-X"), kT0 + 10);
+  (void)hub.on_seat_unit(seat_unit("3B", "SU-M"), kT0 + 20);
+
+  cabin_hub::Reply queued = import_set(hub, imported("12C-1-1-cal", "SU-M", kT0 - 1000), kT0 + 100);
+  ASSERT_TRUE(queued.ok()) << queued.message;
+  EXPECT_EQ(queued.result["outcome"], "queued");
+  EXPECT_EQ(queued.result["set_id"], "C-GSEA/12C-1-1-cal");
+  EXPECT_EQ(queued.result["seat"], "3B");
+  HubOutput at_3b = hub.on_calibration_request(calibration_request("3B", "3B-1-req"), kT0 + 200);
+  ASSERT_EQ(at_3b.calibration_restores.size(), 1U);
+  EXPECT_TRUE(at_3b.calibration_restores[0].found());
+  EXPECT_EQ(at_3b.calibration_restores[0].set_id().to_string(), "C-GSEA/12C-1-1-cal");
+  EXPECT_EQ(json::parse(at_3b.calibration_restores[0].calibration_json().to_string())["unit"],
+            "SU-M");
+  // The hub's own set under the seat-made id is untouched, and still 12C's.
+  EXPECT_EQ(store_->latest_calibration("12C")->set_id, "12C-1-1-cal");
+  EXPECT_EQ(store_->latest_calibration("12C")->unit_serial, "SU-X");
+  auto audited = store_->audit({.kind = std::string(storage::audit_kind::kCalibration)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 2U);
+  EXPECT_EQ(audited->back().actor, "gate-sync");
+  EXPECT_NE(audited->back().detail.find("imported_from"), std::string::npos);
+
+  // Handed over again: held. An older set of the unit: not newer than what 3B gets.
+  EXPECT_EQ(
+      import_set(hub, imported("12C-1-1-cal", "SU-M", kT0 - 1000), kT0 + 300).result["outcome"],
+      "duplicate");
+  EXPECT_EQ(
+      import_set(hub, imported("12C-0-9-cal", "SU-M", kT0 - 5000), kT0 + 300).result["outcome"],
+      "not_newer");
+  // Another document under the same id: kept as it was, reported as a finding.
+  cabin_hub::Reply other =
+      import_set(hub, imported("12C-1-1-cal", "SU-M", kT0 - 1000, 0.5), kT0 + 400);
+  ASSERT_TRUE(other.ok()) << other.message;
+  EXPECT_EQ(other.result["outcome"], "conflict");
+  auto versions = store_->calibration_versions("3B");
+  ASSERT_TRUE(versions.ok());
+  EXPECT_EQ(versions->size(), 1U);
+  EXPECT_EQ(json::parse(store_->latest_unit_calibration("SU-M")->calibration_json),
+            json::parse(imported("12C-1-1-cal", "SU-M", 0)["calibration_json"].get<std::string>()));
+  EXPECT_EQ(store_->audit({.kind = std::string(storage::audit_kind::kFinding)})->size(), 1U);
+
+  // Refused, saying why: a unit not installed here, a document of another unit, an id with '/'.
+  cabin_hub::Reply absent = import_set(hub, imported("9A-1-1-cal", "SU-Q", kT0), kT0 + 500);
+  EXPECT_FALSE(absent.ok());
+  EXPECT_NE(absent.message.find("not installed"), std::string::npos) << absent.message;
+  json wrong_unit = imported("9A-1-2-cal", "SU-M", kT0);
+  wrong_unit["unit"] = "SU-X";
+  cabin_hub::Reply mismatch = import_set(hub, wrong_unit, kT0 + 500);
+  EXPECT_FALSE(mismatch.ok());
+  EXPECT_NE(mismatch.message.find("does not name unit"), std::string::npos) << mismatch.message;
+  cabin_hub::Reply slash = import_set(hub, imported("a/b", "SU-M", kT0), kT0 + 500);
+  EXPECT_FALSE(slash.ok());
+  EXPECT_NE(slash.message.find("set_id"), std::string::npos) << slash.message;
+  EXPECT_EQ(store_->calibration_versions("3B")->size(), 1U);
+}
+
 TEST_F(HubTest, ARequestWaitsForTheSeatsUnitWhenItsSetWasMeasuredOnANamedUnit) {
   Hub& hub = start();
   (void)hub.on_calibration_set(unit_set("11D", "11D-1-1", "SU-C"), kT0);

@@ -29,6 +29,7 @@ enum class ControlCommand : std::uint8_t {
   kErase,
   kManifest,
   kLoadProfiles,
+  kImportCalibration,
 };
 
 // The fields a command uses; the others stay empty.
@@ -45,6 +46,7 @@ struct ControlRequest {
   std::string kind{};                     // kMaintain
   std::vector<std::string> passengers{};  // kManifest
   nlohmann::json profiles{};              // kLoadProfiles: an array of objects, checked by the hub
+  nlohmann::json set{};                   // kImportCalibration: an object, checked by the hub
 };
 
 // The request, or a Reply with RequestError::kBadRequest and the reason. Whether the hub can do

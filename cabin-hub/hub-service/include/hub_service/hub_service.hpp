@@ -142,6 +142,13 @@ class Hub {
   // the passenger's profile (stored through the queue), so the next assignment starts warm; a
   // passenger erased in this run is not taken. Audited ("profiles_loaded").
   Reply load_profiles(const nlohmann::json& profiles, std::string_view actor, TimeMs now_ms);
+  // A seat unit's calibration set measured on another aircraft (gate-sync, docs/fleet.md), for
+  // the unit installed at one of this hub's seats: checked, then stored through the queue under
+  // "<aircraft>/<set_id>" at the unit's seat, so the seat's next calibration request is answered
+  // with it. Answers "queued", "duplicate" (held), "not_newer" (the hub restores a set of the
+  // unit made as late or later) or "conflict" (another document under that id: kept, audited as
+  // a finding); never replaces a stored set.
+  Reply import_calibration(const nlohmann::json& set, std::string_view actor, TimeMs now_ms);
   Reply start_maintenance(std::string_view seat_id, std::string_view kind, std::string_view actor,
                           TimeMs now_ms);
   Reply reset_faults(std::string_view seat_id, std::string_view actor, TimeMs now_ms);
@@ -206,6 +213,10 @@ class Hub {
   struct CalibrationWrite {
     storage::StoredCalibrationSet set;
     std::string record_id;  // the procedure's record, for the audit entry
+    // A set brought from another aircraft: who handed it over and where it was measured (no
+    // seat to acknowledge). Empty for a seat's own.
+    std::string imported_by{};
+    nlohmann::json origin{};
   };
   struct InstallWrite {
     std::string seat_id;
@@ -267,6 +278,8 @@ class Hub {
   // hub_records.cpp: maintenance records and calibration sets, stored then acknowledged
   Kept apply_record(const RecordWrite& write, TimeMs now_ms, HubOutput& out);
   Kept apply_calibration(const CalibrationWrite& write, TimeMs now_ms, HubOutput& out);
+  Kept imported_calibration(const CalibrationWrite& write,
+                            const storage::Result<storage::CalibrationSaved>& saved, TimeMs now_ms);
 
   // hub_units.cpp: seat units and their installations
   void load_installations();
