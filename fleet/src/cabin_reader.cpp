@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "fleet/unit_calibrations.hpp"
+
 namespace fleet {
 
 namespace {
@@ -30,6 +32,14 @@ constexpr std::string_view kInstallationEnd =
 
 constexpr std::string_view kLatestManifest =
     "SELECT audit_id, detail FROM audit_log WHERE kind = 'manifest' ORDER BY audit_id DESC LIMIT 1";
+
+// What the hub restores to a unit now: storage's latest_unit_calibration.
+constexpr std::string_view kUnitRestored = R"sql(
+SELECT created_ms FROM calibration_sets WHERE unit_serial = ?1
+ORDER BY received_ms DESC, rowid DESC LIMIT 1)sql";
+
+constexpr std::string_view kSetDocument =
+    "SELECT calibration_json FROM calibration_sets WHERE set_id = ?1";
 
 constexpr std::string_view kProfileHeld = "SELECT 1 FROM profiles WHERE passenger_id = ?1";
 
@@ -111,6 +121,8 @@ Result<CabinDelta> CabinReader::read_since(std::string_view aircraft_id, const C
       if (!*row) break;
       const auto& s = **stmt;
       out.marks.calibration_rowid = s.column_int64(0);
+      // A set brought from another aircraft is on the ground already, under its own id.
+      if (is_imported_set_id(s.column_text(1))) continue;
       out.items.calibration_sets.push_back({.set_id = s.column_text(1),
                                             .seat_id = s.column_text(2),
                                             .cabin_version = static_cast<int>(s.column_int64(3)),
@@ -220,6 +232,28 @@ Result<std::set<std::string>> CabinReader::profiles_held(
     if (*row) held.insert(id);
   }
   return held;
+}
+
+Result<HubUnitSets> CabinReader::unit_sets(const std::vector<std::string>& units,
+                                           const std::vector<std::string>& set_ids) {
+  HubUnitSets out;
+  for (const std::string& unit : units) {
+    auto stmt = db_.cached(kUnitRestored);
+    if (!stmt.ok()) return from_storage(stmt.error(), "calibration sets of unit " + unit);
+    (*stmt)->bind(1, unit);
+    auto row = (*stmt)->step();
+    if (!row.ok()) return from_storage(row.error(), "calibration sets of unit " + unit);
+    if (*row) out.restored_created_ms[unit] = (*stmt)->column_int64(0);
+  }
+  for (const std::string& id : set_ids) {
+    auto stmt = db_.cached(kSetDocument);
+    if (!stmt.ok()) return from_storage(stmt.error(), "calibration set " + id);
+    (*stmt)->bind(1, id);
+    auto row = (*stmt)->step();
+    if (!row.ok()) return from_storage(row.error(), "calibration set " + id);
+    if (*row) out.documents[id] = (*stmt)->column_text(0);
+  }
+  return out;
 }
 
 }  // namespace fleet

@@ -75,6 +75,69 @@ Result<std::size_t> HubControl::load_profiles(const ManifestProfiles& profiles) 
   return taken;
 }
 
+Result<std::string> HubControl::import_calibration(const UnitCalibration& set) {
+  const json body = {{"aircraft_id", set.aircraft_id},
+                     {"set_id", set.set_id},
+                     {"seat_id", set.seat_id},
+                     {"unit", set.unit},
+                     {"format_version", set.format_version},
+                     {"mat_name", set.mat_name},
+                     {"created_ms", set.created_ms},
+                     {"calibration_json", set.calibration_json}};
+  auto result = ask(socket_path_, {{"cmd", "import_calibration"}, {"actor", actor_}, {"set", body}},
+                    timeout_ms_);
+  if (!result.ok()) return result.error();
+  const auto outcome = result->find("outcome");
+  if (outcome == result->end() || !outcome->is_string()) {
+    return Error{ErrorCode::kInternal, "cabin-hub on " + socket_path_ +
+                                           ": import_calibration answered " + result->dump()};
+  }
+  return outcome->get<std::string>();
+}
+
+Result<UnitCalibrationRound> UnitCalibrationsDown::step(Uplink& uplink, CabinReader& reader,
+                                                        HubControl& hub) {
+  UnitCalibrationRound round;
+  auto offered = uplink.fetch_unit_calibrations();
+  if (!offered.ok()) return offered.error();
+  round.offered = offered->size();
+  if (offered->empty()) return round;
+  std::vector<std::string> units;
+  std::vector<std::string> ids;
+  for (const UnitCalibration& s : *offered) {
+    units.push_back(s.unit);
+    if (auto id = imported_set_id(s.aircraft_id, s.set_id); id.ok()) ids.push_back(*id);
+  }
+  auto on_board = reader.unit_sets(units, ids);
+  if (!on_board.ok()) return on_board.error();
+  for (const PlannedUnitCalibration& p : plan_unit_calibrations(*offered, *on_board)) {
+    switch (p.step) {
+      case UnitCalibrationStep::kImport: {
+        auto stored = hub.import_calibration(p.set);
+        if (!stored.ok()) {
+          return Error{stored.code(), "calibration set " + p.hub_set_id + " of unit " + p.set.unit +
+                                          ": " + stored.error().message};
+        }
+        ++(*stored == "queued" ? round.imported : round.held);
+        break;
+      }
+      case UnitCalibrationStep::kHeld:
+      case UnitCalibrationStep::kNotNewer:
+        ++round.held;
+        break;
+      case UnitCalibrationStep::kConflict:
+      case UnitCalibrationStep::kUnusable: {
+        ++round.conflicts;
+        const std::string note = "calibration set " + p.set.aircraft_id + " " + p.set.set_id +
+                                 " of unit " + p.set.unit + " not brought down: " + p.note;
+        if (reported_.insert(note).second) round.new_notes.push_back(note);
+        break;
+      }
+    }
+  }
+  return round;
+}
+
 Result<std::string> ManifestDown::step(Uplink& uplink, CabinReader* reader, HubControl& hub) {
   std::string key;
   Result<std::vector<std::string>> ids = std::vector<std::string>{};

@@ -134,4 +134,22 @@ Result<std::vector<std::string>> Uplink::confirm_erasures(
   return std::move(list->passengers);
 }
 
+Result<std::vector<UnitCalibration>> Uplink::fetch_unit_calibrations() {
+  auto response = client_.request("GET", "/v1/calibrations");
+  if (!response.ok()) return Error{response.code(), "calibrations: " + response.error().message};
+  if (response->status != 200) {
+    return Error{response->status == 403 ? ErrorCode::kRefused : ErrorCode::kUnreachable,
+                 "calibrations: the ground answered " + std::to_string(response->status) + ": " +
+                     response->body};
+  }
+  auto list = unit_calibrations_from_json(response->body);
+  if (!list.ok()) return list.error();
+  const std::string& aircraft = planner_.state().aircraft_id;
+  if (list->aircraft_id != aircraft) {
+    return Error{ErrorCode::kInternal,
+                 "calibrations: a reply for " + list->aircraft_id + ", not for " + aircraft};
+  }
+  return std::move(list->sets);
+}
+
 }  // namespace fleet

@@ -43,7 +43,7 @@ seat_test_needs(fleet fleet-server)
 # comes down goes through the hub.
 seat_add_test(fleet_gate_sync_test
   SOURCES gate_sync_test.cpp
-  DEPS fleet_core fleet_pg fleet_local_postgres seat_storage seat_pki seat_common
+  DEPS fleet_core fleet_pg fleet_local_postgres seat_storage seat_pki seat_common cabin_proto
        nlohmann_json::nlohmann_json
   LABELS fleet
   TIMEOUT 300

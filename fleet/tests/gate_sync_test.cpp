@@ -13,6 +13,7 @@
 #include "fleet/report_table.hpp"
 #include "fleet/sync_planner.hpp"
 #include "gate_fixture.hpp"
+#include "proto/samples.hpp"
 #include "storage/cabin_store.hpp"
 #include "test_support/notify_listener.hpp"
 #include "test_support/test_domain.hpp"
@@ -426,6 +427,118 @@ TEST_F(GateSync, TheCrewsManifestBringsItsPassengersProfilesIntoTheHub) {
   ASSERT_FALSE(common::write_file_atomically(pki_.path("next.txt"), "p-1\np 7f3a\n"));
   EXPECT_EQ(test_support::run_tool(manifest, &output), 2);
   EXPECT_NE(output.find("line 2"), std::string::npos) << output;
+}
+
+// A set of `unit` as a seat with that unit makes it (the document names the unit).
+storage::StoredCalibrationSet unit_set(const std::string& seat, const std::string& set_id,
+                                       const std::string& unit, std::int64_t created_ms,
+                                       double gain) {
+  nlohmann::json doc =
+      nlohmann::json::parse(proto::minimal_calibration_json("thesis", set_id, gain));
+  doc["unit"] = unit;
+  return storage::StoredCalibrationSet{.set_id = set_id,
+                                       .seat_id = seat,
+                                       .mat_name = "thesis",
+                                       .created_ms = created_ms,
+                                       .calibration_json = doc.dump()};
+}
+
+TEST_F(GateSync, AUnitsCalibrationSetFollowsItIntoAnotherAircraftsHub) {
+  proto_test::ignore_profiles_from_environment();
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  // C-GSEA: SU-1042 at 12C and SU-2077 at 14A, each calibrated there; sent up.
+  const std::string made_at_12c = "12C-1772323110000-4-cal";
+  const std::string made_at_14a = "14A-1772323110000-2-cal";
+  {
+    auto a = storage::CabinStore::open(hub_db());
+    ASSERT_TRUE(a.ok()) << a.status().to_string();
+    for (const auto& [seat, unit] : {std::pair{"12C", "SU-1042"}, std::pair{"14A", "SU-2077"}}) {
+      ASSERT_TRUE(a->upsert_seat(seat, "thesis", kNowMs).ok());
+      ASSERT_TRUE(a->install_unit(seat, unit, kNowMs).ok());
+    }
+    ASSERT_TRUE(
+        a->save_calibration(unit_set("12C", made_at_12c, "SU-1042", kNowMs + 1000, 1.0)).ok());
+    ASSERT_TRUE(
+        a->save_calibration(unit_set("14A", made_at_14a, "SU-2077", kNowMs + 2000, 1.0)).ok());
+  }
+  std::string output;
+  auto argv_a = gate_sync_argv(server.port());
+  argv_a.emplace_back("--once");
+  ASSERT_EQ(test_support::run_tool(argv_a, &output), 0) << output;
+  EXPECT_EQ(count(ItemKind::kCalibrationSet), 2);
+
+  // C-FTJP: the units come to 3B and 5D. Its own 12C has a set under the same seat-made id as
+  // C-GSEA's (another unit, another document); and its file already holds another document
+  // under the id SU-2077's set would be imported as.
+  const std::string other = fleet_test::kOtherAircraft;
+  const std::string b_db = pki_.path("hub-" + other + ".db");
+  const std::string own_json =
+      unit_set("12C", made_at_12c, "SU-3000", kNowMs + 500, 0.7).calibration_json;
+  const std::string kept_json =
+      unit_set("5D", "C-GSEA/" + made_at_14a, "SU-2077", kNowMs, 0.5).calibration_json;
+  {
+    auto b = storage::CabinStore::open(b_db);
+    ASSERT_TRUE(b.ok()) << b.status().to_string();
+    for (const auto& [seat, unit] :
+         {std::pair{"12C", "SU-3000"}, std::pair{"3B", "SU-1042"}, std::pair{"5D", "SU-2077"}}) {
+      ASSERT_TRUE(b->upsert_seat(seat, "thesis", kNowMs).ok());
+      ASSERT_TRUE(b->install_unit(seat, unit, kNowMs + 3'600'000).ok());
+    }
+    ASSERT_TRUE(
+        b->save_calibration(unit_set("12C", made_at_12c, "SU-3000", kNowMs + 500, 0.7)).ok());
+    ASSERT_TRUE(
+        b->save_calibration(unit_set("5D", "C-GSEA/" + made_at_14a, "SU-2077", kNowMs, 0.5)).ok());
+  }
+  HubProcess hub(b_db, pki_.path("hub.sock"), 80);
+  ASSERT_TRUE(hub.ready()) << hub.output();
+  auto argv_b = gate_sync_argv(server.port(), other);
+  for (const char* a : {"--once", "--hub-socket"}) argv_b.emplace_back(a);
+  argv_b.push_back(pki_.path("hub.sock"));
+  ASSERT_EQ(test_support::run_tool(argv_b, &output), 0) << output << hub.output();
+  EXPECT_NE(output.find("unit calibrations: 1 handed to the hub"), std::string::npos) << output;
+  EXPECT_NE(output.find("C-GSEA/" + made_at_14a + ": kept, not replaced"), std::string::npos)
+      << output;
+
+  // The hub writes behind its answer: SU-1042's set is in its file soon after (bounded wait),
+  // at 3B under C-GSEA's key, and is what a calibration request from 3B is answered with.
+  auto read = storage::CabinStore::open(b_db, {.database = {.read_only = true}});
+  ASSERT_TRUE(read.ok()) << read.status().to_string();
+  auto restored = read->latest_unit_calibration("SU-1042");
+  for (int i = 0; i < 100 && !restored.ok(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    restored = read->latest_unit_calibration("SU-1042");
+  }
+  ASSERT_TRUE(restored.ok()) << restored.to_string() << hub.output();
+  EXPECT_EQ(restored->set_id, "C-GSEA/" + made_at_12c);
+  EXPECT_EQ(restored->seat_id, "3B");
+  EXPECT_EQ(restored->created_ms, kNowMs + 1000);
+  EXPECT_EQ(
+      nlohmann::json::parse(restored->calibration_json),
+      nlohmann::json::parse(unit_set("12C", made_at_12c, "SU-1042", 0, 1.0).calibration_json));
+  auto audited = read->audit({.kind = std::string(storage::audit_kind::kCalibration)});
+  ASSERT_TRUE(audited.ok());
+  ASSERT_EQ(audited->size(), 1u);
+  EXPECT_EQ(audited->front().actor, "gate-sync");
+  // The hub's own set under the seat-made id, and the other document under SU-2077's id, stay.
+  auto own = read->latest_calibration("12C");
+  ASSERT_TRUE(own.ok());
+  EXPECT_EQ(own->set_id, made_at_12c);
+  EXPECT_EQ(nlohmann::json::parse(own->calibration_json), nlohmann::json::parse(own_json));
+  auto at_5d = read->calibration_versions("5D");
+  ASSERT_TRUE(at_5d.ok());
+  EXPECT_EQ(at_5d->size(), 1u);
+  EXPECT_EQ(nlohmann::json::parse(read->latest_unit_calibration("SU-2077")->calibration_json),
+            nlohmann::json::parse(kept_json));
+
+  // A second sync brings nothing twice; the imported set is not sent up again as C-FTJP's.
+  ASSERT_EQ(test_support::run_tool(argv_b, &output), 0) << output;
+  EXPECT_EQ(output.find("handed to the hub"), std::string::npos) << output;
+  EXPECT_EQ(read->calibration_versions("3B")->size(), 1u);
+  auto imported_up = store().connection().run(
+      "SELECT count(*) FROM calibration_sets WHERE aircraft_id = 'C-FTJP' AND set_id LIKE '%/%'");
+  ASSERT_TRUE(imported_up.ok()) << imported_up.to_string();
+  EXPECT_EQ(imported_up->int64(0, 0), 0);
 }
 
 }  // namespace

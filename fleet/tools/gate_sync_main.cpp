@@ -11,7 +11,8 @@
 // Exit codes: 0 stopped by SIGTERM/SIGINT, or with --once everything sent and confirmed;
 // 1 bad arguments; 2 the hub's database, the state file or the TLS files not usable;
 // 3 --once and something still pending (the ground unreachable or refusing), the manifest's
-// profiles not brought down, or an erasure not handed to the hub (no hub on --hub-socket).
+// profiles not brought down, an erasure or a unit's calibration set not handed to the hub (no
+// hub on --hub-socket).
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
@@ -121,6 +122,8 @@ int main(int argc, char** argv) {
   bool erasures_pending = false;   // asked of the hub, not yet seen gone, or a round failed
   int erasure_rounds_waiting = 0;  // with --once: rounds the hub's writes are waited for
   std::int64_t next_erasures_ms = 0;
+  fleet::UnitCalibrationsDown unit_calibrations;
+  std::int64_t next_calibrations_ms = 0;
   while (!stop_requested) {
     notify.tick(std::chrono::steady_clock::now());
     const std::int64_t now = now_ms();
@@ -148,6 +151,7 @@ int main(int argc, char** argv) {
           } else {
             more_to_read = true;  // a full read may have left rows: read again at once
             next_read_ms = now;
+            next_calibrations_ms = now;  // new installations may have gone up with them
           }
         }
       }
@@ -191,6 +195,23 @@ int main(int argc, char** argv) {
         log_line("erasures: " + std::to_string(round->asked_hub) + " asked of the hub, " +
                  std::to_string(round->confirmed) + " confirmed to the ground, " +
                  std::to_string(round->pending) + " pending");
+      }
+    }
+    if (reader && now >= next_calibrations_ms && uplink->planner().pending_batches() == 0) {
+      // The latest sets of the units installed here, measured on other aircraft, for the hub.
+      // After the batches: the ground knows this aircraft's installations from them.
+      next_calibrations_ms = now + period_ms;
+      auto round = unit_calibrations.step(*uplink, *reader, hub);
+      if (!round.ok()) {
+        log_line("unit calibrations: " + round.error().message);
+        if (once) return kExitPending;
+      } else {
+        for (const std::string& note : round->new_notes) log_line("unit calibrations: " + note);
+        if (round->imported > 0) {
+          log_line("unit calibrations: " + std::to_string(round->imported) +
+                   " handed to the hub, " + std::to_string(round->held) + " held already, " +
+                   std::to_string(round->conflicts) + " kept out");
+        }
       }
     }
     if (once && !more_to_read && uplink->planner().pending_batches() == 0 && !manifest.failed() &&

@@ -10,7 +10,8 @@
 //   maintenance_records -> records; a record of kind "finding" (the hub's drift findings) also
 //                          as a finding, its id the record's, code "pressure_drift" for the
 //                          hub's drift records, else "finding"
-//   calibration_sets    -> calibration sets, the hub's version as cabin_version
+//   calibration_sets    -> calibration sets, the hub's version as cabin_version; not the sets
+//                          brought from another aircraft (fleet::is_imported_set_id)
 //   audit_log           -> audit rows
 //   seat_installations  -> installations (by installation_id), and a removal once an
 //                          installation has ended (to_ms written); the key is
@@ -29,6 +30,7 @@
 #include "fleet/items.hpp"
 #include "fleet/result.hpp"
 #include "fleet/sync_planner.hpp"
+#include "fleet/unit_calibrations.hpp"
 #include "storage/database.hpp"
 
 namespace fleet {
@@ -56,6 +58,10 @@ class CabinReader {
   Result<std::set<std::string>> profiles_held(const std::vector<std::string>& passenger_ids);
   // The latest manifest the crew handed the hub; none before the first.
   Result<std::optional<HubManifest>> latest_manifest();
+  // For a unit's calibration set on the way down: what the hub restores to each of these units
+  // now, and the documents it holds under these ids.
+  Result<HubUnitSets> unit_sets(const std::vector<std::string>& units,
+                                const std::vector<std::string>& set_ids);
 
  private:
   explicit CabinReader(storage::Database db) : db_(std::move(db)) {}

@@ -5,6 +5,7 @@
 //   fleet::HubControl hub("/run/cabin-hub/cabin-hub-0.sock", "gate-sync", 5000);
 //   auto erased = hub.erase("p-7f3a");      // queued in the hub, audited "erasure"
 //   auto taken = hub.load_profiles(fetched);  // the manifest's profiles: assignment starts warm
+//   auto stored = hub.import_calibration(set);  // a unit's set from another aircraft
 //
 //   auto round = fleet::sync_erasures(uplink, reader, hub);   // one round of the erasures
 //   round->pending;   // asked of the hub, not yet seen gone from its file: the next round
@@ -14,11 +15,14 @@
 #pragma once
 
 #include <cstddef>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "fleet/cabin_reader.hpp"
 #include "fleet/profiles_json.hpp"
 #include "fleet/result.hpp"
+#include "fleet/unit_calibrations.hpp"
 #include "fleet/uplink.hpp"
 
 namespace fleet {
@@ -34,6 +38,10 @@ class HubControl {
   // profiles from the ground into the hub's. Returns how many the hub took.
   Result<std::size_t> load_profiles(const ManifestProfiles& profiles);
   static constexpr std::size_t kProfilesPerRequest = 100;  // a request line stays < 64 KiB
+  // {"cmd": "import_calibration", "set": {...}}: a unit's set measured on another aircraft, for
+  // the hub to store under `hub_set_id`. Returns the hub's outcome ("queued", "duplicate",
+  // "not_newer").
+  Result<std::string> import_calibration(const UnitCalibration& set);
 
   const std::string& socket_path() const { return socket_path_; }
 
@@ -62,6 +70,26 @@ class ManifestDown {
   std::string profiles_path_;
   std::string done_key_;  // the manifest (its text, or its audit row) last brought down
   bool failed_ = false;
+};
+
+struct UnitCalibrationRound {
+  std::size_t offered = 0;    // sets the ground has of units installed here, from elsewhere
+  std::size_t imported = 0;   // handed to the hub (it stores them behind its answer)
+  std::size_t held = 0;       // the hub holds them already, or restores a set as recent
+  std::size_t conflicts = 0;  // the hub holds another document under the id: kept
+  std::vector<std::string> new_notes{};  // conflicts and unusable sets not reported before
+};
+
+// A unit's calibration set on the way down, once a period: the ground's sets of the units
+// installed here (GET /v1/calibrations), planned against the hub's file
+// (fleet::plan_unit_calibrations), the ones to import handed to the hub. A conflict is never
+// handed over; it is reported once per process.
+class UnitCalibrationsDown {
+ public:
+  Result<UnitCalibrationRound> step(Uplink& uplink, CabinReader& reader, HubControl& hub);
+
+ private:
+  std::set<std::string> reported_{};
 };
 
 struct ErasureRound {

@@ -20,6 +20,7 @@
 #include "fleet/profiles_json.hpp"
 #include "fleet/result.hpp"
 #include "fleet/sync_planner.hpp"
+#include "fleet/unit_calibrations.hpp"
 
 namespace fleet {
 
@@ -57,6 +58,9 @@ class Uplink {
   // erased on board (the ones the ground moved to done come back).
   Result<std::vector<std::string>> fetch_erasures();
   Result<std::vector<std::string>> confirm_erasures(const std::vector<std::string>& passengers);
+  // A unit's calibration set: for each unit the ground has installed here, its latest set when
+  // it was measured on another aircraft (GET /v1/calibrations).
+  Result<std::vector<UnitCalibration>> fetch_unit_calibrations();
 
   const SyncPlanner& planner() const { return planner_; }
   const UplinkOptions& options() const { return options_; }
