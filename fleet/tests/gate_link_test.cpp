@@ -336,6 +336,50 @@ TEST_F(GateLink, TheNextFlightsProfilesComeDownMergedAndUnknownPassengersListed)
   EXPECT_EQ(refused.code(), fleet::ErrorCode::kRefused);
 }
 
+TEST_F(GateLink, AUnitsSetFromAnotherAircraftComesDownToTheCertificatesAircraft) {
+  fleet::Batch a{.aircraft_id = kAircraft, .batch_seq = 1};
+  a.installations.push_back({.installation_id = "a-1",
+                             .unit_serial = "SU-1042",
+                             .seat_id = "12C",
+                             .from_ms = fleet_test::kNowMs});
+  a.calibration_sets.push_back({.set_id = "12C-1-1-cal",
+                                .seat_id = "12C",
+                                .mat_name = "thesis",
+                                .created_ms = fleet_test::kNowMs,
+                                .calibration_json = R"({"gains": [1.0], "unit": "SU-1042"})"});
+  FLEET_ASSERT_OK(store().ingest(a));
+  fleet::Batch b{.aircraft_id = kOtherAircraft, .batch_seq = 1};
+  b.installations.push_back({.installation_id = "b-1",
+                             .unit_serial = "SU-1042",
+                             .seat_id = "3B",
+                             .from_ms = fleet_test::kNowMs + 1000});
+  FLEET_ASSERT_OK(store().ingest(b));
+  FleetServerProcess server(pki_, conninfo());
+  ASSERT_TRUE(server.listening()) << server.log();
+  const auto fetch = [&](const std::string& aircraft) {
+    auto o = uplink_options(server.port());
+    o.ground = client_options(pki_, aircraft, server.port());
+    o.state_path = pki_.path("state-" + aircraft + ".json");
+    auto uplink = fleet::Uplink::open(aircraft, o);
+    EXPECT_TRUE(uplink.ok()) << uplink.to_string();
+    return uplink->fetch_unit_calibrations();
+  };
+  auto down = fetch(kOtherAircraft);
+  ASSERT_TRUE(down.ok()) << down.to_string();
+  ASSERT_EQ(down->size(), 1u);
+  EXPECT_EQ(down->front().set_id, "12C-1-1-cal");
+  EXPECT_EQ(down->front().aircraft_id, kAircraft);
+  EXPECT_EQ(down->front().installed_seat_id, "3B");
+  auto none = fetch(kAircraft);  // the unit is not there any more
+  ASSERT_TRUE(none.ok()) << none.to_string();
+  EXPECT_TRUE(none->empty());
+
+  fleet::HttpsClient anonymous(client_options(pki_, "", server.port()));
+  auto refused = anonymous.request("GET", "/v1/calibrations");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.code(), fleet::ErrorCode::kRefused);
+}
+
 // The certificates as docs/fleet.md tells an airline to make them, with the openssl command.
 TEST_F(GateLink, CertificatesMadeWithTheOpensslCommandsOfTheDocsWork) {
   const auto dir = [&](const std::string& name) { return pki_.path(name); };

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "fleet/unit_calibration_query.hpp"
 #include "fleet_db_fixture.hpp"
 
 using fleet::ItemKind;
@@ -174,3 +175,61 @@ TEST_F(FleetDb, ProfilesMergeEveryFlightsContributionWhateverTheirArrival) {
   EXPECT_DOUBLE_EQ(profile->air_spring_kpa[0], (3.0 * 1 + 4.0 * 3) / 4);
   EXPECT_EQ(store().profile("p-nobody").code(), fleet::ErrorCode::kNotFound);
 }
+
+namespace {
+
+fleet::CalibrationSet unit_set(const std::string& set_id, const std::string& seat,
+                               const std::string& unit, fleet::TimeMs created_ms) {
+  return {.set_id = set_id,
+          .seat_id = seat,
+          .mat_name = "thesis",
+          .created_ms = created_ms,
+          .calibration_json = R"({"gains": [1.0], "unit": ")" + unit + R"("})"};
+}
+
+TEST_F(FleetDb, AnAircraftGetsTheLatestSetOfEachUnitInstalledThereMadeElsewhere) {
+  const fleet::TimeMs t = fleet_test::kNowMs;
+  fleet::Batch a{.aircraft_id = "C-GSEA", .batch_seq = 1};
+  for (const auto& [unit, seat] :
+       {std::pair{"SU-1", "12C"}, std::pair{"SU-2", "14A"}, std::pair{"SU-3", "1A"}}) {
+    a.installations.push_back({.installation_id = std::string("a-") + unit,
+                               .unit_serial = unit,
+                               .seat_id = seat,
+                               .from_ms = t});
+  }
+  a.calibration_sets = {
+      unit_set("12C-1-1-cal", "12C", "SU-1", t + 1), unit_set("12C-1-2-cal", "12C", "SU-1", t + 5),
+      unit_set("14A-1-1-cal", "14A", "SU-2", t + 2), unit_set("1A-1-1-cal", "1A", "SU-3", t + 3)};
+  FLEET_ASSERT_OK(store().ingest(a));
+  // All three move to C-FTJP; SU-3 leaves it again, SU-2 is recalibrated there, SU-4 has no set.
+  fleet::Batch b{.aircraft_id = "C-FTJP", .batch_seq = 1};
+  for (const auto& [unit, seat] : {std::pair{"SU-1", "3B"}, std::pair{"SU-2", "5D"},
+                                   std::pair{"SU-3", "6E"}, std::pair{"SU-4", "7F"}}) {
+    b.installations.push_back({.installation_id = std::string("b-") + unit,
+                               .unit_serial = unit,
+                               .seat_id = seat,
+                               .from_ms = t + 100});
+  }
+  b.removals.push_back({.installation_id = "b-SU-3", .to_ms = t + 150});
+  b.calibration_sets = {unit_set("5D-1-1-cal", "5D", "SU-2", t + 200)};
+  FLEET_ASSERT_OK(store().ingest(b));
+
+  auto here = fleet::unit_calibrations_for(store().connection(), "C-FTJP", 200);
+  ASSERT_TRUE(here.ok()) << here.to_string();
+  ASSERT_EQ(here->size(), 1u);
+  const fleet::UnitCalibration& s = here->front();
+  EXPECT_EQ(s.unit, "SU-1");
+  EXPECT_EQ(s.installed_seat_id, "3B");
+  EXPECT_EQ(s.aircraft_id, "C-GSEA");
+  EXPECT_EQ(s.seat_id, "12C");
+  EXPECT_EQ(s.set_id, "12C-1-2-cal");  // the latest of SU-1's
+  EXPECT_EQ(s.created_ms, t + 5);
+  EXPECT_NE(s.calibration_json.find(R"("unit": "SU-1")"), std::string::npos) << s.calibration_json;
+  // C-GSEA has none of them any more; the limit is kept.
+  auto there = fleet::unit_calibrations_for(store().connection(), "C-GSEA", 200);
+  ASSERT_TRUE(there.ok()) << there.to_string();
+  EXPECT_TRUE(there->empty());
+  EXPECT_TRUE(fleet::unit_calibrations_for(store().connection(), "C-FTJP", 0)->empty());
+}
+
+}  // namespace
