@@ -166,15 +166,13 @@ TEST_F(PanelBrowser, ARealSeatsDetailCarriesAndDrawsItsLivePressureMap) {
 
   // The API: the seat's own map once the panel has read one (the seat sends one a second).
   json detail;
-  ASSERT_TRUE(test_support::wait_until(
-      [&] {
-        const Reply r = https().request("GET", "/api/seats/1C", "", {{"Cookie", crew.cookie}});
-        if (r.status != 200) return false;
-        detail = r.json();
-        return detail.contains("pressure_map") && detail.contains("comfort") &&
-               detail["comfort"].value("occupied", false);
+  ASSERT_TRUE(wait_for_seat(
+      crew, "1C",
+      [](const json& d) {
+        return d.contains("pressure_map") && d.contains("comfort") &&
+               d["comfort"].value("occupied", false);
       },
-      milliseconds(60'000), milliseconds(500)))
+      &detail))
       << detail.dump() << "\n"
       << panel_->output();
   const json& map = detail["pressure_map"];

@@ -175,6 +175,21 @@ class PanelCabin : public ::testing::Test {
         limit, milliseconds(200));
   }
 
+  // Bounded: polls /api/seats/<seat> until pred holds for its detail, left in *detail.
+  template <typename Pred>
+  bool wait_for_seat(const Login& who, const std::string& seat, Pred pred, nlohmann::json* detail,
+                     milliseconds limit = milliseconds(60'000)) {
+    return test_support::wait_until(
+        [&] {
+          const Reply r =
+              https().request("GET", "/api/seats/" + seat, "", {{"Cookie", who.cookie}});
+          if (r.status != 200) return false;
+          *detail = r.json();
+          return pred(*detail);
+        },
+        limit, milliseconds(500));
+  }
+
   test_support::ChildProcess* spawn(std::vector<std::string> argv) {
     children_.push_back(std::make_unique<test_support::ChildProcess>(std::move(argv)));
     return children_.back().get();

@@ -118,14 +118,9 @@ TEST_F(PanelProcess, AsAListedNodeOfAHubPeersCabinItReadsARealSeatsMap) {
   EXPECT_NE(panel_->output().find(R"("event":"ready")"), std::string::npos) << panel_->output();
   const Login crew = login("fa2");
   json detail;
-  ASSERT_TRUE(test_support::wait_until(
-      [&] {
-        const Reply r = https().request("GET", "/api/seats/1C", "", {{"Cookie", crew.cookie}});
-        if (r.status != 200) return false;
-        detail = r.json();
-        return detail.contains("pressure_map") && detail.contains("comfort");
-      },
-      milliseconds(60'000), milliseconds(500)))
+  ASSERT_TRUE(wait_for_seat(
+      crew, "1C", [](const json& d) { return d.contains("pressure_map") && d.contains("comfort"); },
+      &detail))
       << detail.dump() << "\n"
       << panel_->output();
   EXPECT_EQ(detail["pressure_map"]["kpa"].size(), 72U);
