@@ -9,7 +9,6 @@ namespace seat_agent {
 namespace {
 
 constexpr double kMaxVolts = safety::kMaxVolts;
-constexpr std::size_t kA1 = static_cast<std::size_t>(mat::Region::kA1);
 constexpr std::size_t kA5 = static_cast<std::size_t>(mat::Region::kA5);
 // The inner loop is "at" its set-point within this (the outer loop judges only then).
 constexpr double kAtSetpointKpa = 0.15;
@@ -151,15 +150,10 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
   ++status_.searches;
   search_pending_ = false;
   return_kpa_.reset();
-  // Occupant size from where the load sits along the spine: a centre of pressure low on the mat
-  // (a short passenger, or slouched) puts more of the push on the lower air-spring.
-  constexpr double kMatCentreM = 0.22;
-  constexpr double kSharePerMetre = 3.0;
-  status_.lower_share = config_.coupled_air_springs
-                            ? 0.5
-                            : std::clamp(0.5 + kSharePerMetre * (kMatCentreM - m.cop_y_m) +
-                                             1.0 * (0.08 - m.region_share[kA1]),
-                                         0.35, 0.8);
+  // An even split: the sweep heads for the range's top corner, where the comfort optimum of most
+  // passengers lies (docs/decisions/043-alas-sweeps-to-the-corner-at-full-volts.md). A split by
+  // occupant size ended its sweep short of that corner, with one air-spring at 3 kPa or less.
+  status_.lower_share = 0.5;
   status_.best_cost = std::numeric_limits<double>::infinity();
   smoothed_cost_ = cost_of(m);
   smoothed_peak_kpa_ = m.peak_kpa;
@@ -194,6 +188,12 @@ void LumbarController::start_search(double t_ms, const Metrics& m) {
 // from above leaves far less air in the air-spring than going up to it had.
 void LumbarController::go_to(const std::array<double, 2>& wanted_kpa) {
   return_kpa_.reset();
+  // A set-point leading the pressure (the pump is slower than the set-point's rate limit) would
+  // keep the fill valve open while it walks back at that rate: the air would go on past the
+  // decision for seconds. Bring it back to the pressure at once; that moves no air.
+  for (std::size_t k = 0; k < 2; ++k) {
+    status_.setpoint_kpa[k] = std::min(status_.setpoint_kpa[k], std::max(gauge_kpa_[k], 0.0));
+  }
   // Below the membrane's opening pressure an air-spring carries nothing: hold it empty rather
   // than chase a fraction of a kPa it cannot keep still.
   std::array<double, 2> kpa = wanted_kpa;
@@ -515,6 +515,10 @@ safety::ActuatorCommand LumbarController::inner_independent(double dt_s,
                    -config_.integrator_limit_volts, config_.integrator_limit_volts);
   }
   u = std::clamp(u, static_cast<double>(config_.min_run_volts), kMaxVolts);
+  // The outer loop's fills go at the pump's fastest: the fill valve closes on the newest reading
+  // the moment it reaches the set-point, so speed costs no overshoot, and the PI's slowing near
+  // the set-point only added seconds to every search (the minimum fill time is at 15 V).
+  if (status_.mode == ControlMode::kAuto && config_.auto_fills_at_full_volts) u = kMaxVolts;
   volts_ = approach(volts_, u, config_.volts_slew_per_s * dt_s);
   volts_ = std::max(volts_, static_cast<double>(config_.min_run_volts));
   out.compressor_volts = static_cast<std::uint8_t>(std::lround(std::clamp(volts_, 0.0, kMaxVolts)));

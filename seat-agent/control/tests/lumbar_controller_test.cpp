@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 using namespace seat_agent;
 
@@ -16,10 +17,11 @@ constexpr double kDtMs = 40.0;  // 25 Hz
 // dp/dt = 0.12 kPa/s per volt while filling (1.8 kPa/s at 15 V), -p / 0.8 s while venting.
 struct AirSpringPlant {
   std::array<double, 2> gauge_kpa{};
+  double fill_per_volt = 0.12;  // kPa/s per volt (the seat's pump: ~0.02, 0.3 kPa/s at 15 V)
   void step(const safety::ActuatorCommand& c, double dt_s) {
     for (std::size_t i = 0; i < 2; ++i) {
       if ((c.valves & safety::kInlet) && (c.valves & safety::kFill[i])) {
-        gauge_kpa[i] += 0.12 * c.compressor_volts * dt_s;
+        gauge_kpa[i] += fill_per_volt * c.compressor_volts * dt_s;
       }
       if (c.valves & safety::kVent[i]) gauge_kpa[i] -= gauge_kpa[i] * dt_s / 0.8;
     }
@@ -59,6 +61,9 @@ struct Loop {
   double notch_kpa = -1;
   // Optional: a flat BRD% of 16 with a broad valley this deep at 2 kPa (2 kPa wide either side).
   double valley_depth = -1;
+  double cop_y_m = 0.22;  // where the load sits along the spine
+  // Called each frame with the phase, the mean pressure and the request (optional).
+  std::function<void(OuterPhase, double, const safety::ActuatorCommand&)> watch;
 
   // ALAS in auto from empty for `seconds` (optimum at 2.5 kPa); its search must end holding.
   void search(double seconds) {
@@ -88,8 +93,10 @@ struct Loop {
       if (valley_depth >= 0) {
         m.brd_percent = 16.0 - valley_depth * std::max(0.0, 1.0 - std::abs(mean - 2.0) / 2.0);
       }
+      m.cop_y_m = cop_y_m;
       peak_seen_kpa = std::max(peak_seen_kpa, m.peak_kpa);
       c = alas.update(t_ms, &m, plant.reading(t_ms));
+      if (watch) watch(alas.status().phase, mean, c);
       EXPECT_LE(c.compressor_volts, 15);
       volts_changes += c.compressor_volts != last_volts;
       last_volts = c.compressor_volts;
@@ -187,6 +194,53 @@ TEST(LumbarController, AutoFindsTheComfortOptimumComesBackToItAndHolds) {
   const double mean = loop.plant.mean_kpa();
   EXPECT_NEAR(mean, 2.5, 0.3);  // within a search step of the optimum
   EXPECT_GT(loop.alas.status().best_cost, 0.0);
+}
+
+// The seat's pump (0.3 kPa/s at 15 V) is slower than the set-point's 1.2 kPa/s, so the set-point
+// runs ahead of the pressure. When the sweep turns back, no more air goes in: the pressure at the
+// decision is the highest of the search (within a frame's fill), not what the set-point walking
+// back at 1.2 kPa/s would have let in over seconds. And the fills run at full volts.
+TEST(LumbarController, TheSweepPutsInNoAirPastTheMomentItTurnsBack) {
+  Loop loop;
+  loop.plant.fill_per_volt = 0.02;
+  bool turned = false;
+  double at_turn_kpa = 0;
+  double highest_after_kpa = 0;
+  int fill_frames = 0;
+  int full_volts_frames = 0;
+  loop.watch = [&](OuterPhase phase, double mean, const safety::ActuatorCommand& c) {
+    if (!turned && phase != OuterPhase::kSearching) {
+      turned = true;
+      at_turn_kpa = mean;
+    }
+    if (turned) highest_after_kpa = std::max(highest_after_kpa, mean);
+    if (!turned && c.compressor_volts > 0) {
+      ++fill_frames;
+      full_volts_frames += c.compressor_volts == 15;
+    }
+  };
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(60.0, 1.5);
+  ASSERT_TRUE(turned);
+  EXPECT_GT(at_turn_kpa, 1.5);                        // it went past the optimum to see it...
+  EXPECT_LT(highest_after_kpa, at_turn_kpa + 0.02);   // ...and filled no further once it knew
+  EXPECT_GT(full_volts_frames, fill_frames * 3 / 4);  // past the slew from the 5 V start
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_NEAR(loop.plant.mean_kpa(), 1.5, 0.3);
+}
+
+// The sweep splits the push evenly whoever sits there: with the optimum at the range's top, a
+// short passenger (the load low on the mat) gets both air-springs near 5.5 kPa, not the lower one
+// at the top and the upper one far below it.
+TEST(LumbarController, TheSweepHeadsForTheRangesTopCorner) {
+  Loop loop;
+  loop.cop_y_m = 0.12;
+  loop.alas.set_mode(ControlMode::kAuto);
+  loop.run(30.0, 8.0);  // the cost falls all the way up
+  EXPECT_EQ(loop.alas.status().phase, OuterPhase::kHolding);
+  EXPECT_DOUBLE_EQ(loop.alas.status().lower_share, 0.5);
+  EXPECT_GT(loop.plant.gauge_kpa[0], 5.1);
+  EXPECT_GT(loop.plant.gauge_kpa[1], 5.1);
 }
 
 // The thesis keeps cells under 20 kPa: a sweep that raises the measured peak to the guard

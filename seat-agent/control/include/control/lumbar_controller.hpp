@@ -27,10 +27,11 @@
 // "Best" is judged by the worst cost within robust_span_kpa of a point: a low point at the edge
 // of a cliff cannot be held to within a pressure count, a good neighbourhood can. A best no
 // clearer than the start sends the air-springs back to where they started. With
-// the passenger's learned settings (warm start) it goes straight there. The lower/upper split
-// follows the occupant's size, estimated from the contact's extent along the spine (shorter
-// occupants: more on the lower air-spring). A shift, recline or new passenger (a sustained change
-// of the map) restarts it.
+// the passenger's learned settings (warm start) it goes straight there. The sweep splits the
+// push evenly, so it heads for the range's top corner (both at max_setpoint_kpa), where most
+// passengers' comfort optimum lies; its fills run the pump at full volts, and when it turns back
+// a set-point ahead of the pressure is brought back to it, so no air goes in past the decision.
+// A shift, recline or new passenger (a sustained change of the map) restarts it.
 //
 // Inner loop: per air-spring fill/hold/vent with a deadband and hysteresis (no valve chatter);
 // the shared compressor's integer volts from a PI on the largest filling error, with anti-windup
@@ -82,6 +83,9 @@ struct ControllerConfig {
   double volts_slew_per_s = 30.0;        // compressor volts change at most this fast
   double setpoint_rate_kpa_per_s = 1.2;  // gentle for the passenger
   double max_setpoint_kpa = 5.5;         // below the supervisor's 6 kPa vent limit
+  // In kAuto a fill runs the compressor at 15 V (the slew limit still applies) rather than on the
+  // PI: the valve closes at the set-point on the newest reading, and the search waits on the air.
+  bool auto_fills_at_full_volts = true;
   // The board moves both air-springs together (the thesis link: Table 4-7's inflate / deflate /
   // close act on both). Then the search is over one pressure and the inner loop fills or vents
   // both as one; a split between them would only make the board vent both.
