@@ -155,6 +155,10 @@ Table make_table() {
           Table::number("controller.max_setpoint_kpa", controller(&C::max_setpoint_kpa),
                         left_open(0, 6), "kPa",
                         "the highest set-point, below the supervisor's 6 kPa vent limit"),
+          Table::boolean("controller.auto_fills_at_full_volts",
+                         controller(&C::auto_fills_at_full_volts),
+                         "automatic mode fills at 15 V and closes at the set-point; false: on the "
+                         "PI, as manual mode does (decision 043)"),
           Table::number("controller.sweep_down_kpa", controller(&C::sweep_down_kpa), closed(0, 6),
                         "kPa", "a restarted search first sweeps down this far"),
           Table::number("controller.passed_span_kpa", controller(&C::passed_span_kpa),

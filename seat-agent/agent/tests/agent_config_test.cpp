@@ -160,7 +160,8 @@ TEST(AgentConfig, values_are_read_into_the_sections) {
   const AgentConfig c = parse_agent_config(R"({
     "protocol": "thesis", "baud": 115200, "rate_hz": 20, "stale_after_ms": 300,
     "sensing": {"creep": false},
-    "controller": {"mode": "manual", "manual_level": 4, "deadband_kpa": 0.1},
+    "controller": {"mode": "manual", "manual_level": 4, "deadband_kpa": 0.1,
+                   "auto_fills_at_full_volts": false},
     "safety": {"overvoltage_v": 22.5},
     "lockout": {"initially": "locked", "reason": "takeoff"},
     "paths": {"status_file": "", "control_socket": "/run/seat/{seat}.sock"},
@@ -172,6 +173,7 @@ TEST(AgentConfig, values_are_read_into_the_sections) {
   EXPECT_EQ(c.initial_mode, seat_agent::ControlMode::kManual);
   EXPECT_EQ(c.initial_manual_level, 4);
   EXPECT_DOUBLE_EQ(c.controller.deadband_kpa, 0.1);
+  EXPECT_FALSE(c.controller.auto_fills_at_full_volts);
   EXPECT_DOUBLE_EQ(c.safety.overvoltage_v, 22.5);
   EXPECT_EQ(c.safety.stale_after_ms, 300);
   EXPECT_EQ(c.lockout.initially, seat_agent::InitialLockout::kLocked);
