@@ -31,6 +31,7 @@ seat_add_library(fleet_core
     src/erasure_plan.cpp
     src/retention.cpp
     src/unit_calibrations.cpp
+    src/flight_contribution.cpp
   PRIVATE_DEPS seat_common nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 seat_add_library(fleet_pg

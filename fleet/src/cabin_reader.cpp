@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "fleet/flight_contribution.hpp"
 #include "fleet/unit_calibrations.hpp"
 
 namespace fleet {
@@ -148,6 +149,9 @@ Result<CabinDelta> CabinReader::read_since(std::string_view aircraft_id, const C
                                       .kind = s.column_text(3),
                                       .seat_id = s.column_optional_text(4),
                                       .detail = s.column_text(5)});
+      if (auto flight = flight_contribution(aircraft_id, out.items.audit_rows.back())) {
+        out.items.contributions.push_back(std::move(*flight));
+      }
     }
   }
   if (auto s = read_installations(aircraft_id, n, out); !s.ok()) return s.error();

@@ -11,6 +11,7 @@ seat_add_test(fleet_core_test
     erasure_plan_test.cpp
     retention_test.cpp
     unit_calibrations_test.cpp
+    flight_contribution_test.cpp
   DEPS fleet_core
   LABELS unit
   PREFIX fleet.)

@@ -374,6 +374,9 @@ void Hub::deboard_seat(const std::string& seat_id, SeatEntry& seat, std::string_
     writes_.push_back(updated);
     detail["learned_air_spring_kpa"] = merged.profile.learned_air_spring_kpa;
     detail["flights_learned"] = merged.profile.flights_learned;
+    // This flight's own values: the ground merges flights, not the hub's average (docs/fleet.md).
+    detail["flight"] = {{"air_spring_kpa", learned.air_spring_kpa},
+                        {"auto_mode_s", learned.auto_mode_s}};
   } else {
     detail["note"] = merged.note;
   }

@@ -397,6 +397,34 @@ TEST_F(HubTest, DeboardingMergesTheLearnedSettingsIntoTheProfile) {
   EXPECT_FLOAT_EQ(again.output.commands[0].profile().learned_air_spring_kpa()[1], 1.5F);
 }
 
+// The ground merges flights, not the hub's running average: each deboarding's audit row carries
+// that flight's own values (gate-sync sends them up as the passenger's contribution).
+TEST_F(HubTest, EachDeboardingAuditsTheFlightsOwnValuesBesideTheMergedOnes) {
+  Hub& hub = start();
+  (void)hub.on_seat_status(status("12C", 1), kT0);
+  ASSERT_TRUE(store_
+                  ->put_profile({"p-1", storage::IdealModel::kZenk, 0.0,
+                                 R"({"air_spring_kpa":[2.0,1.0],"flights":2})", kT0 - 1000})
+                  .ok());
+  ASSERT_TRUE(hub.assign_passenger("12C", "p-1", std::nullopt, std::nullopt, "crew", kT0).ok());
+  cabin::SeatStatus s = status("12C", 1);
+  s.passenger_id("p-1");
+  s.learned_air_spring_kpa({3.0F, 2.5F});
+  s.auto_mode_s(1800);
+  (void)hub.on_seat_status(s, kT0 + 1000);
+  ASSERT_TRUE(hub.request_phase("deboarding", "crew", kT0 + 2000).ok());
+
+  auto rows = store_->audit({.kind = std::string(storage::audit_kind::kDeboard)});
+  ASSERT_TRUE(rows.ok());
+  ASSERT_EQ(rows->size(), 1U);
+  const json detail = json::parse(rows->front().detail);
+  EXPECT_EQ(detail["merged"], true);
+  EXPECT_EQ(detail["flight"]["air_spring_kpa"], json({3.0, 2.5}));
+  EXPECT_EQ(detail["flight"]["auto_mode_s"], 1800);
+  EXPECT_NEAR(detail["learned_air_spring_kpa"][0].get<double>(), 2.3, 1e-9);  // 0.7 * 2 + 0.3 * 3
+  EXPECT_EQ(detail["flights_learned"], 3);
+}
+
 TEST_F(HubTest, AnErasureDeletesTheProfileAuditsItAndNothingOfTheFlightIsLearnedAgain) {
   Hub& hub = start();
   (void)hub.on_seat_status(status("12C", 1), kT0);
