@@ -47,7 +47,7 @@ json agent_config(const RunOptions& o, const SeatRun& s, int domain, const std::
                   const std::string& security_dir) {
   return {{"rate_hz", o.rate_hz},
           // Each simulated seat is a named unit, so the hub records the cabin's installations.
-          {"unit_serial", "SIM-" + s.plan.seat_id},
+          {"unit_serial", s.plan.unit_serial},
           {"controller", {{"mode", "auto"}}},
           {"lockout", {{"source", "hub"}}},
           {"paths", {{"status_file", s.status_file}, {"control_socket", s.agent_socket}}},
@@ -108,9 +108,19 @@ void Cabin::prepare() {
                              "--discovery server --discovery-backup --insecure");
   }
   plan_ = plan_cabin(o_.seats, o_.seed);
+  try {
+    if (!o_.passengers_file.empty()) {
+      const std::optional<std::string> text = common::read_file(o_.passengers_file);
+      if (!text) throw std::runtime_error(o_.passengers_file + ": cannot open the passengers file");
+      seat_passengers(plan_, *text, o_.passengers_file);
+    }
+    install_units(plan_, o_.units);
+  } catch (const std::invalid_argument& bad) {
+    throw std::runtime_error(bad.what());
+  }
   domain_ = o_.domain >= 0 ? o_.domain : 100 + static_cast<int>(::getpid() % 100);
   make_work_dir();
-  db_ = dir_ + "/cabin.db";
+  db_ = o_.hub_db.empty() ? dir_ + "/cabin.db" : o_.hub_db;
   hub_socket_ = dir_ + "/hub.sock";
   hub_config_ = dir_ + "/hub.json";
   write_seat_map();

@@ -162,6 +162,48 @@ constexpr const char* kEvents =
 {"wall_ms":4100.0,"event":"stop","frames":80,"frames_sent":79,"frames_sent_commanded":77,"commands_applied":70,"commands_rejected":0,"watchdog_trips":0}
 {"wall_ms":4200.0,"event":"actuat)";
 
+TEST(Population, a_file_seats_its_passengers_in_cabin_order_and_bad_lines_are_named) {
+  auto plan = cabin_sim::plan_cabin(2, 1);
+  cabin_sim::seat_passengers(
+      plan, "# leg 2\npax-0007 m95 slouched 110\n\npax-0002 f25 upright 100\n", "leg2.txt");
+  EXPECT_EQ(plan[0].passenger_id, "pax-0007");
+  EXPECT_EQ(plan[0].passenger, "m95");
+  EXPECT_EQ(plan[0].posture, "slouched");
+  EXPECT_DOUBLE_EQ(plan[0].recline_deg, 110.0);
+  EXPECT_EQ(plan[1].passenger_id, "pax-0002");
+  const auto error_of = [](const std::string& text) {
+    auto p = cabin_sim::plan_cabin(2, 1);
+    try {
+      cabin_sim::seat_passengers(p, text, "leg2.txt");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of("pax-1 m50 upright 100\n"), "leg2.txt: 1 passengers for 2 seats");
+  EXPECT_EQ(error_of("pax-1 m50 upright 100\npax-2 x50 upright 100\n"),
+            "leg2.txt:2: 'x50' is not a body (f or m and a percentile 1..99)");
+  EXPECT_EQ(error_of("pax-1 m50 upright 100\npax-2 m50 upright\n").rfind("leg2.txt:2: expected", 0),
+            0U);
+  EXPECT_EQ(error_of("pax-1 m50 upright 100\npax-1 f50 upright 100\n"),
+            "leg2.txt:2: 'pax-1' is seated twice (at 1A)");
+  EXPECT_EQ(error_of("pax-1 m50 upright 100\npax-2 f50 lying 100\n"),
+            "leg2.txt:2: 'lying' is not a posture (upright, slouched)");
+  EXPECT_EQ(error_of("pax-1 m50 upright 100\npax-2 f50 upright NaN\n"),
+            "leg2.txt:2: 'NaN' is not a recline in 90..125 deg");
+}
+
+TEST(Population, units_are_installed_by_seat_and_a_unit_is_at_one_seat_only) {
+  auto plan = cabin_sim::plan_cabin(3, 1);
+  EXPECT_EQ(plan[0].unit_serial, "SIM-1A");
+  cabin_sim::install_units(plan, {{"1B", "SU-1042"}});
+  EXPECT_EQ(plan[1].unit_serial, "SU-1042");
+  EXPECT_EQ(plan[2].unit_serial, "SIM-1C");
+  EXPECT_THROW(cabin_sim::install_units(plan, {{"9Z", "SU-1"}}), std::invalid_argument);
+  EXPECT_THROW(cabin_sim::install_units(plan, {{"1C", "SU-1042"}}), std::invalid_argument);
+  EXPECT_THROW(cabin_sim::install_units(plan, {{"1C", ""}}), std::invalid_argument);
+}
+
 TEST(BoardTimeline, reads_the_events_and_counts_a_torn_last_line) {
   const BoardTimeline t = BoardTimeline::parse(kEvents);
   EXPECT_EQ(t.start_wall_ms, 1000.0);

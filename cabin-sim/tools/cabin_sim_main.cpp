@@ -154,6 +154,16 @@ int main(int argc, char** argv) {
   app.add_option("--work-dir", o.work_dir, "logs, configurations, database (default: a temp dir)");
   app.add_flag("--keep", o.keep_work_dir, "keep the work directory even when every check passed");
   app.add_option("--bin-dir", bin_dir, "where cabin-hub, seat-agent and seat-board-sim are");
+  app.add_option("--hub-db", o.hub_db,
+                 "the hub's database (default: cabin.db in the work directory); an aircraft's "
+                 "file kept from flight to flight");
+  app.add_option("--passengers", o.passengers_file,
+                 "who sits where, one a line in cabin order: PASSENGER_ID BODY POSTURE "
+                 "RECLINE_DEG (default: drawn from --seed)")
+      ->check(CLI::ExistingFile);
+  std::vector<std::string> units;
+  app.add_option("--unit", units,
+                 "SEAT=SERIAL: the seat unit installed there (repeatable; default SIM-<seat>)");
   app.add_flag("--insecure", o.insecure,
                "no DDS Security (default: a throwaway PKI in the work directory), to compare");
   std::string hosts = "processes";
@@ -179,6 +189,14 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   o.progress = !quiet;
+  for (const std::string& unit : units) {
+    const auto equals = unit.find('=');
+    if (equals == std::string::npos) {
+      std::fprintf(stderr, "cabin-sim: --unit '%s' is not SEAT=SERIAL\n", unit.c_str());
+      return 2;
+    }
+    o.units.emplace_back(unit.substr(0, equals), unit.substr(equals + 1));
+  }
   o.hosts = hosts == "netns" ? cabin_sim::RunOptions::Hosts::kNetns
                              : cabin_sim::RunOptions::Hosts::kProcesses;
   if (o.discovery == "server" && !o.insecure) {

@@ -20,6 +20,8 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cabin_sim/flight_scenario.hpp"
 
@@ -45,6 +47,13 @@ struct RunOptions {
   int domain = -1;  // DDS domain id; -1: derived from the PID (100..199)
   Binaries binaries;
   std::string work_dir;  // empty: a fresh /tmp/cabin-sim-XXXXXX
+  // The hub's database; empty: cabin.db in the work directory. An aircraft's file, kept from
+  // flight to flight (fleet-sim), holds earlier flights too.
+  std::string hub_db;
+  // Who sits where (population.hpp seat_passengers); empty: drawn from the seed.
+  std::string passengers_file;
+  // The seat units installed (seat id, serial); the others are "SIM-<seat>".
+  std::vector<std::pair<std::string, std::string>> units;
   bool keep_work_dir = false;
   bool progress = true;  // a progress line on the progress stream
   double rate_hz = 25;   // board frame rate
