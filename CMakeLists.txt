@@ -66,6 +66,7 @@ add_subdirectory(cabin-hub)
 add_subdirectory(cabin-sim)
 add_subdirectory(cabin-panel)
 add_subdirectory(fleet)
+add_subdirectory(fleet-sim)
 
 if(SEAT_BUILD_TESTS OR SEAT_BUILD_FUZZERS)
   add_subdirectory(tests)

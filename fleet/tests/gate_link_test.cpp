@@ -1,22 +1,22 @@
 // The gate link end to end: fleet-server processes with mutual TLS on a PostgreSQL of the
 // test's own, the aircraft's uplink (fleet/uplink.hpp) sending through a proxy that cuts the
-// link (cut_proxy.hpp).
+// link (fleet/cut_proxy.hpp).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
 
-#include "cut_proxy.hpp"
 #include "fleet/batch_json.hpp"
+#include "fleet/cut_proxy.hpp"
 #include "fleet/uplink.hpp"
 #include "gate_fixture.hpp"
 
 namespace {
 
+using fleet::CutProxy;
 using fleet::ItemKind;
 using fleet_test::client_options;
-using fleet_test::CutProxy;
 using fleet_test::FleetServerProcess;
 using fleet_test::kAircraft;
 using fleet_test::kOtherAircraft;

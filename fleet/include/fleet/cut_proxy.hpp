@@ -3,7 +3,8 @@
 // passed, closes both sides at that exact byte. Or it loses a reply: once `lose_reply_after_up`
 // bytes went up, whatever comes down is dropped (what goes up still passes) until the server
 // closes, and then the client's side is closed, as when a reply is lost on its way. One
-// connection at a time, on a thread of its own.
+// connection at a time, on a thread of its own. For the tests and fleet-sim: a fault to inject,
+// not part of the link.
 #pragma once
 
 #include <arpa/inet.h>
@@ -21,7 +22,7 @@
 #include <stdexcept>
 #include <thread>
 
-namespace fleet_test {
+namespace fleet {
 
 class CutProxy {
  public:
@@ -169,4 +170,4 @@ class CutProxy {
   std::atomic<int> cuts_{0};
 };
 
-}  // namespace fleet_test
+}  // namespace fleet

@@ -5,7 +5,7 @@
 // (dds_discovery_test) and 18, 33..34 (dds_hub_peers_test; both listen on
 // proto::default_discovery_port), pki 4..9 (its own suite), cabin-hub 19..27, seat-agent
 // 28..32, security 40..51, cabin-sim 13..19 and 26 (loopback) and 60..64 (hosts, each in namespaces
-// of its own), cabin-panel 66..71, fleet 78..79.
+// of its own), cabin-panel 66..71, fleet 78..79, fleet-sim 80..81.
 #pragma once
 
 #include <unistd.h>
