@@ -257,11 +257,18 @@ CREATE TABLE profile_deliveries (
 );
 )sql";
 
+// A unit's sets, found by the unit its document names (unit_calibrations_for: each sync of an
+// aircraft with units from elsewhere), latest first, without reading every set of the fleet.
+constexpr std::string_view kV5 = R"sql(
+CREATE INDEX calibration_by_unit ON calibration_sets ((calibration ->> 'unit'), created_ms DESC);
+)sql";
+
 constexpr std::array kMigrations = {
     Migration{1, "aircraft, positions, units, items, ledger, conflicts, sync", kV1},
     Migration{2, "erasures: a passenger's contributions deleted on request", kV2},
     Migration{3, "erasures done on board, per aircraft", kV3},
     Migration{4, "profiles brought down, per aircraft", kV4},
+    Migration{5, "calibration sets by the unit they name", kV5},
 };
 
 // pg_advisory_xact_lock's key: any constant that no other code on the database uses.

@@ -40,6 +40,21 @@ TEST_F(FleetDb, AnEmptyDatabaseGetsEveryTableAtTheLatestVersion) {
   }
 }
 
+// unit_calibrations_for looks a unit's sets up by the unit their document names: an index, not
+// a read of every set in the fleet (the planner is asked; nothing is timed).
+TEST_F(FleetDb, AUnitsSetsAreFoundThroughAnIndexOnTheUnitTheyName) {
+  auto& db = store().connection();
+  FLEET_ASSERT_OK(db.exec("SET enable_seqscan = off", "plan"));
+  auto plan = db.run(
+      "EXPLAIN SELECT set_id FROM calibration_sets WHERE calibration ->> 'unit' = $1 "
+      "ORDER BY created_ms DESC LIMIT 1",
+      {std::string("SU-1042")});
+  ASSERT_TRUE(plan.ok()) << plan.to_string();
+  std::string text;
+  for (int r = 0; r < plan->rows(); ++r) text += plan->text(r, 0) + "\n";
+  EXPECT_NE(text.find("calibration_by_unit"), std::string::npos) << text;
+}
+
 TEST_F(FleetDb, ReopeningChangesNothingAndKeepsTheData) {
   ASSERT_TRUE(store().ingest(fleet_test::mixed_batch(1, 1)).ok());
   const std::int64_t tables = table_count(store().connection());
