@@ -276,7 +276,7 @@ for line in open(run + "/hub.log"):
     try: event = json.loads(line)
     except ValueError: continue
     if event.get("event") == "seat_registered":
-        at = datetime.datetime.fromisoformat(event["time"].replace("Z", "+00:00")).timestamp()
+        at = datetime.datetime.fromisoformat(event["ts"].replace("Z", "+00:00")).timestamp()
         registered.setdefault(event["seat"], at)
 heard = max(registered.values()) - float(started) if len(registered) >= int(n) else None
 toggles = [[float(x) for x in line.split()] for line in open(run + "/latencies.txt")]
