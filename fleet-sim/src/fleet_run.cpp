@@ -127,6 +127,10 @@ class FleetRun {
     } else {
       dir_ = o_.work_dir;
       std::filesystem::create_directories(dir_);
+      // The aircraft's databases and sync states live here: an earlier run's would be flown on.
+      if (!std::filesystem::is_empty(dir_)) {
+        throw std::runtime_error("--work-dir " + dir_ + " is not empty (an earlier run's?)");
+      }
     }
   }
 

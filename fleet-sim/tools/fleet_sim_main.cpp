@@ -6,7 +6,7 @@
 //   fleet-sim --aircraft 3 --legs 3 --json
 //
 // Exit codes: 0 every check passed; 1 a check failed (the report says which, the work directory
-// is kept); 2 bad arguments or the ground could not be started.
+// is kept); 2 bad arguments, a --work-dir that is not empty, or the ground could not be started.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>

@@ -37,12 +37,10 @@ struct FleetOptions {
   RotationOptions rotation;
   double speed = 120;       // cabin-sim --speed: flight seconds per wall second
   double cut_chance = 0.5;  // each sync run: the link is cut at a random byte with this chance
-  int max_sync_runs = 12;
-  int first_domain =
-      -1;  // DDS domain of the first aircraft, the next ones after it; -1: from the PID      // per
-           // gate and aircraft: a sync still cut after these has failed
+  int max_sync_runs = 12;   // per gate and aircraft: a sync still cut after these has failed
+  int first_domain = -1;  // the first aircraft's DDS domain, the next ones after; -1: from the PID
   std::string scenario_dir{};  // cabin-sim's scenarios: the first leg is normal-flight.scn and more
-  std::string work_dir{};      // empty: a fresh /tmp/fleet-sim-XXXXXX
+  std::string work_dir{};      // empty: a fresh /tmp/fleet-sim-XXXXXX; else an empty one
   bool keep_work_dir = false;
   bool progress = true;
   FleetBinaries binaries;
