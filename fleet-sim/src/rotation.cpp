@@ -65,13 +65,17 @@ Rotation plan_rotation(const RotationOptions& o) {
     std::vector<AircraftLeg> aircraft;
     for (int a = 0; a < o.aircraft; ++a) {
       AircraftLeg l{.aircraft_id = aircraft_id(a), .recalibrate = leg == 0};
-      // Half the cabin (at least one) flew the previous leg on the next aircraft round.
+      // Half the cabin (at least one) flew the previous leg on the next aircraft round, taken
+      // from that leg's new passengers: each has flown that one aircraft only, so a profile this
+      // aircraft's hub holds for them can only have come from the ground.
       if (leg > 0) {
         const AircraftLeg& before = r.legs[leg - 1][(a + 1) % o.aircraft];
+        const std::size_t first_new = before.returning.size();
         const int returning = std::max(1, o.seats / 2);
         for (int i = 0; i < returning; ++i) {
-          l.passengers.push_back(before.passengers[i]);
-          l.returning.push_back(before.passengers[i].passenger_id);
+          const Traveller& t = before.passengers[first_new + static_cast<std::size_t>(i)];
+          l.passengers.push_back(t);
+          l.returning.push_back(t.passenger_id);
         }
       }
       while (static_cast<int>(l.passengers.size()) < o.seats) {

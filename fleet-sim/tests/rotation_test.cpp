@@ -23,8 +23,15 @@ TEST(Rotation, HalfOfEachLaterLegFlewTheOtherAircraftAndNobodyIsOnTwoAtOnce) {
       ASSERT_EQ(l.returning.size(), 3U);
       const auto& before = r.legs[leg - 1][(a + 1) % 2];
       for (std::size_t i = 0; i < 3; ++i) {
-        EXPECT_EQ(l.returning[i], before.passengers[i].passenger_id);
-        EXPECT_EQ(l.passengers[i].body, before.passengers[i].body) << "the same person";
+        // The other aircraft's new passengers of the leg before: this aircraft never had them.
+        const auto& was = before.passengers[before.returning.size() + i];
+        EXPECT_EQ(l.returning[i], was.passenger_id);
+        EXPECT_EQ(l.passengers[i].body, was.body) << "the same person";
+        for (std::size_t earlier = 0; earlier < leg; ++earlier) {
+          for (const auto& t : r.legs[earlier][a].passengers) {
+            EXPECT_NE(t.passenger_id, was.passenger_id) << "flew " << l.aircraft_id << " before";
+          }
+        }
       }
       for (const auto& t : l.passengers) {
         EXPECT_TRUE(on_board.insert(t.passenger_id).second) << t.passenger_id << " twice";
