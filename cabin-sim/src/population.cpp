@@ -117,7 +117,9 @@ void seat_passengers(std::vector<SeatPlan>& plan, const std::string& text,
 
 void install_units(std::vector<SeatPlan>& plan,
                    const std::vector<std::pair<std::string, std::string>>& serial_by_seat) {
-  for (const auto& [seat_id, serial] : serial_by_seat) {
+  for (const auto& unit : serial_by_seat) {
+    const std::string& seat_id = unit.first;
+    const std::string& serial = unit.second;
     auto seat = std::find_if(plan.begin(), plan.end(),
                              [&](const SeatPlan& s) { return s.seat_id == seat_id; });
     if (seat == plan.end()) {
