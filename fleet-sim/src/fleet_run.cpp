@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -215,8 +216,8 @@ class FleetRun {
 
   // The first leg ends with every unit's recalibration, so each has a set to take along.
   std::string scenario_for(const AircraftLeg& leg, int number) {
-    const std::string path = dir_ + "/leg-" + std::to_string(number + 1) + ".scn";
     if (!leg.recalibrate) return {};
+    const std::string path = dir_ + "/leg-" + std::to_string(number + 1) + ".scn";
     const std::optional<std::string> normal =
         common::read_file(o_.scenario_dir + "/normal-flight.scn");
     if (!normal) throw std::runtime_error(o_.scenario_dir + "/normal-flight.scn: cannot read it");
@@ -516,8 +517,9 @@ ojson FleetRun::make_report() {
         ground_count(*db, "SELECT count(*) FROM cabin_audit WHERE aircraft_id = $1", a.id);
     contributions += ground_count(
         *db, "SELECT count(*) FROM profile_contributions WHERE aircraft_id = $1", a.id);
-    batches +=
-        ground_count(*db, "SELECT confirmed_seq FROM sync_state WHERE aircraft_id = $1", a.id);
+    // An aircraft that never synced has no sync_state row: no batch confirmed, not -1.
+    batches += std::max<std::int64_t>(
+        0, ground_count(*db, "SELECT confirmed_seq FROM sync_state WHERE aircraft_id = $1", a.id));
   }
   int followed = 0;
   ojson moves = ojson::array();
